@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.22)
+project(hrisim LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HRISIM_BUILD_TESTS "Build the tests" ON)
+option(HRISIM_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Warnings are errors for our own code; third-party headers come in as system includes.
+set(HRISIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+
+set(HRISIM_ASSETS_DIR ${PROJECT_SOURCE_DIR}/assets)
+
+add_subdirectory(control)
+add_subdirectory(physics)
+add_subdirectory(hri)
+add_subdirectory(net)
+add_subdirectory(render)
+add_subdirectory(app)
+
+if(HRISIM_BUILD_TESTS OR HRISIM_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,53 @@
+#include "arguments.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+namespace hrisim::app {
+
+std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
+                                    std::size_t expected_count) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos
+                                                                      : comma - start);
+    const auto first = item.find_first_not_of(" \t");
+    const auto last = item.find_last_not_of(" \t");
+    item = first == std::string::npos ? "" : item.substr(first, last - first + 1);
+    const std::string where = name + "[" + std::to_string(values.size() + 1) + "]";
+    if (item.empty()) throw ArgumentError(where + ": empty value (expected a number)");
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(item.c_str(), &end);
+    if (end != item.c_str() + item.size() || errno == ERANGE || !std::isfinite(value)) {
+      throw ArgumentError(where + ": '" + item + "' is not a finite number");
+    }
+    values.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (values.size() != expected_count) {
+    throw ArgumentError(name + ": expected " + std::to_string(expected_count) +
+                        " comma-separated numbers, got " + std::to_string(values.size()));
+  }
+  return values;
+}
+
+std::string AssetsDir() {
+  if (const char* env = std::getenv("HRISIM_ASSETS_DIR"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return HRISIM_ASSETS_DIR;
+}
+
+std::string ResolveAssetPath(const std::string& path) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute()) return path;
+  return (std::filesystem::path(AssetsDir()) / p).string();
+}
+
+}  // namespace hrisim::app

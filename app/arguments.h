@@ -1,0 +1,26 @@
+// Parsing and validation of command-line values shared by the hrisim subcommands.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hrisim::app {
+
+/// A bad command-line value; the message names the argument and the allowed range. Exit code 2.
+class ArgumentError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses "v1,v2,...,vN" for the argument `name`; throws ArgumentError on a wrong count or non-number.
+std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
+                                    std::size_t expected_count);
+
+/// The assets folder: $HRISIM_ASSETS_DIR when set, else the source tree's assets/.
+std::string AssetsDir();
+
+/// Resolves a path given relative to the assets folder (absolute paths pass through).
+std::string ResolveAssetPath(const std::string& path);
+
+}  // namespace hrisim::app

@@ -1,0 +1,24 @@
+// hrisim: the command that wires the simulator's modules together.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "model_command.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"hrisim: an interactive human-robot-interaction simulator of a KUKA LWR4 arm"};
+  app.require_subcommand(1);
+  hrisim::app::ModelOptions model_options;
+  CLI::App* model = hrisim::app::AddModelCommand(app, model_options);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  if (model->parsed()) return hrisim::app::RunModelCommand(model_options);
+  return 2;
+}

@@ -1,0 +1,8 @@
+# control: the robot model, the paper's controller, planner and inverse kinematics (Eigen + urdfdom only).
+add_library(hrisim_control
+  src/robot_model.cpp
+  src/dynamics.cpp
+)
+target_include_directories(hrisim_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hrisim_control PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
+target_compile_options(hrisim_control PRIVATE ${HRISIM_WARNINGS})

@@ -1,0 +1,229 @@
+// RobotModel: reads a URDF through urdfdom into the constant 7-joint chain model.
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+#include "hrisim/control/robot_model.h"
+
+namespace hrisim::control {
+namespace {
+
+Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
+  double x = 0, y = 0, z = 0, w = 1;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
+
+bool AllFinite(std::initializer_list<double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+// Adds `body` (already expressed in the accumulating frame) to `sum` (parallel-axis theorem).
+void AccumulateInertia(RigidBodyInertia& sum, const RigidBodyInertia& body) {
+  const double total = sum.mass + body.mass;
+  if (total <= 0.0) return;
+  const Eigen::Vector3d com = (sum.mass * sum.com + body.mass * body.com) / total;
+  auto shifted = [&com](const RigidBodyInertia& b) {
+    const Eigen::Vector3d d = b.com - com;
+    return Eigen::Matrix3d(b.inertia_com +
+                           b.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+  };
+  sum.inertia_com = shifted(sum) + shifted(body);
+  sum.com = com;
+  sum.mass = total;
+}
+
+// The inertial of `link` expressed in the frame `frame_to_link` maps from; throws on bad numbers.
+RigidBodyInertia LinkInertia(const urdf::Link& link, const Eigen::Isometry3d& frame_to_link) {
+  RigidBodyInertia body;
+  if (!link.inertial) return body;
+  const urdf::Inertial& in = *link.inertial;
+  if (!AllFinite({in.mass, in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) || in.mass < 0.0) {
+    throw ModelError("link " + link.name + ": inertial mass and inertia must be finite, mass >= 0");
+  }
+  Eigen::Matrix3d inertia;
+  inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (in.mass > 0.0 && inertia.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() <= 0.0) {
+    throw ModelError("link " + link.name + ": inertia tensor must be positive definite");
+  }
+  const Eigen::Isometry3d frame_to_inertial = frame_to_link * ToIsometry(in.origin);
+  body.mass = in.mass;
+  body.com = frame_to_inertial.translation();
+  const Eigen::Matrix3d& r = frame_to_inertial.linear();
+  body.inertia_com = r * inertia * r.transpose();
+  return body;
+}
+
+// Merges `link` and every link hanging from it by fixed joints, except the chain child `skip`.
+void FoldFixedSubtree(const urdf::Link& link, const Eigen::Isometry3d& frame_to_link,
+                      const urdf::Joint* skip, RigidBodyInertia& sum) {
+  AccumulateInertia(sum, LinkInertia(link, frame_to_link));
+  for (const auto& joint : link.child_joints) {
+    if (joint.get() == skip) continue;
+    if (joint->type != urdf::Joint::FIXED) {
+      throw ModelError("joint " + joint->name +
+                       ": only a serial chain to the tip frame is supported (moving branch found)");
+    }
+    urdf::LinkConstSharedPtr child;
+    for (const auto& candidate : link.child_links) {
+      if (candidate->name == joint->child_link_name) child = candidate;
+    }
+    if (!child) continue;
+    FoldFixedSubtree(*child, frame_to_link * ToIsometry(joint->parent_to_joint_origin_transform),
+                     nullptr, sum);
+  }
+}
+
+}  // namespace
+
+RobotModel RobotModel::FromUrdfFile(const std::string& path, const std::string& tip_frame) {
+  std::ifstream file(path);
+  if (!file) throw ModelError("URDF file " + path + ": cannot be opened");
+  std::stringstream text;
+  text << file.rdbuf();
+  try {
+    return FromUrdfString(text.str(), tip_frame);
+  } catch (const ModelError& e) {
+    throw ModelError("URDF file " + path + ": " + e.what());
+  }
+}
+
+RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::string& tip_frame) {
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_xml);
+  if (!urdf) throw ModelError("not a valid URDF (urdfdom could not parse it)");
+  const auto root = urdf->getRoot();
+  if (!root) throw ModelError("URDF has no root link");
+  const auto tip = urdf->getLink(tip_frame);
+  if (!tip) throw ModelError("URDF has no link named '" + tip_frame + "' (the tip frame)");
+
+  // The path of joints from the root down to the tip.
+  std::vector<const urdf::Joint*> path;
+  for (auto link = tip; link != root;) {
+    const auto joint = link->parent_joint;
+    if (!joint) throw ModelError("link " + link->name + " is not connected to the root");
+    path.insert(path.begin(), joint.get());
+    link = urdf->getLink(joint->parent_link_name);
+    if (!link) throw ModelError("joint " + joint->name + ": unknown parent link");
+  }
+
+  RobotModel model;
+  model.base_link_name_ = root->name;
+  model.tip_frame_name_ = tip_frame;
+  int current = -1;  // moving link that absorbs inertias; -1 = the fixed base
+  Eigen::Isometry3d frame_to_link = Eigen::Isometry3d::Identity();
+  RigidBodyInertia base_sum;  // the base's own inertia is not used by the dynamics
+  auto link = root;
+  for (std::size_t k = 0; k <= path.size(); ++k) {
+    const urdf::Joint* next = k < path.size() ? path[k] : nullptr;
+    RigidBodyInertia& sum = current >= 0 ? model.joints_[current].inertia : base_sum;
+    FoldFixedSubtree(*link, frame_to_link, next, sum);
+    if (!next) break;
+    const Eigen::Isometry3d origin = ToIsometry(next->parent_to_joint_origin_transform);
+    if (next->type == urdf::Joint::FIXED) {
+      frame_to_link = frame_to_link * origin;
+    } else if (next->type == urdf::Joint::REVOLUTE) {
+      if (current + 1 >= kDof) {
+        throw ModelError("the chain to " + tip_frame + " has more than 7 revolute joints");
+      }
+      if (!next->limits) throw ModelError("joint " + next->name + ": revolute joint without <limit>");
+      const urdf::JointLimits& lim = *next->limits;
+      if (!AllFinite({lim.lower, lim.upper, lim.velocity, lim.effort}) || lim.lower >= lim.upper ||
+          lim.velocity <= 0.0 || lim.effort <= 0.0) {
+        std::ostringstream msg;
+        msg << "joint " << next->name << ": limits must be finite with lower < upper, velocity > 0"
+            << " and effort > 0 (got lower " << lim.lower << ", upper " << lim.upper << ", velocity "
+            << lim.velocity << ", effort " << lim.effort << ")";
+        throw ModelError(msg.str());
+      }
+      const Eigen::Vector3d axis(next->axis.x, next->axis.y, next->axis.z);
+      if (!axis.allFinite() || axis.norm() < 1e-9) {
+        throw ModelError("joint " + next->name + ": axis must be a non-zero finite vector");
+      }
+      ++current;
+      Joint& joint = model.joints_[current];
+      joint.name = next->name;
+      joint.link_name = next->child_link_name;
+      joint.parent_to_joint = frame_to_link * origin;
+      joint.axis = axis.normalized();
+      joint.limits = {lim.lower, lim.upper, lim.velocity, lim.effort};
+      frame_to_link = Eigen::Isometry3d::Identity();
+    } else {
+      throw ModelError("joint " + next->name + ": only revolute and fixed joints are supported");
+    }
+    link = urdf->getLink(next->child_link_name);
+  }
+  if (current + 1 != kDof) {
+    throw ModelError("the chain to " + tip_frame + " has " + std::to_string(current + 1) +
+                     " revolute joints; 7 are required");
+  }
+  model.last_link_to_tip_ = frame_to_link;
+  return model;
+}
+
+int RobotModel::LinkIndex(const std::string& link_name) const {
+  if (link_name == base_link_name_) return -1;
+  for (int i = 0; i < kDof; ++i) {
+    if (joints_[i].link_name == link_name) return i;
+  }
+  throw ModelError("unknown link '" + link_name + "'");
+}
+
+double RobotModel::moving_mass() const {
+  double mass = 0.0;
+  for (const Joint& j : joints_) mass += j.inertia.mass;
+  return mass;
+}
+
+Vector7 RobotModel::lower_limits() const {
+  Vector7 v;
+  for (int i = 0; i < kDof; ++i) v[i] = joints_[i].limits.lower;
+  return v;
+}
+
+Vector7 RobotModel::upper_limits() const {
+  Vector7 v;
+  for (int i = 0; i < kDof; ++i) v[i] = joints_[i].limits.upper;
+  return v;
+}
+
+Vector7 RobotModel::velocity_limits() const {
+  Vector7 v;
+  for (int i = 0; i < kDof; ++i) v[i] = joints_[i].limits.velocity;
+  return v;
+}
+
+Vector7 RobotModel::effort_limits() const {
+  Vector7 v;
+  for (int i = 0; i < kDof; ++i) v[i] = joints_[i].limits.effort;
+  return v;
+}
+
+RobotModel RobotModel::WithMassError(double relative_error) const {
+  if (!std::isfinite(relative_error) || relative_error <= -1.0) {
+    throw ModelError("model_mass_error must be finite and > -1");
+  }
+  RobotModel scaled = *this;
+  for (Joint& j : scaled.joints_) {
+    j.inertia.mass *= 1.0 + relative_error;
+    j.inertia.inertia_com *= 1.0 + relative_error;
+  }
+  return scaled;
+}
+
+bool WithinPositionLimits(const RobotModel& model, const Vector7& q) {
+  for (int i = 0; i < kDof; ++i) {
+    const JointLimits& lim = model.joints()[i].limits;
+    if (!(q[i] >= lim.lower && q[i] <= lim.upper)) return false;
+  }
+  return true;
+}
+
+}  // namespace hrisim::control

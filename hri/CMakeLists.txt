@@ -1,0 +1,1 @@
+# hri: pushes, safety limits, scenarios, sessions, metrics, logs and plots. Not built yet (issue 3).

@@ -1,0 +1,1 @@
+# physics: not built yet (see DESIGN.md); this module's library arrives with its issue.

@@ -1,0 +1,1 @@
+# Unit, integration and browser tests, and the benchmarks.
