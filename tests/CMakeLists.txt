@@ -1,1 +1,50 @@
 # Unit, integration and browser tests, and the benchmarks.
+find_package(GTest REQUIRED)
+find_package(orocos_kdl REQUIRED)
+# kdl_parser's own CMake config drags in ament (ROS build tooling); find the library directly.
+find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+find_package(assimp REQUIRED)
+
+# The KDL oracle (test-only): orocos KDL through kdl_parser, from the same URDF.
+add_library(hrisim_kdl_oracle STATIC support/kdl_oracle.cpp)
+target_include_directories(hrisim_kdl_oracle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support
+                           SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS} ${KDL_PARSER_INCLUDE_DIR})
+target_link_libraries(hrisim_kdl_oracle PUBLIC hrisim_control ${orocos_kdl_LIBRARIES}
+                      ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model)
+target_compile_options(hrisim_kdl_oracle PRIVATE ${HRISIM_WARNINGS})
+
+function(hrisim_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}"
+                             HRISIM_BINARY="$<TARGET_FILE:hrisim>")
+  target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+if(HRISIM_BUILD_TESTS)
+  hrisim_add_test(assets_test unit/assets_test.cpp)
+  target_link_libraries(assets_test PRIVATE urdfdom::urdfdom_model assimp::assimp Eigen3::Eigen)
+
+  hrisim_add_test(robot_model_test unit/robot_model_test.cpp)
+  target_link_libraries(robot_model_test PRIVATE hrisim_control hrisim_kdl_oracle)
+
+  hrisim_add_test(model_command_test unit/model_command_test.cpp)
+  add_dependencies(model_command_test hrisim)
+endif()
+
+if(HRISIM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(hrisim_benchmarks bench/model_benchmarks.cpp)
+  target_link_libraries(hrisim_benchmarks PRIVATE hrisim_control hrisim_kdl_oracle
+                        benchmark::benchmark_main)
+  target_compile_definitions(hrisim_benchmarks PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}")
+  target_compile_options(hrisim_benchmarks PRIVATE ${HRISIM_WARNINGS})
+endif()
+if(HRISIM_BUILD_TESTS)
+  find_package(nlohmann_json REQUIRED)
+  target_link_libraries(model_command_test PRIVATE nlohmann_json::nlohmann_json)
+endif()

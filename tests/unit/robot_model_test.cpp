@@ -1,0 +1,293 @@
+// Cross-checks of the robot model: finite differences, energy, Newton-Euler and orocos KDL.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+
+#include "hrisim/control/robot_model.h"
+#include "kdl_oracle.h"
+#include "random_state.h"
+
+namespace hrisim::control {
+namespace {
+
+constexpr int kSamples = 100;
+const std::string kUrdf = std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf";
+
+double RelativeError(const Eigen::MatrixXd& actual, const Eigen::MatrixXd& expected) {
+  return (actual - expected).norm() / std::max(expected.norm(), 1e-12);
+}
+
+class RobotModelTest : public ::testing::Test {
+ protected:
+  RobotModelTest() : model_(RobotModel::FromUrdfFile(kUrdf)), random_(model_) {}
+  const RobotModel model_;
+  ModelData data_;
+  testing::RandomState random_;
+};
+
+// Orientation difference log(R_a R_b^T) as a world-frame rotation vector.
+Eigen::Vector3d RotationVector(const Eigen::Matrix3d& ra, const Eigen::Matrix3d& rb) {
+  const Eigen::AngleAxisd aa(ra * rb.transpose());
+  return aa.angle() * aa.axis();
+}
+
+TEST_F(RobotModelTest, ChainMatchesLwr4Table) {
+  // LWR4.md: frame heights at q = 0 and the total moving mass of the CAD set plus the 0.2 kg tool.
+  const double heights[kDof] = {0.102, 0.3105, 0.502, 0.7105, 0.902, 1.1005, 1.1785};
+  ForwardKinematics(model_, data_, Vector7::Zero());
+  for (int i = 0; i < kDof; ++i) {
+    EXPECT_NEAR(data_.link_pose_world[i].translation().z(), heights[i], 1e-12) << i;
+  }
+  EXPECT_NEAR(data_.tip_pose_world.translation().z(), 1.1785 + 0.12, 1e-12);
+  EXPECT_NEAR(model_.moving_mass(), 2.3034 * 4 + 1.6006 + 1.4930 + 0.1087 + 0.2, 1e-12);
+  EXPECT_EQ(model_.LinkIndex("link_4"), 3);
+  EXPECT_EQ(model_.LinkIndex("base_link"), -1);
+  EXPECT_THROW(model_.LinkIndex("link_9"), ModelError);
+}
+
+TEST_F(RobotModelTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Matrix6x7 jacobian = ComputeTipJacobian(model_, data_, q);
+    Matrix6x7 numeric;
+    for (int j = 0; j < kDof; ++j) {
+      Vector7 qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      ForwardKinematics(model_, data_, qp);
+      const Eigen::Isometry3d tp = data_.tip_pose_world;
+      ForwardKinematics(model_, data_, qm);
+      const Eigen::Isometry3d tm = data_.tip_pose_world;
+      numeric.col(j).head<3>() = (tp.translation() - tm.translation()) / (2 * h);
+      numeric.col(j).tail<3>() = RotationVector(tp.linear(), tm.linear()) / (2 * h);
+    }
+    worst = std::max(worst, RelativeError(jacobian, numeric));
+  }
+  std::printf("largest relative error J vs FD: %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST_F(RobotModelTest, JacobianDotMatchesFiniteDifferencesOfJacobian) {
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Vector7 dq = random_.Velocity();
+    const Matrix6x7 jacobian_dot = ComputeTipJacobianDot(model_, data_, q, dq);
+    const Matrix6x7 jp = ComputeTipJacobian(model_, data_, q + h * dq);
+    const Matrix6x7 jm = ComputeTipJacobian(model_, data_, q - h * dq);
+    worst = std::max(worst, RelativeError(jacobian_dot, (jp - jm) / (2 * h)));
+  }
+  std::printf("largest relative error dJ/dt vs FD: %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST_F(RobotModelTest, MassMatrixDerivativeEqualsCPlusCTranspose) {
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Vector7 dq = random_.Velocity();
+    const Matrix7 c = ComputeCoriolisMatrix(model_, data_, q, dq);
+    const Matrix7 bp = ComputeMassMatrix(model_, data_, q + h * dq);
+    const Matrix7 bm = ComputeMassMatrix(model_, data_, q - h * dq);
+    const Matrix7 b_dot = (bp - bm) / (2 * h);
+    worst = std::max(worst, RelativeError(c + c.transpose(), b_dot));
+  }
+  std::printf("largest relative error dB/dt(FD) vs C + C^T: %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST_F(RobotModelTest, CoriolisTimesVelocityEqualsNewtonEulerBias) {
+  double worst = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Vector7 dq = random_.Velocity();
+    UpdateModel(model_, data_, q, dq);
+    const Vector7 c_dq = data_.coriolis_matrix * dq;
+    const Vector7 g = data_.gravity_torque;
+    const Vector7 bias = Rnea(model_, data_, q, dq, Vector7::Zero(), true) - g;
+    worst = std::max(worst, (c_dq - bias).cwiseAbs().maxCoeff());
+    // C dq from the dedicated RNEA call agrees too.
+    EXPECT_LT((ComputeCoriolisTorque(model_, data_, q, dq) - c_dq).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  std::printf("largest |C dq - (RNEA(q, dq, 0) - g)|: %.3g N m\n", worst);
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST_F(RobotModelTest, MassMatrixColumnsEqualNewtonEulerAtZeroVelocity) {
+  double worst = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Matrix7 b = ComputeMassMatrix(model_, data_, q);
+    for (int j = 0; j < kDof; ++j) {
+      const Vector7 column = Rnea(model_, data_, q, Vector7::Zero(), Vector7::Unit(j), false);
+      worst = std::max(worst, (column - b.col(j)).cwiseAbs().maxCoeff());
+    }
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST_F(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Vector7 g = ComputeGravity(model_, data_, q);
+    Vector7 gradient;
+    for (int j = 0; j < kDof; ++j) {
+      gradient[j] = (PotentialEnergy(model_, data_, q + h * Vector7::Unit(j)) -
+                     PotentialEnergy(model_, data_, q - h * Vector7::Unit(j))) /
+                    (2 * h);
+    }
+    worst = std::max(worst, RelativeError(g, gradient));
+    EXPECT_LT((Rnea(model_, data_, q, Vector7::Zero(), Vector7::Zero(), true) - g)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-12);
+  }
+  std::printf("largest relative error g vs grad U: %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST_F(RobotModelTest, MassMatrixIsSymmetricPositiveDefinite) {
+  double smallest = 1e9;
+  for (int s = 0; s < kSamples; ++s) {
+    const Matrix7 b = ComputeMassMatrix(model_, data_, random_.Position());
+    EXPECT_LT((b - b.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+    smallest = std::min(smallest, Eigen::SelfAdjointEigenSolver<Matrix7>(b).eigenvalues()[0]);
+  }
+  std::printf("smallest eigenvalue of B over the samples: %.3g kg m^2\n", smallest);
+  EXPECT_GT(smallest, 0.0);
+}
+
+TEST_F(RobotModelTest, FreeFallConservesEnergy) {
+  // RK4 at 0.1 ms for 1 s of the model's own forward dynamics with tau = 0.
+  Vector7 q = (Vector7() << 0.3, -0.9, 0.4, 1.3, -0.2, -0.95, 0.1).finished();
+  Vector7 dq = Vector7::Zero();
+  const double dt = 1e-4;
+  auto energy = [&](const Vector7& qq, const Vector7& vv) {
+    return KineticEnergy(model_, data_, qq, vv) + PotentialEnergy(model_, data_, qq);
+  };
+  const double e0 = energy(q, dq);
+  double scale = 0.0, worst = 0.0;
+  const Vector7 zero = Vector7::Zero();
+  for (int k = 0; k < 10000; ++k) {
+    const Vector7 a1 = ForwardDynamics(model_, data_, q, dq, zero);
+    const Vector7 a2 = ForwardDynamics(model_, data_, q + 0.5 * dt * dq, dq + 0.5 * dt * a1, zero);
+    const Vector7 a3 = ForwardDynamics(model_, data_, q + 0.5 * dt * (dq + 0.5 * dt * a1),
+                                       dq + 0.5 * dt * a2, zero);
+    const Vector7 a4 =
+        ForwardDynamics(model_, data_, q + dt * (dq + 0.5 * dt * a2), dq + dt * a3, zero);
+    q += dt * (dq + dt / 6.0 * (a1 + a2 + a3));
+    dq += dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
+    if (k % 100 == 99) {
+      const double e = energy(q, dq);
+      worst = std::max(worst, std::abs(e - e0));
+      scale = std::max(scale, KineticEnergy(model_, data_, q, dq));
+    }
+  }
+  // Relative to the kinetic energy reached (the potential's zero is arbitrary).
+  std::printf("free fall: max |E - E0| = %.3g J, max kinetic energy %.3g J\n", worst, scale);
+  EXPECT_GT(scale, 1.0);  // it really fell
+  EXPECT_LT(worst / scale, 1e-6);
+}
+
+TEST_F(RobotModelTest, AgreesWithOrocosKdl) {
+  testing::KdlOracle kdl(kUrdf, "base_link", "tool_tip");
+  ASSERT_EQ(kdl.joint_count(), kDof);
+  double worst_b = 0, worst_g = 0, worst_c = 0, worst_j = 0, worst_jd = 0, worst_fk = 0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Vector7 dq = random_.Velocity();
+    UpdateModel(model_, data_, q, dq);
+    Eigen::Vector3d p;
+    Eigen::Matrix3d r;
+    kdl.ForwardKinematics(q, p, r);
+    worst_fk = std::max(worst_fk, (p - data_.tip_pose_world.translation()).norm() +
+                                      (r - data_.tip_pose_world.linear()).norm());
+    worst_b = std::max(worst_b, (kdl.MassMatrix(q) - data_.mass_matrix).cwiseAbs().maxCoeff());
+    worst_g = std::max(worst_g, (kdl.Gravity(q) - data_.gravity_torque).cwiseAbs().maxCoeff());
+    worst_c = std::max(worst_c,
+                       (kdl.CoriolisTorque(q, dq) - data_.coriolis_torque).cwiseAbs().maxCoeff());
+    worst_j = std::max(worst_j, (kdl.Jacobian(q) - data_.tip_jacobian).cwiseAbs().maxCoeff());
+    worst_jd = std::max(worst_jd,
+                        (kdl.JacobianDot(q, dq) - data_.tip_jacobian_dot).cwiseAbs().maxCoeff());
+  }
+  std::printf("largest |hrisim - KDL|: FK %.3g, J %.3g, dJ %.3g, B %.3g, g %.3g, C dq %.3g\n",
+              worst_fk, worst_j, worst_jd, worst_b, worst_g, worst_c);
+  EXPECT_LT(worst_fk, 1e-9);
+  EXPECT_LT(worst_j, 1e-9);
+  EXPECT_LT(worst_jd, 1e-9);
+  EXPECT_LT(worst_b, 1e-9);
+  EXPECT_LT(worst_g, 1e-9);
+  EXPECT_LT(worst_c, 1e-9);
+}
+
+TEST_F(RobotModelTest, PointJacobianMatchesFiniteDifferences) {
+  const double h = 1e-6;
+  const Eigen::Vector3d point(0.02, -0.01, 0.1);
+  for (int s = 0; s < 20; ++s) {
+    const Vector7 q = random_.Position();
+    ForwardKinematics(model_, data_, q);
+    const Matrix6x7 jacobian = PointJacobian(model_, data_, 3, point);
+    for (int j = 0; j < kDof; ++j) {
+      ForwardKinematics(model_, data_, q + h * Vector7::Unit(j));
+      const Eigen::Vector3d pp = data_.link_pose_world[3] * point;
+      ForwardKinematics(model_, data_, q - h * Vector7::Unit(j));
+      const Eigen::Vector3d pm = data_.link_pose_world[3] * point;
+      EXPECT_LT(((pp - pm) / (2 * h) - jacobian.col(j).head<3>()).norm(), 1e-8);
+    }
+  }
+}
+
+TEST(RobotModelErrors, BadUrdfsAreRejectedWithTheReason) {
+  EXPECT_THROW(RobotModel::FromUrdfFile("/nonexistent.urdf"), ModelError);
+  EXPECT_THROW(RobotModel::FromUrdfString("<robot name='x'>"), ModelError);
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  try {
+    RobotModel::FromUrdfFile(kUrdf, "no_such_frame");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_frame"), std::string::npos);
+  }
+  try {  // a tip at link_5 leaves joints 6 and 7 as a moving branch
+    RobotModel::FromUrdfFile(kUrdf, "link_5");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("moving branch"), std::string::npos) << e.what();
+  }
+  const std::string one_joint_arm = R"(<robot name="a"><link name="b"/><link name="l"/>
+    <joint name="j" type="revolute"><parent link="b"/><child link="l"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>)";
+  try {
+    RobotModel::FromUrdfString(one_joint_arm, "l");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("has 1 revolute joints; 7 are required"),
+              std::string::npos)
+        << e.what();
+  }
+  const std::string no_limit_arm = R"(<robot name="a"><link name="b"/><link name="l"/>
+    <joint name="j" type="continuous"><parent link="b"/><child link="l"/></joint></robot>)";
+  EXPECT_THROW(RobotModel::FromUrdfString(no_limit_arm, "l"), ModelError);
+}
+
+TEST(RobotModelErrors, MassErrorScalesDynamicsOnly) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  const RobotModel heavier = model.WithMassError(0.1);
+  ModelData a, b;
+  const Vector7 q = (Vector7() << 0.1, -0.8, 0.2, 1.2, 0.0, -0.9, 0.3).finished();
+  ComputeMassMatrix(model, a, q);
+  ComputeMassMatrix(heavier, b, q);
+  EXPECT_LT((b.mass_matrix - 1.1 * a.mass_matrix).norm(), 1e-12);
+  EXPECT_LT((b.tip_pose_world.matrix() - a.tip_pose_world.matrix()).norm(), 1e-15);
+  EXPECT_THROW(model.WithMassError(-1.5), ModelError);
+}
+
+}  // namespace
+}  // namespace hrisim::control
