@@ -13,7 +13,8 @@ class ArgumentError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Parses "v1,v2,...,vN" for the argument `name`; throws ArgumentError on a wrong count or non-number.
+/// Parses "v1,v2,...,vN" for the argument `name`; throws ArgumentError on a wrong count or
+/// non-number.
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
                                     std::size_t expected_count);
 

@@ -9,8 +9,8 @@ namespace hrisim::app {
 /// Options of `hrisim model` as typed on the command line (validated when run).
 struct ModelOptions {
   std::string q = "0,-0.9,0,1.3,0,-0.95,0";  ///< rad
-  std::string dq = "0,0,0,0,0,0,0";           ///< rad/s
-  std::string urdf = "lwr4/lwr4.urdf";        ///< relative to the assets folder, or absolute
+  std::string dq = "0,0,0,0,0,0,0";          ///< rad/s
+  std::string urdf = "lwr4/lwr4.urdf";       ///< relative to the assets folder, or absolute
   bool json = false;
 };
 

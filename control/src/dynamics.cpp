@@ -3,8 +3,8 @@
 // Mass and Coriolis matrices come from the link Jacobians (Kane's form):
 //   B = sum_i m_i Jv_i^T Jv_i + Jw_i^T I_i Jw_i
 //   C = sum_i m_i Jv_i^T dJv_i + Jw_i^T (I_i dJw_i + S(w_i) I_i Jw_i)
-// with I_i the world-frame inertia of link i about its centre of mass. Since dI_i/dt = S(w_i) I_i - I_i S(w_i),
-// C + C^T = dB/dt exactly, and C dq equals the Newton-Euler bias torque.
+// with I_i the world-frame inertia of link i about its centre of mass. Since dI_i/dt = S(w_i) I_i -
+// I_i S(w_i), C + C^T = dB/dt exactly, and C dq equals the Newton-Euler bias torque.
 #include <Eigen/Cholesky>
 
 #include "hrisim/control/robot_model.h"
@@ -82,7 +82,8 @@ void TipJacobianAndDerivative(ModelData& data) {
   }
 }
 
-// B and (optionally) C from the link Jacobians; needs ForwardKinematicsVelocity (or FK when !with_c).
+// B and (optionally) C from the link Jacobians; needs ForwardKinematicsVelocity (or FK when
+// !with_c).
 void MassAndCoriolis(const RobotModel& model, ModelData& data, bool with_coriolis) {
   data.mass_matrix.setZero();
   if (with_coriolis) data.coriolis_matrix.setZero();
@@ -171,8 +172,8 @@ void GravityFromFrames(const RobotModel& model, ModelData& data) {
     weighted_com += body.mass * (data.link_pose_world[j] * body.com);
     weight = mass * model.gravity();
     // torque of the outboard weight about axis j; g is the torque the motors must cancel
-    const Eigen::Vector3d arm = weighted_com / (mass > 0.0 ? mass : 1.0) -
-                                data.link_pose_world[j].translation();
+    const Eigen::Vector3d arm =
+        weighted_com / (mass > 0.0 ? mass : 1.0) - data.link_pose_world[j].translation();
     data.gravity_torque[j] = -data.axis_world[j].dot(arm.cross(weight));
   }
 }
@@ -192,8 +193,8 @@ const Vector7& Rnea(const RobotModel& model, ModelData& data, const Vector7& q, 
   Eigen::Vector3d omega = Eigen::Vector3d::Zero();
   Eigen::Vector3d alpha = Eigen::Vector3d::Zero();
   // base acceleration -gravity puts the weight into the inertial forces
-  Eigen::Vector3d origin_acceleration = with_gravity ? Eigen::Vector3d(-model.gravity()) :
-                                                       Eigen::Vector3d::Zero();
+  Eigen::Vector3d origin_acceleration =
+      with_gravity ? Eigen::Vector3d(-model.gravity()) : Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_origin = Eigen::Vector3d::Zero();
   for (int i = 0; i < kDof; ++i) {
     const Eigen::Vector3d origin = data.link_pose_world[i].translation();
@@ -248,7 +249,8 @@ Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7&
   return data.mass_matrix.llt().solve(rhs);
 }
 
-double KineticEnergy(const RobotModel& model, ModelData& data, const Vector7& q, const Vector7& dq) {
+double KineticEnergy(const RobotModel& model, ModelData& data, const Vector7& q,
+                     const Vector7& dq) {
   ComputeMassMatrix(model, data, q);
   return 0.5 * dq.dot(data.mass_matrix * dq);
 }

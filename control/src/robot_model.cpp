@@ -1,11 +1,12 @@
 // RobotModel: reads a URDF through urdfdom into the constant 7-joint chain model.
+#include "hrisim/control/robot_model.h"
+
+#include <urdf_parser/urdf_parser.h>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
-
-#include "hrisim/control/robot_model.h"
 
 namespace hrisim::control {
 namespace {
@@ -33,8 +34,8 @@ void AccumulateInertia(RigidBodyInertia& sum, const RigidBodyInertia& body) {
   const Eigen::Vector3d com = (sum.mass * sum.com + body.mass * body.com) / total;
   auto shifted = [&com](const RigidBodyInertia& b) {
     const Eigen::Vector3d d = b.com - com;
-    return Eigen::Matrix3d(b.inertia_com +
-                           b.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+    return Eigen::Matrix3d(b.inertia_com + b.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() -
+                                                     d * d.transpose()));
   };
   sum.inertia_com = shifted(sum) + shifted(body);
   sum.com = com;
@@ -133,14 +134,15 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
       if (current + 1 >= kDof) {
         throw ModelError("the chain to " + tip_frame + " has more than 7 revolute joints");
       }
-      if (!next->limits) throw ModelError("joint " + next->name + ": revolute joint without <limit>");
+      if (!next->limits)
+        throw ModelError("joint " + next->name + ": revolute joint without <limit>");
       const urdf::JointLimits& lim = *next->limits;
       if (!AllFinite({lim.lower, lim.upper, lim.velocity, lim.effort}) || lim.lower >= lim.upper ||
           lim.velocity <= 0.0 || lim.effort <= 0.0) {
         std::ostringstream msg;
         msg << "joint " << next->name << ": limits must be finite with lower < upper, velocity > 0"
-            << " and effort > 0 (got lower " << lim.lower << ", upper " << lim.upper << ", velocity "
-            << lim.velocity << ", effort " << lim.effort << ")";
+            << " and effort > 0 (got lower " << lim.lower << ", upper " << lim.upper
+            << ", velocity " << lim.velocity << ", effort " << lim.effort << ")";
         throw ModelError(msg.str());
       }
       const Eigen::Vector3d axis(next->axis.x, next->axis.y, next->axis.z);

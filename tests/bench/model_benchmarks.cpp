@@ -1,5 +1,6 @@
 // Benchmarks of the robot model, with the same quantities from orocos KDL in the same binary.
-// Run: build/bin/hrisim_benchmarks --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Run: build/bin/hrisim_benchmarks --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <vector>

@@ -1,5 +1,5 @@
-// orocos KDL built from the same URDF: an independent implementation to check hrisim's model against.
-// Test-only; KDL headers stay out of this header.
+// orocos KDL built from the same URDF: an independent implementation to check hrisim's model
+// against. Test-only; KDL headers stay out of this header.
 #pragma once
 
 #include <memory>

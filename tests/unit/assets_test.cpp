@@ -1,12 +1,12 @@
 // Our LWR4 URDF: it parses with urdfdom, its meshes load with assimp, its inertias are physical.
-#include <gtest/gtest.h>
-
-#include <Eigen/Eigenvalues>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <gtest/gtest.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
 #include <assimp/Importer.hpp>
 #include <filesystem>
-#include <urdf_parser/urdf_parser.h>
 
 namespace {
 
@@ -46,8 +46,8 @@ TEST(Lwr4Urdf, EveryInertiaIsPositiveDefiniteAndSatisfiesTriangleInequalities) {
     EXPECT_GT(in.mass, 0.0) << link->name;
     Eigen::Matrix3d inertia;
     inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    const Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia)
-                                          .eigenvalues();
+    const Eigen::Vector3d principal =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
     EXPECT_GT(principal.minCoeff(), 0.0) << link->name;
     EXPECT_GE(principal[0] + principal[1], principal[2]) << link->name;
     EXPECT_GE(principal[0] + principal[2], principal[1]) << link->name;
@@ -71,10 +71,9 @@ TEST(Lwr4Urdf, EveryVisualMeshLoadsWithAssimpUnderTenThousandTriangles) {
       ASSERT_EQ(visual->geometry->type, urdf::Geometry::MESH) << link->name;
       const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
       Assimp::Importer importer;
-      const aiScene* scene =
-          importer.ReadFile((folder / mesh.filename).string(),
-                            aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                aiProcess_GenNormals);
+      const aiScene* scene = importer.ReadFile(
+          (folder / mesh.filename).string(),
+          aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenNormals);
       ASSERT_NE(scene, nullptr) << mesh.filename << ": " << importer.GetErrorString();
       ASSERT_GT(scene->mNumMeshes, 0u) << mesh.filename;
       for (unsigned m = 0; m < scene->mNumMeshes; ++m) {

@@ -12,7 +12,8 @@ using hrisim::testing::CommandResult;
 using hrisim::testing::RunHrisim;
 
 TEST(ModelCommand, JsonHasEveryContractKeyWithTheRightShapes) {
-  const CommandResult r = RunHrisim("model --q 0.1,-0.8,0.2,1.2,0,-0.9,0.3 --dq 0.1,0.2,0,0,0,0,0.1 --json");
+  const CommandResult r =
+      RunHrisim("model --q 0.1,-0.8,0.2,1.2,0,-0.9,0.3 --dq 0.1,0.2,0,0,0,0,0.1 --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto json = nlohmann::json::parse(r.output);
   EXPECT_EQ(json["q"].size(), 7u);

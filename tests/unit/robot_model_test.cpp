@@ -1,11 +1,12 @@
 // Cross-checks of the robot model: finite differences, energy, Newton-Euler and orocos KDL.
+#include "hrisim/control/robot_model.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cstdio>
 
-#include "hrisim/control/robot_model.h"
 #include "kdl_oracle.h"
 #include "random_state.h"
 
@@ -145,10 +146,9 @@ TEST_F(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
                     (2 * h);
     }
     worst = std::max(worst, RelativeError(g, gradient));
-    EXPECT_LT((Rnea(model_, data_, q, Vector7::Zero(), Vector7::Zero(), true) - g)
-                  .cwiseAbs()
-                  .maxCoeff(),
-              1e-12);
+    EXPECT_LT(
+        (Rnea(model_, data_, q, Vector7::Zero(), Vector7::Zero(), true) - g).cwiseAbs().maxCoeff(),
+        1e-12);
   }
   std::printf("largest relative error g vs grad U: %.3g\n", worst);
   EXPECT_LT(worst, 1e-6);
@@ -215,8 +215,8 @@ TEST_F(RobotModelTest, AgreesWithOrocosKdl) {
     worst_c = std::max(worst_c,
                        (kdl.CoriolisTorque(q, dq) - data_.coriolis_torque).cwiseAbs().maxCoeff());
     worst_j = std::max(worst_j, (kdl.Jacobian(q) - data_.tip_jacobian).cwiseAbs().maxCoeff());
-    worst_jd = std::max(worst_jd,
-                        (kdl.JacobianDot(q, dq) - data_.tip_jacobian_dot).cwiseAbs().maxCoeff());
+    worst_jd =
+        std::max(worst_jd, (kdl.JacobianDot(q, dq) - data_.tip_jacobian_dot).cwiseAbs().maxCoeff());
   }
   std::printf("largest |hrisim - KDL|: FK %.3g, J %.3g, dJ %.3g, B %.3g, g %.3g, C dq %.3g\n",
               worst_fk, worst_j, worst_jd, worst_b, worst_g, worst_c);

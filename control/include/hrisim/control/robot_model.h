@@ -1,5 +1,6 @@
-// The constant robot model (built once from a URDF) and its per-caller workspace, split as Pinocchio splits
-// Model and Data. All quantities are in the world frame (z up, base at the origin) and SI units.
+// The constant robot model (built once from a URDF) and its per-caller workspace, split as
+// Pinocchio splits Model and Data. All quantities are in the world frame (z up, base at the origin)
+// and SI units.
 #pragma once
 
 #include <Eigen/Core>
@@ -42,7 +43,8 @@ struct RigidBodyInertia {
 struct Joint {
   std::string name;
   std::string link_name;
-  Eigen::Isometry3d parent_to_joint = Eigen::Isometry3d::Identity();  ///< previous link frame to this one
+  Eigen::Isometry3d parent_to_joint =
+      Eigen::Isometry3d::Identity();                ///< previous link frame to this one
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit rotation axis in this joint's frame
   JointLimits limits;
   RigidBodyInertia inertia;  ///< merged inertia, in this joint's (link's) frame
@@ -52,7 +54,8 @@ struct Joint {
 class RobotModel {
  public:
   /// Reads a URDF file; the chain runs from the root link to `tip_frame`. Throws ModelError.
-  static RobotModel FromUrdfFile(const std::string& path, const std::string& tip_frame = "tool_tip");
+  static RobotModel FromUrdfFile(const std::string& path,
+                                 const std::string& tip_frame = "tool_tip");
   /// Parses URDF text; the chain runs from the root link to `tip_frame`. Throws ModelError.
   static RobotModel FromUrdfString(const std::string& urdf_xml,
                                    const std::string& tip_frame = "tool_tip");
@@ -67,7 +70,8 @@ class RobotModel {
   const Eigen::Isometry3d& last_link_to_tip() const { return last_link_to_tip_; }
   /// Gravity acceleration in the world frame, m/s^2 (default (0, 0, -9.81)).
   const Eigen::Vector3d& gravity() const { return gravity_; }
-  /// Index 0..6 of the moving link named `link_name` (-1 for the base link); throws ModelError if unknown.
+  /// Index 0..6 of the moving link named `link_name` (-1 for the base link); throws ModelError if
+  /// unknown.
   int LinkIndex(const std::string& link_name) const;
   /// Total moving mass, kg (links 1..7 and everything fixed to them).
   double moving_mass() const;
@@ -93,21 +97,22 @@ class RobotModel {
   Eigen::Vector3d gravity_{0.0, 0.0, -9.81};
 };
 
-/// Results and workspace of the model algorithms for one caller (allocated once, reused every call).
+/// Results and workspace of the model algorithms for one caller (allocated once, reused every
+/// call).
 struct ModelData {
-  std::array<Eigen::Isometry3d, kDof> link_pose_world;  ///< pose of each moving link frame
-  std::array<Eigen::Vector3d, kDof> axis_world;         ///< joint axes, world
+  std::array<Eigen::Isometry3d, kDof> link_pose_world;      ///< pose of each moving link frame
+  std::array<Eigen::Vector3d, kDof> axis_world;             ///< joint axes, world
   std::array<Eigen::Vector3d, kDof> link_angular_velocity;  ///< rad/s, world
-  std::array<Eigen::Vector3d, kDof> origin_velocity;        ///< velocity of each link origin, m/s, world
+  std::array<Eigen::Vector3d, kDof> origin_velocity;  ///< velocity of each link origin, m/s, world
   Eigen::Isometry3d tip_pose_world = Eigen::Isometry3d::Identity();
-  Vector6 tip_twist = Vector6::Zero();        ///< [linear; angular] velocity of the tip, world
+  Vector6 tip_twist = Vector6::Zero();         ///< [linear; angular] velocity of the tip, world
   Matrix6x7 tip_jacobian = Matrix6x7::Zero();  ///< rows: linear then angular, world axes
   Matrix6x7 tip_jacobian_dot = Matrix6x7::Zero();
-  Matrix7 mass_matrix = Matrix7::Zero();       ///< B(q), kg m^2
-  Matrix7 coriolis_matrix = Matrix7::Zero();   ///< C(q, dq) with dB/dt = C + C^T, N m s
-  Vector7 coriolis_torque = Vector7::Zero();   ///< C(q, dq) dq, N m
-  Vector7 gravity_torque = Vector7::Zero();    ///< g(q), N m
-  Vector7 rnea_torque = Vector7::Zero();       ///< output of Rnea, N m
+  Matrix7 mass_matrix = Matrix7::Zero();      ///< B(q), kg m^2
+  Matrix7 coriolis_matrix = Matrix7::Zero();  ///< C(q, dq) with dB/dt = C + C^T, N m s
+  Vector7 coriolis_torque = Vector7::Zero();  ///< C(q, dq) dq, N m
+  Vector7 gravity_torque = Vector7::Zero();   ///< g(q), N m
+  Vector7 rnea_torque = Vector7::Zero();      ///< output of Rnea, N m
 };
 
 /// Link frames and the tip pose at q (rad), world frame.
@@ -117,7 +122,8 @@ void ForwardKinematicsVelocity(const RobotModel& model, ModelData& data, const V
                                const Vector7& dq);
 /// Geometric Jacobian of the tip at q into data.tip_jacobian (linear rows first, world axes).
 const Matrix6x7& ComputeTipJacobian(const RobotModel& model, ModelData& data, const Vector7& q);
-/// Time derivative of the tip Jacobian at (q, dq) into data.tip_jacobian_dot (also fills the Jacobian).
+/// Time derivative of the tip Jacobian at (q, dq) into data.tip_jacobian_dot (also fills the
+/// Jacobian).
 const Matrix6x7& ComputeTipJacobianDot(const RobotModel& model, ModelData& data, const Vector7& q,
                                        const Vector7& dq);
 /// Geometric Jacobian of a point fixed to a link (index -1..6, point in link frame, m), world axes.

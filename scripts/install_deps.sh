@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package hrisim needs to build, test and run (idempotent).
+# Needs root when something is missing; does nothing when all is installed.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake git pkg-config ccache
+  # control/: robot model
+  libeigen3-dev liburdfdom-dev
+  # hri/ and app/: scenarios, command line, logs, figures
+  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox
+  # physics/: Bullet (double precision) and meshes
+  libbullet-dev libbullet-extras-dev libassimp-dev
+  # tests and benchmarks (orocos KDL is a test-only oracle)
+  libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev libkdl-parser-dev
+)
+
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages are installed"
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install_deps: these packages are missing: ${missing[*]}" >&2
+  echo "install_deps: run this script as root (for example: sudo bash scripts/install_deps.sh)" >&2
+  exit 1
+fi
+
+echo "install_deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y --no-install-recommends "${missing[@]}"
