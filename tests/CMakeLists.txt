@@ -14,10 +14,13 @@ target_link_libraries(hrisim_kdl_oracle PUBLIC hrisim_control ${orocos_kdl_LIBRA
                       ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model)
 target_compile_options(hrisim_kdl_oracle PRIVATE ${HRISIM_WARNINGS})
 
+set(HRISIM_TEST_SUPPORT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# hrisim_add_test(name sources...): a GoogleTest executable in build/tests, registered with ctest.
 function(hrisim_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_include_directories(${name} PRIVATE ${HRISIM_TEST_SUPPORT_DIR})
   target_compile_definitions(${name} PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}"
                              HRISIM_BINARY="$<TARGET_FILE:hrisim>")
   target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS})
@@ -36,11 +39,26 @@ if(HRISIM_BUILD_TESTS)
   add_dependencies(model_command_test hrisim)
 endif()
 
+# Per-module test folders (each owns its CMakeLists.txt and uses hrisim_add_test).
+foreach(module control hri physics net render app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
 if(HRISIM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(hrisim_benchmarks bench/model_benchmarks.cpp)
+  # One binary for every benchmark: each module adds its own bench/<module>_benchmarks.cpp.
+  file(GLOB HRISIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  add_executable(hrisim_benchmarks ${HRISIM_BENCH_SOURCES})
   target_link_libraries(hrisim_benchmarks PRIVATE hrisim_control hrisim_kdl_oracle
                         benchmark::benchmark_main)
+  foreach(lib hrisim_hri hrisim_physics)
+    if(TARGET ${lib})
+      target_link_libraries(hrisim_benchmarks PRIVATE ${lib})
+    endif()
+  endforeach()
+  target_include_directories(hrisim_benchmarks PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(hrisim_benchmarks PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}")
   target_compile_options(hrisim_benchmarks PRIVATE ${HRISIM_WARNINGS})
 endif()
