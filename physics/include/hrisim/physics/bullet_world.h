@@ -1,0 +1,96 @@
+// The Bullet world: the URDF arm as a fixed-base btMultiBody (tool merged into link 7), a table,
+// static obstacles, contacts, optional joint friction, and the ground-truth external joint torque.
+// World frame z up, base at the origin on the table top, SI units. Bullet stays behind a pimpl.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hrisim/control/robot_model.h"
+
+namespace hrisim::physics {
+
+enum class ObstacleShape { kBox, kCylinder, kSphere, kMesh };
+
+/// A static obstacle; all lengths in m, position in the world frame.
+struct ObstacleDesc {
+  std::string name;  ///< reported as Contact::other
+  ObstacleShape shape = ObstacleShape::kBox;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: full extents
+  double radius = 0.0;                             ///< cylinder (axis along z) and sphere
+  double length = 0.0;                             ///< cylinder: full length along z
+  std::string mesh_file;  ///< mesh: any file assimp reads; used as a convex hull
+  double scale = 1.0;     ///< mesh: uniform scale of the file's coordinates
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< centre (mesh: the file's origin)
+};
+
+/// What the world is built from.
+struct WorldOptions {
+  std::string urdf_path;
+  control::Vector7 initial_q = control::Vector7::Zero();   ///< rad
+  control::Vector7 initial_dq = control::Vector7::Zero();  ///< rad/s
+  double step_dt = 0.001;                                  ///< s
+  /// A static box whose top face is the plane z = 0, from x = -0.4 to 1.2 and y = -0.8 to 0.8.
+  bool table = true;
+  bool joint_friction = false;
+  control::Vector7 coulomb_friction = control::Vector7::Zero();  ///< N m (LWR4.md Fs)
+  control::Vector7 viscous_friction = control::Vector7::Zero();  ///< N m s/rad (LWR4.md Fv)
+  std::vector<ObstacleDesc> obstacles;
+  bool contacts = true;  ///< false: nothing collides (no table, no obstacles, no self-collision)
+};
+
+/// One contact point on the robot in the last step.
+struct Contact {
+  int link_index = 0;    ///< 0..6 = link_1..link_7 (the tool counts as 6)
+  bool on_tool = false;  ///< the point lies on the tool's collider
+  std::string other;     ///< obstacle name, "table", or the other link's name (self-collision)
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();   ///< on the robot's surface, m
+  Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  ///< unit, pointing into the robot
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();   ///< force on the robot, N
+};
+
+class BulletWorld {
+ public:
+  /// Builds the world; throws std::runtime_error naming the problem (bad URDF, missing mesh...).
+  explicit BulletWorld(const WorldOptions& options);
+  ~BulletWorld();
+  BulletWorld(const BulletWorld&) = delete;
+  BulletWorld& operator=(const BulletWorld&) = delete;
+
+  /// Joint torques (N m) applied in every following step until changed.
+  void SetJointTorques(const control::Vector7& tau);
+  /// A wrench for the next Step() only: force (N) and torque (N m) in world axes, applied at
+  /// point_in_link (m, in the URDF frame of link link_index 0..6). Wrenches add up.
+  void AddWrench(int link_index, const Eigen::Vector3d& point_in_link,
+                 const Eigen::Vector3d& force_world, const Eigen::Vector3d& torque_world);
+  /// Advances the world by step_dt (s).
+  void Step();
+
+  /// Simulated time, s.
+  double time() const;
+  /// Joint positions, rad.
+  const control::Vector7& q() const;
+  /// Joint speeds, rad/s.
+  const control::Vector7& dq() const;
+  /// World pose of the URDF frame of link link_index (0..6), from Bullet's state.
+  Eigen::Isometry3d LinkPose(int link_index) const;
+  /// Contacts on the robot found and resolved in the last Step().
+  const std::vector<Contact>& contacts() const;
+  /// True when the tool touched an obstacle or the table in the last Step().
+  bool tool_in_contact() const;
+  /// Ground-truth external joint torque of the last Step(), N m, with the paper's sign
+  /// (B ddq + C dq + g = tau - tau_ext): the sum of -J_p^T [F; T] over the wrenches and contact
+  /// forces on the robot, J_p at the joint positions at the start of that step. No joint friction.
+  const control::Vector7& external_torque() const;
+  /// The controller-side model built from the same URDF.
+  const control::RobotModel& model() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hrisim::physics

@@ -1,0 +1,565 @@
+// BulletWorld: the URDF arm as a fixed-base btMultiBody, built by hand (Debian packages no URDF
+// importer). The joint chain and the merged inertias (tool folded into link 7) come from our own
+// RobotModel, which reads the same URDF through urdfdom; the colliders come from the URDF's
+// collision elements read here through urdfdom. Each Bullet link frame sits at the link's centre
+// of mass on its principal axes (setupRevolute wants a diagonal inertia).
+#include "hrisim/physics/bullet_world.h"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <btBulletCollisionCommon.h>
+#include <btBulletDynamicsCommon.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+static_assert(sizeof(btScalar) == 8, "hrisim_physics needs Bullet built with double precision");
+
+namespace hrisim::physics {
+namespace {
+
+using control::kDof;
+using control::Vector7;
+
+constexpr double kShapeMargin = 0.001;  // m; Bullet's 0.04 default is wider than the tool itself
+constexpr double kTableThickness = 0.1;
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+btQuaternion ToBt(const Eigen::Matrix3d& r) {
+  const Eigen::Quaterniond q(r);
+  return btQuaternion(q.x(), q.y(), q.z(), q.w());
+}
+
+btTransform ToBt(const Eigen::Isometry3d& t) {
+  return btTransform(ToBt(Eigen::Matrix3d(t.linear())), ToBt(Eigen::Vector3d(t.translation())));
+}
+
+Eigen::Isometry3d ToEigen(const btTransform& t) {
+  const btQuaternion q = t.getRotation();
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  out.translation() = ToEigen(t.getOrigin());
+  return out;
+}
+
+Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
+  double x = 0, y = 0, z = 0, w = 1;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
+
+// The vertices of every mesh in a file (node transforms applied), scaled; throws when unreadable.
+std::vector<Eigen::Vector3d> LoadMeshVertices(const std::string& path, const Eigen::Vector3d& scale,
+                                              const std::string& what) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw std::runtime_error(what + ": mesh file '" + path + "' does not exist");
+  }
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  if (scene == nullptr || scene->mRootNode == nullptr || scene->mNumMeshes == 0) {
+    throw std::runtime_error(what + ": cannot read mesh file '" + path +
+                             "': " + importer.GetErrorString());
+  }
+  std::vector<Eigen::Vector3d> vertices;
+  struct Walker {
+    const aiScene* scene;
+    std::vector<Eigen::Vector3d>& out;
+    const Eigen::Vector3d& scale;
+    void Visit(const aiNode* node, const aiMatrix4x4& parent) const {
+      const aiMatrix4x4 transform = parent * node->mTransformation;
+      for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+        const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+          const aiVector3D p = transform * mesh->mVertices[v];
+          out.push_back(scale.cwiseProduct(Eigen::Vector3d(p.x, p.y, p.z)));
+        }
+      }
+      for (unsigned c = 0; c < node->mNumChildren; ++c) Visit(node->mChildren[c], transform);
+    }
+  };
+  Walker{scene, vertices, scale}.Visit(scene->mRootNode, aiMatrix4x4());
+  if (vertices.size() < 4) {
+    throw std::runtime_error(what + ": mesh file '" + path + "' has fewer than 4 vertices");
+  }
+  return vertices;
+}
+
+// Principal frame of a rigid body: rotation (columns = principal axes, det +1) and the moments.
+struct PrincipalFrame {
+  Eigen::Isometry3d link_to_principal = Eigen::Isometry3d::Identity();  // pose of P in L
+  Eigen::Vector3d moments = Eigen::Vector3d::Zero();
+};
+
+PrincipalFrame Diagonalise(const control::RigidBodyInertia& body) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(body.inertia_com);
+  if (solver.info() != Eigen::Success) throw std::runtime_error("inertia cannot be diagonalised");
+  Eigen::Matrix3d r = solver.eigenvectors();
+  if (r.determinant() < 0.0) r.col(2) = -r.col(2);
+  PrincipalFrame frame;
+  frame.link_to_principal.linear() = r;
+  frame.link_to_principal.translation() = body.com;
+  frame.moments = solver.eigenvalues();
+  return frame;
+}
+
+}  // namespace
+
+struct BulletWorld::Impl {
+  // One robot body (base or link) for contact reporting.
+  struct BodyInfo {
+    std::string name;
+    std::vector<bool> child_is_tool;  // per compound child: shape came from a fixed descendant
+  };
+
+  WorldOptions options;
+  control::RobotModel model;
+  control::ModelData data;  // our model at q (the start state of the next step)
+
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<btMultiBody> body;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> link_colliders;
+  std::vector<std::unique_ptr<btCollisionObject>> statics;
+  std::vector<std::string> static_names;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  std::array<BodyInfo, kDof + 1> bodies;  // [0] base, [i + 1] link i
+
+  std::array<Eigen::Isometry3d, kDof> principal_to_link;  // pose of L in P, per link
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+
+  Vector7 tau = Vector7::Zero();
+  struct Wrench {
+    int link;
+    Eigen::Vector3d point, force, torque;
+  };
+  std::vector<Wrench> wrenches;
+  double time = 0.0;
+  Vector7 q = Vector7::Zero(), dq = Vector7::Zero(), tau_ext = Vector7::Zero();
+  std::vector<Contact> contacts;
+  bool tool_contact = false;
+
+  explicit Impl(const WorldOptions& opts) : options(opts), model(LoadModel(opts.urdf_path)) {}
+
+  ~Impl() {
+    if (!world) return;
+    for (auto& m : motors) world->removeMultiBodyConstraint(m.get());
+    for (auto& c : link_colliders) world->removeCollisionObject(c.get());
+    for (auto& s : statics) world->removeCollisionObject(s.get());
+    if (body) world->removeMultiBody(body.get());
+  }
+
+  static control::RobotModel LoadModel(const std::string& path) {
+    try {
+      return control::RobotModel::FromUrdfFile(path);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("BulletWorld: ") + e.what());
+    }
+  }
+
+  btCollisionShape* Own(btCollisionShape* shape) {
+    shapes.emplace_back(shape);
+    return shape;
+  }
+
+  // A convex Bullet shape for a URDF geometry; mesh paths are relative to the URDF's folder.
+  btCollisionShape* UrdfShape(const urdf::Geometry& geometry, const std::string& link_name) {
+    btCollisionShape* shape = nullptr;
+    switch (geometry.type) {
+      case urdf::Geometry::BOX: {
+        const auto& box = static_cast<const urdf::Box&>(geometry);
+        shape = new btBoxShape(btVector3(box.dim.x, box.dim.y, box.dim.z) * 0.5);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& cyl = static_cast<const urdf::Cylinder&>(geometry);
+        shape = new btCylinderShapeZ(btVector3(cyl.radius, cyl.radius, cyl.length * 0.5));
+        break;
+      }
+      case urdf::Geometry::SPHERE:
+        shape = new btSphereShape(static_cast<const urdf::Sphere&>(geometry).radius);
+        break;
+      case urdf::Geometry::MESH: {
+        const auto& mesh = static_cast<const urdf::Mesh&>(geometry);
+        std::filesystem::path file(mesh.filename);
+        if (file.is_relative())
+          file = std::filesystem::path(options.urdf_path).parent_path() / file;
+        auto* hull = new btConvexHullShape();
+        for (const auto& v : LoadMeshVertices(
+                 file.string(), Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z),
+                 "link " + link_name + " collision")) {
+          hull->addPoint(ToBt(v), false);
+        }
+        hull->recalcLocalAabb();
+        hull->optimizeConvexHull();
+        shape = hull;
+        break;
+      }
+    }
+    if (shape == nullptr)
+      throw std::runtime_error("link " + link_name + ": unknown collision shape");
+    shape->setMargin(kShapeMargin);
+    return Own(shape);
+  }
+
+  // Adds the collision elements of `link` and of every link fixed to it (not `skip`'s subtree) to
+  // `compound`; frame_to_link is the pose of `link` in the frame the compound is expressed in.
+  void AddColliders(const urdf::ModelInterface& urdf_model, const urdf::Link& link,
+                    const Eigen::Isometry3d& frame_to_link, const std::string& skip_child,
+                    bool is_descendant, btCompoundShape& compound, BodyInfo& info) {
+    for (const auto& collision : link.collision_array) {
+      if (!collision || !collision->geometry) continue;
+      compound.addChildShape(ToBt(frame_to_link * ToIsometry(collision->origin)),
+                             UrdfShape(*collision->geometry, link.name));
+      info.child_is_tool.push_back(is_descendant);
+    }
+    for (const auto& joint : link.child_joints) {
+      if (joint->type != urdf::Joint::FIXED || joint->child_link_name == skip_child) continue;
+      const auto child = urdf_model.getLink(joint->child_link_name);
+      if (!child) continue;
+      AddColliders(urdf_model, *child,
+                   frame_to_link * ToIsometry(joint->parent_to_joint_origin_transform), skip_child,
+                   true, compound, info);
+    }
+  }
+
+  void Build() {
+    const double dt = options.step_dt;
+    if (!(dt > 0.0) || !std::isfinite(dt))
+      throw std::runtime_error("BulletWorld: step_dt must be > 0");
+    const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDFFile(options.urdf_path);
+    if (!urdf_model) {
+      throw std::runtime_error("BulletWorld: URDF file " + options.urdf_path +
+                               ": cannot be parsed");
+    }
+
+    config = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
+    broadphase = std::make_unique<btDbvtBroadphase>();
+    solver = std::make_unique<btMultiBodyConstraintSolver>();
+    world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(),
+                                                       solver.get(), config.get());
+    world->setGravity(ToBt(model.gravity()));
+    // 10 PGS iterations (Bullet's default) leave the friction motors a residual creep of 1e-4
+    // rad/s below the Coulomb level; 50 bring it under 1e-7. The residual threshold lets the
+    // solver stop early when it has converged (light contact, no friction).
+    world->getSolverInfo().m_numIterations = 50;
+    world->getSolverInfo().m_leastSquaresResidualThreshold = 1e-12;
+
+    // The multibody: fixed base (its inertia is never used), seven revolute links.
+    body = std::make_unique<btMultiBody>(kDof, 1.0, btVector3(1e-3, 1e-3, 1e-3), true, false);
+    body->setBasePos(btVector3(0, 0, 0));
+    body->setWorldToBaseRot(btQuaternion(0, 0, 0, 1));
+    Eigen::Isometry3d parent_link_to_principal = Eigen::Isometry3d::Identity();  // base: L = P
+    std::array<PrincipalFrame, kDof> frames;
+    for (int i = 0; i < kDof; ++i) {
+      const control::Joint& joint = model.joints()[i];
+      if (!(joint.inertia.mass > 0.0)) {
+        throw std::runtime_error("BulletWorld: link " + joint.link_name + " has no mass");
+      }
+      frames[i] = Diagonalise(joint.inertia);
+      // Pose of the joint (= this link's frame at q = 0) in the parent's principal frame, and of
+      // this link's frame in its own principal frame.
+      const Eigen::Isometry3d parent_p_to_joint =
+          parent_link_to_principal.inverse() * joint.parent_to_joint;
+      const Eigen::Isometry3d this_p_to_link = frames[i].link_to_principal.inverse();
+      principal_to_link[i] = this_p_to_link;
+      const Eigen::Matrix3d rot_parent_to_this =
+          this_p_to_link.linear() * parent_p_to_joint.linear().transpose();
+      body->setupRevolute(i, joint.inertia.mass, ToBt(frames[i].moments), i - 1,
+                          ToBt(rot_parent_to_this),
+                          ToBt(Eigen::Vector3d(this_p_to_link.linear() * joint.axis)),
+                          ToBt(Eigen::Vector3d(parent_p_to_joint.translation())),
+                          ToBt(Eigen::Vector3d(-this_p_to_link.translation())), true);
+      parent_link_to_principal = frames[i].link_to_principal;
+    }
+    body->finalizeMultiDof();
+    body->setLinearDamping(0.0);
+    body->setAngularDamping(0.0);
+    body->setMaxCoordinateVelocity(1e4);  // far above every URDF speed limit
+    body->setCanSleep(false);
+    body->setHasSelfCollision(options.contacts);
+    body->setUseGyroTerm(true);
+    world->addMultiBody(body.get());
+
+    // Colliders. Constraints (the friction motors) need link colliders, so with contacts off and
+    // friction on the colliders exist but collide with nothing.
+    const bool colliders = options.contacts || options.joint_friction;
+    const int static_group = btBroadphaseProxy::StaticFilter;
+    const int static_mask = btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter;
+    const int link_group = btBroadphaseProxy::DefaultFilter;
+    const int link_mask = options.contacts ? int(btBroadphaseProxy::AllFilter) : 0;
+    if (colliders) {
+      for (int i = -1; i < kDof; ++i) {
+        const std::string name = i < 0 ? model.base_link_name() : model.joints()[i].link_name;
+        const auto link = urdf_model->getLink(name);
+        if (!link) throw std::runtime_error("BulletWorld: URDF has no link " + name);
+        const std::string next = i + 1 < kDof ? model.joints()[i + 1].link_name : std::string();
+        BodyInfo& info = bodies[i + 1];
+        info.name = name;
+        auto* compound = new btCompoundShape();
+        Own(compound);
+        const Eigen::Isometry3d p_to_link =
+            i < 0 ? Eigen::Isometry3d::Identity() : principal_to_link[i];
+        AddColliders(*urdf_model, *link, p_to_link, next, false, *compound, info);
+        if (compound->getNumChildShapes() == 0) continue;
+        auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), i);
+        collider->setCollisionShape(compound);
+        collider->setFriction(0.5);
+        if (i < 0) {
+          body->setBaseCollider(collider.get());
+          world->addCollisionObject(collider.get(), options.contacts ? static_group : link_group,
+                                    options.contacts ? static_mask : 0);
+        } else {
+          body->getLink(i).m_collider = collider.get();
+          world->addCollisionObject(collider.get(), link_group, link_mask);
+        }
+        link_colliders.push_back(std::move(collider));
+      }
+    }
+
+    if (options.contacts) {
+      if (options.table) {
+        auto* shape = Own(new btBoxShape(btVector3(0.8, 0.8, kTableThickness * 0.5)));
+        shape->setMargin(kShapeMargin);
+        AddStatic("table", shape, Eigen::Vector3d(0.4, 0.0, -kTableThickness * 0.5));
+      }
+      for (const ObstacleDesc& ob : options.obstacles) AddObstacle(ob);
+    }
+
+    if (options.joint_friction) {
+      for (int i = 0; i < kDof; ++i) {
+        const double fs = options.coulomb_friction[i];
+        if (!(fs >= 0.0) || !(options.viscous_friction[i] >= 0.0)) {
+          throw std::runtime_error("BulletWorld: friction values must be >= 0 (joint " +
+                                   std::to_string(i + 1) + ")");
+        }
+        auto motor = std::make_unique<btMultiBodyJointMotor>(body.get(), i, 0.0, fs * dt);
+        world->addMultiBodyConstraint(motor.get());
+        motors.push_back(std::move(motor));
+      }
+    }
+
+    SetState(options.initial_q, options.initial_dq);
+  }
+
+  void AddStatic(const std::string& name, btCollisionShape* shape, const Eigen::Vector3d& pos) {
+    auto object = std::make_unique<btCollisionObject>();
+    object->setCollisionShape(shape);
+    object->setWorldTransform(btTransform(btQuaternion(0, 0, 0, 1), ToBt(pos)));
+    object->setCollisionFlags(object->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    object->setFriction(0.5);
+    object->setUserIndex(static_cast<int>(static_names.size()));
+    static_names.push_back(name);
+    world->addCollisionObject(object.get(), btBroadphaseProxy::StaticFilter,
+                              btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    statics.push_back(std::move(object));
+  }
+
+  void AddObstacle(const ObstacleDesc& ob) {
+    const std::string what = "BulletWorld: obstacle '" + ob.name + "'";
+    if (!ob.position.allFinite()) throw std::runtime_error(what + ": position must be finite");
+    btCollisionShape* shape = nullptr;
+    switch (ob.shape) {
+      case ObstacleShape::kBox:
+        if (!(ob.size.minCoeff() > 0.0) || !ob.size.allFinite()) {
+          throw std::runtime_error(what + ": box size must be positive");
+        }
+        shape = new btBoxShape(ToBt(Eigen::Vector3d(ob.size * 0.5)));
+        break;
+      case ObstacleShape::kCylinder:
+        if (!(ob.radius > 0.0) || !(ob.length > 0.0)) {
+          throw std::runtime_error(what + ": cylinder radius and length must be positive");
+        }
+        shape = new btCylinderShapeZ(btVector3(ob.radius, ob.radius, ob.length * 0.5));
+        break;
+      case ObstacleShape::kSphere:
+        if (!(ob.radius > 0.0)) throw std::runtime_error(what + ": sphere radius must be positive");
+        shape = new btSphereShape(ob.radius);
+        break;
+      case ObstacleShape::kMesh: {
+        if (!(ob.scale > 0.0)) throw std::runtime_error(what + ": mesh scale must be positive");
+        const auto vertices =
+            LoadMeshVertices(ob.mesh_file, Eigen::Vector3d::Constant(ob.scale), what);
+        auto* hull = new btConvexHullShape();
+        for (const auto& v : vertices) hull->addPoint(ToBt(v), false);
+        hull->recalcLocalAabb();
+        hull->optimizeConvexHull();
+        shape = hull;
+        break;
+      }
+    }
+    if (shape == nullptr) throw std::runtime_error(what + ": unknown shape");
+    shape->setMargin(kShapeMargin);
+    AddStatic(ob.name, Own(shape), ob.position);
+  }
+
+  void SetState(const Vector7& q0, const Vector7& dq0) {
+    for (int i = 0; i < kDof; ++i) {
+      body->setJointPos(i, q0[i]);
+      body->setJointVel(i, dq0[i]);
+    }
+    RefreshState();
+  }
+
+  // Reads the joint state back from Bullet and updates link transforms and our model's frames.
+  void RefreshState() {
+    for (int i = 0; i < kDof; ++i) {
+      q[i] = body->getJointPos(i);
+      dq[i] = body->getJointVel(i);
+    }
+    body->forwardKinematics(scratch_q, scratch_m);
+    body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+    control::ForwardKinematics(model, data, q);
+  }
+
+  Eigen::Isometry3d LinkPose(int i) const {
+    return ToEigen(body->getLink(i).m_cachedWorldTransform) * principal_to_link[i];
+  }
+
+  // tau_ext += -J_p^T [F; T] for a wrench at a world point on link i (J at the start state).
+  void AccumulateExternal(int i, const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& f,
+                          const Eigen::Vector3d& t) {
+    const control::Matrix6x7 jac = control::PointJacobian(model, data, i, point_in_link);
+    control::Vector6 w;
+    w << f, t;
+    tau_ext.noalias() -= jac.transpose() * w;
+  }
+
+  void Step() {
+    const double dt = options.step_dt;
+    tau_ext.setZero();
+    for (int i = 0; i < kDof; ++i) {
+      double t = tau[i];
+      if (options.joint_friction) t -= options.viscous_friction[i] * dq[i];
+      body->addJointTorque(i, t);
+    }
+    for (const Wrench& w : wrenches) {
+      const Eigen::Isometry3d& pose = data.link_pose_world[w.link];
+      const Eigen::Vector3d com = pose * model.joints()[w.link].inertia.com;
+      const Eigen::Vector3d p = pose * w.point;
+      body->addLinkForce(w.link, ToBt(w.force));
+      body->addLinkTorque(w.link, ToBt(Eigen::Vector3d(w.torque + (p - com).cross(w.force))));
+      AccumulateExternal(w.link, w.point, w.force, w.torque);
+    }
+    wrenches.clear();
+
+    world->stepSimulation(dt, 0, dt);
+    CollectContacts(dt);
+    time += dt;
+    RefreshState();
+  }
+
+  // Name and link index (-1 base, -2 not the robot) of a collision object.
+  int RobotLink(const btCollisionObject* object) const {
+    const btMultiBodyLinkCollider* collider = btMultiBodyLinkCollider::upcast(object);
+    if (collider != nullptr && collider->m_multiBody == body.get()) return collider->m_link;
+    return -2;
+  }
+
+  std::string Name(const btCollisionObject* object) const {
+    const int link = RobotLink(object);
+    if (link >= -1) return bodies[link + 1].name;
+    const int index = object->getUserIndex();
+    if (index >= 0 && index < static_cast<int>(static_names.size())) return static_names[index];
+    return "unknown";
+  }
+
+  // Contacts of the step just taken: the manifold points hold the start-of-step positions at
+  // which the solver applied its impulses.
+  void CollectContacts(double dt) {
+    contacts.clear();
+    tool_contact = false;
+    const int manifolds = dispatcher->getNumManifolds();
+    for (int m = 0; m < manifolds; ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      const btCollisionObject* objects[2] = {manifold->getBody0(), manifold->getBody1()};
+      for (int side = 0; side < 2; ++side) {
+        const int link = RobotLink(objects[side]);
+        if (link < 0) continue;  // not the robot, or the fixed base (no joint torque)
+        const std::string other = Name(objects[1 - side]);
+        const bool other_is_static = RobotLink(objects[1 - side]) == -2;
+        for (int k = 0; k < manifold->getNumContacts(); ++k) {
+          const btManifoldPoint& pt = manifold->getContactPoint(k);
+          if (pt.getDistance() > 0.0 && pt.getAppliedImpulse() == 0.0) continue;
+          // Bullet's normal on B points from B to A: the impulse pushes A along it.
+          const double sign = side == 0 ? 1.0 : -1.0;
+          const btVector3 impulse = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
+                                    pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                                    pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+          Contact c;
+          c.link_index = link;
+          const int child = side == 0 ? pt.m_index0 : pt.m_index1;
+          const auto& is_tool = bodies[link + 1].child_is_tool;
+          c.on_tool = child >= 0 && child < static_cast<int>(is_tool.size()) && is_tool[child];
+          c.other = other;
+          c.point_world = ToEigen(side == 0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+          c.normal_world = sign * ToEigen(pt.m_normalWorldOnB);
+          c.force_world = sign * ToEigen(impulse) / dt;
+          const Eigen::Vector3d point_in_link =
+              data.link_pose_world[link].inverse() * c.point_world;
+          AccumulateExternal(link, point_in_link, c.force_world, Eigen::Vector3d::Zero());
+          if (c.on_tool && other_is_static) tool_contact = true;
+          contacts.push_back(std::move(c));
+        }
+      }
+    }
+  }
+};
+
+BulletWorld::BulletWorld(const WorldOptions& options) : impl_(std::make_unique<Impl>(options)) {
+  impl_->Build();
+}
+
+BulletWorld::~BulletWorld() = default;
+
+void BulletWorld::SetJointTorques(const control::Vector7& tau) { impl_->tau = tau; }
+
+void BulletWorld::AddWrench(int link_index, const Eigen::Vector3d& point_in_link,
+                            const Eigen::Vector3d& force_world,
+                            const Eigen::Vector3d& torque_world) {
+  if (link_index < 0 || link_index >= kDof) {
+    throw std::invalid_argument("BulletWorld::AddWrench: link index " + std::to_string(link_index) +
+                                " outside 0..6");
+  }
+  impl_->wrenches.push_back({link_index, point_in_link, force_world, torque_world});
+}
+
+void BulletWorld::Step() { impl_->Step(); }
+double BulletWorld::time() const { return impl_->time; }
+const control::Vector7& BulletWorld::q() const { return impl_->q; }
+const control::Vector7& BulletWorld::dq() const { return impl_->dq; }
+
+Eigen::Isometry3d BulletWorld::LinkPose(int link_index) const {
+  if (link_index < 0 || link_index >= kDof) {
+    throw std::invalid_argument("BulletWorld::LinkPose: link index " + std::to_string(link_index) +
+                                " outside 0..6");
+  }
+  return impl_->LinkPose(link_index);
+}
+
+const std::vector<Contact>& BulletWorld::contacts() const { return impl_->contacts; }
+bool BulletWorld::tool_in_contact() const { return impl_->tool_contact; }
+const control::Vector7& BulletWorld::external_torque() const { return impl_->tau_ext; }
+const control::RobotModel& BulletWorld::model() const { return impl_->model; }
+
+}  // namespace hrisim::physics

@@ -1,0 +1,3 @@
+# physics: the Bullet world against our own model (dynamics, gravity, pushes, contacts, friction).
+hrisim_add_test(physics_test physics_test.cpp)
+target_link_libraries(physics_test PRIVATE hrisim_physics)
