@@ -2,6 +2,9 @@
 add_library(hrisim_control
   src/robot_model.cpp
   src/dynamics.cpp
+  src/planner.cpp
+  src/controller.cpp
+  src/joint_trajectory.cpp
 )
 target_include_directories(hrisim_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hrisim_control PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)

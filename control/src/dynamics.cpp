@@ -249,6 +249,19 @@ Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7&
   return data.mass_matrix.llt().solve(rhs);
 }
 
+void IntegrateRk4(const RobotModel& model, ModelData& data, Vector7& q, Vector7& dq,
+                  const Vector7& tau_net, double dt) {
+  const Vector7 a1 = ForwardDynamics(model, data, q, dq, tau_net);
+  const Vector7 v2 = dq + 0.5 * dt * a1;
+  const Vector7 a2 = ForwardDynamics(model, data, q + 0.5 * dt * dq, v2, tau_net);
+  const Vector7 v3 = dq + 0.5 * dt * a2;
+  const Vector7 a3 = ForwardDynamics(model, data, q + 0.5 * dt * v2, v3, tau_net);
+  const Vector7 v4 = dq + dt * a3;
+  const Vector7 a4 = ForwardDynamics(model, data, q + dt * v3, v4, tau_net);
+  q += dt / 6.0 * (dq + 2.0 * v2 + 2.0 * v3 + v4);
+  dq += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+}
+
 double KineticEnergy(const RobotModel& model, ModelData& data, const Vector7& q,
                      const Vector7& dq) {
   ComputeMassMatrix(model, data, q);

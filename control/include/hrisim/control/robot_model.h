@@ -148,6 +148,9 @@ void UpdateModel(const RobotModel& model, ModelData& data, const Vector7& q, con
 /// Joint accelerations B^-1 (tau - C dq - g), rad/s^2 (tau in N m).
 Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7& q,
                         const Vector7& dq, const Vector7& tau);
+/// Advances (q, dq) by dt (s) with one RK4 step of B ddq = tau_net - C dq - g, tau_net held (N m).
+void IntegrateRk4(const RobotModel& model, ModelData& data, Vector7& q, Vector7& dq,
+                  const Vector7& tau_net, double dt);
 /// Kinetic energy 0.5 dq^T B dq, J.
 double KineticEnergy(const RobotModel& model, ModelData& data, const Vector7& q, const Vector7& dq);
 /// Potential energy of the moving links in the gravity field (zero at z = 0), J.

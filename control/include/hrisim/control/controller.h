@@ -1,0 +1,156 @@
+// The paper's controller (CONTROL.md section 7bis): task-space inverse dynamics with the corrected
+// unit-quaternion orientation error, a momentum observer of the external joint torques, and
+// null-space compliance on a partition basis Z. World frame, SI units, one Update() per control
+// period.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "hrisim/control/planner.h"
+#include "hrisim/control/robot_model.h"
+
+namespace hrisim::control {
+
+inline constexpr int kMaxTaskRows = 6;
+using TaskVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxTaskRows, 1>;
+using TaskJacobian = Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kMaxTaskRows, kDof>;
+
+/// Constrained rows of the world-frame twist [v; w]: any position rows, all or none of the angular.
+struct TaskSelection {
+  std::array<bool, 3> position{true, true, false};  ///< x, y, z
+  bool orientation = true;
+  /// Number of task rows m.
+  int rows() const;
+  /// Indices 0..5 of the selected twist rows, in order.
+  std::vector<int> row_indices() const;
+};
+
+/// Gains of the paper's law; diagonal matrices are given by their diagonals.
+struct ControllerGains {
+  Eigen::Vector3d kp = Eigen::Vector3d::Constant(150.0);  ///< position stiffness per axis x, y, z
+  double ko = 150.0;                                      ///< k_epsilon, scalar
+  TaskVector dv;        ///< task damping, one per task row (empty: 20 per position, 10 per angular)
+  double ki = 10.0;     ///< observer gain K_I (1/s)
+  double kgamma = 1e4;  ///< K_gamma
+  double kq = 5.0;      ///< null-space joint stiffness K_q
+  double dq = 1.0;      ///< null-space joint damping D_q
+  double dlambda = 5.0;  ///< null-space velocity damping D_lambda
+};
+
+/// Everything fixed before a run.
+struct ControllerOptions {
+  TaskSelection task;
+  ControllerGains gains;
+  double period = 0.002;         ///< s
+  std::vector<int> free_joints;  ///< r = 7 - m joint indices (0-based) spanning Z; empty = last r
+  bool paper_orientation_sign = false;  ///< the printed (unstable) error, for regression tests only
+  bool orientation_rows_in_tool_frame =
+      false;                          ///< Sigma_e rows (CONTROL.md 2.6 B) instead of world
+  double dls_epsilon = 0.05;          ///< sigma_min of J below which damping starts
+  double dls_rho_max_ratio = 1e-3;    ///< rho_max^2 / lambda_max(J B^-1 J^T)
+  double safe_mode_stiffness = 50.0;  ///< N m/rad, holding stiffness in safe mode
+  double safe_mode_damping = 5.0;     ///< N m s/rad
+};
+
+/// The desired motion at one control instant: task pose from the planner, joints from the IK table.
+struct Reference {
+  PoseReference pose;
+  Vector7 q = Vector7::Zero();    ///< q_d, rad
+  Vector7 dq = Vector7::Zero();   ///< rad/s
+  Vector7 ddq = Vector7::Zero();  ///< rad/s^2
+};
+
+/// What one Update() computed (all world frame).
+struct ControllerOutput {
+  Vector7 tau = Vector7::Zero();    ///< commanded joint torque after saturation, N m
+  Vector7 gamma = Vector7::Zero();  ///< observer output, tends to -tau_ext, N m
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();  ///< p_d - p_e on the task rows, m
+  double orientation_error = 0.0;                            ///< geodesic angle of R_d R_e^T, rad
+  Eigen::Vector4d error_quaternion = Eigen::Vector4d(1, 0, 0, 0);     ///< (eta, eps) of R_d R_e^T
+  Vector7 joint_error = Vector7::Zero();                              ///< q_d - q, rad
+  TaskVector task_velocity_error;                                     ///< e_v
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kDof, 1> lambda_error;  ///< e_lambda
+  double task_energy = 0.0;  ///< V without the observer term (0.5 e_v'e_v + 0.5 p'Kp p + 2k(1-eta))
+  bool saturated = false;    ///< some torque hit its effort limit this tick
+  bool dls_active = false;   ///< damped least squares was used this tick
+  bool safe_mode = false;    ///< a non-finite value was seen; holding position under gravity comp.
+};
+
+/// The controller with its observer and integrator state. One instance per run.
+class Controller {
+ public:
+  /// Uses `model` (kept by reference: it must outlive the controller). Throws
+  /// std::invalid_argument.
+  Controller(const RobotModel& model, const ControllerOptions& options);
+
+  /// Starts a run at the measured (q0, dq0): zero integrators, p0 = B(q0) dq0.
+  void Reset(const Vector7& q0, const Vector7& dq0);
+  /// One control tick from the measured state and the reference; returns the torque to hold.
+  const ControllerOutput& Update(const Vector7& q, const Vector7& dq, const Reference& reference);
+
+  const ControllerOptions& options() const { return options_; }
+  const ControllerOutput& output() const { return output_; }
+  /// The model workspace of the last Update (J, B, C, g at the measured state).
+  const ModelData& model_data() const { return data_; }
+  /// The null-space basis Z (7 x r) and Z^# (r x 7) of the last Update.
+  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof>& null_space_basis() const {
+    return z_;
+  }
+  const Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof>& null_space_inverse() const {
+    return z_sharp_;
+  }
+  /// mu_lambda and the analytic Z-dot, dZ#/dt and dLambda/dt of the last Update (for tests).
+  struct NullSpaceTerms {
+    Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_dot;
+    Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_dot;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof> lambda_matrix, lambda_dot,
+        mu;
+    Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kMaxTaskRows> j_sharp;
+  };
+  const NullSpaceTerms& null_space_terms() const { return terms_; }
+
+ private:
+  void ComputeNullSpace(const TaskJacobian& j, const TaskJacobian& j_dot);
+  void EnterSafeMode(const Vector7& q, const Vector7& dq);
+
+  const RobotModel& model_;
+  ControllerOptions options_;
+  std::vector<int> rows_;
+  int m_ = 0, r_ = 0;
+  std::array<int, kDof> permutation_{};  // non-free joints first, then the free ones
+  ModelData data_;
+  ControllerOutput output_;
+  Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_;
+  Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_;
+  NullSpaceTerms terms_;
+  // observer state (CONTROL.md 10.6, trapezoidal)
+  bool started_ = false;
+  Vector7 momentum0_, integral_i_, integral_e_, beta_prev_, w_prev_, gamma_prev_, tau_prev_;
+  // safe mode
+  bool safe_mode_ = false;
+  Vector7 hold_q_ = Vector7::Zero();
+};
+
+/// Quaternion (eta >= 0) of R_d R_e^T by the matrix route; its vector part, in the world frame,
+/// turns the tool frame towards the desired one (CONTROL.md 2.1).
+Eigen::Quaterniond OrientationErrorQuaternion(const Eigen::Matrix3d& rd, const Eigen::Matrix3d& re);
+
+/// Geodesic angle (rad) of the rotation R_a R_b^T, 2 atan2(|eps|, |eta|).
+double GeodesicAngle(const Eigen::Matrix3d& ra, const Eigen::Matrix3d& rb);
+
+/// Picks r = 7 - m free joints maximising the smallest sigma_min(J_a) over the sampled path q_d(t).
+std::vector<int> ChooseFreeJoints(const RobotModel& model, const TaskSelection& task,
+                                  const std::vector<Vector7>& path);
+
+/// Slowest decay rate (1/s) of the linearised task/observer loop (CONTROL.md 10.9) at q.
+double SlowestTaskRate(const RobotModel& model, const TaskSelection& task,
+                       const ControllerGains& gains, const Vector7& q);
+
+/// Smallest K_gamma from 1e2, 1e3, ..., 1e9 whose slowest rate (1/s) at every q of `path` is >=
+/// min_rate; the default 4.5 is 90 % of the orientation loop's own D_o / 2 = 5 1/s.
+double ChooseKgamma(const RobotModel& model, const TaskSelection& task, ControllerGains gains,
+                    const std::vector<Vector7>& path, double min_rate = 4.5);
+
+}  // namespace hrisim::control

@@ -1,0 +1,47 @@
+// Offline closed-loop inverse kinematics (CONTROL.md 11.4): a table of q_d, dq_d, ddq_d consistent
+// with the task trajectory, interpolated with cubic Hermite polynomials at run time.
+#pragma once
+
+#include <vector>
+
+#include "hrisim/control/controller.h"
+#include "hrisim/control/planner.h"
+#include "hrisim/control/robot_model.h"
+
+namespace hrisim::control {
+
+/// Settings of the offline CLIK integration.
+struct ClikOptions {
+  double step = 1e-3;          ///< RK4 step and table spacing, s
+  double gain = 50.0;          ///< K_c, 1/s
+  double max_residual = 1e-4;  ///< task residual (m or rad) above which the path is out of reach
+  double singular_epsilon = 0.02;  ///< sigma_min of J below which the pseudo-inverse is damped
+};
+
+/// q_d(t), dq_d(t), ddq_d(t) sampled along a pose trajectory.
+class JointTrajectory {
+ public:
+  /// Integrates CLIK from q0 over [0, duration]; throws PlannerError when the path is out of reach
+  /// (task residual above options.max_residual) or leaves the joint limits, naming the time.
+  static JointTrajectory Generate(const RobotModel& model, const TaskSelection& task,
+                                  const PoseTrajectory& trajectory, const Vector7& q0,
+                                  double duration, const ClikOptions& options = {});
+  /// Interpolated q_d (rad), dq_d (rad/s) and ddq_d (rad/s^2) at time t (held outside the table).
+  void Evaluate(double t, Vector7& q, Vector7& dq, Vector7& ddq) const;
+  /// Largest task residual |task(q_d(t)) - desired| over the table (m and rad mixed, max norm).
+  double max_residual() const { return max_residual_; }
+  /// Samples of q_d every `spacing` seconds (for choosing the free joints, K_gamma).
+  std::vector<Vector7> Sample(double spacing) const;
+  double duration() const { return step_ * static_cast<double>(q_.size() - 1); }
+
+ private:
+  double step_ = 1e-3;
+  double max_residual_ = 0.0;
+  std::vector<Vector7> q_, dq_, ddq_;
+};
+
+/// Task error e_t = [S_p (p_d - p); eps of R_d R^T] of configuration q against a pose reference.
+TaskVector TaskError(const RobotModel& model, ModelData& data, const TaskSelection& task,
+                     const Vector7& q, const PoseReference& reference);
+
+}  // namespace hrisim::control

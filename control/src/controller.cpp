@@ -1,0 +1,399 @@
+// The paper's controller, CONTROL.md section 7bis, with the corrections of its section 0.
+#include "hrisim/control/controller.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace hrisim::control {
+namespace {
+
+using TaskMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kMaxTaskRows>;
+using NullMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof>;
+using NullVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kDof, 1>;
+
+TaskJacobian SelectRows(const Matrix6x7& full, const std::vector<int>& rows) {
+  TaskJacobian out(static_cast<int>(rows.size()), kDof);
+  for (std::size_t i = 0; i < rows.size(); ++i) out.row(static_cast<int>(i)) = full.row(rows[i]);
+  return out;
+}
+
+TaskVector SelectRows(const Vector6& full, const std::vector<int>& rows) {
+  TaskVector out(static_cast<int>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) out[static_cast<int>(i)] = full[rows[i]];
+  return out;
+}
+
+// Diagonal of K_v: kp per selected position axis, ko for angular rows.
+TaskVector StiffnessDiagonal(const ControllerGains& gains, const std::vector<int>& rows) {
+  TaskVector k(static_cast<int>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    k[static_cast<int>(i)] = rows[i] < 3 ? gains.kp[rows[i]] : gains.ko;
+  }
+  return k;
+}
+
+TaskVector DampingDiagonal(const ControllerGains& gains, const std::vector<int>& rows) {
+  if (gains.dv.size() == static_cast<int>(rows.size())) return gains.dv;
+  TaskVector d(static_cast<int>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) d[static_cast<int>(i)] = rows[i] < 3 ? 20.0 : 10.0;
+  return d;
+}
+
+}  // namespace
+
+Eigen::Quaterniond OrientationErrorQuaternion(const Eigen::Matrix3d& rd,
+                                              const Eigen::Matrix3d& re) {
+  Eigen::Quaterniond e(Eigen::Matrix3d(rd * re.transpose()));
+  if (e.w() < 0.0) e.coeffs() *= -1.0;
+  return e;
+}
+
+int TaskSelection::rows() const {
+  return static_cast<int>(position[0]) + position[1] + position[2] + (orientation ? 3 : 0);
+}
+
+std::vector<int> TaskSelection::row_indices() const {
+  std::vector<int> rows;
+  for (int i = 0; i < 3; ++i) {
+    if (position[i]) rows.push_back(i);
+  }
+  if (orientation) {
+    for (int i = 3; i < 6; ++i) rows.push_back(i);
+  }
+  return rows;
+}
+
+double GeodesicAngle(const Eigen::Matrix3d& ra, const Eigen::Matrix3d& rb) {
+  const Eigen::Quaterniond e(Eigen::Matrix3d(ra * rb.transpose()));
+  return 2.0 * std::atan2(e.vec().norm(), std::abs(e.w()));
+}
+
+Controller::Controller(const RobotModel& model, const ControllerOptions& options)
+    : model_(model), options_(options), rows_(options.task.row_indices()) {
+  m_ = static_cast<int>(rows_.size());
+  r_ = kDof - m_;
+  if (m_ < 1) throw std::invalid_argument("task: at least one row is needed");
+  if (!(options.period > 0.0) || !std::isfinite(options.period)) {
+    throw std::invalid_argument("control period must be > 0");
+  }
+  const ControllerGains& g = options.gains;
+  if (!(g.kp.minCoeff() > 0.0) || !(g.ko > 0.0) || !(g.ki > 0.0) || !(g.kgamma > 0.0) ||
+      !(g.kq >= 0.0) || !(g.dq >= 0.0) || !(g.dlambda > 0.0)) {
+    throw std::invalid_argument("controller gains: kp, ko, ki, kgamma, dlambda > 0; kq, dq >= 0");
+  }
+  if (g.dv.size() != 0 && g.dv.size() != m_) {
+    throw std::invalid_argument("controller.Dv: expected one value per task row");
+  }
+  std::vector<int> free = options.free_joints;
+  if (free.empty()) {
+    for (int j = m_; j < kDof; ++j) free.push_back(j);
+  }
+  if (static_cast<int>(free.size()) != r_) {
+    throw std::invalid_argument("free_joints: expected " + std::to_string(r_) + " joints");
+  }
+  std::array<bool, kDof> is_free{};
+  for (int j : free) {
+    if (j < 0 || j >= kDof || is_free[j]) throw std::invalid_argument("free_joints: bad index");
+    is_free[j] = true;
+  }
+  int k = 0;
+  for (int j = 0; j < kDof; ++j) {
+    if (!is_free[j]) permutation_[k++] = j;
+  }
+  for (int j = 0; j < kDof; ++j) {
+    if (is_free[j]) permutation_[k++] = j;
+  }
+  options_.free_joints = free;
+  Reset(Vector7::Zero(), Vector7::Zero());
+}
+
+void Controller::Reset(const Vector7& q0, const Vector7& dq0) {
+  ComputeMassMatrix(model_, data_, q0);
+  momentum0_ = data_.mass_matrix * dq0;
+  integral_i_.setZero();
+  integral_e_.setZero();
+  beta_prev_.setZero();
+  w_prev_.setZero();
+  gamma_prev_.setZero();
+  tau_prev_.setZero();
+  started_ = false;
+  safe_mode_ = false;
+  output_ = ControllerOutput();
+}
+
+void Controller::ComputeNullSpace(const TaskJacobian& j, const TaskJacobian& j_dot) {
+  const Matrix7& b = data_.mass_matrix;
+  TaskMatrix ja(m_, m_);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kDof> jb(m_, r_);
+  for (int c = 0; c < m_; ++c) ja.col(c) = j.col(permutation_[c]);
+  for (int c = 0; c < r_; ++c) jb.col(c) = j.col(permutation_[m_ + c]);
+  const Eigen::PartialPivLU<TaskMatrix> ja_lu(ja);
+  const auto x = ja_lu.solve(jb).eval();
+  z_.setZero(kDof, r_);
+  for (int c = 0; c < m_; ++c) z_.row(permutation_[c]) = -x.row(c);
+  for (int c = 0; c < r_; ++c) z_(permutation_[m_ + c], c) = 1.0;
+  const auto jdz = (j_dot * z_).eval();
+  const auto xd = ja_lu.solve(jdz).eval();
+  terms_.z_dot.setZero(kDof, r_);
+  for (int c = 0; c < m_; ++c) terms_.z_dot.row(permutation_[c]) = -xd.row(c);
+
+  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> bz = b * z_;
+  terms_.lambda_matrix = z_.transpose() * bz;
+  const Eigen::LLT<NullMatrix> lambda_llt(terms_.lambda_matrix);
+  z_sharp_ = lambda_llt.solve(bz.transpose());
+  const Matrix7 b_dot = data_.coriolis_matrix + data_.coriolis_matrix.transpose();
+  terms_.lambda_dot =
+      terms_.z_dot.transpose() * bz + z_.transpose() * b_dot * z_ + bz.transpose() * terms_.z_dot;
+  terms_.z_sharp_dot = lambda_llt.solve(terms_.z_dot.transpose() * b + z_.transpose() * b_dot -
+                                        terms_.lambda_dot * z_sharp_);
+  terms_.mu = z_.transpose() * (data_.coriolis_matrix * z_ + b * terms_.z_dot);
+}
+
+void Controller::EnterSafeMode(const Vector7& q, const Vector7& dq) {
+  if (!safe_mode_) {
+    safe_mode_ = true;
+    hold_q_ = q.allFinite() ? q : Vector7::Zero();
+  }
+  output_.safe_mode = true;
+  if (!q.allFinite() || !dq.allFinite()) {
+    output_.tau.setZero();  // nothing sensible can be computed from a non-finite measurement
+  } else {
+    ComputeGravity(model_, data_, q);
+    output_.tau = data_.gravity_torque + options_.safe_mode_stiffness * (hold_q_ - q) -
+                  options_.safe_mode_damping * dq;
+    if (!output_.tau.allFinite()) output_.tau.setZero();
+  }
+  const Vector7 limit = model_.effort_limits();
+  output_.saturated = (output_.tau.cwiseAbs().array() > limit.array()).any();
+  output_.tau = output_.tau.cwiseMax(-limit).cwiseMin(limit);
+  tau_prev_ = output_.tau;
+}
+
+const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
+                                           const Reference& reference) {
+  const PoseReference& pose = reference.pose;
+  const bool finite_input =
+      q.allFinite() && dq.allFinite() && reference.q.allFinite() && reference.dq.allFinite() &&
+      reference.ddq.allFinite() && pose.position.allFinite() && pose.velocity.allFinite() &&
+      pose.acceleration.allFinite() && pose.rotation.allFinite() &&
+      pose.angular_velocity.allFinite() && pose.angular_acceleration.allFinite();
+  if (safe_mode_ || !finite_input) {
+    EnterSafeMode(q, dq);
+    return output_;
+  }
+  const ControllerGains& gains = options_.gains;
+  const double dt = options_.period;
+
+  UpdateModel(model_, data_, q, dq);
+  const Eigen::LLT<Matrix7> b_llt(data_.mass_matrix);
+  const bool tool_rows = options_.orientation_rows_in_tool_frame && options_.task.orientation;
+  Matrix6x7 j_full = data_.tip_jacobian, j_dot_full = data_.tip_jacobian_dot;
+  const Eigen::Matrix3d& re = data_.tip_pose_world.linear();
+  const Eigen::Vector3d omega_e = data_.tip_twist.tail<3>();
+  if (tool_rows) {  // J_o^e = R_e^T J_o, dJ_o^e = R_e^T (dJ_o - S(w_e) J_o)
+    j_full.bottomRows<3>() = re.transpose() * data_.tip_jacobian.bottomRows<3>();
+    for (int c = 0; c < kDof; ++c) {
+      j_dot_full.col(c).tail<3>() =
+          re.transpose() * (data_.tip_jacobian_dot.col(c).tail<3>() -
+                            omega_e.cross(Eigen::Vector3d(data_.tip_jacobian.col(c).tail<3>())));
+    }
+  }
+  const TaskJacobian j = SelectRows(j_full, rows_);
+  const TaskJacobian j_dot = SelectRows(j_dot_full, rows_);
+
+  // Errors (CONTROL.md 2 and 3).
+  const Eigen::Vector3d pe = data_.tip_pose_world.translation();
+  const Eigen::Quaterniond error_q = OrientationErrorQuaternion(pose.rotation, re);
+  Eigen::Vector3d eps = error_q.vec();
+  if (options_.paper_orientation_sign) {
+    // The printed paper: vector part of the quaternion of R_d^T R_e, used with +K_o (unstable).
+    Eigen::Quaterniond printed(Eigen::Matrix3d(pose.rotation.transpose() * re));
+    if (printed.w() < 0.0) printed.coeffs() *= -1.0;
+    eps = printed.vec();
+  }
+  output_.error_quaternion << error_q.w(), error_q.x(), error_q.y(), error_q.z();
+  output_.orientation_error = 2.0 * std::atan2(error_q.vec().norm(), std::abs(error_q.w()));
+  output_.position_error = pose.position - pe;
+  Vector6 pose_error, desired_twist, desired_acceleration;
+  pose_error << output_.position_error, eps;
+  desired_twist << pose.velocity, pose.angular_velocity;
+  desired_acceleration << pose.acceleration, pose.angular_acceleration;
+  if (tool_rows) {  // eps^e = R_e^T eps, w^e = R_e^T w_d, dv_d = R_e^T (dw_d - S(w_e) w_d)
+    pose_error.tail<3>() = re.transpose() * eps;
+    desired_twist.tail<3>() = re.transpose() * pose.angular_velocity;
+    desired_acceleration.tail<3>() =
+        re.transpose() * (pose.angular_acceleration - omega_e.cross(pose.angular_velocity));
+  }
+  const TaskVector e_t = SelectRows(pose_error, rows_);
+  const TaskVector e_v = SelectRows(desired_twist, rows_) - j * dq;
+  const TaskVector dv_d = SelectRows(desired_acceleration, rows_);
+  const TaskVector kv = StiffnessDiagonal(gains, rows_);
+  const TaskVector dv = DampingDiagonal(gains, rows_);
+  output_.task_velocity_error = e_v;
+  double position_energy = 0.0;
+  for (int i = 0; i < m_; ++i) {
+    if (rows_[i] < 3) position_energy += 0.5 * kv[i] * e_t[i] * e_t[i];
+  }
+  output_.task_energy = 0.5 * e_v.squaredNorm() + position_energy +
+                        (options_.task.orientation ? 2.0 * gains.ko * (1.0 - error_q.w()) : 0.0);
+
+  // Momentum observer, trapezoidal discretisation (CONTROL.md 10.6).
+  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kMaxTaskRows> b_inv_jt =
+      b_llt.solve(j.transpose());
+  const Vector7 beta = data_.coriolis_matrix.transpose() * dq - data_.gravity_torque;
+  const Vector7 w = b_inv_jt * e_v;
+  const Vector7 momentum = data_.mass_matrix * dq;
+  Vector7 gamma;
+  if (!started_) {
+    gamma = gains.ki * (momentum - momentum0_);
+    started_ = true;
+  } else {
+    integral_e_ += 0.5 * dt * (w_prev_ + w);
+    const Vector7 predicted =
+        integral_i_ + dt * tau_prev_ + 0.5 * dt * (beta_prev_ + beta) + 0.5 * dt * gamma_prev_;
+    gamma = (gains.ki * (momentum - momentum0_ - predicted) - integral_e_ / gains.kgamma) /
+            (1.0 + 0.5 * dt * gains.ki);
+    integral_i_ = predicted + 0.5 * dt * gamma;
+  }
+  output_.gamma = gamma;
+
+  // Task-space law (9).
+  const TaskVector u_v =
+      dv_d + dv.cwiseProduct(e_v) + kv.cwiseProduct(e_t) - b_inv_jt.transpose() * gamma;
+
+  // Dynamically consistent inverse, damped near singularities (10.3).
+  TaskMatrix a = j * b_inv_jt;
+  const TaskMatrix jjt = j * j.transpose();
+  const double sigma_min_sq =
+      Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
+  const double sigma_min = std::sqrt(std::max(0.0, sigma_min_sq));
+  output_.dls_active = sigma_min < options_.dls_epsilon;
+  if (output_.dls_active) {
+    const double lambda_max =
+        Eigen::SelfAdjointEigenSolver<TaskMatrix>(a, Eigen::EigenvaluesOnly).eigenvalues()[m_ - 1];
+    const double ratio = sigma_min / options_.dls_epsilon;
+    a.diagonal().array() += options_.dls_rho_max_ratio * lambda_max * (1.0 - ratio * ratio);
+  }
+  terms_.j_sharp = b_inv_jt * a.llt().solve(TaskMatrix::Identity(m_, m_));
+
+  // Null space (13).
+  ComputeNullSpace(j, j_dot);
+  const NullVector lambda = z_sharp_ * dq;
+  const NullVector lambda_d = z_sharp_ * reference.dq;
+  const NullVector dlambda_d = terms_.z_sharp_dot * reference.dq + z_sharp_ * reference.ddq;
+  const NullVector e_lambda = lambda_d - lambda;
+  const Vector7 e_q = reference.q - q;
+  const Vector7 de_q = reference.dq - dq;
+  output_.joint_error = e_q;
+  output_.lambda_error = e_lambda;
+  NullMatrix mu_d = terms_.mu;
+  mu_d.diagonal().array() += gains.dlambda;
+  const NullVector u_lambda =
+      dlambda_d + terms_.lambda_matrix.llt().solve(
+                      mu_d * e_lambda + z_.transpose() * (gains.kq * e_q + gains.dq * de_q));
+
+  const Vector7 u_q =
+      terms_.j_sharp * (u_v - j_dot * dq) + z_ * (u_lambda - terms_.z_sharp_dot * dq);
+  Vector7 tau = data_.mass_matrix * u_q + data_.coriolis_torque + data_.gravity_torque;
+
+  if (!tau.allFinite() || !gamma.allFinite()) {
+    EnterSafeMode(q, dq);
+    return output_;
+  }
+  const Vector7 limit = model_.effort_limits();
+  output_.saturated = (tau.cwiseAbs().array() > limit.array()).any();
+  tau = tau.cwiseMax(-limit).cwiseMin(limit);
+  output_.tau = tau;
+  output_.safe_mode = false;
+  tau_prev_ = tau;
+  beta_prev_ = beta;
+  w_prev_ = w;
+  gamma_prev_ = gamma;
+  return output_;
+}
+
+std::vector<int> ChooseFreeJoints(const RobotModel& model, const TaskSelection& task,
+                                  const std::vector<Vector7>& path) {
+  const std::vector<int> rows = task.row_indices();
+  const int m = static_cast<int>(rows.size());
+  const int r = kDof - m;
+  ModelData data;
+  std::vector<TaskJacobian> jacobians;
+  for (const Vector7& q : path)
+    jacobians.push_back(SelectRows(ComputeTipJacobian(model, data, q), rows));
+  double best = -1.0;
+  std::vector<int> best_free;
+  for (unsigned mask = 0; mask < (1u << kDof); ++mask) {
+    if (std::popcount(mask) != r) continue;
+    double worst = std::numeric_limits<double>::infinity();
+    for (const TaskJacobian& j : jacobians) {
+      TaskMatrix ja(m, m);
+      int c = 0;
+      for (int col = 0; col < kDof; ++col) {
+        if (!(mask & (1u << col))) ja.col(c++) = j.col(col);
+      }
+      const double sigma = Eigen::JacobiSVD<TaskMatrix>(ja).singularValues()[m - 1];
+      worst = std::min(worst, sigma);
+    }
+    if (worst > best) {
+      best = worst;
+      best_free.clear();
+      for (int col = 0; col < kDof; ++col) {
+        if (mask & (1u << col)) best_free.push_back(col);
+      }
+    }
+  }
+  return best_free;
+}
+
+double SlowestTaskRate(const RobotModel& model, const TaskSelection& task,
+                       const ControllerGains& gains, const Vector7& q) {
+  const std::vector<int> rows = task.row_indices();
+  const int m = static_cast<int>(rows.size());
+  ModelData data;
+  const TaskJacobian j = SelectRows(ComputeTipJacobian(model, data, q), rows);
+  ComputeMassMatrix(model, data, q);
+  const Eigen::LLT<Matrix7> llt(data.mass_matrix);
+  const Eigen::MatrixXd b_inv_jt = llt.solve(Eigen::MatrixXd(j.transpose()));
+  const TaskVector kv = StiffnessDiagonal(gains, rows);
+  const TaskVector dv = DampingDiagonal(gains, rows);
+  const int n = 2 * m + kDof;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < m; ++i) {
+    a(i, m + i) = rows[i] < 3 ? 1.0 : 0.5;  // H
+    a(m + i, i) = -kv[i];
+    a(m + i, m + i) = -dv[i];
+  }
+  a.block(m, 2 * m, m, kDof) = b_inv_jt.transpose();
+  a.block(2 * m, m, kDof, m) = -b_inv_jt / gains.kgamma;
+  a.block(2 * m, 2 * m, kDof, kDof) = -gains.ki * Eigen::MatrixXd::Identity(kDof, kDof);
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues();
+  double slowest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) slowest = std::min(slowest, -eig[i].real());
+  return slowest;
+}
+
+double ChooseKgamma(const RobotModel& model, const TaskSelection& task, ControllerGains gains,
+                    const std::vector<Vector7>& path, double min_rate) {
+  for (double k = 1e2; k <= 1e9 * 1.0001; k *= 10.0) {
+    gains.kgamma = k;
+    bool ok = true;
+    for (const Vector7& q : path) {
+      if (SlowestTaskRate(model, task, gains, q) < min_rate) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) return k;
+  }
+  return 1e9;
+}
+
+}  // namespace hrisim::control

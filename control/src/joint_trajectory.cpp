@@ -1,0 +1,151 @@
+#include "hrisim/control/joint_trajectory.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+
+namespace hrisim::control {
+
+TaskVector TaskError(const RobotModel& model, ModelData& data, const TaskSelection& task,
+                     const Vector7& q, const PoseReference& reference) {
+  ForwardKinematics(model, data, q);
+  Eigen::Quaterniond e(
+      Eigen::Matrix3d(reference.rotation * data.tip_pose_world.linear().transpose()));
+  if (e.w() < 0.0) e.coeffs() *= -1.0;
+  Vector6 full;
+  full << reference.position - data.tip_pose_world.translation(), e.vec();
+  const std::vector<int> rows = task.row_indices();
+  TaskVector out(static_cast<int>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) out[static_cast<int>(i)] = full[rows[i]];
+  return out;
+}
+
+namespace {
+
+using TaskMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kMaxTaskRows>;
+
+// CLIK right-hand side: dq = J^+ (v_d + K_c e_t), with a damped pseudo-inverse near singularities.
+Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelection& task,
+                     const std::vector<int>& rows, const Vector7& q, const PoseReference& ref,
+                     const ClikOptions& options, double* residual) {
+  const TaskVector e_t = TaskError(model, data, task, q, ref);
+  if (residual != nullptr) *residual = e_t.cwiseAbs().maxCoeff();
+  const Matrix6x7& full = ComputeTipJacobian(model, data, q);
+  TaskJacobian j(static_cast<int>(rows.size()), kDof);
+  Vector6 twist;
+  twist << ref.velocity, ref.angular_velocity;
+  TaskVector v_d(static_cast<int>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    j.row(static_cast<int>(i)) = full.row(rows[i]);
+    v_d[static_cast<int>(i)] = twist[rows[i]];
+  }
+  TaskMatrix jjt = j * j.transpose();
+  const double sigma_min_sq =
+      Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
+  const double eps = options.singular_epsilon;
+  if (sigma_min_sq < eps * eps) jjt.diagonal().array() += eps * eps - sigma_min_sq;
+  return j.transpose() * jjt.llt().solve(v_d + options.gain * e_t);
+}
+
+}  // namespace
+
+JointTrajectory JointTrajectory::Generate(const RobotModel& model, const TaskSelection& task,
+                                          const PoseTrajectory& trajectory, const Vector7& q0,
+                                          double duration, const ClikOptions& options) {
+  if (!(duration > 0.0) || !(options.step > 0.0)) {
+    throw PlannerError("IK: duration and step must be > 0");
+  }
+  const std::vector<int> rows = task.row_indices();
+  ModelData data;
+  JointTrajectory table;
+  table.step_ = options.step;
+  const int steps = static_cast<int>(std::ceil(duration / options.step - 1e-9));
+  table.q_.reserve(steps + 1);
+  table.dq_.reserve(steps + 1);
+  const Vector7 lower = model.lower_limits(), upper = model.upper_limits();
+  Vector7 q = q0;
+  const double h = options.step;
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * h;
+    double residual = 0.0;
+    const Vector7 k1 =
+        ClikVelocity(model, data, task, rows, q, trajectory.Evaluate(t), options, &residual);
+    table.max_residual_ = std::max(table.max_residual_, residual);
+    if (residual > options.max_residual || !q.allFinite()) {
+      std::ostringstream msg;
+      msg << "trajectory out of reach at t = " << t << " s: the inverse kinematics leaves a task "
+          << "residual of " << residual << " (limit " << options.max_residual << ")";
+      throw PlannerError(msg.str());
+    }
+    for (int i = 0; i < kDof; ++i) {
+      if (q[i] < lower[i] || q[i] > upper[i]) {
+        std::ostringstream msg;
+        msg << "trajectory out of reach at t = " << t << " s: q_d of " << model.joints()[i].name
+            << " = " << q[i] << " rad leaves its limits [" << lower[i] << ", " << upper[i] << "]";
+        throw PlannerError(msg.str());
+      }
+    }
+    table.q_.push_back(q);
+    table.dq_.push_back(k1);
+    if (k == steps) break;
+    const PoseReference mid = trajectory.Evaluate(t + 0.5 * h);
+    const Vector7 k2 =
+        ClikVelocity(model, data, task, rows, q + 0.5 * h * k1, mid, options, nullptr);
+    const Vector7 k3 =
+        ClikVelocity(model, data, task, rows, q + 0.5 * h * k2, mid, options, nullptr);
+    const Vector7 k4 = ClikVelocity(model, data, task, rows, q + h * k3, trajectory.Evaluate(t + h),
+                                    options, nullptr);
+    q += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  // ddq_d by central differences of dq_d (one-sided at the ends).
+  const std::size_t n = table.dq_.size();
+  table.ddq_.assign(n, Vector7::Zero());
+  for (std::size_t k = 0; k < n; ++k) {
+    if (n < 2) break;
+    const std::size_t lo = k == 0 ? 0 : k - 1;
+    const std::size_t hi = k + 1 < n ? k + 1 : n - 1;
+    table.ddq_[k] = (table.dq_[hi] - table.dq_[lo]) / (h * static_cast<double>(hi - lo));
+  }
+  return table;
+}
+
+void JointTrajectory::Evaluate(double t, Vector7& q, Vector7& dq, Vector7& ddq) const {
+  const std::size_t n = q_.size();
+  if (t <= 0.0 || n < 2) {
+    q = q_.front();
+    dq = dq_.front();
+    ddq = ddq_.front();
+    return;
+  }
+  const double position = t / step_;
+  if (position >= static_cast<double>(n - 1)) {
+    q = q_.back();
+    dq = dq_.back();
+    ddq = ddq_.back();
+    return;
+  }
+  const std::size_t k = static_cast<std::size_t>(position);
+  const double s = position - static_cast<double>(k);
+  const double h = step_;
+  // cubic Hermite on (q, dq) over [t_k, t_k+1]
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2,
+               h11 = s3 - s2;
+  const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -6 * s2 + 6 * s,
+               d11 = 3 * s2 - 2 * s;
+  q = h00 * q_[k] + h10 * h * dq_[k] + h01 * q_[k + 1] + h11 * h * dq_[k + 1];
+  dq = (d00 * q_[k] + d01 * q_[k + 1]) / h + d10 * dq_[k] + d11 * dq_[k + 1];
+  ddq = (1.0 - s) * ddq_[k] + s * ddq_[k + 1];
+}
+
+std::vector<Vector7> JointTrajectory::Sample(double spacing) const {
+  std::vector<Vector7> samples;
+  const std::size_t stride = std::max<std::size_t>(1, static_cast<std::size_t>(spacing / step_));
+  for (std::size_t k = 0; k < q_.size(); k += stride) samples.push_back(q_[k]);
+  if (!q_.empty()) samples.push_back(q_.back());
+  return samples;
+}
+
+}  // namespace hrisim::control

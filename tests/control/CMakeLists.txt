@@ -1,0 +1,4 @@
+hrisim_add_test(controller_test controller_test.cpp)
+target_link_libraries(controller_test PRIVATE hrisim_control)
+hrisim_add_test(planner_test planner_test.cpp)
+target_link_libraries(planner_test PRIVATE hrisim_control)
