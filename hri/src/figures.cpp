@@ -1,0 +1,485 @@
+// Figures of a run (the paper's figures 2 to 4) with gnuplot. log.csv is read once in C++: the
+// columns are found by header name, the push and contact intervals are computed on every row, and
+// the plotted columns, subsampled to at most kMaxPoints rows and converted to the plotted units,
+// are written inline into DIR/figures/figures.gp as a datablock, so gnuplot parses the data once.
+#include "hrisim/hri/figures.h"
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+
+namespace hrisim::hri {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kJoints = 7;
+// At most this many rows per curve reach gnuplot.
+constexpr std::size_t kMaxPoints = 5000;
+constexpr double kPi = 3.14159265358979323846;
+constexpr const char* kPushColor = "#d9d9d9";
+constexpr const char* kContactColor = "#f5b971";
+
+[[noreturn]] void Fail(const std::string& what) {
+  throw std::runtime_error("WriteFigures: " + what);
+}
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '"')) {
+    s.remove_prefix(1);
+  }
+  while (!s.empty() &&
+         (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '"')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+void Split(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    if (comma == std::string_view::npos) {
+      fields.push_back(Trim(line.substr(start)));
+      return;
+    }
+    fields.push_back(Trim(line.substr(start, comma - start)));
+    start = comma + 1;
+  }
+}
+
+bool ParseDouble(std::string_view s, double& value) {
+  if (s.empty()) return false;
+  if (s.front() == '+') s.remove_prefix(1);
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  return ec == std::errc() && end == s.data() + s.size();
+}
+
+// The columns the figures need, in the order of Log::columns.
+std::vector<std::string> RequiredColumns() {
+  std::vector<std::string> names = {"t", "e_p_x", "e_p_y", "e_p_z", "e_o_geodesic"};
+  for (const char* prefix : {"e_q", "gamma", "tau_ext"}) {
+    for (int j = 1; j <= kJoints; ++j) names.push_back(prefix + std::to_string(j));
+  }
+  for (const char* name : {"push_fx", "push_fy", "push_fz", "contact"}) names.push_back(name);
+  return names;
+}
+
+// Indices into Log::columns.
+constexpr int kT = 0;
+constexpr int kEp = 1;      // e_p_x, e_p_y, e_p_z
+constexpr int kEo = 4;      // e_o_geodesic
+constexpr int kEq = 5;      // e_q1..e_q7
+constexpr int kGamma = 12;  // gamma1..gamma7
+constexpr int kTauExt = 19;
+constexpr int kPush = 26;  // push_fx, push_fy, push_fz
+constexpr int kContact = 29;
+
+struct Log {
+  std::vector<std::vector<double>> columns;  // one per RequiredColumns() entry
+  std::size_t rows() const { return columns[kT].size(); }
+};
+
+Log ReadLog(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) Fail(path.string() + ": no such file (is this a run dir?)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path.string() + ": cannot be opened");
+
+  std::string line;
+  if (!std::getline(in, line) || Trim(line).empty()) {
+    Fail(path.string() + ": empty file, expected a header row");
+  }
+  std::vector<std::string_view> fields;
+  Split(line, fields);
+  std::map<std::string, std::size_t, std::less<>> index;
+  for (std::size_t i = 0; i < fields.size(); ++i) index.emplace(std::string(fields[i]), i);
+  const std::size_t width = fields.size();
+
+  const std::vector<std::string> names = RequiredColumns();
+  std::vector<std::size_t> where;
+  std::vector<std::string> missing;
+  for (const std::string& name : names) {
+    const auto it = index.find(name);
+    if (it == index.end()) {
+      missing.push_back(name);
+    } else {
+      where.push_back(it->second);
+    }
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (const std::string& name : missing) list += (list.empty() ? "'" : ", '") + name + "'";
+    Fail(path.string() + ": missing column" + (missing.size() > 1 ? "s " : " ") + list +
+         " in the header row");
+  }
+
+  Log log;
+  log.columns.resize(names.size());
+  std::size_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (Trim(line).empty()) continue;
+    Split(line, fields);
+    if (fields.size() != width) {
+      Fail(path.string() + " line " + std::to_string(line_no) + ": " +
+           std::to_string(fields.size()) + " fields, the header has " + std::to_string(width));
+    }
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      double value = 0.0;
+      if (!ParseDouble(fields[where[k]], value)) {
+        Fail(path.string() + " line " + std::to_string(line_no) + ", column '" + names[k] + "': '" +
+             std::string(fields[where[k]]) + "' is not a number");
+      }
+      if (k == kT && !std::isfinite(value)) {
+        Fail(path.string() + " line " + std::to_string(line_no) + ", column 't': not finite");
+      }
+      log.columns[k].push_back(value);
+    }
+  }
+  if (log.rows() == 0) Fail(path.string() + ": no data rows after the header");
+  return log;
+}
+
+struct Interval {
+  double begin;
+  double end;
+};
+
+// The spans where active[i] holds: from the first active row's t to the t of the row after the
+// last active one (or the last row). Spans closer than merge_gap are merged.
+std::vector<Interval> Intervals(const std::vector<double>& t, const std::vector<bool>& active,
+                                double merge_gap) {
+  std::vector<Interval> spans;
+  const std::size_t n = t.size();
+  std::size_t i = 0;
+  while (i < n) {
+    if (!active[i]) {
+      ++i;
+      continue;
+    }
+    const std::size_t first = i;
+    while (i < n && active[i]) ++i;
+    const Interval span{t[first], i < n ? t[i] : t[n - 1]};
+    if (!spans.empty() && span.begin - spans.back().end <= merge_gap) {
+      spans.back().end = std::max(spans.back().end, span.end);
+    } else {
+      spans.push_back(span);
+    }
+  }
+  return spans;
+}
+
+// A gnuplot string literal: single quotes, no escapes but '' for '.
+std::string GpQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "''";
+    } else if (c == '\n' || c == '\r') {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+void AppendNumber(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "NaN";
+    return;
+  }
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 7);
+  out.append(buf, ec == std::errc() ? end : buf);
+}
+
+std::string Num(double v) {
+  std::string s;
+  AppendNumber(s, v);
+  return s;
+}
+
+// The datablock columns (1-based, as gnuplot counts them).
+constexpr int kDT = 1;
+constexpr int kDEp = 2;       // mm, x y z
+constexpr int kDEo = 5;       // deg
+constexpr int kDEq = 6;       // rad, 7 joints
+constexpr int kDEqNorm = 13;  // rad
+constexpr int kDGamma = 14;   // N m
+constexpr int kDMinusTau = 21;
+constexpr int kDObsErr = 28;  // |gamma + tau_ext|, N m
+constexpr int kDPush = 29;    // N, x y z
+constexpr int kDPushNorm = 32;
+
+std::string DataBlock(const Log& log) {
+  const std::size_t n = log.rows();
+  const std::size_t stride = (n + kMaxPoints - 1) / kMaxPoints;
+  std::string out = "$D << EOD\n";
+  out.reserve(out.size() + (n / stride + 2) * 32 * 11);
+  auto row = [&](std::size_t i) {
+    const auto& c = log.columns;
+    auto put = [&](double v) {
+      AppendNumber(out, v);
+      out += ' ';
+    };
+    put(c[kT][i]);
+    for (int a = 0; a < 3; ++a) put(1000.0 * c[kEp + a][i]);
+    put(c[kEo][i] * 180.0 / kPi);
+    double eq2 = 0.0;
+    for (int j = 0; j < kJoints; ++j) {
+      put(c[kEq + j][i]);
+      eq2 += c[kEq + j][i] * c[kEq + j][i];
+    }
+    put(std::sqrt(eq2));
+    for (int j = 0; j < kJoints; ++j) put(c[kGamma + j][i]);
+    double obs2 = 0.0;
+    for (int j = 0; j < kJoints; ++j) {
+      put(-c[kTauExt + j][i]);
+      const double d = c[kGamma + j][i] + c[kTauExt + j][i];
+      obs2 += d * d;
+    }
+    put(std::sqrt(obs2));
+    double f2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      put(c[kPush + a][i]);
+      f2 += c[kPush + a][i] * c[kPush + a][i];
+    }
+    AppendNumber(out, std::sqrt(f2));
+    out += '\n';
+  };
+  for (std::size_t i = 0; i < n; i += stride) row(i);
+  if ((n - 1) % stride != 0) row(n - 1);
+  out += "EOD\n";
+  return out;
+}
+
+std::string Using(int x, int y) {
+  return "$D using " + std::to_string(x) + ":" + std::to_string(y);
+}
+
+// Sets the terminal for one figure: pngcairo where gnuplot has it, else the libgd png terminal.
+std::string Terminal(int width, int height, const fs::path& output) {
+  const std::string size = "size " + std::to_string(width) + "," + std::to_string(height);
+  return "if (cairo) {\n  set terminal pngcairo " + size +
+         " enhanced font 'DejaVu Sans,11' linewidth 1.3\n} else {\n  set terminal png " + size +
+         " truecolor enhanced font 'DejaVuSans,10' linewidth 1.3\n}\nset output " +
+         GpQuote(output.string()) + "\n";
+}
+
+std::string Title(const FigureOptions& options, const std::string& what) {
+  return "set title " + GpQuote(options.title.empty() ? what : options.title + ": " + what) +
+         " noenhanced\n";
+}
+
+}  // namespace
+
+std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOptions& options) {
+  const fs::path dir(run_dir);
+  const fs::path log_path = dir / "log.csv";
+  const Log log = ReadLog(log_path);
+  const std::size_t n = log.rows();
+  const std::vector<double>& t = log.columns[kT];
+
+  // Push and contact intervals on every row.
+  double t0 = *std::min_element(t.begin(), t.end());
+  double t1 = *std::max_element(t.begin(), t.end());
+  if (!(t1 > t0)) t1 = t0 + 1.0;
+  const double merge_gap = 1e-3 * (t1 - t0);
+  std::vector<bool> pushing(n), touching(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double fx = log.columns[kPush][i];
+    const double fy = log.columns[kPush + 1][i];
+    const double fz = log.columns[kPush + 2][i];
+    pushing[i] = std::sqrt(fx * fx + fy * fy + fz * fz) > 0.0;
+    touching[i] = log.columns[kContact][i] != 0.0 && !std::isnan(log.columns[kContact][i]);
+  }
+  const std::vector<Interval> pushes = Intervals(t, pushing, merge_gap);
+  const std::vector<Interval> contacts = Intervals(t, touching, merge_gap);
+
+  const fs::path fig_dir = dir / "figures";
+  std::error_code ec;
+  fs::create_directories(fig_dir, ec);
+  if (ec || !fs::is_directory(fig_dir)) {
+    Fail(fig_dir.string() + ": cannot create the directory (" + ec.message() + ")");
+  }
+  const std::vector<std::string> names = {"position_error.png", "orientation_error.png",
+                                          "joint_error.png", "observer.png", "push_force.png"};
+  std::vector<std::string> outputs;
+  for (const std::string& name : names) {
+    outputs.push_back((fig_dir / name).string());
+    fs::remove(outputs.back(), ec);
+  }
+
+  std::ostringstream gp;
+  gp << "# Drawn by hrisim::hri::WriteFigures from " << log_path.string() << " (" << n
+     << " rows; push intervals grey, contact intervals orange).\n"
+     << "# Columns of $D: t(s) e_p_x e_p_y e_p_z (mm) e_o (deg) e_q1..7 |e_q| (rad) gamma1..7\n"
+     << "# -tau_ext1..7 |gamma+tau_ext| (N m) push_fx push_fy push_fz |push| (N).\n"
+     << DataBlock(log) << "set encoding utf8\ncairo = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0\n"
+     << "set linetype 1 lc rgb '#1f77b4' lw 1\nset linetype 2 lc rgb '#d62728' lw 1\n"
+     << "set linetype 3 lc rgb '#2ca02c' lw 1\nset linetype 4 lc rgb '#ff7f0e' lw 1\n"
+     << "set linetype 5 lc rgb '#9467bd' lw 1\nset linetype 6 lc rgb '#8c564b' lw 1\n"
+     << "set linetype 7 lc rgb '#e377c2' lw 1\nset linetype 8 lc rgb '#17becf' lw 1\n"
+     << "set xrange [" << Num(t0) << ":" << Num(t1) << "]\n"
+     << "set xlabel 't (s)'\nset grid xtics ytics lc rgb '#b4b4b4' lw 0.6 dt 2\n"
+     << "set mxtics\nset mytics\nset format y '%g'\nset border lw 1\nset tics out nomirror\n"
+     << "set key top right opaque box lc rgb '#a0a0a0' samplen 2.5 spacing 1.1\n";
+  int object = 1;
+  for (const Interval& s : pushes) {
+    gp << "set object " << object++ << " rect from " << Num(s.begin) << ", graph 0 to "
+       << Num(s.end) << ", graph 1 behind fillcolor rgb '" << kPushColor
+       << "' fillstyle solid 1.0 noborder\n";
+  }
+  for (const Interval& s : contacts) {
+    gp << "set object " << object++ << " rect from " << Num(s.begin) << ", graph 0 to "
+       << Num(s.end) << ", graph 1 behind fillcolor rgb '" << kContactColor
+       << "' fillstyle transparent solid 0.45 noborder\n";
+  }
+  // Key entries for the shading (a function that is never defined draws only its key sample).
+  std::string shade_keys;
+  if (!pushes.empty()) {
+    shade_keys += ", NaN with boxes fillcolor rgb '" + std::string(kPushColor) +
+                  "' fillstyle solid 1.0 noborder title 'push'";
+  }
+  if (!contacts.empty()) {
+    shade_keys += ", NaN with boxes fillcolor rgb '" + std::string(kContactColor) +
+                  "' fillstyle transparent solid 0.45 noborder title 'contact'";
+  }
+
+  // 1. Planar position error (paper fig. 2a/3a/4a): the constrained rows.
+  {
+    const char* axis[3] = {"x", "y", "z"};
+    std::string rows, curves;
+    for (int a = 0; a < 3; ++a) {
+      if (!options.position_rows[a]) continue;
+      rows += std::string(rows.empty() ? "" : ", ") + axis[a];
+      curves += std::string(curves.empty() ? "" : ", ") + Using(kDT, kDEp + a) + " with lines lt " +
+                std::to_string(a + 1) + " lw 1.5 title 'e_{p," + axis[a] + "}'";
+    }
+    std::string what = "position error, constrained rows " + rows;
+    if (curves.empty()) {  // nothing constrained: show all three, say so
+      what = "position error (no position row constrained)";
+      for (int a = 0; a < 3; ++a) {
+        curves += std::string(curves.empty() ? "" : ", ") + Using(kDT, kDEp + a) +
+                  " with lines lt " + std::to_string(a + 1) + " lw 1.5 title 'e_{p," + axis[a] +
+                  "}'";
+      }
+    }
+    gp << Terminal(1000, 600, outputs[0]) << Title(options, what)
+       << "set ylabel 'position error p_d - p (mm)'\nplot " << curves << shade_keys << "\n";
+  }
+  // 2. Geodesic orientation error.
+  gp << Terminal(1000, 600, outputs[1])
+     << Title(options, "orientation error (geodesic distance of R_d and R)")
+     << "set ylabel 'orientation error e_o (deg)'\nplot " << Using(kDT, kDEo)
+     << " with lines lt 1 lw 1.5 title 'e_o'" << shade_keys << "\n";
+  // 3. Joint error, one line per joint and the norm.
+  {
+    gp << Terminal(1000, 600, outputs[2]) << Title(options, "joint error e_q = q_d - q")
+       << "set ylabel 'joint error e_q (rad)'\nplot ";
+    for (int j = 0; j < kJoints; ++j) {
+      gp << Using(kDT, kDEq + j) << " with lines lt " << j + 1 << " lw 1.2 title 'e_{q" << j + 1
+         << "}', ";
+    }
+    gp << Using(kDT, kDEqNorm) << " with lines lc rgb 'black' lw 2.2 title '||e_q||'" << shade_keys
+       << "\n";
+  }
+  // 4. Observer output against the ground truth, per joint (paper fig. 2d), and the error norm.
+  {
+    gp << Terminal(1200, 1100, outputs[3]) << "unset title\n"
+       << "set multiplot layout 4,2 rowsfirst title "
+       << GpQuote((options.title.empty() ? std::string() : options.title + ": ") +
+                  "momentum observer output γ_i against the ground truth −τ_ext,i")
+       << " noenhanced font ',13'\n"
+       << "set key top right opaque box samplen 2 spacing 1.0 font ',9'\n"
+       << "set lmargin 10\nset rmargin 2\nset tmargin 1.5\nset bmargin 3\n";
+    for (int j = 0; j < kJoints; ++j) {
+      gp << "set ylabel 'joint " << j + 1 << " (N m)'\n";
+      gp << (j == 0 ? "set key\n" : "unset key\n");
+      gp << (j >= 6 ? "set xlabel 't (s)'\nset bmargin 4\n" : "set xlabel ''\n");
+      gp << "plot " << Using(kDT, kDGamma + j) << " with lines lt 1 lw 1.5 title 'γ_i', "
+         << Using(kDT, kDMinusTau + j) << " with lines lt 2 lw 1.3 dt 2 title '-τ_{ext,i}'"
+         << (j == 0 ? shade_keys : std::string()) << "\n";
+    }
+    gp << "set key\nset xlabel 't (s)'\nset ylabel '||γ + τ_{ext}|| (N m)'\n"
+       << "plot " << Using(kDT, kDObsErr)
+       << " with lines lc rgb 'black' lw 1.5 title 'observer error'\n"
+       << "unset multiplot\n"
+       << "set lmargin -1\nset rmargin -1\nset tmargin -1\nset bmargin -1\nset xlabel 't (s)'\n"
+       << "set key top right opaque box samplen 2.5 spacing 1.1 font ''\n";
+  }
+  // 5. Push force components and magnitude.
+  {
+    gp << Terminal(1000, 600, outputs[4]) << Title(options, "applied push force (world frame)")
+       << "set ylabel 'push force (N)'\nplot ";
+    const char* axis[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      gp << Using(kDT, kDPush + a) << " with lines lt " << a + 1 << " lw 1.5 title 'F_" << axis[a]
+         << "', ";
+    }
+    gp << Using(kDT, kDPushNorm) << " with lines lc rgb 'black' lw 2.2 title '||F||'" << shade_keys
+       << "\nunset output\n";
+  }
+
+  const fs::path script = fig_dir / "figures.gp";
+  const fs::path gp_log = fig_dir / "gnuplot.log";
+  {
+    std::ofstream out(script, std::ios::binary | std::ios::trunc);
+    out << gp.str();
+    out.close();
+    if (!out) Fail(script.string() + ": cannot be written");
+  }
+  const std::string command =
+      "gnuplot " + ShellQuote(script.string()) + " > " + ShellQuote(gp_log.string()) + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::string messages;
+  {
+    std::ifstream in(gp_log, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    messages = text.str();
+    if (messages.size() > 2000) messages = "..." + messages.substr(messages.size() - 2000);
+  }
+  if (status == -1) Fail("cannot run gnuplot (" + command + ")");
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (code == 127) Fail("gnuplot not found (install gnuplot-nox): " + messages);
+    Fail("gnuplot failed (exit " + std::to_string(code) + ") on " + script.string() + ": " +
+         messages);
+  }
+  for (const std::string& png : outputs) {
+    if (!fs::is_regular_file(png, ec) || fs::file_size(png, ec) == 0) {
+      Fail("gnuplot did not write " + png + " (" + gp_log.string() + ": " + messages + ")");
+    }
+  }
+  fs::remove(gp_log, ec);
+  return outputs;
+}
+
+}  // namespace hrisim::hri
