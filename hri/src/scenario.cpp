@@ -1,0 +1,665 @@
+// The scenario loader: YAML (yaml-cpp) to hrisim::hri::Scenario, validated against DESIGN.md's
+// contract. Every error is a ScenarioError whose message starts with the key path.
+#include "hrisim/hri/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "hrisim/control/robot_model.h"
+
+namespace hrisim::hri {
+namespace {
+
+namespace fs = std::filesystem;
+using control::ModelError;
+using control::RobotModel;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The key path used for errors about the document itself.
+constexpr const char* kTopLevel = "(top level)";
+
+[[noreturn]] void Fail(const std::string& path, const std::string& reason) {
+  throw ScenarioError((path.empty() ? std::string(kTopLevel) : path) + ": " + reason);
+}
+
+// The shortest %g text (6 significant digits at least) that reads back as `v`.
+std::string Fmt(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+// A limit as people read it (6 significant digits): joint limits of 2.0943951 print as 2.0944.
+std::string FmtLimit(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string Quote(const std::string& s) {
+  constexpr std::size_t kMax = 40;
+  return "'" + (s.size() > kMax ? s.substr(0, kMax) + "..." : s) + "'";
+}
+
+// What a node is, for "expected X, got Y" messages.
+std::string Describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Scalar:
+      return (node.Tag() == "!" ? "the quoted string " : "") + Quote(node.Scalar());
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "nothing";
+}
+
+std::string Join(const std::vector<std::string>& items, const std::string& separator = ", ") {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? separator : "") + items[i];
+  return out;
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string Child(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+std::string Index(const std::string& path, std::size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+// The keys of one mapping, checked against the allowed ones (unknown and duplicate keys are
+// errors).
+class Fields {
+ public:
+  // A null node (`key:` with nothing after it) reads as an empty mapping.
+  Fields(const YAML::Node& node, std::string path, std::vector<std::string> allowed)
+      : path_(std::move(path)), allowed_(std::move(allowed)) {
+    if (!node.IsDefined() || node.IsNull()) return;
+    if (!node.IsMap()) Fail(path_, "expected a mapping of keys, got " + Describe(node));
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) {
+        Fail(path_, "keys must be plain strings, got " + Describe(entry.first));
+      }
+      const std::string key = entry.first.Scalar();
+      if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
+        std::string hint;
+        for (const std::string& a : allowed_) {
+          if (Lower(a) == Lower(key)) hint = " (did you mean '" + a + "'?)";
+        }
+        Fail(Child(path_, key), "unknown key" + hint + "; expected one of " + Join(allowed_));
+      }
+      for (const auto& seen : entries_) {
+        if (seen.first == key) Fail(Child(path_, key), "duplicate key");
+      }
+      entries_.emplace_back(key, entry.second);
+    }
+  }
+
+  bool Has(const std::string& key) const { return Find(key) != nullptr; }
+  std::string PathOf(const std::string& key) const { return Child(path_, key); }
+  const std::string& path() const { return path_; }
+
+  // The value of `key` (an undefined node when absent).
+  YAML::Node Get(const std::string& key) const {
+    const YAML::Node* node = Find(key);
+    return node ? *node : YAML::Node(YAML::NodeType::Undefined);
+  }
+  YAML::Node Require(const std::string& key) const {
+    const YAML::Node* node = Find(key);
+    if (!node) Fail(PathOf(key), "missing required key");
+    return *node;
+  }
+
+ private:
+  const YAML::Node* Find(const std::string& key) const {
+    for (const auto& entry : entries_) {
+      if (entry.first == key) return &entry.second;
+    }
+    return nullptr;
+  }
+
+  std::string path_;
+  std::vector<std::string> allowed_;
+  std::vector<std::pair<std::string, YAML::Node>> entries_;
+};
+
+// ---- scalars ----------------------------------------------------------------------------------
+
+double Number(const YAML::Node& node, const std::string& path) {
+  // Quoted scalars carry the tag "!": "5" is a string, not a number.
+  if (!node.IsScalar() || node.Tag() == "!") Fail(path, "expected a number, got " + Describe(node));
+  double value = 0.0;
+  if (!YAML::convert<double>::decode(node, value)) {
+    Fail(path, "expected a number, got " + Describe(node));
+  }
+  if (!std::isfinite(value)) Fail(path, Quote(node.Scalar()) + " is not a finite number");
+  return value;
+}
+
+std::string WithUnit(double v, const std::string& unit) {
+  return unit.empty() ? Fmt(v) : Fmt(v) + " " + unit;
+}
+
+// `value` must lie in the interval; the message reads "5000 is outside (0, 3600] s".
+double InRange(double value, const std::string& path, double lo, bool lo_open, double hi,
+               bool hi_open, const std::string& unit = "") {
+  const bool above_lo = lo_open ? value > lo : value >= lo;
+  const bool below_hi = hi_open ? value < hi : value <= hi;
+  if (above_lo && below_hi) return value;
+  if (std::isinf(hi)) {
+    Fail(path, WithUnit(value, unit) + " must be " + (lo_open ? "> " : ">= ") + Fmt(lo) +
+                   (unit.empty() ? "" : " " + unit));
+  }
+  Fail(path, Fmt(value) + " is outside " + (lo_open ? "(" : "[") + Fmt(lo) + ", " + Fmt(hi) +
+                 (hi_open ? ")" : "]") + (unit.empty() ? "" : " " + unit));
+}
+
+double Positive(const YAML::Node& node, const std::string& path, const std::string& unit = "") {
+  return InRange(Number(node, path), path, 0.0, true, kInf, false, unit);
+}
+
+double NonNegative(const YAML::Node& node, const std::string& path, const std::string& unit = "") {
+  return InRange(Number(node, path), path, 0.0, false, kInf, false, unit);
+}
+
+int Integer(const YAML::Node& node, const std::string& path, int lo, int hi) {
+  if (!node.IsScalar() || node.Tag() == "!") {
+    Fail(path, "expected an integer, got " + Describe(node));
+  }
+  double value = 0.0;
+  if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value) ||
+      value != std::floor(value)) {
+    Fail(path, "expected an integer, got " + Describe(node));
+  }
+  if (value < lo || value > hi) {
+    Fail(path, Fmt(value) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return static_cast<int>(value);
+}
+
+bool Bool(const YAML::Node& node, const std::string& path) {
+  bool value = false;
+  if (!node.IsScalar() || node.Tag() == "!" || !YAML::convert<bool>::decode(node, value)) {
+    Fail(path, "expected true or false, got " + Describe(node));
+  }
+  return value;
+}
+
+std::string String(const YAML::Node& node, const std::string& path) {
+  if (!node.IsScalar()) Fail(path, "expected a string, got " + Describe(node));
+  return node.Scalar();
+}
+
+// One of `names` (returns its index).
+std::size_t Enum(const YAML::Node& node, const std::string& path,
+                 const std::vector<std::string>& names) {
+  if (!node.IsScalar()) Fail(path, "expected one of " + Join(names) + ", got " + Describe(node));
+  const std::string s = node.Scalar();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == s) return i;
+  }
+  Fail(path, Quote(s) + " is not one of " + Join(names));
+}
+
+// ---- lists of numbers -------------------------------------------------------------------------
+
+std::vector<double> Numbers(const YAML::Node& node, const std::string& path, std::size_t n) {
+  const std::string expected = "expected " + std::to_string(n) + " numbers";
+  if (!node.IsSequence()) Fail(path, expected + ", got " + Describe(node));
+  if (node.size() != n) Fail(path, expected + ", got " + std::to_string(node.size()));
+  std::vector<double> values(n);
+  for (std::size_t i = 0; i < n; ++i) values[i] = Number(node[i], Index(path, i));
+  return values;
+}
+
+Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& path) {
+  const std::vector<double> v = Numbers(node, path, 3);
+  return {v[0], v[1], v[2]};
+}
+
+// A 3-vector whose norm is at most `max_norm`.
+Eigen::Vector3d BoundedVector3(const YAML::Node& node, const std::string& path, double max_norm,
+                               const std::string& unit) {
+  const Eigen::Vector3d v = Vector3(node, path);
+  if (v.norm() > max_norm) {
+    Fail(path, "norm " + Fmt(v.norm()) + " " + unit + " is above " + Fmt(max_norm) + " " + unit);
+  }
+  return v;
+}
+
+// ---- sections ---------------------------------------------------------------------------------
+
+void CheckStartsInTime(double start, const std::string& path, double duration) {
+  if (start > duration) {
+    Fail(path,
+         Fmt(start) + " s is after the end of the scenario (duration " + Fmt(duration) + " s)");
+  }
+}
+
+RobotModel ParseRobot(const YAML::Node& node, RobotSpec& robot) {
+  const Fields f(node, "robot", {"urdf", "initial_q", "joint_friction", "model_mass_error"});
+  const std::string urdf_path = f.PathOf("urdf");
+  const std::string urdf =
+      f.Has("urdf") ? String(f.Get("urdf"), urdf_path) : std::string("lwr4/lwr4.urdf");
+  if (urdf.empty()) Fail(urdf_path, "expected a path, got an empty string");
+  robot.urdf = ResolveAssetPath(urdf);
+  std::error_code ec;
+  if (!fs::is_regular_file(robot.urdf, ec)) {
+    Fail(urdf_path, Quote(urdf) + " not found (looked for " + robot.urdf + ")");
+  }
+  std::optional<RobotModel> model;
+  try {
+    model.emplace(RobotModel::FromUrdfFile(robot.urdf));
+  } catch (const ModelError& e) {
+    Fail(urdf_path, e.what());
+  }
+
+  const std::string q_path = f.PathOf("initial_q");
+  const std::vector<double> q = Numbers(f.Require("initial_q"), q_path, control::kDof);
+  const control::Vector7 lower = model->lower_limits();
+  const control::Vector7 upper = model->upper_limits();
+  for (int i = 0; i < control::kDof; ++i) {
+    if (q[i] < lower[i] || q[i] > upper[i]) {
+      Fail(Index(q_path, i), Fmt(q[i]) + " rad is outside " + model->joints()[i].name +
+                                 "'s limits [" + FmtLimit(lower[i]) + ", " + FmtLimit(upper[i]) +
+                                 "]");
+    }
+    robot.initial_q[i] = q[i];
+  }
+  if (f.Has("joint_friction")) {
+    robot.joint_friction = Bool(f.Get("joint_friction"), f.PathOf("joint_friction"));
+  }
+  if (f.Has("model_mass_error")) {
+    const std::string p = f.PathOf("model_mass_error");
+    robot.model_mass_error =
+        InRange(Number(f.Get("model_mass_error"), p), p, -0.5, true, 0.5, true);
+  }
+  return std::move(*model);
+}
+
+void ParseTask(const YAML::Node& node, TaskAxes& task) {
+  const Fields f(node, "task", {"axes"});
+  if (!f.Has("axes")) return;
+  const std::string path = f.PathOf("axes");
+  const YAML::Node axes = f.Get("axes");
+  if (!axes.IsSequence()) Fail(path, "expected a list of axes, got " + Describe(axes));
+  if (axes.size() == 0) Fail(path, "expected at least one axis of x, y, z, rx, ry, rz");
+  const std::vector<std::string> names = {"x", "y", "z", "rx", "ry", "rz"};
+  bool seen[6] = {false, false, false, false, false, false};
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const std::size_t k = Enum(axes[i], Index(path, i), names);
+    if (seen[k]) Fail(Index(path, i), Quote(names[k]) + " is listed twice");
+    seen[k] = true;
+  }
+  if ((seen[3] || seen[4] || seen[5]) && !(seen[3] && seen[4] && seen[5])) {
+    Fail(path, "rx, ry and rz must be given all together or not at all");
+  }
+  for (int i = 0; i < 3; ++i) task.position[i] = seen[i];
+  task.orientation = seen[3];
+}
+
+void ParseController(const YAML::Node& node, const TaskAxes& task, ControllerGains& gains) {
+  const Fields f(node, "controller", {"Kp", "Ko", "Dv", "KI", "Kgamma", "Kq", "Dq", "Dlambda"});
+  if (f.Has("Kp")) {
+    const std::string p = f.PathOf("Kp");
+    const YAML::Node kp = f.Get("Kp");
+    if (kp.IsSequence()) {
+      if (kp.size() != 3) {
+        Fail(p, "expected a number or 3 numbers (x, y, z), got " + std::to_string(kp.size()));
+      }
+      for (std::size_t i = 0; i < 3; ++i) gains.kp[i] = Positive(kp[i], Index(p, i));
+    } else if (kp.IsScalar()) {
+      gains.kp.setConstant(Positive(kp, p));
+    } else {
+      Fail(p, "expected a number or 3 numbers (x, y, z), got " + Describe(kp));
+    }
+  }
+  if (f.Has("Ko")) gains.ko = Positive(f.Get("Ko"), f.PathOf("Ko"));
+  if (f.Has("Dv")) {
+    const std::string p = f.PathOf("Dv");
+    const YAML::Node dv = f.Get("Dv");
+    const std::size_t rows = static_cast<std::size_t>(task.rows());
+    const std::string expected =
+        "expected a number or " + std::to_string(rows) + " numbers (one per task axis)";
+    gains.dv.clear();
+    if (dv.IsSequence()) {
+      if (dv.size() != rows) Fail(p, expected + ", got " + std::to_string(dv.size()));
+      for (std::size_t i = 0; i < rows; ++i) gains.dv.push_back(Positive(dv[i], Index(p, i)));
+    } else if (dv.IsScalar()) {
+      gains.dv.assign(rows, Positive(dv, p));
+    } else {
+      Fail(p, expected + ", got " + Describe(dv));
+    }
+  }
+  if (f.Has("KI")) gains.ki = Positive(f.Get("KI"), f.PathOf("KI"));
+  if (f.Has("Kgamma")) gains.kgamma = Positive(f.Get("Kgamma"), f.PathOf("Kgamma"));
+  if (f.Has("Kq")) gains.kq = NonNegative(f.Get("Kq"), f.PathOf("Kq"));
+  if (f.Has("Dq")) gains.dq = NonNegative(f.Get("Dq"), f.PathOf("Dq"));
+  if (f.Has("Dlambda")) gains.dlambda = Positive(f.Get("Dlambda"), f.PathOf("Dlambda"));
+}
+
+// start, acceleration and duration, shared by both motion kinds.
+template <typename Motion>
+void ParseTiming(const Fields& f, double scenario_duration, const std::string& unit,
+                 Motion& motion) {
+  if (f.Has("start")) {
+    const std::string p = f.PathOf("start");
+    motion.start = NonNegative(f.Get("start"), p, "s");
+    CheckStartsInTime(motion.start, p, scenario_duration);
+  }
+  if (f.Has("acceleration")) {
+    motion.acceleration = Positive(f.Get("acceleration"), f.PathOf("acceleration"), unit);
+  }
+  if (f.Has("duration")) motion.duration = Positive(f.Get("duration"), f.PathOf("duration"), "s");
+}
+
+void ParseTrajectory(const YAML::Node& node, double scenario_duration, Trajectory& trajectory) {
+  const Fields f(node, "trajectory", {"position", "orientation"});
+  if (f.Has("position")) {
+    const Fields p(f.Get("position"), f.PathOf("position"),
+                   {"to", "delta", "start", "acceleration", "duration"});
+    PositionMotion motion;
+    if (p.Has("to") && p.Has("delta")) Fail(p.path(), "give either 'to' or 'delta', not both");
+    if (p.Has("to")) {
+      motion.to = Vector3(p.Get("to"), p.PathOf("to"));
+    } else if (p.Has("delta")) {
+      motion.delta = Vector3(p.Get("delta"), p.PathOf("delta"));
+    } else {
+      Fail(p.path(), "give either 'to' (a target, m) or 'delta' (a displacement, m)");
+    }
+    ParseTiming(p, scenario_duration, "m/s^2", motion);
+    trajectory.position = motion;
+  }
+  if (f.Has("orientation")) {
+    const Fields o(f.Get("orientation"), f.PathOf("orientation"),
+                   {"to", "start", "acceleration", "duration"});
+    OrientationMotion motion;
+    const std::string to_path = o.PathOf("to");
+    const std::vector<double> q = Numbers(o.Require("to"), to_path, 4);
+    Eigen::Quaterniond to(q[0], q[1], q[2], q[3]);
+    if (std::abs(to.norm() - 1.0) > 1e-3) {
+      Fail(to_path, "norm " + Fmt(to.norm()) +
+                        " is not within 1e-3 of 1 (expected a unit quaternion w, x, y, z)");
+    }
+    to.normalize();
+    motion.to = to;
+    ParseTiming(o, scenario_duration, "rad/s^2", motion);
+    trajectory.orientation = motion;
+  }
+}
+
+Obstacle ParseObstacle(const YAML::Node& node, const std::string& path, std::size_t index) {
+  // The shape decides which keys belong; read it first.
+  if (!node.IsMap()) Fail(path, "expected a mapping of keys, got " + Describe(node));
+  const std::vector<std::string> shapes = {"box", "cylinder", "sphere", "mesh"};
+  const std::vector<std::vector<std::string>> shape_keys = {
+      {"size"}, {"radius", "length"}, {"radius"}, {"file", "scale"}};
+  std::vector<std::string> all = {"name",   "shape",  "position", "size",
+                                  "radius", "length", "file",     "scale"};
+  const Fields any(node, path, all);
+  Obstacle obstacle;
+  const std::size_t shape = Enum(any.Require("shape"), any.PathOf("shape"), shapes);
+  obstacle.shape = static_cast<ObstacleShape>(shape);
+  std::vector<std::string> allowed = {"name", "shape", "position"};
+  allowed.insert(allowed.end(), shape_keys[shape].begin(), shape_keys[shape].end());
+  for (const std::string& key : all) {
+    if (any.Has(key) && std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      Fail(any.PathOf(key),
+           "unknown key for a " + shapes[shape] + "; expected one of " + Join(allowed));
+    }
+  }
+  const Fields& f = any;
+
+  if (f.Has("name")) {
+    obstacle.name = String(f.Get("name"), f.PathOf("name"));
+    if (obstacle.name.empty()) Fail(f.PathOf("name"), "expected a name, got an empty string");
+  } else {
+    obstacle.name = "obstacle_" + std::to_string(index);
+  }
+  obstacle.position = Vector3(f.Require("position"), f.PathOf("position"));
+  switch (obstacle.shape) {
+    case ObstacleShape::kBox: {
+      const std::string p = f.PathOf("size");
+      const std::vector<double> size = Numbers(f.Require("size"), p, 3);
+      for (int i = 0; i < 3; ++i) {
+        obstacle.size[i] = InRange(size[i], Index(p, i), 0.0, true, kInf, false, "m");
+      }
+      break;
+    }
+    case ObstacleShape::kCylinder:
+      obstacle.radius = Positive(f.Require("radius"), f.PathOf("radius"), "m");
+      obstacle.length = Positive(f.Require("length"), f.PathOf("length"), "m");
+      break;
+    case ObstacleShape::kSphere:
+      obstacle.radius = Positive(f.Require("radius"), f.PathOf("radius"), "m");
+      break;
+    case ObstacleShape::kMesh: {
+      const std::string p = f.PathOf("file");
+      const std::string file = String(f.Require("file"), p);
+      if (file.empty()) Fail(p, "expected a path, got an empty string");
+      obstacle.file = ResolveAssetPath(file);
+      std::error_code ec;
+      if (!fs::is_regular_file(obstacle.file, ec)) {
+        Fail(p, Quote(file) + " not found (looked for " + obstacle.file + ")");
+      }
+      if (f.Has("scale")) obstacle.scale = Positive(f.Get("scale"), f.PathOf("scale"));
+      break;
+    }
+  }
+  return obstacle;
+}
+
+void ParseScene(const YAML::Node& node, Scene& scene) {
+  const Fields f(node, "scene", {"table", "obstacles"});
+  if (f.Has("table")) scene.table = Bool(f.Get("table"), f.PathOf("table"));
+  if (!f.Has("obstacles")) return;
+  const std::string path = f.PathOf("obstacles");
+  const YAML::Node list = f.Get("obstacles");
+  if (list.IsNull()) return;
+  if (!list.IsSequence()) Fail(path, "expected a list of obstacles, got " + Describe(list));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = Index(path, i);
+    Obstacle obstacle = ParseObstacle(list[i], p, i);
+    for (std::size_t j = 0; j < scene.obstacles.size(); ++j) {
+      if (scene.obstacles[j].name == obstacle.name) {
+        Fail(p + ".name", Quote(obstacle.name) + " is already the name of " + Index(path, j));
+      }
+    }
+    scene.obstacles.push_back(std::move(obstacle));
+  }
+}
+
+ScriptedPush ParsePush(const YAML::Node& node, const std::string& path, const RobotModel& model,
+                       double scenario_duration) {
+  const Fields f(node, path, {"start", "duration", "link", "point", "force", "torque", "profile"});
+  if (!node.IsMap()) Fail(path, "expected a mapping of keys, got " + Describe(node));
+  ScriptedPush push;
+  if (f.Has("start")) {
+    push.start = NonNegative(f.Get("start"), f.PathOf("start"), "s");
+    CheckStartsInTime(push.start, f.PathOf("start"), scenario_duration);
+  }
+  {
+    const std::string p = f.PathOf("duration");
+    push.duration = InRange(Number(f.Require("duration"), p), p, 0.0, true, 5.0, false, "s");
+  }
+  {
+    const std::string p = f.PathOf("link");
+    push.link = String(f.Require("link"), p);
+    int index = -1;
+    try {
+      index = model.LinkIndex(push.link);
+    } catch (const ModelError&) {
+      std::vector<std::string> links;
+      for (const auto& joint : model.joints()) links.push_back(joint.link_name);
+      Fail(p, "unknown link " + Quote(push.link) + "; expected one of " + Join(links));
+    }
+    if (index < 0) Fail(p, Quote(push.link) + " is the fixed base and cannot be pushed");
+  }
+  if (f.Has("point")) push.point = BoundedVector3(f.Get("point"), f.PathOf("point"), 0.3, "m");
+  push.force = BoundedVector3(f.Require("force"), f.PathOf("force"), 150.0, "N");
+  if (f.Has("torque")) {
+    push.torque = BoundedVector3(f.Get("torque"), f.PathOf("torque"), 20.0, "N m");
+  }
+  if (f.Has("profile")) {
+    push.profile = static_cast<PushProfile>(
+        Enum(f.Get("profile"), f.PathOf("profile"), {"step", "ramp", "half_sine"}));
+  }
+  return push;
+}
+
+void ParsePushes(const YAML::Node& list, const RobotModel& model, double scenario_duration,
+                 std::vector<ScriptedPush>& pushes) {
+  if (!list.IsDefined() || list.IsNull()) return;
+  if (!list.IsSequence()) Fail("pushes", "expected a list of pushes, got " + Describe(list));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    pushes.push_back(ParsePush(list[i], Index("pushes", i), model, scenario_duration));
+  }
+}
+
+void ParseExpect(const YAML::Node& node, Expectations& expect) {
+  const Fields f(
+      node, "expect",
+      {"max_position_error", "max_orientation_error_deg", "max_final_position_error",
+       "max_final_orientation_error_deg", "max_final_joint_error", "min_final_joint_error",
+       "max_observer_error_rms", "min_contact_ticks", "max_contact_ticks"});
+  const auto number = [&f](const char* key, std::optional<double>& out) {
+    if (f.Has(key)) out = NonNegative(f.Get(key), f.PathOf(key));
+  };
+  number("max_position_error", expect.max_position_error);
+  number("max_orientation_error_deg", expect.max_orientation_error_deg);
+  number("max_final_position_error", expect.max_final_position_error);
+  number("max_final_orientation_error_deg", expect.max_final_orientation_error_deg);
+  number("max_final_joint_error", expect.max_final_joint_error);
+  number("min_final_joint_error", expect.min_final_joint_error);
+  number("max_observer_error_rms", expect.max_observer_error_rms);
+  const auto ticks = [&f](const char* key, std::optional<int>& out) {
+    if (f.Has(key)) out = Integer(f.Get(key), f.PathOf(key), 0, std::numeric_limits<int>::max());
+  };
+  ticks("min_contact_ticks", expect.min_contact_ticks);
+  ticks("max_contact_ticks", expect.max_contact_ticks);
+}
+
+bool ValidName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+Scenario ParseDocument(const YAML::Node& root) {
+  if (!root.IsDefined() || root.IsNull()) Fail(kTopLevel, "the scenario is empty");
+  const Fields f(root, "",
+                 {"name", "description", "duration", "control_period", "physics_substeps", "plant",
+                  "robot", "task", "controller", "trajectory", "scene", "pushes", "expect"});
+  Scenario s;
+  s.name = String(f.Require("name"), "name");
+  if (!ValidName(s.name)) {
+    Fail("name", Quote(s.name) + " must match [a-z0-9_-]+ and have at most 64 characters");
+  }
+  if (f.Has("description")) s.description = String(f.Get("description"), "description");
+  s.duration =
+      InRange(Number(f.Require("duration"), "duration"), "duration", 0.0, true, 3600.0, false, "s");
+  if (f.Has("control_period")) {
+    s.control_period = InRange(Number(f.Get("control_period"), "control_period"), "control_period",
+                               0.0005, false, 0.1, false, "s");
+  }
+  if (f.Has("physics_substeps")) {
+    s.physics_substeps = Integer(f.Get("physics_substeps"), "physics_substeps", 1, 100);
+  }
+  if (f.Has("plant")) {
+    s.plant = static_cast<PlantKind>(Enum(f.Get("plant"), "plant", {"ideal", "bullet"}));
+  }
+  const RobotModel model = ParseRobot(f.Require("robot"), s.robot);
+  ParseTask(f.Get("task"), s.task);
+  ParseController(f.Get("controller"), s.task, s.controller);
+  ParseTrajectory(f.Get("trajectory"), s.duration, s.trajectory);
+  ParseScene(f.Get("scene"), s.scene);
+  ParsePushes(f.Get("pushes"), model, s.duration, s.pushes);
+  ParseExpect(f.Get("expect"), s.expect);
+  return s;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& yaml_text) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(yaml_text);
+  } catch (const YAML::Exception& e) {
+    // Marks are 0-based; people count lines from 1.
+    std::string reason = "YAML syntax error";
+    if (!e.mark.is_null()) {
+      reason += " at line " + std::to_string(e.mark.line + 1) + ", column " +
+                std::to_string(e.mark.column + 1);
+    }
+    Fail(kTopLevel, reason + ": " + e.msg);
+  }
+  if (documents.size() > 1) {
+    Fail(kTopLevel, "expected one YAML document, got " + std::to_string(documents.size()));
+  }
+  try {
+    return ParseDocument(documents.empty() ? YAML::Node() : documents.front());
+  } catch (const YAML::Exception& e) {  // should not happen: every access is checked first
+    Fail(kTopLevel, std::string("YAML error: ") + e.what());
+  }
+}
+
+Scenario LoadScenarioFile(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw ScenarioError(path + ": cannot open scenario file (it is a directory)");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw ScenarioError(path + ": cannot open scenario file (" + std::strerror(errno) + ")");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path + ": cannot read scenario file");
+  Scenario scenario = ParseScenario(text.str());
+  scenario.source_path = path;
+  return scenario;
+}
+
+std::string AssetsDir() {
+  const char* env = std::getenv("HRISIM_ASSETS_DIR");
+  if (env != nullptr && *env != '\0') return env;
+  return HRISIM_ASSETS_DIR;
+}
+
+std::string ResolveAssetPath(const std::string& path) {
+  const fs::path p(path);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  return (fs::path(AssetsDir()) / p).lexically_normal().string();
+}
+
+}  // namespace hrisim::hri
