@@ -4,12 +4,12 @@ find_package(nlohmann_json REQUIRED)
 
 add_library(hrisim_app_commands STATIC
   model_command.cpp
+  run_command.cpp
   arguments.cpp
 )
 target_include_directories(hrisim_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hrisim_app_commands PUBLIC hrisim_control CLI11::CLI11
+target_link_libraries(hrisim_app_commands PUBLIC hrisim_control hrisim_hri CLI11::CLI11
                       PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(hrisim_app_commands PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}")
 target_compile_options(hrisim_app_commands PRIVATE ${HRISIM_WARNINGS})
 
 add_executable(hrisim main.cpp)

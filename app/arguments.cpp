@@ -3,7 +3,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
 
 namespace hrisim::app {
 
@@ -35,19 +34,6 @@ std::vector<double> ParseNumberList(const std::string& name, const std::string& 
                         " comma-separated numbers, got " + std::to_string(values.size()));
   }
   return values;
-}
-
-std::string AssetsDir() {
-  if (const char* env = std::getenv("HRISIM_ASSETS_DIR"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  return HRISIM_ASSETS_DIR;
-}
-
-std::string ResolveAssetPath(const std::string& path) {
-  const std::filesystem::path p(path);
-  if (p.is_absolute()) return path;
-  return (std::filesystem::path(AssetsDir()) / p).string();
 }
 
 }  // namespace hrisim::app

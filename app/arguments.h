@@ -18,10 +18,4 @@ class ArgumentError : public std::runtime_error {
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
                                     std::size_t expected_count);
 
-/// The assets folder: $HRISIM_ASSETS_DIR when set, else the source tree's assets/.
-std::string AssetsDir();
-
-/// Resolves a path given relative to the assets folder (absolute paths pass through).
-std::string ResolveAssetPath(const std::string& path);
-
 }  // namespace hrisim::app

@@ -3,12 +3,15 @@
 #include <iostream>
 
 #include "model_command.h"
+#include "run_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"hrisim: an interactive human-robot-interaction simulator of a KUKA LWR4 arm"};
   app.require_subcommand(1);
   hrisim::app::ModelOptions model_options;
   CLI::App* model = hrisim::app::AddModelCommand(app, model_options);
+  hrisim::app::RunOptions run_options;
+  CLI::App* run = hrisim::app::AddRunCommand(app, run_options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -20,5 +23,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (model->parsed()) return hrisim::app::RunModelCommand(model_options);
+  if (run->parsed()) return hrisim::app::RunRunCommand(run_options);
   return 2;
 }

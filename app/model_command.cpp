@@ -7,6 +7,7 @@
 
 #include "arguments.h"
 #include "hrisim/control/robot_model.h"
+#include "hrisim/hri/scenario.h"
 
 namespace hrisim::app {
 namespace {
@@ -80,7 +81,7 @@ CLI::App* AddModelCommand(CLI::App& app, ModelOptions& options) {
 int RunModelCommand(const ModelOptions& options) {
   try {
     const control::RobotModel model =
-        control::RobotModel::FromUrdfFile(ResolveAssetPath(options.urdf));
+        control::RobotModel::FromUrdfFile(hri::ResolveAssetPath(options.urdf));
     const Vector7 q = ParseJointVector("--q", options.q);
     const Vector7 dq = ParseJointVector("--dq", options.dq);
     CheckWithin("--q", q, model.lower_limits(), model.upper_limits(), model, "rad");

@@ -243,10 +243,10 @@ void UpdateModel(const RobotModel& model, ModelData& data, const Vector7& q, con
 
 Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7& q,
                         const Vector7& dq, const Vector7& tau) {
-  ComputeCoriolisMatrix(model, data, q, dq);
-  GravityFromFrames(model, data);
-  const Vector7 rhs = tau - data.coriolis_matrix * dq - data.gravity_torque;
-  return data.mass_matrix.llt().solve(rhs);
+  // B from the link Jacobians and the bias C dq + g from one Newton-Euler pass.
+  const Vector7 bias = Rnea(model, data, q, dq, Vector7::Zero(), true);
+  MassAndCoriolis(model, data, false);
+  return data.mass_matrix.llt().solve(tau - bias);
 }
 
 void IntegrateRk4(const RobotModel& model, ModelData& data, Vector7& q, Vector7& dq,

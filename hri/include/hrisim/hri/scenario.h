@@ -32,7 +32,8 @@ struct TaskAxes {
 struct ControllerGains {
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(150.0);  ///< per position axis x, y, z, N/m per kg
   double ko = 150.0;
-  std::vector<double> dv;  ///< one per task row; empty = defaults (20 per position row, 10 per angular)
+  std::vector<double>
+      dv;  ///< one per task row; empty = defaults (20 per position row, 10 per angular)
   double ki = 10.0;
   std::optional<double> kgamma;  ///< absent: chosen by the eigenvalue test (CONTROL.md 10.9)
   double kq = 5.0;
@@ -69,8 +70,8 @@ struct Obstacle {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: full extents, m
   double radius = 0.0;                             ///< cylinder, sphere: m
   double length = 0.0;                             ///< cylinder (along z): m
-  std::string file;                                ///< mesh: path resolved against the assets folder
-  double scale = 1.0;                              ///< mesh
+  std::string file;    ///< mesh: path resolved against the assets folder
+  double scale = 1.0;  ///< mesh
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< centre (mesh: its origin), m
 };
 
@@ -79,7 +80,8 @@ struct Scene {
   std::vector<Obstacle> obstacles;
 };
 
-/// A scripted push: a force (N) and torque (N m), world frame, at a point of a link (link frame, m).
+/// A scripted push: a force (N) and torque (N m), world frame, at a point of a link (link frame,
+/// m).
 struct ScriptedPush {
   double start = 0.0;     ///< s
   double duration = 0.0;  ///< s
@@ -96,8 +98,8 @@ struct Expectations {
   std::optional<double> max_orientation_error_deg;  ///< geodesic
   std::optional<double> max_final_position_error;   ///< m, at the end of the run
   std::optional<double> max_final_orientation_error_deg;
-  std::optional<double> max_final_joint_error;  ///< rad, ||q_d - q|| at the end
-  std::optional<double> min_final_joint_error;  ///< rad: the arm stays where it was pushed
+  std::optional<double> max_final_joint_error;   ///< rad, ||q_d - q|| at the end
+  std::optional<double> min_final_joint_error;   ///< rad: the arm stays where it was pushed
   std::optional<double> max_observer_error_rms;  ///< N m, ||gamma + tau_ext|| RMS
   std::optional<int> min_contact_ticks;
   std::optional<int> max_contact_ticks;
@@ -113,7 +115,7 @@ struct RobotSpec {
 struct Scenario {
   std::string name;
   std::string description;
-  double duration = 0.0;         ///< s, (0, 3600]
+  double duration = 0.0;          ///< s, (0, 3600]
   double control_period = 0.002;  ///< s
   int physics_substeps = 2;
   PlantKind plant = PlantKind::kIdeal;

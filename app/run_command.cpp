@@ -1,0 +1,115 @@
+#include "run_command.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+
+#include "hrisim/hri/figures.h"
+#include "hrisim/hri/recorder.h"
+#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/session.h"
+
+namespace hrisim::app {
+namespace {
+
+std::string FindScenario(const std::string& name) {
+  if (std::filesystem::exists(name)) return name;
+  const std::string in_assets = hri::ResolveAssetPath("scenarios/" + name);
+  if (std::filesystem::exists(in_assets)) return in_assets;
+  if (std::filesystem::exists(in_assets + ".yaml")) return in_assets + ".yaml";
+  return name;  // LoadScenarioFile reports it missing
+}
+
+std::string DefaultOutDir(const std::string& name) {
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return "runs/" + name + "-" + stamp;
+}
+
+void DrawProgress(double fraction, double realtime_factor) {
+  const int width = 40;
+  const int filled = static_cast<int>(fraction * width);
+  std::fprintf(stderr, "\r[%.*s%*s] %5.1f %%  %6.0fx real time", filled,
+               "########################################", width - filled, "", 100.0 * fraction,
+               realtime_factor);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
+  CLI::App* cmd = app.add_subcommand("run", "Run a scenario as fast as possible and check it");
+  cmd->add_option("scenario", options.scenario, "scenario YAML file")->required();
+  cmd->add_option("--out", options.out, "output folder (default runs/<name>-<timestamp>)");
+  cmd->add_flag("--no-figures", options.no_figures, "skip the PNG figures");
+  return cmd;
+}
+
+int RunRunCommand(const RunOptions& options) {
+  hri::Scenario scenario;
+  std::unique_ptr<hri::Session> session;
+  try {
+    scenario = hri::LoadScenarioFile(FindScenario(options.scenario));
+    session = std::make_unique<hri::Session>(scenario);
+  } catch (const hri::ScenarioError& e) {
+    std::cerr << "hrisim run: " << options.scenario << ": " << e.what() << "\n";
+    return 2;
+  }
+  const std::string out_dir = options.out.empty() ? DefaultOutDir(scenario.name) : options.out;
+  try {
+    hri::Recorder recorder(scenario, out_dir);
+    const bool progress = isatty(STDERR_FILENO) != 0;
+    const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&start] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    const long total = session->total_ticks();
+    while (!session->done()) {
+      session->Tick();
+      recorder.Record(session->last());
+      if (progress && session->ticks() % 500 == 0) {
+        DrawProgress(static_cast<double>(session->ticks()) / (total + 1),
+                     session->last().t / std::max(elapsed(), 1e-9));
+      }
+    }
+    const double wall = elapsed();
+    if (progress) {
+      DrawProgress(1.0, session->last().t / std::max(wall, 1e-9));
+      std::fprintf(stderr, "\n");
+    }
+    const bool passed = recorder.Finish(wall, session->arbiter().counters(),
+                                        hri::DescribeController(session->controller()));
+    if (!options.no_figures) {
+      hri::FigureOptions figure_options;
+      for (int i = 0; i < 3; ++i) figure_options.position_rows[i] = scenario.task.position[i];
+      figure_options.title = scenario.name;
+      try {
+        hri::WriteFigures(out_dir, figure_options);
+      } catch (const std::runtime_error& e) {
+        std::cerr << "hrisim run: figures not drawn: " << e.what() << "\n";
+      }
+    }
+    const hri::RunMetrics& m = recorder.metrics();
+    std::printf(
+        "%s: %s in %.2f s (%.0fx real time); max position error %.3g m, max orientation "
+        "error %.3g deg; results in %s\n",
+        scenario.name.c_str(), passed ? "passed" : "FAILED", wall, m.sim_time / wall,
+        m.max_position_error, m.max_orientation_error * 180.0 / M_PI, out_dir.c_str());
+    for (const hri::Check& c : m.Checks()) {
+      if (!c.passed) {
+        std::printf("  check %s failed: %.6g (limit %.6g)\n", c.name.c_str(), c.value, c.limit);
+      }
+    }
+    return passed ? 0 : 1;
+  } catch (const hri::OutputError& e) {
+    std::cerr << "hrisim run: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace hrisim::app

@@ -1,0 +1,134 @@
+// Pushes from every source (scripts, DDS, the browser) and the arbiter that validates, clamps,
+// expires and sums them. Forces in N and torques in N m in the world frame, points in the link
+// frame (m), times in simulation seconds.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "hrisim/control/robot_model.h"
+#include "hrisim/hri/scenario.h"
+
+namespace hrisim::hri {
+
+/// A push as requested by a source (before validation).
+struct Push {
+  std::string link;                                  ///< URDF link name, link_1..link_7 or tool
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< application point, link frame, m
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< world frame, N
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< world frame, N m
+  double start = 0.0;                                ///< s; a negative value means "now"
+  double duration = 0.0;                             ///< s, (0, max_duration]
+  PushProfile profile = PushProfile::kStep;
+  std::string source = "script";  ///< script, dds, browser, http
+  std::string client_id;          ///< who sent it (all pushes of a client can be ended together)
+};
+
+/// Safety limits applied to every push, whatever its source (README lists them with defaults).
+struct PushLimits {
+  double max_force = 150.0;            ///< N; larger forces are clamped (ISO/TS 15066 upper arm)
+  double max_torque = 20.0;            ///< N m; larger torques are clamped
+  double max_point_distance = 0.3;     ///< m from the link origin; farther points are rejected
+  double max_duration = 5.0;           ///< s; longer (or non-positive) durations are rejected
+  std::size_t max_string_length = 64;  ///< link, source and client id
+  std::size_t max_clients = 16;        ///< distinct clients with active pushes
+  double max_rate_per_client = 200.0;  ///< pushes per second per client (token bucket, burst 20)
+};
+
+/// Why a push was rejected or clamped; the counters in the status are indexed by it.
+enum class PushVerdict {
+  kAccepted = 0,
+  kNonFinite,
+  kUnknownLink,
+  kPointTooFar,
+  kBadDuration,
+  kOversizedString,
+  kTooManyClients,
+  kRateLimited,
+  kCount
+};
+
+/// Name of a verdict for logs and JSON ("non_finite", "unknown_link", ...).
+const char* VerdictName(PushVerdict verdict);
+
+/// The result of submitting one push.
+struct SubmitResult {
+  PushVerdict verdict = PushVerdict::kAccepted;
+  bool force_clamped = false;
+  bool torque_clamped = false;
+  std::uint64_t id = 0;  ///< set when accepted
+  std::string message;   ///< human-readable reason when rejected
+};
+
+/// A wrench acting during one tick, already scaled by its profile.
+struct ActiveWrench {
+  int link_index = 0;  ///< 0..6
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+};
+
+/// Counts of what the arbiter did, for the status and the summary.
+struct PushCounters {
+  std::uint64_t accepted = 0;
+  std::uint64_t applied = 0;  ///< accepted pushes that acted on the robot for at least one tick
+  std::array<std::uint64_t, static_cast<int>(PushVerdict::kCount)> rejected{};
+  std::uint64_t force_clamped = 0;
+  std::uint64_t torque_clamped = 0;
+  std::uint64_t rejected_total() const;
+};
+
+/// Profile factor in [0, 1] of a push `elapsed` seconds after its start (duration in s).
+double ProfileFactor(PushProfile profile, double elapsed, double duration);
+
+/// Validates, clamps, expires and sums pushes. Submit/EndClient may be called from any thread;
+/// Collect is called by the sim thread each tick and never blocks for long.
+class PushArbiter {
+ public:
+  /// `model` names the links; kept by reference.
+  PushArbiter(const control::RobotModel& model, const PushLimits& limits = {});
+
+  /// Validates and queues a push; `now` is the current sim time (used for start < 0 and the rate).
+  SubmitResult Submit(const Push& push, double now);
+  /// Ends every push of `client_id` at once (liveliness lost, disposed, disconnected).
+  void EndClient(const std::string& client_id);
+  /// Ends every push.
+  void Clear();
+  /// The wrenches acting at sim time t (expired pushes are dropped).
+  void Collect(double t, std::vector<ActiveWrench>& wrenches);
+  /// Number of pushes active at the last Collect.
+  std::size_t active_count() const;
+  PushCounters counters() const;
+  const PushLimits& limits() const { return limits_; }
+
+ private:
+  struct Entry {
+    std::uint64_t id;
+    Push push;
+    int link_index;
+    bool applied;
+  };
+  struct Bucket {
+    double tokens;
+    double last;
+  };
+  const control::RobotModel& model_;
+  PushLimits limits_;
+  mutable std::mutex mutex_;
+  std::vector<Entry> entries_;
+  std::map<std::string, Bucket> buckets_;
+  PushCounters counters_;
+  std::uint64_t next_id_ = 1;
+  std::size_t active_ = 0;
+};
+
+/// Link index (0..6) of a pushable link name (link_1..link_7; the tool maps to link_7),
+/// -1 when unknown or not pushable.
+int PushableLinkIndex(const control::RobotModel& model, const std::string& link);
+
+}  // namespace hrisim::hri

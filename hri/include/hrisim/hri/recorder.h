@@ -1,0 +1,88 @@
+// Logs and results of a run (DESIGN.md "CONTRACT: run outputs"): DIR/log.csv, DIR/summary.json and
+// the metrics behind the scenario's pass criteria.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hrisim/hri/push.h"
+#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/session.h"
+
+namespace hrisim::hri {
+
+/// The output folder cannot be written (missing permission, disk full); the message names the file.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One pass criterion and its outcome.
+struct Check {
+  std::string name;
+  double limit = 0.0;
+  double value = 0.0;
+  bool passed = false;
+};
+
+/// Running metrics of a run, updated every tick (no file needed).
+class RunMetrics {
+ public:
+  explicit RunMetrics(const Scenario& scenario);
+  /// Adds one tick.
+  void Add(const TickRecord& record);
+  /// The checks of the scenario's `expect` block (plus "safe_mode_ticks" <= 0).
+  std::vector<Check> Checks() const;
+  /// Hash (FNV-1a, 64 bit, hex) of q and dq of every tick: equal runs give equal hashes.
+  std::string trajectory_hash() const;
+
+  long ticks = 0;
+  double sim_time = 0.0;
+  double max_position_error = 0.0, sum_sq_position_error = 0.0, final_position_error = 0.0;
+  double max_orientation_error = 0.0, final_orientation_error = 0.0;  ///< rad
+  double final_joint_error = 0.0;
+  double sum_sq_observer_error = 0.0;
+  double max_push_force = 0.0;
+  long contact_ticks = 0, tool_contact_ticks = 0, saturated_ticks = 0, dls_ticks = 0;
+  long safe_mode_ticks = 0;
+  double rms_position_error() const;
+  double observer_error_rms() const;
+
+ private:
+  Scenario scenario_;
+  std::uint64_t hash_ = 1469598103934665603ull;
+};
+
+/// Writes log.csv row by row and summary.json at the end.
+class Recorder {
+ public:
+  /// Creates `out_dir` (and parents) and opens log.csv; throws OutputError.
+  Recorder(const Scenario& scenario, const std::string& out_dir);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Appends one tick to log.csv and the metrics; throws OutputError when writing fails.
+  void Record(const TickRecord& record);
+  /// Closes log.csv and writes summary.json (atomically: a failed write leaves no summary); returns
+  /// whether every check passed. Throws OutputError.
+  bool Finish(double wall_time_s, const PushCounters& pushes, const std::string& controller_info);
+  const RunMetrics& metrics() const { return metrics_; }
+  const std::string& out_dir() const { return out_dir_; }
+
+ private:
+  void WriteOrThrow(const char* data, std::size_t size);
+  Scenario scenario_;
+  std::string out_dir_;
+  std::FILE* log_ = nullptr;
+  std::vector<char> buffer_;
+  RunMetrics metrics_;
+};
+
+/// The header of log.csv, in column order.
+std::vector<std::string> LogColumns();
+
+}  // namespace hrisim::hri

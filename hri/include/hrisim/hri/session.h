@@ -1,0 +1,84 @@
+// A session: the tick loop that wires the planner, the controller, the push arbiter and the plant
+// (DESIGN.md "One control tick"). One thread calls Tick(); pushes may be submitted from others.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hrisim/control/controller.h"
+#include "hrisim/control/joint_trajectory.h"
+#include "hrisim/control/planner.h"
+#include "hrisim/control/robot_model.h"
+#include "hrisim/hri/plant.h"
+#include "hrisim/hri/push.h"
+#include "hrisim/hri/scenario.h"
+
+namespace hrisim::hri {
+
+/// Everything one control tick measured and commanded (world frame, SI units).
+struct TickRecord {
+  double t = 0.0;  ///< s
+  control::Vector7 q, dq, q_d, tau, gamma, tau_ext, joint_error;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();          ///< tool tip, m
+  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  ///< m
+  Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);    ///< tool, w x y z
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();    ///< p_d - p, m
+  double orientation_error = 0.0;                              ///< geodesic, rad
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();        ///< sum of active push forces, N
+  std::size_t active_pushes = 0;
+  bool contact = false;       ///< the robot touched something during the tick
+  bool tool_contact = false;  ///< the tool touched an obstacle or the table
+  bool saturated = false;
+  bool dls_active = false;
+  bool safe_mode = false;
+};
+
+/// One run of a scenario.
+class Session {
+ public:
+  /// Builds model, plant, planner, IK table and controller; throws ScenarioError naming the key
+  /// (an infeasible or unreachable trajectory is refused here, before the run starts).
+  explicit Session(const Scenario& scenario);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// Advances one control period.
+  void Tick();
+  /// True once the scenario's duration has been simulated.
+  bool done() const;
+  /// Simulated time of the next tick, s.
+  double time() const;
+  /// The record of the last tick.
+  const TickRecord& last() const { return last_; }
+  /// Validates, clamps and expires pushes from every source.
+  PushArbiter& arbiter() { return *arbiter_; }
+  const Scenario& scenario() const { return scenario_; }
+  const control::Controller& controller() const { return *controller_; }
+  /// The plant-side model (the controller's may carry a mass error).
+  const control::RobotModel& model() const { return *plant_model_; }
+  /// Number of ticks done.
+  long ticks() const { return tick_; }
+  /// Total control ticks of the scenario.
+  long total_ticks() const { return total_ticks_; }
+
+ private:
+  Scenario scenario_;
+  std::unique_ptr<control::RobotModel> plant_model_, controller_model_;
+  std::unique_ptr<control::PoseTrajectory> trajectory_;
+  std::unique_ptr<control::JointTrajectory> joints_;
+  std::unique_ptr<control::Controller> controller_;
+  std::unique_ptr<PushArbiter> arbiter_;
+  std::unique_ptr<Plant> plant_;
+  control::ModelData data_;
+  std::vector<ActiveWrench> wrenches_;
+  TickRecord last_;
+  long tick_ = 0;
+  long total_ticks_ = 0;
+};
+
+/// Controller settings the session derives from a scenario (free joints, K_gamma) for the summary.
+std::string DescribeController(const control::Controller& controller);
+
+}  // namespace hrisim::hri

@@ -1,0 +1,107 @@
+#include "hrisim/hri/plant.h"
+
+#include <stdexcept>
+
+#include "hrisim/physics/bullet_world.h"
+
+namespace hrisim::hri {
+namespace {
+
+using control::Vector7;
+
+class IdealPlant final : public Plant {
+ public:
+  IdealPlant(const control::RobotModel& model, const Vector7& q0) : model_(model), q_(q0) {}
+
+  void Step(const Vector7& tau, const std::vector<ActiveWrench>& wrenches, double dt) override {
+    tau_ext_.setZero();
+    if (!wrenches.empty()) {
+      control::ForwardKinematics(model_, data_, q_);
+      for (const ActiveWrench& w : wrenches) {
+        control::Vector6 wrench;
+        wrench << w.force, w.torque;
+        tau_ext_ -=
+            control::PointJacobian(model_, data_, w.link_index, w.point).transpose() * wrench;
+      }
+    }
+    control::IntegrateRk4(model_, data_, q_, dq_, tau - tau_ext_, dt);
+  }
+  const Vector7& q() const override { return q_; }
+  const Vector7& dq() const override { return dq_; }
+  const Vector7& external_torque() const override { return tau_ext_; }
+  bool in_contact() const override { return false; }
+  bool tool_in_contact() const override { return false; }
+
+ private:
+  const control::RobotModel& model_;
+  control::ModelData data_;
+  Vector7 q_, dq_ = Vector7::Zero(), tau_ext_ = Vector7::Zero();
+};
+
+class BulletPlant final : public Plant {
+ public:
+  explicit BulletPlant(const physics::WorldOptions& options) : world_(options) {}
+
+  void Step(const Vector7& tau, const std::vector<ActiveWrench>& wrenches, double dt) override {
+    (void)dt;  // the world steps at the substep it was built with
+    world_.SetJointTorques(tau);
+    for (const ActiveWrench& w : wrenches)
+      world_.AddWrench(w.link_index, w.point, w.force, w.torque);
+    world_.Step();
+  }
+  const Vector7& q() const override { return world_.q(); }
+  const Vector7& dq() const override { return world_.dq(); }
+  const Vector7& external_torque() const override { return world_.external_torque(); }
+  bool in_contact() const override { return !world_.contacts().empty(); }
+  bool tool_in_contact() const override { return world_.tool_in_contact(); }
+
+ private:
+  physics::BulletWorld world_;
+};
+
+physics::ObstacleShape ToPhysics(ObstacleShape shape) {
+  switch (shape) {
+    case ObstacleShape::kBox:
+      return physics::ObstacleShape::kBox;
+    case ObstacleShape::kCylinder:
+      return physics::ObstacleShape::kCylinder;
+    case ObstacleShape::kSphere:
+      return physics::ObstacleShape::kSphere;
+    case ObstacleShape::kMesh:
+      return physics::ObstacleShape::kMesh;
+  }
+  return physics::ObstacleShape::kBox;
+}
+
+}  // namespace
+
+std::unique_ptr<Plant> MakeIdealPlant(const control::RobotModel& model, const Vector7& q0) {
+  return std::make_unique<IdealPlant>(model, q0);
+}
+
+std::unique_ptr<Plant> MakeBulletPlant(const Scenario& scenario, double substep) {
+  physics::WorldOptions options;
+  options.urdf_path = scenario.robot.urdf;
+  options.initial_q = scenario.robot.initial_q;
+  options.step_dt = substep;
+  options.table = scenario.scene.table;
+  options.joint_friction = scenario.robot.joint_friction;
+  // LWR4.md's identified friction set (Coulomb N m, viscous N m s/rad).
+  options.coulomb_friction << 11.9, 11.5, 8.98, 8.35, 8.31, 4.72, 6.04;
+  options.viscous_friction << 14.4, 15.3, 6.55, 11.0, 4.29, 2.26, 1.6;
+  for (const Obstacle& o : scenario.scene.obstacles) {
+    physics::ObstacleDesc d;
+    d.name = o.name;
+    d.shape = ToPhysics(o.shape);
+    d.size = o.size;
+    d.radius = o.radius;
+    d.length = o.length;
+    d.mesh_file = o.file;
+    d.scale = o.scale;
+    d.position = o.position;
+    options.obstacles.push_back(d);
+  }
+  return std::make_unique<BulletPlant>(options);
+}
+
+}  // namespace hrisim::hri

@@ -1,0 +1,169 @@
+#include "hrisim/hri/session.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace hrisim::hri {
+namespace {
+
+control::TaskSelection ToSelection(const TaskAxes& axes) {
+  control::TaskSelection task;
+  for (int i = 0; i < 3; ++i) task.position[i] = axes.position[i];
+  task.orientation = axes.orientation;
+  return task;
+}
+
+}  // namespace
+
+Session::Session(const Scenario& scenario) : scenario_(scenario) {
+  try {
+    plant_model_ = std::make_unique<control::RobotModel>(
+        control::RobotModel::FromUrdfFile(scenario.robot.urdf));
+  } catch (const control::ModelError& e) {
+    throw ScenarioError(std::string("robot.urdf: ") + e.what());
+  }
+  controller_model_ = std::make_unique<control::RobotModel>(
+      plant_model_->WithMassError(scenario.robot.model_mass_error));
+  const control::Vector7 q0 = scenario.robot.initial_q;
+  control::ForwardKinematics(*plant_model_, data_, q0);
+  const Eigen::Vector3d p0 = data_.tip_pose_world.translation();
+  trajectory_ = std::make_unique<control::PoseTrajectory>(
+      p0, Eigen::Quaterniond(data_.tip_pose_world.linear()));
+  if (scenario.trajectory.position) {
+    const PositionMotion& m = *scenario.trajectory.position;
+    const Eigen::Vector3d target =
+        m.to ? *m.to : Eigen::Vector3d(p0 + m.delta.value_or(Eigen::Vector3d::Zero()));
+    try {
+      trajectory_->SetPositionMotion(target, m.start, m.acceleration, m.duration.value_or(0.0));
+    } catch (const control::PlannerError& e) {
+      throw ScenarioError(std::string("trajectory.position: ") + e.what());
+    }
+  }
+  if (scenario.trajectory.orientation) {
+    const OrientationMotion& m = *scenario.trajectory.orientation;
+    try {
+      trajectory_->SetOrientationMotion(m.to, m.start, m.acceleration, m.duration.value_or(0.0));
+    } catch (const control::PlannerError& e) {
+      throw ScenarioError(std::string("trajectory.orientation: ") + e.what());
+    }
+  }
+  const control::TaskSelection task = ToSelection(scenario.task);
+  try {
+    joints_ = std::make_unique<control::JointTrajectory>(control::JointTrajectory::Generate(
+        *plant_model_, task, *trajectory_, q0, scenario.duration));
+  } catch (const control::PlannerError& e) {
+    throw ScenarioError(std::string("trajectory: ") + e.what());
+  }
+
+  control::ControllerOptions options;
+  options.task = task;
+  options.period = scenario.control_period;
+  const ControllerGains& g = scenario.controller;
+  options.gains.kp = g.kp;
+  options.gains.ko = g.ko;
+  if (!g.dv.empty()) {
+    options.gains.dv = Eigen::Map<const Eigen::VectorXd>(g.dv.data(), g.dv.size());
+  }
+  options.gains.ki = g.ki;
+  options.gains.kq = g.kq;
+  options.gains.dq = g.dq;
+  options.gains.dlambda = g.dlambda;
+  const std::vector<control::Vector7> path = joints_->Sample(0.1);
+  options.free_joints = control::ChooseFreeJoints(*controller_model_, task, path);
+  options.gains.kgamma =
+      g.kgamma ? *g.kgamma : control::ChooseKgamma(*controller_model_, task, options.gains, path);
+  try {
+    controller_ = std::make_unique<control::Controller>(*controller_model_, options);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(std::string("controller: ") + e.what());
+  }
+  controller_->Reset(q0, control::Vector7::Zero());
+
+  arbiter_ = std::make_unique<PushArbiter>(*plant_model_);
+  for (std::size_t i = 0; i < scenario.pushes.size(); ++i) {
+    const ScriptedPush& s = scenario.pushes[i];
+    Push push;
+    push.link = s.link;
+    push.point = s.point;
+    push.force = s.force;
+    push.torque = s.torque;
+    push.start = s.start;
+    push.duration = s.duration;
+    push.profile = s.profile;
+    push.source = "script";
+    push.client_id = "script";
+    const SubmitResult result = arbiter_->Submit(push, s.start);
+    if (result.verdict != PushVerdict::kAccepted) {
+      throw ScenarioError("pushes[" + std::to_string(i) + "]: " + result.message);
+    }
+  }
+  const double substep = scenario.control_period / scenario.physics_substeps;
+  try {
+    plant_ = scenario.plant == PlantKind::kBullet ? MakeBulletPlant(scenario, substep)
+                                                  : MakeIdealPlant(*plant_model_, q0);
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError(std::string("scene: ") + e.what());
+  }
+  total_ticks_ = std::lround(scenario.duration / scenario.control_period);
+}
+
+Session::~Session() = default;
+
+bool Session::done() const { return tick_ > total_ticks_; }
+
+double Session::time() const { return static_cast<double>(tick_) * scenario_.control_period; }
+
+void Session::Tick() {
+  const double dt = scenario_.control_period;
+  const double t = time();
+  control::Reference reference;
+  reference.pose = trajectory_->Evaluate(t);
+  joints_->Evaluate(t, reference.q, reference.dq, reference.ddq);
+  TickRecord& r = last_;
+  r.t = t;
+  r.q = plant_->q();
+  r.dq = plant_->dq();
+  const control::ControllerOutput& out = controller_->Update(r.q, r.dq, reference);
+  r.tau = out.tau;
+  r.q_d = reference.q;
+  r.gamma = out.gamma;
+  r.joint_error = out.joint_error;
+  r.position_error = out.position_error;
+  r.orientation_error = out.orientation_error;
+  r.saturated = out.saturated;
+  r.dls_active = out.dls_active;
+  r.safe_mode = out.safe_mode;
+  const control::ModelData& d = controller_->model_data();
+  r.position = reference.pose.position - out.position_error;
+  r.desired_position = reference.pose.position;
+  const Eigen::Quaterniond quat(d.tip_pose_world.linear());
+  r.quaternion << quat.w(), quat.x(), quat.y(), quat.z();
+
+  const int substeps = scenario_.physics_substeps;
+  const double h = dt / substeps;
+  r.tau_ext.setZero();
+  r.contact = r.tool_contact = false;
+  r.push_force.setZero();
+  for (int s = 0; s < substeps; ++s) {
+    arbiter_->Collect(t + s * h, wrenches_);
+    if (s == 0) {
+      for (const ActiveWrench& w : wrenches_) r.push_force += w.force;
+      r.active_pushes = arbiter_->active_count();
+    }
+    plant_->Step(out.tau, wrenches_, h);
+    r.tau_ext += plant_->external_torque() / substeps;
+    r.contact = r.contact || plant_->in_contact();
+    r.tool_contact = r.tool_contact || plant_->tool_in_contact();
+  }
+  ++tick_;
+}
+
+std::string DescribeController(const control::Controller& controller) {
+  std::ostringstream out;
+  out << "free joints";
+  for (int j : controller.options().free_joints) out << " " << j + 1;
+  out << ", K_gamma " << controller.options().gains.kgamma;
+  return out.str();
+}
+
+}  // namespace hrisim::hri

@@ -1,0 +1,60 @@
+// Benchmarks of one controller tick and of the ideal plant's substep.
+#include <benchmark/benchmark.h>
+
+#include "hrisim/control/controller.h"
+#include "hrisim/control/joint_trajectory.h"
+#include "hrisim/control/robot_model.h"
+
+namespace {
+
+using namespace hrisim::control;
+
+const std::string kUrdf = std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf";
+
+// Model update plus the control law with the paper's 5 task rows, at states along a tracking run.
+void BM_ControllerStep(benchmark::State& state) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  ModelData data;
+  const Vector7 q0 = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
+  ForwardKinematics(model, data, q0);
+  PoseTrajectory trajectory(data.tip_pose_world.translation(),
+                            Eigen::Quaterniond(data.tip_pose_world.linear()));
+  trajectory.SetPositionMotion(data.tip_pose_world.translation() + Eigen::Vector3d(0, 0.3, 0), 0.0,
+                               0.15, 10.0);
+  const JointTrajectory joints = JointTrajectory::Generate(model, {}, trajectory, q0, 10.0);
+  ControllerOptions options;
+  options.free_joints = {2, 5};
+  options.gains.kgamma = 1e7;
+  Controller controller(model, options);
+  controller.Reset(q0, Vector7::Zero());
+  std::vector<Reference> references(64);
+  std::vector<Vector7> qs(64), dqs(64);
+  for (int i = 0; i < 64; ++i) {
+    const double t = 0.15 * i;
+    references[i].pose = trajectory.Evaluate(t);
+    joints.Evaluate(t, references[i].q, references[i].dq, references[i].ddq);
+    qs[i] = references[i].q + Vector7::Constant(1e-3);
+    dqs[i] = references[i].dq;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(controller.Update(qs[i], dqs[i], references[i]));
+    i = (i + 1) & 63;
+  }
+}
+BENCHMARK(BM_ControllerStep);
+
+// One RK4 substep of the ideal plant (four forward-dynamics evaluations).
+void BM_IdealPlantSubstep(benchmark::State& state) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  ModelData data;
+  Vector7 q = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
+  Vector7 dq = Vector7::Constant(0.1);
+  for (auto _ : state) {
+    IntegrateRk4(model, data, q, dq, Vector7::Zero(), 1e-6);
+    benchmark::DoNotOptimize(q);
+  }
+}
+BENCHMARK(BM_IdealPlantSubstep);
+
+}  // namespace
