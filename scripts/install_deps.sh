@@ -12,8 +12,13 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox
   # physics/: Bullet (double precision) and meshes
   libbullet-dev libbullet-extras-dev libassimp-dev
-  # tests and benchmarks (orocos KDL is a test-only oracle)
+  # net/: Cyclone DDS (C API, idlc), HTTP/WebSocket (Boost.Beast)
+  cyclonedds-dev cyclonedds-tools libboost-dev
+  # render/: headless EGL with Mesa's software renderer, JPEG
+  libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libturbojpeg0-dev
+  # tests and benchmarks (orocos KDL is a test-only oracle), browser and two-host tests
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev libkdl-parser-dev
+  nodejs npm chromium iproute2 procps
 )
 
 missing=()

@@ -147,6 +147,7 @@ void Session::Tick() {
   for (int s = 0; s < substeps; ++s) {
     arbiter_->Collect(t + s * h, wrenches_);
     if (s == 0) {
+      tick_wrenches_ = wrenches_;
       for (const ActiveWrench& w : wrenches_) r.push_force += w.force;
       r.active_pushes = arbiter_->active_count();
     }

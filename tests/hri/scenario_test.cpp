@@ -161,7 +161,7 @@ TEST(Scenario, DefaultsWhenOptionalPartsAreAbsent) {
   EXPECT_DOUBLE_EQ(s.duration, 10.0);
   EXPECT_DOUBLE_EQ(s.control_period, 0.002);
   EXPECT_EQ(s.physics_substeps, 2);
-  EXPECT_EQ(s.plant, PlantKind::kIdeal);
+  EXPECT_EQ(s.plant, PlantKind::kBullet);
   EXPECT_EQ(s.robot.urdf,
             std::filesystem::path(kAssets + "/lwr4/lwr4.urdf").lexically_normal().string());
   EXPECT_FALSE(s.robot.joint_friction);

@@ -118,7 +118,7 @@ struct Scenario {
   double duration = 0.0;          ///< s, (0, 3600]
   double control_period = 0.002;  ///< s
   int physics_substeps = 2;
-  PlantKind plant = PlantKind::kIdeal;
+  PlantKind plant = PlantKind::kBullet;  ///< the Bullet world unless the scenario says ideal
   RobotSpec robot;
   TaskAxes task;
   ControllerGains controller;

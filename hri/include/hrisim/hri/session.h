@@ -58,6 +58,8 @@ class Session {
   const control::Controller& controller() const { return *controller_; }
   /// The plant-side model (the controller's may carry a mass error).
   const control::RobotModel& model() const { return *plant_model_; }
+  /// The push wrenches of the last tick's first substep.
+  const std::vector<ActiveWrench>& active_wrenches() const { return tick_wrenches_; }
   /// Number of ticks done.
   long ticks() const { return tick_; }
   /// Total control ticks of the scenario.
@@ -72,7 +74,7 @@ class Session {
   std::unique_ptr<PushArbiter> arbiter_;
   std::unique_ptr<Plant> plant_;
   control::ModelData data_;
-  std::vector<ActiveWrench> wrenches_;
+  std::vector<ActiveWrench> wrenches_, tick_wrenches_;
   TickRecord last_;
   long tick_ = 0;
   long total_ticks_ = 0;

@@ -1,0 +1,70 @@
+// The latest state of a live session for other threads (DDS bridge, renderer, viewer server):
+// published by the sim thread, read without blocking it. World frame, SI units.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "hrisim/control/robot_model.h"
+#include "hrisim/hri/push.h"
+#include "hrisim/hri/scenario.h"
+
+namespace hrisim::hri {
+
+/// A push acting now, for drawing (arrow from point_world along force_world).
+struct PushView {
+  int link_index = 0;
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();  ///< N
+};
+
+/// The state of the session at one tick.
+struct Snapshot {
+  std::uint64_t sequence = 0;    ///< increases with every published snapshot
+  std::string scenario;          ///< scenario name
+  std::string mode = "running";  ///< running, paused, safe_mode, finished
+  double sim_time = 0.0;         ///< s
+  double realtime_factor = 0.0;  ///< sim time over wall time, last second
+  control::Vector7 q = control::Vector7::Zero(), dq = control::Vector7::Zero();
+  control::Vector7 q_d = control::Vector7::Zero(), tau = control::Vector7::Zero();
+  control::Vector7 gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero();
+  std::array<Eigen::Isometry3d, control::kDof> link_poses;      ///< link frames, world
+  Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();  ///< tool tip
+  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond desired_orientation = Eigen::Quaterniond::Identity();
+  double position_error = 0.0;     ///< m, over the constrained position rows
+  double orientation_error = 0.0;  ///< geodesic, rad
+  double joint_error_norm = 0.0;   ///< |q_d - q|, rad
+  std::vector<PushView> pushes;
+  PushCounters push_counters;
+  bool contact = false;
+  std::string renderer_status = "off";    ///< set by the renderer: ok, off, or the reason it failed
+  std::shared_ptr<const Scenario> scene;  ///< static scene (table, obstacles) of this scenario
+};
+
+/// Holds the newest snapshot; Publish and Latest take a short lock (a pointer swap).
+class SnapshotBuffer {
+ public:
+  /// Replaces the newest snapshot (sim thread).
+  void Publish(std::shared_ptr<const Snapshot> snapshot) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_ = std::move(snapshot);
+  }
+  /// The newest snapshot, or nullptr before the first (any thread).
+  std::shared_ptr<const Snapshot> Latest() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::shared_ptr<const Snapshot> latest_;
+};
+
+}  // namespace hrisim::hri
