@@ -23,6 +23,9 @@ PACKAGES=(
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
+  # A Node.js installed from elsewhere (node and npm on PATH) serves as well as Debian's.
+  if [ "$pkg" = nodejs ] && command -v node >/dev/null 2>&1; then continue; fi
+  if [ "$pkg" = npm ] && command -v npm >/dev/null 2>&1; then continue; fi
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$pkg")
   fi
