@@ -6,10 +6,12 @@ add_library(hrisim_app_commands STATIC
   model_command.cpp
   run_command.cpp
   arguments.cpp
+  demo_command.cpp
+  push_command.cpp
 )
 target_include_directories(hrisim_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hrisim_app_commands PUBLIC hrisim_control hrisim_hri CLI11::CLI11
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      PRIVATE nlohmann_json::nlohmann_json hrisim_net_dds)
 target_compile_options(hrisim_app_commands PRIVATE ${HRISIM_WARNINGS})
 
 add_executable(hrisim main.cpp)

@@ -2,7 +2,9 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "demo_command.h"
 #include "model_command.h"
+#include "push_command.h"
 #include "run_command.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +14,10 @@ int main(int argc, char** argv) {
   CLI::App* model = hrisim::app::AddModelCommand(app, model_options);
   hrisim::app::RunOptions run_options;
   CLI::App* run = hrisim::app::AddRunCommand(app, run_options);
+  hrisim::app::DemoOptions demo_options;
+  CLI::App* demo = hrisim::app::AddDemoCommand(app, demo_options);
+  hrisim::app::PushOptions push_options;
+  CLI::App* push = hrisim::app::AddPushCommand(app, push_options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -24,5 +30,7 @@ int main(int argc, char** argv) {
   }
   if (model->parsed()) return hrisim::app::RunModelCommand(model_options);
   if (run->parsed()) return hrisim::app::RunRunCommand(run_options);
+  if (demo->parsed()) return hrisim::app::RunDemoCommand(demo_options);
+  if (push->parsed()) return hrisim::app::RunPushCommand(push_options);
   return 2;
 }

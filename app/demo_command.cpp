@@ -1,0 +1,129 @@
+#include "demo_command.h"
+
+#include <signal.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/scenario.h"
+#include "hrisim/net/dds_bridge.h"
+
+namespace hrisim::app {
+namespace {
+
+std::string FindScenario(const std::string& name) {
+  if (name.empty()) {
+    const std::string case1 = hri::ResolveAssetPath("scenarios/case1.yaml");
+    if (std::filesystem::exists(case1)) return case1;
+    return hri::ResolveAssetPath("scenarios/ideal_tracking.yaml");
+  }
+  if (std::filesystem::exists(name)) return name;
+  const std::string in_assets = hri::ResolveAssetPath("scenarios/" + name);
+  if (std::filesystem::exists(in_assets)) return in_assets;
+  if (std::filesystem::exists(in_assets + ".yaml")) return in_assets + ".yaml";
+  return name;  // LoadScenarioFile reports it missing
+}
+
+}  // namespace
+
+std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& session,
+                                                            const DemoOptions& options) {
+  // The renderer (unless --no-render) and the viewer server on options.bind:options.port go
+  // here; they read session.Latest() and push through session.SubmitPush.
+  (void)session;
+  (void)options;
+  return {};
+}
+
+CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
+  CLI::App* cmd = app.add_subcommand("demo", "Run a live, real-time session with DDS and viewer");
+  cmd->add_option("scenario", options.scenario,
+                  "scenario YAML file (default case1.yaml, else ideal_tracking.yaml)");
+  cmd->add_option("--port", options.port, "viewer port (default 8080)")
+      ->check(CLI::Range(1, 65535));
+  cmd->add_option("--bind", options.bind, "viewer address (default 127.0.0.1)");
+  cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_flag("--no-render", options.no_render, "run without the renderer");
+  cmd->add_option("--joint-state-rate", options.joint_state_rate_hz,
+                  "rt/hrisim/joint_states rate, Hz (default 100, up to the control rate)");
+  cmd->add_option("--status-rate", options.status_rate_hz,
+                  "rt/hrisim/status rate, Hz (default 20)");
+  return cmd;
+}
+
+int RunDemoCommand(const DemoOptions& options) {
+  // Block the stop signals before any thread starts (threads inherit the mask); the main
+  // thread takes them with sigwait: no work in a signal handler.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  const std::string path = FindScenario(options.scenario);
+  hri::Scenario scenario;
+  std::unique_ptr<hri::LiveSession> session;
+  try {
+    scenario = hri::LoadScenarioFile(path);
+    session = std::make_unique<hri::LiveSession>(scenario);
+  } catch (const hri::ScenarioError& e) {
+    std::cerr << "hrisim demo: " << path << ": " << e.what() << "\n";
+    return 2;
+  }
+  net::DdsOptions dds;
+  dds.domain = options.domain >= 0 ? options.domain : net::DefaultDomain();
+  dds.joint_state_rate_hz = options.joint_state_rate_hz;
+  dds.status_rate_hz = options.status_rate_hz;
+  std::unique_ptr<net::DdsBridge> bridge;
+  std::vector<std::unique_ptr<DemoService>> services;
+  try {
+    bridge = std::make_unique<net::DdsBridge>(*session, dds);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hrisim demo: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "hrisim demo: DDS: " << e.what() << "\n";
+    return 1;
+  }
+  try {
+    services = StartDemoServices(*session, options);
+  } catch (const std::exception& e) {
+    std::cerr << "hrisim demo: " << e.what() << "\n";
+    return 1;
+  }
+  session->Start(/*realtime=*/true);
+  std::cout << "hrisim demo: scenario " << scenario.name << " (" << path << "), real time, "
+            << "control period " << scenario.control_period * 1e3 << " ms\n"
+            << "  DDS domain " << dds.domain << ": pushes on rt/hrisim/push and rt/hrisim/wrench; "
+            << "rt/hrisim/joint_states at " << dds.joint_state_rate_hz
+            << " Hz, rt/hrisim/status at " << dds.status_rate_hz << " Hz\n";
+  for (const auto& service : services) std::cout << "  " << service->Describe() << "\n";
+  if (services.empty()) {
+    std::cout << "  viewer: not built yet (would serve http://" << options.bind << ":"
+              << options.port << "/" << (options.no_render ? ", without pictures" : "") << ")\n";
+  }
+  std::cout << "  Ctrl-C stops it\n" << std::flush;
+
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+
+  session->Stop();
+  const std::shared_ptr<const hri::Snapshot> last = session->Latest();
+  const hri::LatenessStats lateness = session->lateness();
+  services.clear();
+  const net::BridgeStats stats = bridge->stats();
+  bridge.reset();
+  std::cout << "hrisim demo: stopped by " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM")
+            << " at sim time " << std::fixed << std::setprecision(3) << last->sim_time
+            << " s; pushes accepted " << last->push_counters.accepted << ", applied "
+            << last->push_counters.applied << ", rejected " << last->push_counters.rejected_total()
+            << "; DDS samples " << stats.push_samples + stats.wrench_samples
+            << "; tick lateness p99 " << lateness.p99 * 1e3 << " ms, max " << lateness.max * 1e3
+            << " ms\n";
+  return 0;
+}
+
+}  // namespace hrisim::app

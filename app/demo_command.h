@@ -1,0 +1,50 @@
+// `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]`: a live,
+// real-time session with the DDS bridge; the renderer and the viewer plug in through
+// StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hrisim::hri {
+class LiveSession;
+}
+
+namespace hrisim::app {
+
+/// Options of `hrisim demo`.
+struct DemoOptions {
+  std::string scenario;  ///< default: assets/scenarios/case1.yaml, else ideal_tracking.yaml
+  int port = 8080;       ///< viewer server port, [1, 65535]
+  std::string bind = "127.0.0.1";  ///< viewer server address
+  int domain = -1;                 ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
+  bool no_render = false;          ///< no renderer (the viewer shows state only)
+  double joint_state_rate_hz = 100.0;
+  double status_rate_hz = 20.0;
+};
+
+/// Something that runs beside the live session during a demo (the renderer, the viewer server).
+/// Created after the session and the DDS bridge exist (before the session starts); destroyed
+/// after the session stops, in reverse order of creation.
+class DemoService {
+ public:
+  virtual ~DemoService() = default;
+  /// One line for the terminal, e.g. "viewer: http://127.0.0.1:8080/".
+  virtual std::string Describe() const = 0;
+};
+
+/// The hook for the renderer and the viewer: builds the services of a demo. Until they exist it
+/// returns none. Throws std::runtime_error when a service cannot start (the demo exits 1).
+std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& session,
+                                                            const DemoOptions& options);
+
+/// Adds the `demo` subcommand to `app`.
+CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options);
+
+/// Runs the demo until SIGINT or SIGTERM; exit 0 after a clean stop, 1 when DDS or a service
+/// fails, 2 for bad input.
+int RunDemoCommand(const DemoOptions& options);
+
+}  // namespace hrisim::app

@@ -1,0 +1,183 @@
+#include "push_command.h"
+
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "arguments.h"
+#include "hrisim/net/dds_bridge.h"
+#include "hrisim/net/dds_client.h"
+
+namespace hrisim::app {
+namespace {
+
+constexpr double kMaxDuration = 5.0;  // s, the arbiter's cap
+constexpr double kMaxPoint = 0.3;     // m from the link origin
+constexpr double kMaxForce = 150.0;   // N, larger forces are clamped by the simulator
+constexpr double kMaxTorque = 20.0;   // N m
+
+double ParseNumber(const std::string& name, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE ||
+      !std::isfinite(value)) {
+    throw ArgumentError(name + ": '" + text + "' is not a finite number");
+  }
+  return value;
+}
+
+std::array<double, 3> ParseVector(const std::string& name, const std::vector<std::string>& items) {
+  std::array<double, 3> v{};
+  if (items.empty()) return v;
+  if (items.size() != 3) {
+    throw ArgumentError(name + ": expected 3 numbers, got " + std::to_string(items.size()));
+  }
+  for (int i = 0; i < 3; ++i) {
+    v[i] = ParseNumber(name + "[" + std::to_string(i + 1) + "]", items[i]);
+  }
+  return v;
+}
+
+double Norm(const std::array<double, 3>& v) {
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+// Waits up to `seconds` for SIGINT or SIGTERM (blocked in this thread); true when one came.
+bool WaitSignal(const sigset_t& set, double seconds) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(seconds);
+  ts.tv_nsec = static_cast<long>((seconds - static_cast<double>(ts.tv_sec)) * 1e9);
+  return sigtimedwait(&set, nullptr, &ts) > 0;
+}
+
+}  // namespace
+
+CLI::App* AddPushCommand(CLI::App& app, PushOptions& options) {
+  CLI::App* cmd = app.add_subcommand("push", "Push the simulated robot once over DDS");
+  cmd->add_option("--link", options.link, "link to push: link_1..link_7 or tool")->required();
+  cmd->add_option("--force", options.force, "force FX FY FZ, N, world frame")
+      ->required()
+      ->expected(3);
+  cmd->add_option("--point", options.point, "application point X Y Z, m, link frame (default 0)")
+      ->expected(3);
+  cmd->add_option("--torque", options.torque, "torque TX TY TZ, N m, world frame (default 0)")
+      ->expected(3);
+  cmd->add_option("--duration", options.duration, "s, (0, 5] (default 1)");
+  cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)");
+  cmd->add_option("--timeout", options.timeout,
+                  "s to wait for the simulator to report the push applied (default 5)");
+  return cmd;
+}
+
+int RunPushCommand(const PushOptions& options) {
+  net::PushRequest request;
+  double timeout = 0.0;
+  int domain = options.domain;
+  try {
+    if (options.link.empty() || options.link.size() > 64) {
+      throw ArgumentError("--link: expected a link name of 1 to 64 characters");
+    }
+    request.link = options.link;
+    request.force = ParseVector("--force", options.force);
+    request.point = ParseVector("--point", options.point);
+    request.torque = ParseVector("--torque", options.torque);
+    request.duration = ParseNumber("--duration", options.duration);
+    timeout = ParseNumber("--timeout", options.timeout);
+    if (!(request.duration > 0.0) || request.duration > kMaxDuration) {
+      throw ArgumentError("--duration: " + options.duration + " s is outside (0, 5]");
+    }
+    if (Norm(request.point) > kMaxPoint) {
+      throw ArgumentError("--point: farther than 0.3 m from the link origin");
+    }
+    if (!(timeout > 0.0) || timeout > 3600.0) {
+      throw ArgumentError("--timeout: " + options.timeout + " s is outside (0, 3600]");
+    }
+    if (domain == -1) domain = net::DefaultDomain();
+    if (domain < 0 || domain > 232) {
+      throw ArgumentError("--domain: " + std::to_string(domain) + " is outside [0, 232]");
+    }
+  } catch (const ArgumentError& e) {
+    std::cerr << "hrisim push: " << e.what() << "\n";
+    return 2;
+  }
+  if (Norm(request.force) > kMaxForce) {
+    std::cerr << "hrisim push: note: the simulator clamps forces to " << kMaxForce << " N\n";
+  }
+  if (Norm(request.torque) > kMaxTorque) {
+    std::cerr << "hrisim push: note: the simulator clamps torques to " << kMaxTorque << " N m\n";
+  }
+
+  // Ctrl-C or SIGTERM ends the push (the writer is deleted, its instance disposed): block them
+  // before DDS starts its threads and wait for them with sigtimedwait.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
+  auto left = [&deadline] {
+    return std::chrono::duration<double>(deadline - Clock::now()).count();
+  };
+  try {
+    net::PushClient client(domain, "cli-" + std::to_string(getpid()));
+    if (!client.WaitForSimulator(timeout)) {
+      std::cerr << "hrisim push: no simulator answered on DDS domain " << domain << " within "
+                << timeout << " s\n";
+      return 1;
+    }
+    const std::int64_t sent_ns = net::WallClockNs();
+    const std::uint32_t seq = client.Send(request);
+    std::optional<net::PushAckView> applied;
+    while (!applied) {
+      if (left() <= 0.0) {
+        std::cerr << "hrisim push: the simulator did not report the push applied within " << timeout
+                  << " s\n";
+        return 1;
+      }
+      if (WaitSignal(signals, std::min(0.01, std::max(left(), 1e-3)))) {
+        std::cerr << "hrisim push: interrupted; push ended\n";
+        return 1;
+      }
+      client.AssertLiveliness();
+      if (std::optional<net::StatusView> status = client.TakeStatus()) {
+        for (const net::PushAckView& ack : status->acks) {
+          if (ack.client_id != client.client_id() || ack.seq != seq) continue;
+          if (ack.verdict != "accepted") {
+            std::cerr << "hrisim push: rejected by the simulator: " << ack.verdict << "\n";
+            return 1;
+          }
+          if (ack.applied) applied = ack;
+        }
+      }
+    }
+    const double latency_ms = 1e-6 * static_cast<double>(applied->applied_wall_ns - sent_ns);
+    std::cout << "push " << client.client_id() << "#" << seq << " applied to " << request.link
+              << " at sim time " << applied->applied_sim_time << " s (" << latency_ms
+              << " ms after sending); holding it for " << request.duration << " s\n"
+              << std::flush;
+    // Hold: assert liveliness while the push lasts (a killed client's push ends within 0.5 s).
+    const auto hold_end = Clock::now() + std::chrono::duration<double>(request.duration);
+    while (Clock::now() < hold_end) {
+      client.AssertLiveliness();
+      if (WaitSignal(signals, 0.1)) {
+        std::cerr << "hrisim push: interrupted; push ended early\n";
+        return 1;
+      }
+    }
+  } catch (const net::DdsError& e) {
+    std::cerr << "hrisim push: DDS: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace hrisim::app

@@ -1,0 +1,77 @@
+// Clients of a simulator's DDS bridge: the push client of `hrisim push` (the deadman writer QoS of
+// PLATFORM.md: reliable, keep last 1, lifespan 300 ms, liveliness MANUAL_BY_TOPIC with a 500 ms
+// lease that the client asserts while its push lasts) and a status view.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hrisim::net {
+
+/// What became of one recent push, as the simulator reports it in its status.
+struct PushAckView {
+  std::string client_id;
+  std::uint32_t seq = 0;
+  std::string verdict;  ///< "accepted", or the arbiter's reason ("non_finite", "unknown_link", ...)
+  bool applied = false;
+  double applied_sim_time = 0.0;     ///< s
+  std::int64_t applied_wall_ns = 0;  ///< CLOCK_REALTIME of the tick that applied it
+};
+
+/// One rt/hrisim/status sample (world frame, SI units).
+struct StatusView {
+  std::string scenario, mode;
+  double sim_time = 0.0;
+  std::array<double, 3> tool_position{}, desired_position{};
+  std::array<double, 4> tool_orientation{}, desired_orientation{};  ///< quaternion w, x, y, z
+  double position_error = 0.0, orientation_error = 0.0, joint_error_norm = 0.0;
+  std::array<double, 7> gamma{};
+  std::uint32_t active_pushes = 0;
+  std::uint64_t pushes_accepted = 0, pushes_applied = 0, pushes_rejected = 0;
+  std::array<std::uint64_t, 7> rejected_by{};  ///< non_finite, unknown_link, point_too_far,
+                                               ///< bad_duration, oversized_string,
+                                               ///< too_many_clients, rate_limited
+  std::uint64_t force_clamped = 0, torque_clamped = 0;
+  double realtime_factor = 0.0;
+  std::vector<PushAckView> acks;
+};
+
+/// A push as a client sends it: point in the link frame (m), force (N) and torque (N m) in the
+/// world frame, duration in s.
+struct PushRequest {
+  std::string link;
+  std::array<double, 3> point{}, force{}, torque{};
+  double duration = 1.0;
+};
+
+/// A participant with a deadman push writer and a status reader (throws DdsError on failure).
+class PushClient {
+ public:
+  PushClient(int domain, std::string client_id);
+  ~PushClient();  ///< deletes the writer: its instance is disposed, so its pushes end at once
+  PushClient(const PushClient&) = delete;
+  PushClient& operator=(const PushClient&) = delete;
+
+  /// Waits until a simulator's push reader and status writer are matched; false on timeout (s).
+  bool WaitForSimulator(double timeout_s);
+  /// Writes one push stamped now; returns its seq (1, 2, ...).
+  std::uint32_t Send(const PushRequest& request);
+  /// Tells the simulator this client is alive (call at least every 500 ms while pushing).
+  void AssertLiveliness();
+  /// The newest status received since the last call.
+  std::optional<StatusView> TakeStatus();
+  const std::string& client_id() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Wall clock (CLOCK_REALTIME) in ns, as stamped into headers.
+std::int64_t WallClockNs();
+
+}  // namespace hrisim::net

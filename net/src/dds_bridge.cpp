@@ -1,0 +1,547 @@
+#include "hrisim/net/dds_bridge.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "dds_common.h"
+#include "hrisim/net/dds_client.h"
+
+namespace hrisim::net {
+namespace {
+
+using detail::Check;
+using detail::FromStamp;
+using detail::ToStamp;
+
+constexpr double kWrenchHold = 0.1;            // s each wrench sample acts
+constexpr double kWrenchMinInterval = 5.5e-3;  // s between submitted samples of one wrench writer
+constexpr double kAckKeep = 0.5;               // s an ack stays in the status
+constexpr double kPendingKeep = 2.0;           // s an accepted push may wait for its tick
+constexpr std::size_t kMaxAcks = 64;
+constexpr std::size_t kTickMarks = 4096;  // ~8 s of ticks at 2 ms
+constexpr int kTakeBatch = 64;
+
+// One mark per control tick, written by the sim thread (single producer), read by the publisher:
+// how many pushes the arbiter had accepted before the tick, and when the tick ended.
+class TickMarks {
+ public:
+  void Record(std::uint64_t accepted, std::int64_t wall_ns, double sim_time) {
+    const std::uint64_t i = written_.load(std::memory_order_relaxed);
+    Mark& m = marks_[i % kTickMarks];
+    m.accepted.store(accepted, std::memory_order_relaxed);
+    m.wall_ns.store(wall_ns, std::memory_order_relaxed);
+    m.sim_time.store(sim_time, std::memory_order_relaxed);
+    written_.store(i + 1, std::memory_order_release);
+  }
+  std::uint64_t written() const { return written_.load(std::memory_order_acquire); }
+  /// The first mark at or after `from` with accepted >= id: its index, or `written()` if none.
+  std::uint64_t FindApplying(std::uint64_t from, std::uint64_t id, std::int64_t& wall_ns,
+                             double& sim_time) const {
+    const std::uint64_t end = written();
+    std::uint64_t i = std::max(from, end > kTickMarks - 64 ? end - (kTickMarks - 64) : 0);
+    for (; i < end; ++i) {
+      const Mark& m = marks_[i % kTickMarks];
+      if (m.accepted.load(std::memory_order_relaxed) >= id) {
+        wall_ns = m.wall_ns.load(std::memory_order_relaxed);
+        sim_time = m.sim_time.load(std::memory_order_relaxed);
+        return i;
+      }
+    }
+    return end;
+  }
+
+ private:
+  struct Mark {
+    std::atomic<std::uint64_t> accepted{0};
+    std::atomic<std::int64_t> wall_ns{0};
+    std::atomic<double> sim_time{0.0};
+  };
+  std::array<Mark, kTickMarks> marks_{};
+  std::atomic<std::uint64_t> written_{0};
+};
+
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+int DefaultDomain() {
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (env == nullptr || *env == '\0') return 0;
+  char* end = nullptr;
+  const long value = std::strtol(env, &end, 10);
+  if (*end != '\0' || value < 0 || value > 232) return 0;
+  return static_cast<int>(value);
+}
+
+struct DdsBridge::Impl {
+  // An accepted push waiting for the tick that applies it.
+  struct Pending {
+    std::string client_id;
+    std::uint32_t seq;
+    std::uint64_t id;         // the arbiter's id (n-th accepted push of the session)
+    std::uint64_t mark_from;  // tick marks written before it was submitted
+    std::int64_t stamp_ns;    // header.stamp, 0 when not given
+    double received;          // steady s
+  };
+  struct Ack {
+    std::string client_id;
+    std::uint32_t seq;
+    const char* verdict;
+    bool applied;
+    std::int64_t applied_wall_ns;
+    double applied_sim_time;
+    double shown_since;  // steady s
+  };
+
+  Impl(hri::LiveSession& s, const DdsOptions& o) : session(s), options(o) {}
+
+  hri::LiveSession& session;
+  DdsOptions options;
+  std::vector<std::string> link_names;
+  std::shared_ptr<TickMarks> marks = std::make_shared<TickMarks>();
+
+  dds_entity_t participant = 0;
+  dds_entity_t push_reader = 0, wrench_reader = 0;
+  dds_entity_t joint_writer = 0, status_writer = 0;
+
+  mutable std::mutex mutex;  // guards everything below (listener threads and the publisher)
+  std::map<dds_instance_handle_t, std::string> instance_clients;  // push instance -> client id
+  std::map<dds_instance_handle_t, std::set<std::string>> writer_clients;  // writer -> clients
+  std::map<dds_instance_handle_t, double> wrench_last;  // wrench writer -> last submitted, steady s
+  std::deque<Pending> pending;
+  std::deque<Ack> acks;
+  std::vector<double> latencies;
+  BridgeStats stats;
+
+  std::mutex stop_mutex;
+  std::condition_variable stop_cv;
+  bool stopping = false;
+  std::thread publisher;
+
+  static void OnPushData(dds_entity_t reader, void* arg) {
+    static_cast<Impl*>(arg)->TakePushes(reader);
+  }
+  static void OnWrenchData(dds_entity_t reader, void* arg) {
+    static_cast<Impl*>(arg)->TakeWrenches(reader);
+  }
+  static void OnLiveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+    if (status.alive_count_change < 0 || status.not_alive_count_change > 0) {
+      static_cast<Impl*>(arg)->EndWriter(status.last_publication_handle);
+    }
+  }
+
+  static std::string WrenchClient(dds_instance_handle_t writer) {
+    return "wrench-" + std::to_string(writer);
+  }
+
+  void EndClientLocked(const std::string& client_id) {
+    session.EndClient(client_id);
+    ++stats.clients_ended;
+  }
+
+  // Liveliness of a writer lost (or the writer deleted): end every push it sent.
+  void EndWriter(dds_instance_handle_t writer) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = writer_clients.find(writer);
+    if (it != writer_clients.end()) {
+      for (const std::string& client : it->second) EndClientLocked(client);
+      writer_clients.erase(it);
+    }
+    if (wrench_last.erase(writer) > 0) EndClientLocked(WrenchClient(writer));
+  }
+
+  // Submits one push and books its ack (mutex held).
+  void SubmitLocked(const hri::Push& push, std::uint32_t seq, std::int64_t stamp_ns, bool ack) {
+    const std::uint64_t mark_from = marks->written();
+    const hri::SubmitResult result = session.SubmitPush(push);
+    const double now = SteadySeconds();
+    if (result.verdict == hri::PushVerdict::kAccepted) {
+      pending.push_back(Pending{push.client_id, seq, result.id, mark_from, stamp_ns, now});
+    } else if (ack) {
+      acks.push_back(
+          Ack{push.client_id, seq, hri::VerdictName(result.verdict), false, 0, 0.0, now});
+      while (acks.size() > kMaxAcks) acks.pop_front();
+    }
+  }
+
+  void TakePushes(dds_entity_t reader) {
+    void* samples[kTakeBatch] = {};
+    dds_sample_info_t infos[kTakeBatch];
+    for (;;) {
+      const dds_return_t n = dds_take(reader, samples, infos, kTakeBatch, kTakeBatch);
+      if (n <= 0) break;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (int i = 0; i < n; ++i) {
+          const auto* s = static_cast<const hrisim_msgs_msg_dds__Push_*>(samples[i]);
+          const dds_sample_info_t& info = infos[i];
+          std::string client;
+          if (info.valid_data) {
+            client = s->client_id != nullptr ? s->client_id : "";
+            instance_clients[info.instance_handle] = client;
+            writer_clients[info.publication_handle].insert(client);
+            ++stats.push_samples;
+            hri::Push push;
+            push.link = s->link != nullptr ? s->link : "";
+            push.point = {s->point.x, s->point.y, s->point.z};
+            push.force = {s->force.x, s->force.y, s->force.z};
+            push.torque = {s->torque.x, s->torque.y, s->torque.z};
+            push.start = -1.0;
+            push.duration = s->duration;
+            push.profile = hri::PushProfile::kStep;
+            push.source = "dds";
+            push.client_id = client;
+            SubmitLocked(push, s->seq, FromStamp(s->header.stamp), true);
+          } else {
+            auto it = instance_clients.find(info.instance_handle);
+            if (it != instance_clients.end()) client = it->second;
+          }
+          if (info.instance_state != DDS_IST_ALIVE && !client.empty()) {
+            EndClientLocked(client);  // disposed, or its writers are gone
+            instance_clients.erase(info.instance_handle);
+          }
+        }
+      }
+      dds_return_loan(reader, samples, n);
+      if (n < kTakeBatch) break;
+    }
+  }
+
+  void TakeWrenches(dds_entity_t reader) {
+    void* samples[kTakeBatch] = {};
+    dds_sample_info_t infos[kTakeBatch];
+    for (;;) {
+      const dds_return_t n = dds_take(reader, samples, infos, kTakeBatch, kTakeBatch);
+      if (n <= 0) break;
+      std::shared_ptr<const hri::Snapshot> snapshot = session.Latest();
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (int i = 0; i < n; ++i) {
+          const auto* s = static_cast<const geometry_msgs_msg_dds__WrenchStamped_*>(samples[i]);
+          const dds_sample_info_t& info = infos[i];
+          const std::string client = WrenchClient(info.publication_handle);
+          if (!info.valid_data) {
+            if (info.instance_state != DDS_IST_ALIVE) {
+              // unkeyed topic: disposed by one writer, or every writer gone
+              if (info.instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS) {
+                for (const auto& [writer, last] : wrench_last)
+                  EndClientLocked(WrenchClient(writer));
+                wrench_last.clear();
+              } else if (wrench_last.erase(info.publication_handle) > 0) {
+                EndClientLocked(client);
+              }
+            }
+            continue;
+          }
+          ++stats.wrench_samples;
+          const double now = SteadySeconds();
+          auto [it, inserted] = wrench_last.try_emplace(info.publication_handle, -1.0);
+          if (!inserted && now - it->second < kWrenchMinInterval) {
+            ++stats.coalesced;  // a newer sample follows within the hold; keeps the rate bounded
+            continue;
+          }
+          it->second = now;
+          hri::Push push;
+          push.link = s->header.frame_id != nullptr ? s->header.frame_id : "";
+          const Eigen::Vector3d f(s->wrench.force.x, s->wrench.force.y, s->wrench.force.z);
+          const Eigen::Vector3d t(s->wrench.torque.x, s->wrench.torque.y, s->wrench.torque.z);
+          const int link = LinkIndex(push.link);
+          if (link >= 0 && snapshot) {
+            const Eigen::Matrix3d r = snapshot->link_poses[link].linear();
+            push.force = r * f;  // link frame to world
+            push.torque = r * t;
+          } else {
+            push.force = f;  // the arbiter rejects the unknown link (and counts it)
+            push.torque = t;
+          }
+          push.start = -1.0;
+          push.duration = kWrenchHold;
+          push.source = "dds";
+          push.client_id = client;
+          // The newest sample replaces the previous one of this writer.
+          session.EndClient(client);
+          SubmitLocked(push, 0, FromStamp(s->header.stamp), false);
+        }
+      }
+      dds_return_loan(reader, samples, n);
+      if (n < kTakeBatch) break;
+    }
+  }
+
+  int LinkIndex(const std::string& link) const {
+    if (link == "tool") return 6;
+    for (std::size_t i = 0; i < link_names.size(); ++i) {
+      if (link_names[i] == link) return static_cast<int>(i);
+    }
+    return -1;
+  }
+
+  // Matches accepted pushes to the ticks that applied them (publisher thread).
+  void ResolvePending() {
+    const double now = SteadySeconds();
+    std::lock_guard<std::mutex> lock(mutex);
+    for (auto it = pending.begin(); it != pending.end();) {
+      std::int64_t wall_ns = 0;
+      double sim_time = 0.0;
+      const std::uint64_t end = marks->written();
+      if (marks->FindApplying(it->mark_from, it->id, wall_ns, sim_time) < end) {
+        if (it->stamp_ns > 0)
+          latencies.push_back(1e-9 * static_cast<double>(wall_ns - it->stamp_ns));
+        if (it->seq != 0 || it->client_id.rfind("wrench-", 0) != 0) {
+          acks.push_back(Ack{it->client_id, it->seq, "accepted", true, wall_ns, sim_time, now});
+        }
+        it = pending.erase(it);
+      } else if (now - it->received > kPendingKeep) {
+        it = pending.erase(it);  // ended before any tick (EndClient, scenario change)
+      } else {
+        ++it;
+      }
+    }
+    if (latencies.size() > 1000000) latencies.erase(latencies.begin(), latencies.begin() + 500000);
+    while (!acks.empty() && (now - acks.front().shown_since > kAckKeep || acks.size() > kMaxAcks)) {
+      acks.pop_front();
+    }
+  }
+
+  void PublishJointState(const hri::Snapshot& snap) {
+    static const char* kNames[7] = {"joint_1", "joint_2", "joint_3", "joint_4",
+                                    "joint_5", "joint_6", "joint_7"};
+    std::array<double, 7> q, dq, tau;
+    for (int i = 0; i < 7; ++i) {
+      q[i] = snap.q[i];
+      dq[i] = snap.dq[i];
+      tau[i] = snap.tau[i];
+    }
+    sensor_msgs_msg_dds__JointState_ msg{};
+    msg.header.stamp = ToStamp(WallClockNs());
+    msg.header.frame_id = const_cast<char*>("");
+    msg.name._length = msg.name._maximum = 7;
+    msg.name._buffer = const_cast<char**>(kNames);
+    msg.name._release = false;
+    auto set = [](dds_sequence_double& seq, std::array<double, 7>& values) {
+      seq._length = seq._maximum = 7;
+      seq._buffer = values.data();
+      seq._release = false;
+    };
+    set(msg.position, q);
+    set(msg.velocity, dq);
+    set(msg.effort, tau);
+    if (dds_write(joint_writer, &msg) == DDS_RETCODE_OK) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.joint_states_published;
+    }
+  }
+
+  void PublishStatus(const hri::Snapshot& snap) {
+    hrisim_msgs_msg_dds__Status_ msg{};
+    msg.header.stamp = ToStamp(WallClockNs());
+    msg.header.frame_id = const_cast<char*>("world");
+    msg.scenario = const_cast<char*>(snap.scenario.c_str());
+    msg.mode = const_cast<char*>(snap.mode.c_str());
+    msg.sim_time = snap.sim_time;
+    const Eigen::Vector3d p = snap.tool_pose.translation();
+    const Eigen::Quaterniond qt(snap.tool_pose.linear());
+    msg.tool_pose.position = {p.x(), p.y(), p.z()};
+    msg.tool_pose.orientation = {qt.x(), qt.y(), qt.z(), qt.w()};
+    const Eigen::Quaterniond& qd = snap.desired_orientation;
+    msg.desired_pose.position = {snap.desired_position.x(), snap.desired_position.y(),
+                                 snap.desired_position.z()};
+    msg.desired_pose.orientation = {qd.x(), qd.y(), qd.z(), qd.w()};
+    msg.position_error = snap.position_error;
+    msg.orientation_error = snap.orientation_error;
+    msg.joint_error_norm = snap.joint_error_norm;
+    for (int i = 0; i < 7; ++i) msg.gamma[i] = snap.gamma[i];
+    msg.active_pushes = static_cast<uint32_t>(snap.pushes.size());
+    const hri::PushCounters& c = snap.push_counters;
+    auto rejected = [&c](hri::PushVerdict v) { return c.rejected[static_cast<int>(v)]; };
+    msg.pushes_accepted = c.accepted;
+    msg.pushes_applied = c.applied;
+    msg.pushes_rejected = c.rejected_total();
+    msg.rejected_non_finite = rejected(hri::PushVerdict::kNonFinite);
+    msg.rejected_unknown_link = rejected(hri::PushVerdict::kUnknownLink);
+    msg.rejected_point_too_far = rejected(hri::PushVerdict::kPointTooFar);
+    msg.rejected_bad_duration = rejected(hri::PushVerdict::kBadDuration);
+    msg.rejected_oversized_string = rejected(hri::PushVerdict::kOversizedString);
+    msg.rejected_too_many_clients = rejected(hri::PushVerdict::kTooManyClients);
+    msg.rejected_rate_limited = rejected(hri::PushVerdict::kRateLimited);
+    msg.force_clamped = c.force_clamped;
+    msg.torque_clamped = c.torque_clamped;
+    msg.realtime_factor = snap.realtime_factor;
+    std::vector<hrisim_msgs_msg_dds__PushAck_> acks_out;
+    std::deque<Ack> acks_copy;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      acks_copy = acks;
+      msg.samples_received = stats.push_samples + stats.wrench_samples;
+      msg.samples_coalesced = stats.coalesced;
+    }
+    for (const Ack& a : acks_copy) {
+      hrisim_msgs_msg_dds__PushAck_ out{};
+      out.client_id = const_cast<char*>(a.client_id.c_str());
+      out.seq = a.seq;
+      out.verdict = const_cast<char*>(a.verdict);
+      out.applied = a.applied;
+      out.applied_stamp = ToStamp(a.applied_wall_ns);
+      out.applied_sim_time = a.applied_sim_time;
+      acks_out.push_back(out);
+    }
+    msg.recent_acks._length = msg.recent_acks._maximum = static_cast<uint32_t>(acks_out.size());
+    msg.recent_acks._buffer = acks_out.data();
+    msg.recent_acks._release = false;
+    if (dds_write(status_writer, &msg) == DDS_RETCODE_OK) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.status_published;
+    }
+  }
+
+  void PublishLoop() {
+    using Clock = std::chrono::steady_clock;
+    const auto joint_period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / options.joint_state_rate_hz));
+    const auto status_period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / options.status_rate_hz));
+    auto next_joint = Clock::now();
+    auto next_status = next_joint;
+    std::unique_lock<std::mutex> lock(stop_mutex);
+    while (!stopping) {
+      const auto due = std::min(next_joint, next_status);
+      if (stop_cv.wait_until(lock, due, [this] { return stopping; })) break;
+      lock.unlock();
+      ResolvePending();
+      const std::shared_ptr<const hri::Snapshot> snap = session.Latest();
+      const auto now = Clock::now();
+      if (snap && now >= next_joint) {
+        PublishJointState(*snap);
+        next_joint += joint_period;
+        if (now - next_joint > 10 * joint_period) next_joint = now + joint_period;  // resync
+      }
+      if (snap && now >= next_status) {
+        PublishStatus(*snap);
+        next_status += status_period;
+        if (now - next_status > 10 * status_period) next_status = now + status_period;
+      }
+      lock.lock();
+    }
+  }
+};
+
+DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
+    : impl_(std::make_unique<Impl>(session, options)) {
+  Impl& d = *impl_;
+  const std::shared_ptr<const hri::Snapshot> snap = session.Latest();
+  const double control_rate = snap && snap->scene ? 1.0 / snap->scene->control_period : 500.0;
+  if (options.domain < 0 || options.domain > 232) {
+    throw std::invalid_argument("domain: " + std::to_string(options.domain) +
+                                " is outside [0, 232]");
+  }
+  if (!(options.joint_state_rate_hz > 0.0) || options.joint_state_rate_hz > control_rate + 1e-9) {
+    throw std::invalid_argument("joint_state_rate_hz: must be in (0, " +
+                                std::to_string(control_rate) + "] (the control rate)");
+  }
+  if (!(options.status_rate_hz > 0.0) || options.status_rate_hz > control_rate + 1e-9) {
+    throw std::invalid_argument("status_rate_hz: must be in (0, " + std::to_string(control_rate) +
+                                "] (the control rate)");
+  }
+  for (const control::Joint& joint : session.model().joints())
+    d.link_names.push_back(joint.link_name);
+
+  d.participant =
+      Check(dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr),
+            "dds_create_participant");
+  try {
+    const dds_entity_t push_topic =
+        Check(dds_create_topic(d.participant, &hrisim_msgs_msg_dds__Push__desc, detail::kPushTopic,
+                               nullptr, nullptr),
+              "dds_create_topic rt/hrisim/push");
+    const dds_entity_t wrench_topic =
+        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc,
+                               detail::kWrenchTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/wrench");
+    const dds_entity_t joint_topic =
+        Check(dds_create_topic(d.participant, &sensor_msgs_msg_dds__JointState__desc,
+                               detail::kJointStatesTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/joint_states");
+    const dds_entity_t status_topic =
+        Check(dds_create_topic(d.participant, &hrisim_msgs_msg_dds__Status__desc,
+                               detail::kStatusTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/status");
+
+    detail::Qos reader_qos;
+    detail::SetPermissiveReaderQos(reader_qos.get(), 64);
+    dds_listener_t* push_listener = dds_create_listener(&d);
+    dds_lset_data_available(push_listener, &Impl::OnPushData);
+    dds_lset_liveliness_changed(push_listener, &Impl::OnLiveliness);
+    d.push_reader = dds_create_reader(d.participant, push_topic, reader_qos.get(), push_listener);
+    dds_delete_listener(push_listener);
+    Check(d.push_reader, "dds_create_reader rt/hrisim/push");
+    dds_listener_t* wrench_listener = dds_create_listener(&d);
+    dds_lset_data_available(wrench_listener, &Impl::OnWrenchData);
+    dds_lset_liveliness_changed(wrench_listener, &Impl::OnLiveliness);
+    d.wrench_reader =
+        dds_create_reader(d.participant, wrench_topic, reader_qos.get(), wrench_listener);
+    dds_delete_listener(wrench_listener);
+    Check(d.wrench_reader, "dds_create_reader rt/hrisim/wrench");
+
+    // State out: reliable keep-last writers match both reliable and best-effort readers (a ROS 2
+    // subscriber defaults to reliable) and never block on a slow reader.
+    detail::Qos writer_qos;
+    dds_qset_reliability(writer_qos.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(10));
+    dds_qset_durability(writer_qos.get(), DDS_DURABILITY_VOLATILE);
+    dds_qset_history(writer_qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+    d.joint_writer = Check(dds_create_writer(d.participant, joint_topic, writer_qos.get(), nullptr),
+                           "dds_create_writer rt/hrisim/joint_states");
+    d.status_writer =
+        Check(dds_create_writer(d.participant, status_topic, writer_qos.get(), nullptr),
+              "dds_create_writer rt/hrisim/status");
+  } catch (...) {
+    dds_delete(d.participant);
+    throw;
+  }
+
+  // The sim thread's only work for the bridge: one tick mark.
+  session.AddTickObserver([marks = d.marks](const hri::Session& s) {
+    // Session::arbiter() has no const overload; counters() is const and takes a short lock.
+    const hri::PushArbiter& arbiter = const_cast<hri::Session&>(s).arbiter();
+    marks->Record(arbiter.counters().accepted, WallClockNs(), s.last().t);
+  });
+  d.publisher = std::thread([&d] { d.PublishLoop(); });
+}
+
+DdsBridge::~DdsBridge() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->stop_mutex);
+    impl_->stopping = true;
+  }
+  impl_->stop_cv.notify_all();
+  if (impl_->publisher.joinable()) impl_->publisher.join();
+  dds_delete(impl_->participant);  // waits for running listeners
+}
+
+BridgeStats DdsBridge::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+
+std::vector<double> DdsBridge::TakeLatencies() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::vector<double> out;
+  out.swap(impl_->latencies);
+  return out;
+}
+
+const DdsOptions& DdsBridge::options() const { return impl_->options; }
+
+}  // namespace hrisim::net

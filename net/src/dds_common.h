@@ -1,0 +1,61 @@
+// Internal helpers shared by the bridge and the clients (Cyclone DDS C API).
+#pragma once
+
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <string>
+
+#include "Geometry.h"
+#include "HrisimMsgs.h"
+#include "JointState.h"
+#include "hrisim/net/dds_bridge.h"
+
+namespace hrisim::net::detail {
+
+inline constexpr const char* kPushTopic = "rt/hrisim/push";
+inline constexpr const char* kWrenchTopic = "rt/hrisim/wrench";
+inline constexpr const char* kJointStatesTopic = "rt/hrisim/joint_states";
+inline constexpr const char* kStatusTopic = "rt/hrisim/status";
+
+/// Throws DdsError when a DDS call returned an error.
+inline dds_entity_t Check(dds_entity_t entity, const char* what) {
+  if (entity < 0) {
+    throw DdsError(std::string(what) + ": " + dds_strretcode(entity));
+  }
+  return entity;
+}
+
+/// A QoS object freed at scope end.
+class Qos {
+ public:
+  Qos() : qos_(dds_create_qos()) {}
+  ~Qos() { dds_delete_qos(qos_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+/// Reader QoS that matches any writer: best effort, volatile, automatic liveliness (any lease).
+inline void SetPermissiveReaderQos(dds_qos_t* qos, int32_t depth) {
+  dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+  dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_INFINITY);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
+}
+
+inline builtin_interfaces_msg_dds__Time_ ToStamp(std::int64_t ns) {
+  builtin_interfaces_msg_dds__Time_ t;
+  t.sec = static_cast<int32_t>(ns / 1000000000);
+  t.nanosec = static_cast<uint32_t>(ns % 1000000000);
+  return t;
+}
+
+inline std::int64_t FromStamp(const builtin_interfaces_msg_dds__Time_& t) {
+  return static_cast<std::int64_t>(t.sec) * 1000000000 + static_cast<std::int64_t>(t.nanosec);
+}
+
+}  // namespace hrisim::net::detail

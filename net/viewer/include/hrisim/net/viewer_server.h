@@ -1,0 +1,107 @@
+// The viewer server (DESIGN.md's viewer contract): the page, the latest frame, an MJPEG stream, the
+// status as JSON, pushes over HTTP and a WebSocket for the page. No Boost headers here (pimpl).
+//
+// WebSocket frame message (binary, little-endian), one per picture:
+//   offset  0  char[4]  magic "HRF1"
+//   offset  4  uint32   header size in bytes (32 for this version; the JPEG starts there)
+//   offset  8  float64  sim_time, s
+//   offset 16  float64  capture_time, wall clock, s since the Unix epoch
+//   offset 24  uint64   frame sequence
+//   offset 32  ...      the JPEG
+// Text messages are JSON objects with a "type": "state" (as GET /api/state), "result" or "error".
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hrisim/hri/scenario.h"
+
+namespace hrisim::hri {
+class LiveSession;
+}
+
+namespace hrisim::net {
+
+/// One encoded picture of the scene.
+struct EncodedFrame {
+  std::vector<unsigned char> jpeg;
+  double sim_time = 0.0;      ///< s, of the snapshot drawn
+  double capture_time = 0.0;  ///< wall clock, s since the Unix epoch
+  std::uint64_t sequence = 0;  ///< increases with every new frame
+};
+
+/// A point of the robot under a pixel.
+struct PickedPoint {
+  std::string link;  ///< link_1..link_7 (or tool)
+  Eigen::Vector3d point_link = Eigen::Vector3d::Zero();   ///< m, link frame
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m, world frame
+};
+
+/// Camera orbit: eye = target + distance * (cos el cos az, cos el sin az, sin el), z up.
+struct CameraPose {
+  double azimuth = 0.6;    ///< rad, about world z from +x
+  double elevation = 0.4;  ///< rad above the xy plane
+  double distance = 1.8;   ///< m from the target
+};
+
+/// Where the pictures come from (the renderer, or a fake in tests). Called from server threads.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// The newest frame, or nullptr when there is none yet.
+  virtual std::shared_ptr<const EncodedFrame> Latest() const = 0;
+  /// Moves the camera (see CameraPose for the convention).
+  virtual void SetCamera(double /*azimuth*/, double /*elevation*/, double /*distance*/) {}
+  /// The robot point under image coordinates u, v in [0, 1] from the top-left corner (u right).
+  virtual std::optional<PickedPoint> Pick(double /*u*/, double /*v*/) const { return std::nullopt; }
+  /// Vertical field of view of the pictures, rad (maps drags on the picture to world motion).
+  virtual double VerticalFov() const { return 0.7854; }
+};
+
+/// Server settings.
+struct ViewerOptions {
+  std::string bind = "127.0.0.1";  ///< other addresses are served with a warning on stderr
+  int port = 8080;                 ///< 0 picks a free port (see ViewerServer::port)
+  std::string web_root;            ///< the web_viewer/ folder; nothing outside it is served
+  std::size_t max_clients = 32;    ///< open connections; more get 503
+  std::size_t max_request_bytes = 64 * 1024;    ///< larger requests get 413
+  std::size_t max_ws_message_bytes = 16 * 1024;  ///< larger WebSocket messages close with 1009
+  std::vector<std::string> scenario_names;       ///< offered to the page
+  /// Loads a scenario by name for the page's scenario choice (nullopt: unknown name).
+  std::function<std::optional<hri::Scenario>(const std::string&)> load_scenario;
+  double drag_stiffness = 300.0;  ///< N/m of the spring between the dragged point and the pointer
+  double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
+  double frame_rate = 30.0;         ///< most frames per second to each WebSocket/MJPEG client
+  double state_rate = 20.0;         ///< most state messages per second to each WebSocket client
+};
+
+/// HTTP + WebSocket server on a small thread pool (2 threads); nothing it does blocks the session.
+class ViewerServer {
+ public:
+  /// `session` must outlive the server; `frames` may be null (no pictures: 503 for them).
+  ViewerServer(hri::LiveSession& session, FrameSource* frames, ViewerOptions options);
+  ~ViewerServer();
+  ViewerServer(const ViewerServer&) = delete;
+  ViewerServer& operator=(const ViewerServer&) = delete;
+
+  /// Binds and starts serving (throws std::runtime_error when the address cannot be bound).
+  void Start();
+  /// Closes every connection and joins the threads (idempotent).
+  void Stop();
+  /// The port actually bound (after Start).
+  int port() const;
+  /// Open client connections (HTTP, MJPEG and WebSocket).
+  std::size_t client_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hrisim::net

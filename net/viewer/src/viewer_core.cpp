@@ -1,0 +1,480 @@
+#include "viewer_core.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+
+namespace hrisim::net::detail {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr double kPi = 3.14159265358979323846;
+
+int HexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// Percent-decodes a path; false on a malformed escape.
+bool PercentDecode(std::string_view in, std::string& out) {
+  out.clear();
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i] != '%') {
+      out.push_back(in[i]);
+      continue;
+    }
+    if (i + 2 >= in.size()) return false;
+    const int hi = HexValue(in[i + 1]), lo = HexValue(in[i + 2]);
+    if (hi < 0 || lo < 0) return false;
+    out.push_back(static_cast<char>(hi * 16 + lo));
+    i += 2;
+  }
+  return true;
+}
+
+std::string ContentType(const fs::path& path) {
+  const std::string ext = path.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json") return "application/json";
+  if (ext == ".png") return "image/png";
+  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".ico") return "image/x-icon";
+  if (ext == ".txt") return "text/plain; charset=utf-8";
+  return "application/octet-stream";
+}
+
+json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json Vec7(const control::Vector7& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+// Reads a 3-vector field; returns an error message, or "" when fine (absent and optional is fine).
+std::string ReadVec3(const json& j, const char* key, Eigen::Vector3d& out, bool required) {
+  const auto it = j.find(key);
+  if (it == j.end()) return required ? std::string(key) + ": missing" : "";
+  if (!it->is_array() || it->size() != 3) return std::string(key) + ": expected 3 numbers";
+  for (int i = 0; i < 3; ++i) {
+    if (!(*it)[i].is_number()) return std::string(key) + ": expected 3 numbers";
+    out[i] = (*it)[i].get<double>();
+  }
+  return "";
+}
+
+std::string ReadNumber(const json& j, const char* key, double& out, bool required) {
+  const auto it = j.find(key);
+  if (it == j.end()) return required ? std::string(key) + ": missing" : "";
+  if (!it->is_number()) return std::string(key) + ": expected a number";
+  out = it->get<double>();
+  return "";
+}
+
+std::string ReadString(const json& j, const char* key, std::string& out, bool required) {
+  const auto it = j.find(key);
+  if (it == j.end()) return required ? std::string(key) + ": missing" : "";
+  if (!it->is_string()) return std::string(key) + ": expected a string";
+  out = it->get<std::string>();
+  return "";
+}
+
+std::string CheckKeys(const json& j, const std::set<std::string>& allowed) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!allowed.count(it.key())) return it.key() + ": unknown field";
+  }
+  return "";
+}
+
+// Fills a push from the JSON fields common to HTTP and the WebSocket ("" when fine).
+std::string ReadPushFields(const json& j, hri::Push& push, bool need_link) {
+  std::string error;
+  if (!(error = ReadString(j, "link", push.link, need_link)).empty()) return error;
+  if (!(error = ReadVec3(j, "point", push.point, false)).empty()) return error;
+  if (!(error = ReadVec3(j, "force", push.force, true)).empty()) return error;
+  if (!(error = ReadVec3(j, "torque", push.torque, false)).empty()) return error;
+  push.duration = 1.0;
+  if (!(error = ReadNumber(j, "duration", push.duration, false)).empty()) return error;
+  std::string profile = "step";
+  if (!(error = ReadString(j, "profile", profile, false)).empty()) return error;
+  if (profile == "step") {
+    push.profile = hri::PushProfile::kStep;
+  } else if (profile == "ramp") {
+    push.profile = hri::PushProfile::kRamp;
+  } else if (profile == "half_sine") {
+    push.profile = hri::PushProfile::kHalfSine;
+  } else {
+    return "profile: expected step, ramp or half_sine";
+  }
+  push.start = -1.0;
+  return "";
+}
+
+json Rejection(const hri::SubmitResult& r) {
+  return {{"error", r.message}, {"reason", hri::VerdictName(r.verdict)}};
+}
+
+json Accepted(const hri::SubmitResult& r) {
+  return {{"id", r.id}, {"force_clamped", r.force_clamped}, {"torque_clamped", r.torque_clamped}};
+}
+
+Reply ErrorReply(int status, const std::string& message) {
+  return {status, json{{"error", message}}.dump()};
+}
+
+}  // namespace
+
+std::string_view TargetPath(std::string_view target) {
+  const std::size_t q = target.find_first_of("?#");
+  return q == std::string_view::npos ? target : target.substr(0, q);
+}
+
+StaticFile ResolveStatic(const std::string& web_root, std::string_view target) {
+  StaticFile result;
+  std::string path;
+  if (!PercentDecode(TargetPath(target), path) || path.empty() || path[0] != '/' ||
+      path.find('\0') != std::string::npos || path.find('\\') != std::string::npos ||
+      path.find("//") != std::string::npos) {
+    result.status = 400;
+    return result;
+  }
+  std::string rel = path.substr(1);
+  for (std::size_t start = 0; start <= rel.size();) {
+    const std::size_t end = std::min(rel.find('/', start), rel.size());
+    const std::string_view segment = std::string_view(rel).substr(start, end - start);
+    if (segment == ".." || segment == ".") {
+      result.status = 400;
+      return result;
+    }
+    start = end + 1;
+  }
+  if (rel.empty() || rel.back() == '/') rel += "index.html";
+  std::error_code ec;
+  const fs::path root = fs::canonical(web_root, ec);
+  if (ec) return result;
+  const fs::path file = fs::canonical(root / rel, ec);
+  if (ec) return result;
+  const std::string root_text = root.string() + "/";
+  if (file.string().compare(0, root_text.size(), root_text) != 0) return result;
+  if (!fs::is_regular_file(file, ec)) return result;
+  result.status = 200;
+  result.path = file.string();
+  result.content_type = ContentType(file);
+  return result;
+}
+
+ViewerCore::ViewerCore(hri::LiveSession& session, FrameSource* frames,
+                       const ViewerOptions& options)
+    : session_(session), frames_(frames), options_(options) {
+  for (const auto& joint : session_.model().joints()) link_names_.push_back(joint.link_name);
+  if (frames_) frames_->SetCamera(camera_.azimuth, camera_.elevation, camera_.distance);
+}
+
+int ViewerCore::LinkIndex(const std::string& link) const {
+  if (link == "tool") return static_cast<int>(link_names_.size()) - 1;
+  for (std::size_t i = 0; i < link_names_.size(); ++i) {
+    if (link_names_[i] == link) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+CameraPose ViewerCore::camera() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return camera_;
+}
+
+std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
+  const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
+  const std::shared_ptr<const EncodedFrame> frame = frames_ ? frames_->Latest() : nullptr;
+  const std::uint64_t frame_sequence = frame ? frame->sequence : 0;
+  std::string body;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (s && s->sequence == cached_sequence_ && clients == cached_clients_ &&
+        frame_sequence == cached_frame_ && !cached_state_.empty()) {
+      body = cached_state_;
+    }
+  }
+  if (body.empty()) {
+    json j;
+    const CameraPose cam = camera();
+    j["scenarios"] = options_.scenario_names;
+    j["clients"] = clients;
+    j["camera"] = {{"azimuth", cam.azimuth}, {"elevation", cam.elevation},
+                   {"distance", cam.distance}};
+    j["frame"] = {{"available", frame != nullptr},
+                  {"sequence", frame_sequence},
+                  {"sim_time", frame ? frame->sim_time : 0.0},
+                  {"capture_time", frame ? frame->capture_time : 0.0}};
+    if (s) {
+      j["sequence"] = s->sequence;
+      j["scenario"] = s->scenario;
+      j["mode"] = s->mode;
+      j["sim_time"] = s->sim_time;
+      j["realtime_factor"] = s->realtime_factor;
+      j["position_error"] = s->position_error;
+      j["orientation_error"] = s->orientation_error;
+      j["joint_error_norm"] = s->joint_error_norm;
+      j["q"] = Vec7(s->q);
+      j["q_d"] = Vec7(s->q_d);
+      j["joint_error"] = Vec7(s->q_d - s->q);
+      j["gamma"] = Vec7(s->gamma);
+      j["tau_ext"] = Vec7(s->tau_ext);
+      j["tool_position"] = Vec(s->tool_pose.translation());
+      j["desired_position"] = Vec(s->desired_position);
+      j["contact"] = s->contact;
+      j["renderer_status"] = s->renderer_status;
+      json pushes = json::array();
+      for (const hri::PushView& p : s->pushes) {
+        const std::size_t i = static_cast<std::size_t>(p.link_index);
+        pushes.push_back({{"link", i < link_names_.size() ? link_names_[i] : "?"},
+                          {"point_world", Vec(p.point_world)},
+                          {"force_world", Vec(p.force_world)}});
+      }
+      j["active_pushes"] = s->pushes.size();
+      j["pushes"] = pushes;
+      const hri::PushCounters& c = s->push_counters;
+      json rejected = json::object();
+      for (int v = 1; v < static_cast<int>(hri::PushVerdict::kCount); ++v) {
+        rejected[hri::VerdictName(static_cast<hri::PushVerdict>(v))] = c.rejected[v];
+      }
+      j["push_counters"] = {{"accepted", c.accepted},
+                            {"applied", c.applied},
+                            {"force_clamped", c.force_clamped},
+                            {"torque_clamped", c.torque_clamped},
+                            {"rejected_total", c.rejected_total()},
+                            {"rejected", rejected}};
+    }
+    body = j.dump();
+    std::lock_guard<std::mutex> lock(mutex_);
+    cached_sequence_ = s ? s->sequence : 0;
+    cached_clients_ = clients;
+    cached_frame_ = frame_sequence;
+    cached_state_ = body;
+  }
+  if (!websocket) return body;
+  return "{\"type\":\"state\"," + body.substr(1);
+}
+
+Reply ViewerCore::PostPush(std::string_view body, const std::string& default_client) {
+  const json j = json::parse(body, nullptr, false);
+  if (j.is_discarded()) return ErrorReply(400, "bad JSON");
+  if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
+  std::string error = CheckKeys(
+      j, {"link", "point", "force", "torque", "duration", "client_id", "seq", "profile"});
+  hri::Push push;
+  push.source = "http";
+  push.client_id = default_client;
+  if (error.empty()) error = ReadPushFields(j, push, true);
+  if (error.empty()) error = ReadString(j, "client_id", push.client_id, false);
+  double seq = 0.0;
+  if (error.empty()) error = ReadNumber(j, "seq", seq, false);
+  if (!error.empty()) return ErrorReply(400, error);
+  const hri::SubmitResult r = session_.SubmitPush(push);
+  if (r.verdict != hri::PushVerdict::kAccepted) return {400, Rejection(r).dump()};
+  return {202, Accepted(r).dump()};
+}
+
+Reply ViewerCore::PostCommand(std::string_view body) {
+  ClientState client;
+  client.id = "http";
+  Reply reply = Command(body, client);
+  return reply;
+}
+
+std::string ViewerCore::HandleText(std::string_view text, ClientState& client) {
+  Reply reply = Command(text, client);
+  json j = json::parse(reply.body, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) j = json::object();
+  if (reply.status >= 400) {
+    return json{{"type", "error"}, {"cmd", j.value("cmd", "")}, {"message", j.value("error", "")}}
+        .dump();
+  }
+  j["type"] = "result";
+  return j.dump();
+}
+
+void ViewerCore::EndClient(const ClientState& client) {
+  session_.EndClient(client.id);
+  session_.EndClient(client.id + "/drag");
+}
+
+Reply ViewerCore::Command(std::string_view text, ClientState& client) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) return ErrorReply(400, "bad JSON");
+  if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
+  std::string cmd;
+  std::string error = ReadString(j, "cmd", cmd, true);
+  auto fail = [&cmd](const std::string& message) {
+    return Reply{400, json{{"cmd", cmd}, {"error", message}}.dump()};
+  };
+  auto ok = [&cmd](json extra = json::object()) {
+    extra["cmd"] = cmd;
+    extra["ok"] = true;
+    return Reply{200, extra.dump()};
+  };
+  if (!error.empty()) return fail(error);
+
+  if (cmd == "pause" || cmd == "resume") {
+    if (!(error = CheckKeys(j, {"cmd"})).empty()) return fail(error);
+    session_.SetPaused(cmd == "pause");
+    return ok();
+  }
+  if (cmd == "reset") {
+    if (!(error = CheckKeys(j, {"cmd"})).empty()) return fail(error);
+    session_.Reset();
+    return ok();
+  }
+  if (cmd == "scenario") {
+    std::string name;
+    if (!(error = CheckKeys(j, {"cmd", "name"})).empty()) return fail(error);
+    if (!(error = ReadString(j, "name", name, true)).empty()) return fail(error);
+    std::optional<hri::Scenario> scenario;
+    if (options_.load_scenario) {
+      try {
+        scenario = options_.load_scenario(name);
+      } catch (const std::exception& e) {
+        return fail(std::string("scenario '") + name + "': " + e.what());
+      }
+    }
+    if (!scenario) return fail("name: unknown scenario '" + name + "'");
+    try {
+      session_.ChangeScenario(*scenario);
+    } catch (const std::exception& e) {
+      return fail(std::string("scenario '") + name + "': " + e.what());
+    }
+    return ok({{"name", name}});
+  }
+  if (cmd == "camera") {
+    if (!(error = CheckKeys(j, {"cmd", "azimuth", "elevation", "distance"})).empty()) {
+      return fail(error);
+    }
+    CameraPose cam = camera();
+    if (!(error = ReadNumber(j, "azimuth", cam.azimuth, false)).empty()) return fail(error);
+    if (!(error = ReadNumber(j, "elevation", cam.elevation, false)).empty()) return fail(error);
+    if (!(error = ReadNumber(j, "distance", cam.distance, false)).empty()) return fail(error);
+    if (!std::isfinite(cam.azimuth) || !std::isfinite(cam.elevation) ||
+        !std::isfinite(cam.distance)) {
+      return fail("camera: values must be finite");
+    }
+    cam.azimuth = std::remainder(cam.azimuth, 2.0 * kPi);
+    cam.elevation = std::clamp(cam.elevation, -1.5, 1.5);
+    cam.distance = std::clamp(cam.distance, 0.3, 8.0);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      camera_ = cam;
+      cached_state_.clear();
+    }
+    if (frames_) frames_->SetCamera(cam.azimuth, cam.elevation, cam.distance);
+    return ok({{"azimuth", cam.azimuth}, {"elevation", cam.elevation}, {"distance", cam.distance}});
+  }
+  if (cmd == "push") {
+    if (!(error = CheckKeys(j, {"cmd", "link", "point", "u", "v", "force", "torque", "duration",
+                                "profile"}))
+             .empty()) {
+      return fail(error);
+    }
+    hri::Push push;
+    push.source = "browser";
+    push.client_id = client.id;
+    const bool by_pixel = j.contains("u") || j.contains("v");
+    if (!(error = ReadPushFields(j, push, !by_pixel)).empty()) return fail(error);
+    json extra = json::object();
+    if (by_pixel) {
+      double u = 0.0, v = 0.0;
+      if (!(error = ReadNumber(j, "u", u, true)).empty()) return fail(error);
+      if (!(error = ReadNumber(j, "v", v, true)).empty()) return fail(error);
+      const std::optional<PickedPoint> picked = frames_ ? frames_->Pick(u, v) : std::nullopt;
+      if (!picked) return fail("nothing to push at that pixel");
+      push.link = picked->link;
+      push.point = picked->point_link;
+      extra["point_world"] = Vec(picked->point_world);
+    }
+    const hri::SubmitResult r = session_.SubmitPush(push);
+    if (r.verdict != hri::PushVerdict::kAccepted) {
+      return Reply{400, json{{"cmd", cmd}, {"error", r.message}}.dump()};
+    }
+    extra.update(Accepted(r));
+    extra["link"] = push.link;
+    return ok(extra);
+  }
+  if (cmd == "drag") {
+    if (!(error = CheckKeys(j, {"cmd", "phase", "u", "v", "aspect"})).empty()) {
+      return fail(error);
+    }
+    std::string phase;
+    if (!(error = ReadString(j, "phase", phase, true)).empty()) return fail(error);
+    const std::string drag_client = client.id + "/drag";
+    if (phase == "end") {
+      session_.EndClient(drag_client);
+      client.drag.reset();
+      return ok({{"phase", phase}});
+    }
+    double u = 0.0, v = 0.0;
+    if (!(error = ReadNumber(j, "u", u, true)).empty()) return fail(error);
+    if (!(error = ReadNumber(j, "v", v, true)).empty()) return fail(error);
+    if (!std::isfinite(u) || !std::isfinite(v)) return fail("u, v: must be finite");
+    if (phase == "start") {
+      ClientState::Drag drag;
+      drag.u = u;
+      drag.v = v;
+      if (!(error = ReadNumber(j, "aspect", drag.aspect, false)).empty()) return fail(error);
+      if (!std::isfinite(drag.aspect) || drag.aspect <= 0.0) return fail("aspect: must be > 0");
+      const std::optional<PickedPoint> picked = frames_ ? frames_->Pick(u, v) : std::nullopt;
+      if (!picked) return fail("nothing to drag at that pixel");
+      drag.link = picked->link;
+      drag.link_index = LinkIndex(picked->link);
+      if (drag.link_index < 0) return fail("link: '" + picked->link + "' is not pushable");
+      drag.point_link = picked->point_link;
+      drag.point_world = picked->point_world;
+      drag.camera = camera();
+      client.drag = drag;
+      return ok({{"phase", phase}, {"link", drag.link}, {"point_world", Vec(drag.point_world)}});
+    }
+    if (phase != "move") return fail("phase: expected start, move or end");
+    if (!client.drag) return fail("drag: move without start");
+    const ClientState::Drag& d = *client.drag;
+    const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
+    if (!s) return fail("no state yet");
+    // The pointer moves in the image plane through the grabbed point; the spring pulls the
+    // grabbed point (where it is now) towards the pointer.
+    const double az = d.camera.azimuth, el = d.camera.elevation;
+    const Eigen::Vector3d right(-std::sin(az), std::cos(az), 0.0);
+    const Eigen::Vector3d up(-std::sin(el) * std::cos(az), -std::sin(el) * std::sin(az),
+                             std::cos(el));
+    const double fov = frames_ ? frames_->VerticalFov() : 0.7854;
+    const double height = 2.0 * d.camera.distance * std::tan(0.5 * fov);
+    const Eigen::Vector3d target =
+        d.point_world + height * ((u - d.u) * d.aspect * right - (v - d.v) * up);
+    const Eigen::Vector3d current =
+        s->link_poses[static_cast<std::size_t>(d.link_index)] * d.point_link;
+    hri::Push push;
+    push.link = d.link;
+    push.point = d.point_link;
+    push.force = options_.drag_stiffness * (target - current);
+    push.duration = options_.drag_push_duration;
+    push.start = -1.0;
+    push.source = "browser";
+    push.client_id = drag_client;
+    session_.EndClient(drag_client);  // the new push replaces the previous one, never adds to it
+    const hri::SubmitResult r = session_.SubmitPush(push);
+    if (r.verdict != hri::PushVerdict::kAccepted) return fail(r.message);
+    json extra = Accepted(r);
+    extra["phase"] = phase;
+    extra["force"] = Vec(push.force);
+    extra["target_world"] = Vec(target);
+    return ok(extra);
+  }
+  return fail("cmd: unknown command '" + cmd + "'");
+}
+
+}  // namespace hrisim::net::detail

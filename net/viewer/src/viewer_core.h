@@ -1,0 +1,86 @@
+// The viewer server's logic without any networking: static files, the state JSON, pushes and the
+// page's commands. The Beast transport (viewer_server.cpp) calls it from its threads.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hrisim/hri/live_session.h"
+#include "hrisim/net/viewer_server.h"
+
+namespace hrisim::net::detail {
+
+/// A file to serve, or the status that refuses it.
+struct StaticFile {
+  int status = 404;          ///< 200 when `path` is a regular file inside the web root
+  std::string path;          ///< canonical path of the file
+  std::string content_type;  ///< from the extension
+};
+
+/// Maps a request target to a file inside `web_root`: `..`, encoded dots, `//`, backslashes and
+/// NULs are 400; missing files and anything that resolves outside the root (symlinks) are 404.
+StaticFile ResolveStatic(const std::string& web_root, std::string_view target);
+
+/// The path part of a request target (no query string).
+std::string_view TargetPath(std::string_view target);
+
+/// An HTTP answer: status and JSON body.
+struct Reply {
+  int status = 200;
+  std::string body;
+};
+
+/// What the server knows about one WebSocket connection.
+struct ClientState {
+  std::string id;  ///< client id of its pushes (its drags use id + "/drag")
+  struct Drag {
+    int link_index = 0;
+    std::string link;
+    Eigen::Vector3d point_link = Eigen::Vector3d::Zero();
+    Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< where it was grabbed
+    double u = 0.0, v = 0.0, aspect = 4.0 / 3.0;
+    CameraPose camera;
+  };
+  std::optional<Drag> drag;
+};
+
+/// The shared logic; thread-safe.
+class ViewerCore {
+ public:
+  ViewerCore(hri::LiveSession& session, FrameSource* frames, const ViewerOptions& options);
+
+  /// The status JSON (GET /api/state; with "type": "state" for the WebSocket).
+  std::string StateJson(bool websocket, std::size_t clients);
+  /// POST /api/push: 202 with the id, or 400 with the reason.
+  Reply PostPush(std::string_view body, const std::string& default_client);
+  /// POST /api/command: one page command (pause, resume, reset, scenario, camera, push).
+  Reply PostCommand(std::string_view body);
+  /// One text message from the page; returns the JSON reply ("type": "result" or "error").
+  std::string HandleText(std::string_view text, ClientState& client);
+  /// Ends every push of a connection (socket closed).
+  void EndClient(const ClientState& client);
+  /// The camera the page set last.
+  CameraPose camera() const;
+
+ private:
+  Reply Command(std::string_view text, ClientState& client);
+  int LinkIndex(const std::string& link) const;
+
+  hri::LiveSession& session_;
+  FrameSource* frames_;
+  const ViewerOptions& options_;
+  std::vector<std::string> link_names_;
+  mutable std::mutex mutex_;
+  CameraPose camera_;
+  std::uint64_t cached_sequence_ = 0;
+  std::size_t cached_clients_ = 0;
+  std::uint64_t cached_frame_ = 0;
+  std::string cached_state_;
+};
+
+}  // namespace hrisim::net::detail

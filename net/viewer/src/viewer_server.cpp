@@ -1,0 +1,577 @@
+// The Boost.Beast transport of the viewer server (the only file that includes Beast): an acceptor
+// and two io threads; per connection a strand; streaming clients poll the newest frame and send
+// it when their previous write is done (a one-slot mailbox: older frames are dropped, never
+// queued), so a slow client only slows itself.
+#include "hrisim/net/viewer_server.h"
+
+#include <utility>  // before Asio, which uses std::exchange
+
+#include <array>
+#include <atomic>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+#include <utility>
+
+#include "viewer_core.h"
+
+namespace hrisim::net {
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kPollPeriod = std::chrono::milliseconds(10);
+constexpr auto kHttpIdle = std::chrono::seconds(30);
+constexpr auto kWriteTimeout = std::chrono::seconds(10);
+constexpr std::size_t kMaxReplies = 64;
+constexpr const char* kBoundary = "hrisimframe";
+
+}  // namespace
+
+namespace detail {
+
+// Everything the connections share.
+struct ServerState {
+  ServerState(hri::LiveSession& s, FrameSource* f, ViewerOptions o)
+      : session(s), frames(f), options(std::move(o)) {}
+
+  hri::LiveSession& session;
+  FrameSource* frames;
+  ViewerOptions options;
+  std::unique_ptr<detail::ViewerCore> core;
+  std::unique_ptr<asio::io_context> ioc;
+  std::unique_ptr<tcp::acceptor> acceptor;
+  std::vector<std::thread> threads;
+  std::atomic<std::size_t> clients{0};
+  std::atomic<std::uint64_t> next_client{1};
+  std::atomic<bool> running{false};
+  int port = 0;
+
+  void Accept();
+};
+
+}  // namespace detail
+
+struct ViewerServer::Impl : detail::ServerState {
+  using ServerState::ServerState;
+};
+
+namespace {
+
+using Impl = detail::ServerState;
+
+// One admitted connection: counted while alive (moves from the HTTP session to a stream).
+class ClientSlot {
+ public:
+  explicit ClientSlot(Impl* impl) : impl_(impl) {
+    std::size_t n = impl_->clients.load();
+    while (n < impl_->options.max_clients) {
+      if (impl_->clients.compare_exchange_weak(n, n + 1)) {
+        admitted_ = true;
+        return;
+      }
+    }
+  }
+  ~ClientSlot() {
+    if (admitted_) --impl_->clients;
+  }
+  ClientSlot(const ClientSlot&) = delete;
+  ClientSlot& operator=(const ClientSlot&) = delete;
+  bool admitted() const { return admitted_; }
+
+ private:
+  Impl* impl_;
+  bool admitted_ = false;
+};
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// Sends the newest frame as an MJPEG part whenever the previous part has been written.
+class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
+ public:
+  MjpegSession(beast::tcp_stream stream, Impl* impl, std::shared_ptr<ClientSlot> slot)
+      : stream_(std::move(stream)),
+        timer_(stream_.get_executor()),
+        impl_(impl),
+        slot_(std::move(slot)) {}
+
+  void Run() {
+    head_ = std::string("HTTP/1.1 200 OK\r\nServer: hrisim\r\nCache-Control: no-store\r\n") +
+            "Connection: close\r\nContent-Type: multipart/x-mixed-replace; boundary=" + kBoundary +
+            "\r\n\r\n";
+    stream_.expires_after(kWriteTimeout);
+    asio::async_write(stream_, asio::buffer(head_),
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        if (ec) return self->Close();
+                        self->Watch();
+                        self->Pump();
+                      });
+  }
+
+ private:
+  // Reads (and ignores) anything the client sends, to notice when it goes away.
+  void Watch() {
+    stream_.socket().async_read_some(
+        asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t) {
+          if (ec) return self->Close();
+          self->Watch();
+        });
+  }
+  void Close() {
+    if (closed_) return;
+    closed_ = true;
+    timer_.cancel();
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.socket().close(ec);
+  }
+  void Wait() {
+    if (closed_) return;
+    timer_.expires_after(kPollPeriod);
+    timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (!ec) self->Pump();
+    });
+  }
+  void Pump() {
+    if (closed_) return;
+    const double period = 1.0 / std::max(1.0, impl_->options.frame_rate);
+    std::shared_ptr<const EncodedFrame> frame = impl_->frames->Latest();
+    const auto now = Clock::now();
+    if (!frame || (sent_any_ && frame->sequence == last_sequence_) ||
+        (sent_any_ && Seconds(now - last_send_) < 0.9 * period)) {
+      return Wait();
+    }
+    frame_ = std::move(frame);
+    last_send_ = now;
+    std::ostringstream part;
+    part.precision(17);
+    part << "--" << kBoundary << "\r\nContent-Type: image/jpeg\r\nContent-Length: "
+         << frame_->jpeg.size() << "\r\nX-Sim-Time: " << frame_->sim_time
+         << "\r\nX-Capture-Time: " << frame_->capture_time
+         << "\r\nX-Frame-Sequence: " << frame_->sequence << "\r\n\r\n";
+    part_head_ = part.str();
+    const std::array<asio::const_buffer, 3> buffers{
+        asio::buffer(part_head_), asio::buffer(frame_->jpeg), asio::buffer("\r\n", 2)};
+    stream_.expires_after(kWriteTimeout);
+    asio::async_write(stream_, buffers,
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        if (ec) return self->Close();
+                        self->sent_any_ = true;
+                        self->last_sequence_ = self->frame_->sequence;
+                        self->frame_.reset();
+                        self->Wait();
+                      });
+  }
+
+  beast::tcp_stream stream_;
+  asio::steady_timer timer_;
+  Impl* impl_;
+  std::shared_ptr<ClientSlot> slot_;
+  std::string head_, part_head_;
+  std::shared_ptr<const EncodedFrame> frame_;
+  std::array<char, 512> scratch_{};
+  std::uint64_t last_sequence_ = 0;
+  bool sent_any_ = false;
+  bool closed_ = false;
+  Clock::time_point last_send_{};
+};
+
+// The page's WebSocket: replies, state (JSON) and frames (binary, see viewer_server.h) out,
+// one write at a time; commands in.
+class WsSession : public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(tcp::socket socket, Impl* impl, std::shared_ptr<ClientSlot> slot)
+      : ws_(std::move(socket)), timer_(ws_.get_executor()), impl_(impl), slot_(std::move(slot)) {
+    client_.id = "browser-" + std::to_string(impl_->next_client++);
+  }
+  ~WsSession() { impl_->core->EndClient(client_); }
+
+  void Run(http::request<http::string_body> req) {
+    websocket::stream_base::timeout timeout{};
+    timeout.handshake_timeout = std::chrono::seconds(10);
+    timeout.idle_timeout = std::chrono::seconds(20);
+    timeout.keep_alive_pings = true;
+    ws_.set_option(timeout);
+    ws_.read_message_max(impl_->options.max_ws_message_bytes);
+    ws_.set_option(websocket::stream_base::decorator(
+        [](websocket::response_type& res) { res.set(http::field::server, "hrisim"); }));
+    req_ = std::move(req);
+    ws_.async_accept(req_, [self = shared_from_this()](beast::error_code ec) {
+      if (ec) return;
+      self->replies_.push_back(Hello(self->client_.id));
+      self->Read();
+      self->Tick();
+    });
+  }
+
+ private:
+  static std::string Hello(const std::string& id) {
+    return "{\"type\":\"hello\",\"client_id\":\"" + id + "\"}";
+  }
+  void Read() {
+    ws_.async_read(read_buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec) {
+        self->closed_ = true;
+        self->timer_.cancel();
+        return;
+      }
+      std::string reply;
+      if (self->ws_.got_text()) {
+        const std::string text = beast::buffers_to_string(self->read_buffer_.data());
+        reply = self->impl_->core->HandleText(text, self->client_);
+      } else {
+        reply = "{\"type\":\"error\",\"message\":\"binary messages are not commands\"}";
+      }
+      self->read_buffer_.consume(self->read_buffer_.size());
+      if (self->replies_.size() < kMaxReplies) self->replies_.push_back(std::move(reply));
+      self->Pump();
+      self->Read();
+    });
+  }
+  void Tick() {
+    if (closed_) return;
+    Pump();
+    timer_.expires_after(kPollPeriod);
+    timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (!ec) self->Tick();
+    });
+  }
+  void Pump() {
+    if (writing_ || closed_) return;
+    const auto now = Clock::now();
+    if (!replies_.empty()) {
+      text_ = std::move(replies_.front());
+      replies_.pop_front();
+      return WriteText();
+    }
+    const double state_period = 1.0 / std::max(1.0, impl_->options.state_rate);
+    if (!sent_state_ || Seconds(now - last_state_) >= 0.95 * state_period) {
+      last_state_ = now;
+      sent_state_ = true;
+      text_ = impl_->core->StateJson(true, impl_->clients.load());
+      return WriteText();
+    }
+    if (!impl_->frames) return;
+    const double frame_period = 1.0 / std::max(1.0, impl_->options.frame_rate);
+    std::shared_ptr<const EncodedFrame> frame = impl_->frames->Latest();
+    if (!frame || (sent_frame_ && frame->sequence == last_sequence_) ||
+        (sent_frame_ && Seconds(now - last_frame_) < 0.9 * frame_period)) {
+      return;
+    }
+    last_frame_ = now;
+    frame_ = std::move(frame);
+    std::memcpy(header_.data(), "HRF1", 4);
+    const std::uint32_t size = 32;
+    std::memcpy(header_.data() + 4, &size, 4);  // x86-64 and ARM are little-endian
+    std::memcpy(header_.data() + 8, &frame_->sim_time, 8);
+    std::memcpy(header_.data() + 16, &frame_->capture_time, 8);
+    std::memcpy(header_.data() + 24, &frame_->sequence, 8);
+    const std::array<asio::const_buffer, 2> buffers{asio::buffer(header_),
+                                                    asio::buffer(frame_->jpeg)};
+    writing_ = true;
+    ws_.binary(true);
+    ws_.async_write(buffers, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      self->writing_ = false;
+      if (ec) {
+        self->closed_ = true;
+        self->timer_.cancel();
+        return;
+      }
+      self->sent_frame_ = true;
+      self->last_sequence_ = self->frame_->sequence;
+      self->frame_.reset();
+      self->Pump();
+    });
+  }
+  void WriteText() {
+    writing_ = true;
+    ws_.text(true);
+    ws_.async_write(asio::buffer(text_),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      self->writing_ = false;
+                      if (ec) {
+                        self->closed_ = true;
+                        self->timer_.cancel();
+                        return;
+                      }
+                      self->Pump();
+                    });
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  asio::steady_timer timer_;
+  Impl* impl_;
+  std::shared_ptr<ClientSlot> slot_;
+  detail::ClientState client_;
+  http::request<http::string_body> req_;
+  beast::flat_buffer read_buffer_;
+  std::deque<std::string> replies_;
+  std::string text_;
+  std::array<unsigned char, 32> header_{};
+  std::shared_ptr<const EncodedFrame> frame_;
+  bool writing_ = false, closed_ = false, sent_state_ = false, sent_frame_ = false;
+  std::uint64_t last_sequence_ = 0;
+  Clock::time_point last_state_{}, last_frame_{};
+};
+
+// Plain HTTP on one connection (keep-alive); hands over to MJPEG or WebSocket sessions.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket socket, Impl* impl)
+      : stream_(std::move(socket)), impl_(impl), slot_(std::make_shared<ClientSlot>(impl)) {}
+
+  void Run() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->Read(); });
+  }
+
+ private:
+  using Response = http::response<http::string_body>;
+
+  void Read() {
+    parser_.emplace();
+    const std::size_t limit = impl_->options.max_request_bytes;
+    parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(limit, 1u << 30)));
+    parser_->body_limit(limit);
+    stream_.expires_after(kHttpIdle);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                       self->OnRead(ec);
+                     });
+  }
+
+  void OnRead(beast::error_code ec) {
+    if (ec == http::error::end_of_stream) {
+      stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+      return;
+    }
+    if (ec == http::error::body_limit || ec == http::error::header_limit ||
+        ec == http::error::buffer_overflow) {
+      return Send(Error(413, "request larger than " +
+                                 std::to_string(impl_->options.max_request_bytes) + " bytes",
+                        11, false));
+    }
+    if (ec == beast::error::timeout || ec == asio::error::operation_aborted) return;
+    if (ec.category() == http::make_error_code(http::error::end_of_stream).category()) {
+      return Send(Error(400, "malformed request", 11, false));
+    }
+    if (ec) return;
+    http::request<http::string_body> req = parser_->release();
+    if (!slot_->admitted()) {
+      return Send(Error(503, "too many clients", req.version(), false));
+    }
+    const std::string target(req.target());
+    const std::string_view path = detail::TargetPath(target);
+    if (path == "/ws") {
+      if (!websocket::is_upgrade(req)) {
+        return Send(Error(400, "/ws needs a WebSocket upgrade", req.version(), req.keep_alive()));
+      }
+      stream_.expires_never();
+      std::make_shared<WsSession>(stream_.release_socket(), impl_, slot_)->Run(std::move(req));
+      return;
+    }
+    if (path == "/stream.mjpg" && req.method() == http::verb::get) {
+      if (!impl_->frames || !impl_->frames->Latest()) {
+        return Send(Error(503, "no frames (renderer off)", req.version(), req.keep_alive()));
+      }
+      stream_.expires_never();
+      std::make_shared<MjpegSession>(std::move(stream_), impl_, slot_)->Run();
+      return;
+    }
+    Send(Handle(req));
+  }
+
+  static Response Json(int status, std::string body, unsigned version, bool keep_alive) {
+    Response res{static_cast<http::status>(status), version};
+    res.set(http::field::server, "hrisim");
+    res.set(http::field::content_type, "application/json");
+    res.set(http::field::cache_control, "no-store");
+    res.keep_alive(keep_alive);
+    res.body() = std::move(body);
+    res.prepare_payload();
+    return res;
+  }
+  static Response Error(int status, const std::string& message, unsigned version,
+                        bool keep_alive) {
+    std::string escaped;
+    for (char c : message) {
+      if (c == '"' || c == '\\') escaped.push_back('\\');
+      escaped.push_back(c);
+    }
+    return Json(status, "{\"error\":\"" + escaped + "\"}", version, keep_alive);
+  }
+
+  Response Handle(const http::request<http::string_body>& req) {
+    const unsigned version = req.version();
+    const bool keep = req.keep_alive();
+    const std::string target(req.target());
+    const std::string path(detail::TargetPath(target));
+    const bool get = req.method() == http::verb::get || req.method() == http::verb::head;
+    if (path == "/api/state") {
+      if (!get) return Error(405, "use GET", version, keep);
+      return Json(200, impl_->core->StateJson(false, impl_->clients.load()), version, keep);
+    }
+    if (path == "/api/push" || path == "/api/command") {
+      if (req.method() != http::verb::post) return Error(405, "use POST", version, keep);
+      const detail::Reply reply = path == "/api/push"
+                                      ? impl_->core->PostPush(req.body(), "http")
+                                      : impl_->core->PostCommand(req.body());
+      return Json(reply.status, reply.body, version, keep);
+    }
+    if (path == "/frame.jpg") {
+      if (!get) return Error(405, "use GET", version, keep);
+      std::shared_ptr<const EncodedFrame> frame =
+          impl_->frames ? impl_->frames->Latest() : nullptr;
+      if (!frame) return Error(503, "no frame yet (renderer off or starting)", version, keep);
+      Response res{http::status::ok, version};
+      res.set(http::field::server, "hrisim");
+      res.set(http::field::content_type, "image/jpeg");
+      res.set(http::field::cache_control, "no-store");
+      std::ostringstream t;
+      t.precision(17);
+      t << frame->sim_time;
+      res.set("X-Sim-Time", t.str());
+      t.str("");
+      t << frame->capture_time;
+      res.set("X-Capture-Time", t.str());
+      res.set("X-Frame-Sequence", std::to_string(frame->sequence));
+      res.keep_alive(keep);
+      res.body().assign(frame->jpeg.begin(), frame->jpeg.end());
+      res.prepare_payload();
+      return res;
+    }
+    if (!get) return Error(405, "method not allowed", version, keep);
+    const detail::StaticFile file = detail::ResolveStatic(impl_->options.web_root, target);
+    if (file.status != 200) {
+      return Error(file.status, file.status == 400 ? "bad path" : "not found", version, keep);
+    }
+    std::ifstream in(file.path, std::ios::binary);
+    std::ostringstream content;
+    content << in.rdbuf();
+    Response res{http::status::ok, version};
+    res.set(http::field::server, "hrisim");
+    res.set(http::field::content_type, file.content_type);
+    res.set(http::field::cache_control, "no-cache");
+    res.set("X-Content-Type-Options", "nosniff");
+    res.keep_alive(keep);
+    res.body() = content.str();
+    res.prepare_payload();
+    if (req.method() == http::verb::head) res.body().clear();
+    return res;
+  }
+
+  void Send(Response res) {
+    response_ = std::make_shared<Response>(std::move(res));
+    stream_.expires_after(kWriteTimeout);
+    http::async_write(stream_, *response_,
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        if (ec) return;
+                        if (self->response_->need_eof()) return self->Linger();
+                        self->response_.reset();
+                        self->Read();
+                      });
+  }
+
+  // Closes after the client has read the answer (drains what it still sends, for a while).
+  void Linger() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    stream_.expires_after(std::chrono::seconds(2));
+    stream_.async_read_some(asio::buffer(scratch_),
+                            [self = shared_from_this()](beast::error_code e, std::size_t) {
+                              if (!e) self->Linger();
+                            });
+  }
+
+  beast::tcp_stream stream_;
+  Impl* impl_;
+  std::shared_ptr<ClientSlot> slot_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::shared_ptr<Response> response_;
+  std::array<char, 4096> scratch_{};
+};
+
+}  // namespace
+
+void detail::ServerState::Accept() {
+  acceptor->async_accept(asio::make_strand(*ioc), [this](beast::error_code ec, tcp::socket s) {
+    if (ec) {
+      if (ec == asio::error::operation_aborted || !running) return;
+    } else {
+      beast::error_code ignored;
+      s.set_option(tcp::no_delay(true), ignored);
+      std::make_shared<HttpSession>(std::move(s), this)->Run();
+    }
+    Accept();
+  });
+}
+
+ViewerServer::ViewerServer(hri::LiveSession& session, FrameSource* frames, ViewerOptions options)
+    : impl_(std::make_unique<Impl>(session, frames, std::move(options))) {
+  impl_->core = std::make_unique<detail::ViewerCore>(session, frames, impl_->options);
+}
+
+ViewerServer::~ViewerServer() { Stop(); }
+
+void ViewerServer::Start() {
+  Impl& im = *impl_;
+  if (im.running) return;
+  beast::error_code ec;
+  const std::string bind = im.options.bind == "localhost" ? "127.0.0.1" : im.options.bind;
+  const asio::ip::address address = asio::ip::make_address(bind, ec);
+  if (ec) throw std::runtime_error("viewer: bad bind address '" + im.options.bind + "'");
+  if (!address.is_loopback()) {
+    std::cerr << "warning: the viewer listens on " << im.options.bind << ":" << im.options.port
+              << ", reachable from other machines; anyone there can push the robot\n";
+  }
+  im.ioc = std::make_unique<asio::io_context>(2);
+  im.acceptor = std::make_unique<tcp::acceptor>(asio::make_strand(*im.ioc));
+  const tcp::endpoint endpoint(address, static_cast<unsigned short>(im.options.port));
+  im.acceptor->open(endpoint.protocol(), ec);
+  if (!ec) im.acceptor->set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec) im.acceptor->bind(endpoint, ec);
+  if (!ec) im.acceptor->listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    im.acceptor.reset();
+    im.ioc.reset();
+    throw std::runtime_error("viewer: cannot listen on " + im.options.bind + ":" +
+                             std::to_string(im.options.port) + ": " + ec.message());
+  }
+  im.port = im.acceptor->local_endpoint().port();
+  im.running = true;
+  im.Accept();
+  for (int i = 0; i < 2; ++i) im.threads.emplace_back([&im] { im.ioc->run(); });
+}
+
+void ViewerServer::Stop() {
+  Impl& im = *impl_;
+  if (!im.running.exchange(false)) return;
+  asio::post(im.acceptor->get_executor(), [&im] {
+    beast::error_code ec;
+    im.acceptor->close(ec);
+  });
+  im.ioc->stop();
+  for (std::thread& t : im.threads) t.join();
+  im.threads.clear();
+  im.acceptor.reset();
+  im.ioc.reset();  // destroys the pending handlers and with them every connection
+}
+
+int ViewerServer::port() const { return impl_->port; }
+
+std::size_t ViewerServer::client_count() const { return impl_->clients.load(); }
+
+}  // namespace hrisim::net
