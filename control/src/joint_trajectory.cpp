@@ -46,7 +46,18 @@ Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelecti
       Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
   const double eps = options.singular_epsilon;
   if (sigma_min_sq < eps * eps) jjt.diagonal().array() += eps * eps - sigma_min_sq;
-  return j.transpose() * jjt.llt().solve(v_d + options.gain * e_t);
+  const Eigen::LLT<TaskMatrix> llt(jjt);
+  Vector7 dq = j.transpose() * llt.solve(v_d + options.gain * e_t);
+  // Null-space joint-limit avoidance, active only near the limits.
+  Vector7 away = Vector7::Zero();
+  for (int i = 0; i < kDof; ++i) {
+    const JointLimits& lim = model.joints()[i].limits;
+    const double middle = 0.5 * (lim.upper + lim.lower), half = 0.5 * (lim.upper - lim.lower);
+    const double excess = std::abs(q[i] - middle) - options.limit_zone * half;
+    if (excess > 0.0) away[i] = -options.limit_gain * std::copysign(excess, q[i] - middle);
+  }
+  if (away.squaredNorm() > 0.0) dq += away - j.transpose() * llt.solve(j * away);
+  return dq;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "hrisim/hri/plant.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "hrisim/physics/bullet_world.h"
@@ -54,6 +55,16 @@ class BulletPlant final : public Plant {
   const Vector7& external_torque() const override { return world_.external_torque(); }
   bool in_contact() const override { return !world_.contacts().empty(); }
   bool tool_in_contact() const override { return world_.tool_in_contact(); }
+  std::vector<std::string> contact_pairs() const override {
+    std::vector<std::string> pairs;
+    for (const physics::Contact& c : world_.contacts()) {
+      const std::string link = c.on_tool ? "tool" : "link_" + std::to_string(c.link_index + 1);
+      pairs.push_back(link + "/" + c.other);
+    }
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+    return pairs;
+  }
 
  private:
   physics::BulletWorld world_;

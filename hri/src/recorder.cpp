@@ -59,6 +59,7 @@ void RunMetrics::Add(const TickRecord& r) {
   saturated_ticks += r.saturated;
   dls_ticks += r.dls_active;
   safe_mode_ticks += r.safe_mode;
+  for (const std::string& pair : r.contact_pairs) ++contact_pair_ticks[pair];
   auto mix = [this](const control::Vector7& v) {
     const unsigned char* bytes = reinterpret_cast<const unsigned char*>(v.data());
     for (std::size_t i = 0; i < sizeof(double) * 7; ++i) {
@@ -217,6 +218,7 @@ bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
       {"pushes_force_clamped", pushes.force_clamped},
       {"contact_ticks", m.contact_ticks},
       {"tool_contact_ticks", m.tool_contact_ticks},
+      {"contact_pairs", m.contact_pair_ticks},
       {"saturated_ticks", m.saturated_ticks},
       {"dls_ticks", m.dls_ticks},
       {"safe_mode_ticks", m.safe_mode_ticks},

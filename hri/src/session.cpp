@@ -1,5 +1,6 @@
 #include "hrisim/hri/session.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -48,9 +49,14 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     }
   }
   const control::TaskSelection task = ToSelection(scenario.task);
+  // q_d follows the whole planned pose (6-D CLIK), so that the free rows (z in the paper's task)
+  // also have a reference: after a push, K_q brings the tool back to its planned height.
+  control::TaskSelection full_pose;
+  full_pose.position = {true, true, true};
+  full_pose.orientation = true;
   try {
     joints_ = std::make_unique<control::JointTrajectory>(control::JointTrajectory::Generate(
-        *plant_model_, task, *trajectory_, q0, scenario.duration));
+        *plant_model_, full_pose, *trajectory_, q0, scenario.duration));
   } catch (const control::PlannerError& e) {
     throw ScenarioError(std::string("trajectory: ") + e.what());
   }
@@ -143,6 +149,7 @@ void Session::Tick() {
   const double h = dt / substeps;
   r.tau_ext.setZero();
   r.contact = r.tool_contact = false;
+  r.contact_pairs.clear();
   r.push_force.setZero();
   for (int s = 0; s < substeps; ++s) {
     arbiter_->Collect(t + s * h, wrenches_);
@@ -155,6 +162,14 @@ void Session::Tick() {
     r.tau_ext += plant_->external_torque() / substeps;
     r.contact = r.contact || plant_->in_contact();
     r.tool_contact = r.tool_contact || plant_->tool_in_contact();
+    if (plant_->in_contact()) {
+      for (std::string& pair : plant_->contact_pairs()) {
+        if (std::find(r.contact_pairs.begin(), r.contact_pairs.end(), pair) ==
+            r.contact_pairs.end()) {
+          r.contact_pairs.push_back(std::move(pair));
+        }
+      }
+    }
   }
   ++tick_;
 }

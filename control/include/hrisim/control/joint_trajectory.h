@@ -16,6 +16,10 @@ struct ClikOptions {
   double gain = 50.0;          ///< K_c, 1/s
   double max_residual = 1e-4;  ///< task residual (m or rad) above which the path is out of reach
   double singular_epsilon = 0.02;  ///< sigma_min of J below which the pseudo-inverse is damped
+  /// Joint-limit avoidance in the null space: joints beyond this fraction of their half-range from
+  /// the middle are pushed back (zero inside, so q_d comes to rest once the path has ended).
+  double limit_zone = 0.75;
+  double limit_gain = 10.0;  ///< 1/s
 };
 
 /// q_d(t), dq_d(t), ddq_d(t) sampled along a pose trajectory.

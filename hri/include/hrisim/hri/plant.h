@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
@@ -28,6 +29,8 @@ class Plant {
   virtual bool in_contact() const = 0;
   /// True when the tool touched an obstacle or the table in the last substep.
   virtual bool tool_in_contact() const = 0;
+  /// The touching pairs of the last substep, as "link_4/table" or "tool/middle" (sorted, unique).
+  virtual std::vector<std::string> contact_pairs() const { return {}; }
 };
 
 /// Integrates B ddq = tau - tau_ext - C dq - g with RK4; a wrench enters as tau_ext = -J_p^T [F; T]

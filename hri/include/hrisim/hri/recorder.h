@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -48,6 +49,7 @@ class RunMetrics {
   double max_push_force = 0.0;
   long contact_ticks = 0, tool_contact_ticks = 0, saturated_ticks = 0, dls_ticks = 0;
   long safe_mode_ticks = 0;
+  std::map<std::string, long> contact_pair_ticks;  ///< ticks per touching pair
   double rms_position_error() const;
   double observer_error_rms() const;
 

@@ -27,8 +27,9 @@ struct TickRecord {
   double orientation_error = 0.0;                              ///< geodesic, rad
   Eigen::Vector3d push_force = Eigen::Vector3d::Zero();        ///< sum of active push forces, N
   std::size_t active_pushes = 0;
-  bool contact = false;       ///< the robot touched something during the tick
-  bool tool_contact = false;  ///< the tool touched an obstacle or the table
+  bool contact = false;                    ///< the robot touched something during the tick
+  bool tool_contact = false;               ///< the tool touched an obstacle or the table
+  std::vector<std::string> contact_pairs;  ///< what touched what during the tick ("tool/middle")
   bool saturated = false;
   bool dls_active = false;
   bool safe_mode = false;
