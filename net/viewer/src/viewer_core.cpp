@@ -172,8 +172,7 @@ StaticFile ResolveStatic(const std::string& web_root, std::string_view target) {
   return result;
 }
 
-ViewerCore::ViewerCore(hri::LiveSession& session, FrameSource* frames,
-                       const ViewerOptions& options)
+ViewerCore::ViewerCore(hri::LiveSession& session, FrameSource* frames, const ViewerOptions& options)
     : session_(session), frames_(frames), options_(options) {
   for (const auto& joint : session_.model().joints()) link_names_.push_back(joint.link_name);
   if (frames_) frames_->SetCamera(camera_.azimuth, camera_.elevation, camera_.distance);
@@ -209,8 +208,8 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
     const CameraPose cam = camera();
     j["scenarios"] = options_.scenario_names;
     j["clients"] = clients;
-    j["camera"] = {{"azimuth", cam.azimuth}, {"elevation", cam.elevation},
-                   {"distance", cam.distance}};
+    j["camera"] = {
+        {"azimuth", cam.azimuth}, {"elevation", cam.elevation}, {"distance", cam.distance}};
     j["frame"] = {{"available", frame != nullptr},
                   {"sequence", frame_sequence},
                   {"sim_time", frame ? frame->sim_time : 0.0},
@@ -269,8 +268,8 @@ Reply ViewerCore::PostPush(std::string_view body, const std::string& default_cli
   const json j = json::parse(body, nullptr, false);
   if (j.is_discarded()) return ErrorReply(400, "bad JSON");
   if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
-  std::string error = CheckKeys(
-      j, {"link", "point", "force", "torque", "duration", "client_id", "seq", "profile"});
+  std::string error =
+      CheckKeys(j, {"link", "point", "force", "torque", "duration", "client_id", "seq", "profile"});
   hri::Push push;
   push.source = "http";
   push.client_id = default_client;
@@ -378,8 +377,8 @@ Reply ViewerCore::Command(std::string_view text, ClientState& client) {
     return ok({{"azimuth", cam.azimuth}, {"elevation", cam.elevation}, {"distance", cam.distance}});
   }
   if (cmd == "push") {
-    if (!(error = CheckKeys(j, {"cmd", "link", "point", "u", "v", "force", "torque", "duration",
-                                "profile"}))
+    if (!(error = CheckKeys(
+              j, {"cmd", "link", "point", "u", "v", "force", "torque", "duration", "profile"}))
              .empty()) {
       return fail(error);
     }

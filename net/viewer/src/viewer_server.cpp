@@ -4,8 +4,6 @@
 // queued), so a slow client only slows itself.
 #include "hrisim/net/viewer_server.h"
 
-#include <utility>  // before Asio, which uses std::exchange
-
 #include <array>
 #include <atomic>
 #include <boost/asio.hpp>
@@ -19,6 +17,7 @@
 #include <iostream>
 #include <sstream>
 #include <thread>
+#include <utility>  // before Asio, which uses std::exchange
 #include <utility>
 
 #include "viewer_core.h"
@@ -158,9 +157,9 @@ class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
     last_send_ = now;
     std::ostringstream part;
     part.precision(17);
-    part << "--" << kBoundary << "\r\nContent-Type: image/jpeg\r\nContent-Length: "
-         << frame_->jpeg.size() << "\r\nX-Sim-Time: " << frame_->sim_time
-         << "\r\nX-Capture-Time: " << frame_->capture_time
+    part << "--" << kBoundary
+         << "\r\nContent-Type: image/jpeg\r\nContent-Length: " << frame_->jpeg.size()
+         << "\r\nX-Sim-Time: " << frame_->sim_time << "\r\nX-Capture-Time: " << frame_->capture_time
          << "\r\nX-Frame-Sequence: " << frame_->sequence << "\r\n\r\n";
     part_head_ = part.str();
     const std::array<asio::const_buffer, 3> buffers{
@@ -346,10 +345,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(limit, 1u << 30)));
     parser_->body_limit(limit);
     stream_.expires_after(kHttpIdle);
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                       self->OnRead(ec);
-                     });
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
   }
 
   void OnRead(beast::error_code ec) {
@@ -359,9 +357,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (ec == http::error::body_limit || ec == http::error::header_limit ||
         ec == http::error::buffer_overflow) {
-      return Send(Error(413, "request larger than " +
-                                 std::to_string(impl_->options.max_request_bytes) + " bytes",
-                        11, false));
+      return Send(Error(
+          413, "request larger than " + std::to_string(impl_->options.max_request_bytes) + " bytes",
+          11, false));
     }
     if (ec == beast::error::timeout || ec == asio::error::operation_aborted) return;
     if (ec.category() == http::make_error_code(http::error::end_of_stream).category()) {
@@ -403,8 +401,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.prepare_payload();
     return res;
   }
-  static Response Error(int status, const std::string& message, unsigned version,
-                        bool keep_alive) {
+  static Response Error(int status, const std::string& message, unsigned version, bool keep_alive) {
     std::string escaped;
     for (char c : message) {
       if (c == '"' || c == '\\') escaped.push_back('\\');
@@ -425,15 +422,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (path == "/api/push" || path == "/api/command") {
       if (req.method() != http::verb::post) return Error(405, "use POST", version, keep);
-      const detail::Reply reply = path == "/api/push"
-                                      ? impl_->core->PostPush(req.body(), "http")
-                                      : impl_->core->PostCommand(req.body());
+      const detail::Reply reply = path == "/api/push" ? impl_->core->PostPush(req.body(), "http")
+                                                      : impl_->core->PostCommand(req.body());
       return Json(reply.status, reply.body, version, keep);
     }
     if (path == "/frame.jpg") {
       if (!get) return Error(405, "use GET", version, keep);
-      std::shared_ptr<const EncodedFrame> frame =
-          impl_->frames ? impl_->frames->Latest() : nullptr;
+      std::shared_ptr<const EncodedFrame> frame = impl_->frames ? impl_->frames->Latest() : nullptr;
       if (!frame) return Error(503, "no frame yet (renderer off or starting)", version, keep);
       Response res{http::status::ok, version};
       res.set(http::field::server, "hrisim");

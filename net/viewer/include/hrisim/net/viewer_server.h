@@ -31,14 +31,14 @@ namespace hrisim::net {
 /// One encoded picture of the scene.
 struct EncodedFrame {
   std::vector<unsigned char> jpeg;
-  double sim_time = 0.0;      ///< s, of the snapshot drawn
-  double capture_time = 0.0;  ///< wall clock, s since the Unix epoch
+  double sim_time = 0.0;       ///< s, of the snapshot drawn
+  double capture_time = 0.0;   ///< wall clock, s since the Unix epoch
   std::uint64_t sequence = 0;  ///< increases with every new frame
 };
 
 /// A point of the robot under a pixel.
 struct PickedPoint {
-  std::string link;  ///< link_1..link_7 (or tool)
+  std::string link;                                       ///< link_1..link_7 (or tool)
   Eigen::Vector3d point_link = Eigen::Vector3d::Zero();   ///< m, link frame
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m, world frame
 };
@@ -70,12 +70,12 @@ struct ViewerOptions {
   int port = 8080;                 ///< 0 picks a free port (see ViewerServer::port)
   std::string web_root;            ///< the web_viewer/ folder; nothing outside it is served
   std::size_t max_clients = 32;    ///< open connections; more get 503
-  std::size_t max_request_bytes = 64 * 1024;    ///< larger requests get 413
+  std::size_t max_request_bytes = 64 * 1024;     ///< larger requests get 413
   std::size_t max_ws_message_bytes = 16 * 1024;  ///< larger WebSocket messages close with 1009
   std::vector<std::string> scenario_names;       ///< offered to the page
   /// Loads a scenario by name for the page's scenario choice (nullopt: unknown name).
   std::function<std::optional<hri::Scenario>(const std::string&)> load_scenario;
-  double drag_stiffness = 300.0;  ///< N/m of the spring between the dragged point and the pointer
+  double drag_stiffness = 300.0;    ///< N/m of the spring between the dragged point and the pointer
   double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
   double frame_rate = 30.0;         ///< most frames per second to each WebSocket/MJPEG client
   double state_rate = 20.0;         ///< most state messages per second to each WebSocket client

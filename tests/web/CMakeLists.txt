@@ -1,0 +1,29 @@
+# Viewer server tests: C++ against the server, and an end-to-end browser test (Chromium driven
+# by playwright-core, skipped when node, npm or chromium is missing).
+find_package(libjpeg-turbo CONFIG REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+set(HRISIM_WEB_ROOT ${PROJECT_SOURCE_DIR}/web_viewer)
+
+add_library(hrisim_web_test_support STATIC support/fake_frame_source.cpp support/test_client.cpp)
+target_include_directories(hrisim_web_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(hrisim_web_test_support PUBLIC hrisim_net_viewer hrisim_hri
+                      PRIVATE libjpeg-turbo::turbojpeg)
+target_compile_options(hrisim_web_test_support PRIVATE ${HRISIM_WARNINGS})
+
+hrisim_add_test(viewer_server_test viewer_server_test.cpp)
+target_link_libraries(viewer_server_test PRIVATE hrisim_web_test_support
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(viewer_server_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
+set_tests_properties(viewer_server_test PROPERTIES TIMEOUT 120)
+
+add_executable(viewer_e2e_server viewer_e2e_server.cpp)
+target_link_libraries(viewer_e2e_server PRIVATE hrisim_web_test_support)
+target_compile_definitions(viewer_e2e_server PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
+target_compile_options(viewer_e2e_server PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(viewer_e2e_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+add_test(NAME viewer_e2e_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:viewer_e2e_server>
+                 ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
+set_tests_properties(viewer_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)

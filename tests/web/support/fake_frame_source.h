@@ -1,0 +1,47 @@
+// A FrameSource for tests: small JPEG side views of the arm (link origins as a stick figure) made
+// on demand at up to 30 fps from the session's snapshots, and a fixed pick answer.
+#pragma once
+
+#include <atomic>
+#include <mutex>
+
+#include "hrisim/hri/live_session.h"
+#include "hrisim/net/viewer_server.h"
+
+namespace hrisim::net::testing {
+
+class FakeFrameSource : public FrameSource {
+ public:
+  /// `session` may be null (a plain coloured picture); `noise` makes large, incompressible frames.
+  explicit FakeFrameSource(const hri::LiveSession* session, int width = 320, int height = 240,
+                           bool noise = false);
+  std::shared_ptr<const EncodedFrame> Latest() const override;
+  void SetCamera(double azimuth, double elevation, double distance) override;
+  std::optional<PickedPoint> Pick(double u, double v) const override;
+
+  /// Every pick answers this link and point (link frame); nullopt: nothing is ever hit.
+  void SetPickAnswer(std::optional<PickedPoint> answer);
+  /// The last camera set through SetCamera.
+  CameraPose camera() const;
+  /// Number of Pick calls so far.
+  int pick_count() const { return picks_; }
+
+ private:
+  std::vector<unsigned char> Draw(const hri::Snapshot* snapshot, std::uint64_t sequence) const;
+
+  const hri::LiveSession* session_;
+  int width_, height_;
+  bool noise_;
+  mutable std::mutex mutex_;
+  mutable std::shared_ptr<const EncodedFrame> latest_;
+  mutable double last_wall_ = 0.0;
+  CameraPose camera_;
+  std::optional<PickedPoint> pick_;
+  mutable std::atomic<int> picks_{0};
+};
+
+/// Encodes an RGB image (row-major, 3 bytes a pixel) as a JPEG.
+std::vector<unsigned char> EncodeJpeg(const std::vector<unsigned char>& rgb, int width, int height,
+                                      int quality = 85);
+
+}  // namespace hrisim::net::testing

@@ -1,0 +1,76 @@
+// Minimal blocking HTTP and WebSocket clients over POSIX sockets, for the viewer server tests.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+namespace hrisim::net::testing {
+
+/// A connected TCP socket to 127.0.0.1 (closed on destruction).
+class Socket {
+ public:
+  /// Connects; `receive_buffer` > 0 shrinks SO_RCVBUF first (for a slow client).
+  explicit Socket(int port, double timeout_s = 5.0, int receive_buffer = 0);
+  ~Socket();
+  Socket(const Socket&) = delete;
+  Socket& operator=(const Socket&) = delete;
+  bool ok() const { return fd_ >= 0; }
+  /// Sends everything (false on error).
+  bool Send(const std::string& data);
+  /// Reads exactly n bytes into out (false on error, timeout or EOF).
+  bool ReadExact(std::size_t n, std::string& out);
+  /// Reads up to and including `delimiter` (false on error, timeout or EOF).
+  bool ReadUntil(const std::string& delimiter, std::string& out);
+  /// Reads until EOF (or timeout).
+  std::string ReadAll();
+  int fd() const { return fd_; }
+
+ private:
+  bool Fill();
+  int fd_ = -1;
+  std::string pending_;
+};
+
+struct HttpResponse {
+  int status = 0;                              ///< 0 when no answer came
+  std::map<std::string, std::string> headers;  ///< lower-case names
+  std::string body;
+};
+
+/// Sends a raw request (should carry "Connection: close") and reads the whole answer.
+HttpResponse RawRequest(int port, const std::string& request);
+/// GET `target` (sent verbatim).
+HttpResponse Get(int port, const std::string& target);
+/// POST `body` as JSON.
+HttpResponse Post(int port, const std::string& target, const std::string& body);
+/// Parses the status line and headers of `head` (up to the blank line).
+HttpResponse ParseHead(const std::string& head);
+
+/// A WebSocket message.
+struct WsMessage {
+  int opcode = 0;  ///< 1 text, 2 binary, 8 close
+  std::string payload;
+};
+
+/// A WebSocket client of /ws.
+class WsClient {
+ public:
+  explicit WsClient(int port, double timeout_s = 5.0, int receive_buffer = 0);
+  /// True when the upgrade answer was 101.
+  bool ok() const { return upgraded_; }
+  /// Sends a masked text (or binary) message.
+  bool SendText(const std::string& text, int opcode = 1);
+  /// Reads the next message (pings are answered and skipped); nullopt on error or timeout.
+  std::optional<WsMessage> Read();
+  /// Reads messages until a text message of this "type" (skipping frames and states).
+  std::optional<std::string> ReadType(const std::string& type, int max_messages = 2000);
+  Socket& socket() { return socket_; }
+
+ private:
+  Socket socket_;
+  bool upgraded_ = false;
+};
+
+}  // namespace hrisim::net::testing

@@ -1,0 +1,43 @@
+// The viewer for the browser test: an ideal-plant live session, the fake frame source (picks hit
+// link_4) and the server on an ephemeral port; prints "PORT <n>", runs until stdin closes.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "fake_frame_source.h"
+#include "hrisim/hri/live_session.h"
+#include "hrisim/net/viewer_server.h"
+
+int main(int argc, char** argv) {
+  using namespace hrisim;
+  const std::string web_root = argc > 1 ? argv[1] : HRISIM_WEB_ROOT;
+  const int port = argc > 2 ? std::stoi(argv[2]) : 0;
+  auto load = [](const std::string& name) -> std::optional<hri::Scenario> {
+    if (name != "ideal_tracking" && name != "ideal_push_kq5" && name != "ideal_push_kq0") {
+      return std::nullopt;
+    }
+    return hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/" + name + ".yaml"));
+  };
+  hri::LiveSession session(*load("ideal_tracking"));
+  session.SetRendererStatus("fake frames (test)");
+  net::testing::FakeFrameSource frames(&session, 480, 360);
+  net::PickedPoint pick;
+  pick.link = "link_4";
+  pick.point_link = Eigen::Vector3d(0.0, 0.0, 0.1);
+  frames.SetPickAnswer(pick);
+  net::ViewerOptions options;
+  options.port = port;
+  options.web_root = web_root;
+  options.scenario_names = {"ideal_tracking", "ideal_push_kq5", "ideal_push_kq0"};
+  options.load_scenario = load;
+  net::ViewerServer server(session, &frames, options);
+  session.Start(true);
+  server.Start();
+  std::cout << "PORT " << server.port() << std::endl;
+  std::string line;
+  while (std::getline(std::cin, line)) {
+  }
+  server.Stop();
+  session.Stop();
+  return 0;
+}

@@ -1,0 +1,472 @@
+// The viewer server against a live ideal-plant session and a fake frame source: every endpoint,
+// bad input, path traversal, many clients, a stalled client, and pushes/drags reaching the arbiter.
+#include "hrisim/net/viewer_server.h"
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "fake_frame_source.h"
+#include "hrisim/hri/live_session.h"
+#include "test_client.h"
+
+namespace hrisim::net {
+namespace {
+
+using nlohmann::json;
+using testing::FakeFrameSource;
+using testing::Get;
+using testing::Post;
+using testing::WsClient;
+namespace fs = std::filesystem;
+
+hri::Scenario LoadScenario(const std::string& name) {
+  return hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/" + name + ".yaml"));
+}
+
+void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+class ViewerServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    session_ = std::make_unique<hri::LiveSession>(LoadScenario("ideal_tracking"));
+    frames_ = std::make_unique<FakeFrameSource>(session_.get());
+    session_->Start(true);
+  }
+  void TearDown() override {
+    if (server_) server_->Stop();
+    session_->Stop();
+  }
+  ViewerOptions Options() {
+    ViewerOptions o;
+    o.port = 0;
+    o.web_root = HRISIM_WEB_ROOT;
+    o.scenario_names = {"ideal_tracking", "ideal_push_kq5"};
+    o.load_scenario = [](const std::string& name) -> std::optional<hri::Scenario> {
+      if (name != "ideal_tracking" && name != "ideal_push_kq5") return std::nullopt;
+      return LoadScenario(name);
+    };
+    return o;
+  }
+  int StartServer(ViewerOptions o, bool with_frames = true) {
+    server_ = std::make_unique<ViewerServer>(*session_, with_frames ? frames_.get() : nullptr,
+                                             std::move(o));
+    server_->Start();
+    return server_->port();
+  }
+  json State(int port) {
+    const auto r = Get(port, "/api/state");
+    EXPECT_EQ(r.status, 200);
+    return json::parse(r.body);
+  }
+  std::unique_ptr<hri::LiveSession> session_;
+  std::unique_ptr<FakeFrameSource> frames_;
+  std::unique_ptr<ViewerServer> server_;
+};
+
+TEST_F(ViewerServerTest, ServesThePageAndStaticFiles) {
+  const int port = StartServer(Options());
+  auto r = Get(port, "/");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_NE(r.headers["content-type"].find("text/html"), std::string::npos);
+  EXPECT_NE(r.body.find("<canvas"), std::string::npos);
+  r = Get(port, "/app.js");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_NE(r.headers["content-type"].find("javascript"), std::string::npos);
+  EXPECT_EQ(Get(port, "/style.css").status, 200);
+  EXPECT_EQ(Get(port, "/nope.html").status, 404);
+}
+
+TEST_F(ViewerServerTest, RefusesPathTraversal) {
+  // A web root of our own, with a symlink pointing out of it.
+  const fs::path root = fs::temp_directory_path() / ("hrisim_web_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "sub");
+  std::ofstream(root / "index.html") << "<html>ok</html>";
+  std::ofstream(root / "sub" / "a.txt") << "a";
+  fs::create_symlink("/etc/passwd", root / "passwd");
+  fs::create_directory_symlink("/etc", root / "etc");
+  ViewerOptions o = Options();
+  o.web_root = root.string();
+  const int port = StartServer(o);
+  EXPECT_EQ(Get(port, "/").status, 200);
+  EXPECT_EQ(Get(port, "/sub/a.txt").status, 200);
+  for (const char* bad :
+       {"/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/%2E%2E/%2E%2E/etc/passwd", "//etc/passwd",
+        "/..%2fCMakeLists.txt", "/sub/../../CMakeLists.txt", "/sub/%2e%2e/index.html", "/%00",
+        "/..\\CMakeLists.txt", "/%zz"}) {
+    const auto r = Get(port, bad);
+    EXPECT_TRUE(r.status == 400 || r.status == 404) << bad << " gave " << r.status;
+    EXPECT_EQ(r.body.find("root:"), std::string::npos) << bad;
+  }
+  EXPECT_EQ(Get(port, "/passwd").status, 404);      // symlink out of the root
+  EXPECT_EQ(Get(port, "/etc/passwd").status, 404);  // directory symlink out of the root
+  const auto absolute =
+      testing::RawRequest(port, "GET /etc/passwd HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(absolute.status, 404);
+  fs::remove_all(root);
+}
+
+TEST_F(ViewerServerTest, FrameAndState) {
+  const int port = StartServer(Options());
+  const auto frame = Get(port, "/frame.jpg");
+  ASSERT_EQ(frame.status, 200);
+  EXPECT_EQ(frame.headers.at("content-type"), "image/jpeg");
+  ASSERT_GT(frame.body.size(), 100u);
+  EXPECT_EQ(static_cast<unsigned char>(frame.body[0]), 0xFF);
+  EXPECT_EQ(static_cast<unsigned char>(frame.body[1]), 0xD8);
+  EXPECT_TRUE(frame.headers.count("x-sim-time"));
+
+  Sleep(0.2);
+  const json a = State(port);
+  for (const char* key :
+       {"sim_time", "realtime_factor", "mode", "position_error", "orientation_error",
+        "joint_error_norm", "gamma", "tau_ext", "q", "active_pushes", "push_counters",
+        "renderer_status", "scenario", "scenarios"}) {
+    EXPECT_TRUE(a.contains(key)) << key;
+  }
+  EXPECT_EQ(a["gamma"].size(), 7u);
+  EXPECT_EQ(a["tau_ext"].size(), 7u);
+  EXPECT_EQ(a["q"].size(), 7u);
+  EXPECT_EQ(a["scenario"], "ideal_tracking");
+  EXPECT_EQ(a["scenarios"].size(), 2u);
+  EXPECT_TRUE(a["push_counters"]["rejected"].contains("unknown_link"));
+  Sleep(0.3);
+  EXPECT_GT(State(port)["sim_time"].get<double>(), a["sim_time"].get<double>());
+}
+
+TEST_F(ViewerServerTest, NoFrameSourceGives503) {
+  const int port = StartServer(Options(), false);
+  EXPECT_EQ(Get(port, "/frame.jpg").status, 503);
+  EXPECT_EQ(Get(port, "/stream.mjpg").status, 503);
+  EXPECT_EQ(Get(port, "/api/state").status, 200);
+}
+
+TEST_F(ViewerServerTest, PushOverHttp) {
+  const int port = StartServer(Options());
+  auto r = Post(port, "/api/push",
+                R"({"link":"link_4","point":[0,0,0.1],"force":[0,0,20],"torque":[0,0,0],)"
+                R"("duration":0.5,"client_id":"test"})");
+  ASSERT_EQ(r.status, 202) << r.body;
+  EXPECT_GT(json::parse(r.body)["id"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(session_->snapshots().Latest() != nullptr, true);
+
+  r = Post(port, "/api/push", "{not json");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(r.body.find("bad JSON"), std::string::npos);
+  r = Post(port, "/api/push", R"({"link":"link_99","force":[0,0,1]})");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(r.body.find("link_99"), std::string::npos);
+  EXPECT_NE(r.body.find("unknown_link"), std::string::npos);
+  r = Post(port, "/api/push", R"({"link":"link_4","force":"up"})");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(r.body.find("force: expected 3 numbers"), std::string::npos);
+  r = Post(port, "/api/push", R"({"link":4,"force":[0,0,1]})");
+  EXPECT_EQ(r.status, 400);
+  r = Post(port, "/api/push", R"({"link":"link_4","force":[0,0,1],"duration":9})");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(r.body.find("bad_duration"), std::string::npos);
+  r = Post(port, "/api/push", R"({"link":"link_4","force":[0,0,1],"point":[1,0,0]})");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(r.body.find("point_too_far"), std::string::npos);
+  r = Post(port, "/api/push", R"({"link":"link_4","force":[0,0,1],"colour":"red"})");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(r.body.find("colour"), std::string::npos);
+  r = Post(port, "/api/push", R"({"link":"link_4","force":[0,0,1000],"duration":0.2})");
+  EXPECT_EQ(r.status, 202);
+  EXPECT_TRUE(json::parse(r.body)["force_clamped"].get<bool>());
+  EXPECT_EQ(Get(port, "/api/push").status, 405);
+
+  Sleep(0.3);
+  const json s = State(port);
+  EXPECT_GE(s["push_counters"]["accepted"].get<int>(), 2);
+  EXPECT_GE(s["push_counters"]["applied"].get<int>(), 1);
+  EXPECT_GE(s["push_counters"]["force_clamped"].get<int>(), 1);
+  EXPECT_GE(s["push_counters"]["rejected"]["unknown_link"].get<int>(), 1);
+}
+
+TEST_F(ViewerServerTest, OversizeRequestsAndMessages) {
+  const int port = StartServer(Options());
+  const std::string big(100 * 1024, 'x');
+  auto r = Post(port, "/api/push", big);
+  EXPECT_EQ(r.status, 413);
+  r = testing::RawRequest(
+      port, "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + big + "\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(r.status, 413);
+
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  ASSERT_TRUE(ws.SendText(std::string(20 * 1024, ' ')));
+  std::optional<testing::WsMessage> m;
+  while ((m = ws.Read()) && m->opcode != 8) {
+  }
+  ASSERT_TRUE(m.has_value());
+  ASSERT_GE(m->payload.size(), 2u);
+  const int code =
+      (static_cast<unsigned char>(m->payload[0]) << 8) | static_cast<unsigned char>(m->payload[1]);
+  EXPECT_EQ(code, 1009);
+}
+
+TEST_F(ViewerServerTest, CapsClients) {
+  ViewerOptions o = Options();
+  o.max_clients = 2;
+  const int port = StartServer(o);
+  WsClient a(port), b(port);
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(server_->client_count(), 2u);
+  EXPECT_EQ(Get(port, "/api/state").status, 503);
+  WsClient c(port);
+  EXPECT_FALSE(c.ok());
+}
+
+TEST_F(ViewerServerTest, WebSocketSendsFramesAndState) {
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  int frames = 0, states = 0;
+  double last_sim = -1.0;
+  std::uint64_t last_sequence = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while ((frames < 10 || states < 5) &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(5)) {
+    auto m = ws.Read();
+    ASSERT_TRUE(m.has_value());
+    if (m->opcode == 2) {
+      ASSERT_GT(m->payload.size(), 32u);
+      EXPECT_EQ(m->payload.substr(0, 4), "HRF1");
+      std::uint32_t header = 0;
+      double sim = 0.0, capture = 0.0;
+      std::uint64_t sequence = 0;
+      std::memcpy(&header, m->payload.data() + 4, 4);
+      std::memcpy(&sim, m->payload.data() + 8, 8);
+      std::memcpy(&capture, m->payload.data() + 16, 8);
+      std::memcpy(&sequence, m->payload.data() + 24, 8);
+      EXPECT_EQ(header, 32u);
+      EXPECT_GE(sim, last_sim);
+      EXPECT_GT(sequence, last_sequence);
+      EXPECT_GT(capture, 1.6e9);
+      EXPECT_EQ(static_cast<unsigned char>(m->payload[32]), 0xFF);
+      EXPECT_EQ(static_cast<unsigned char>(m->payload[33]), 0xD8);
+      last_sim = sim;
+      last_sequence = sequence;
+      ++frames;
+    } else if (m->opcode == 1) {
+      const json j = json::parse(m->payload);
+      if (j["type"] == "state") {
+        EXPECT_TRUE(j.contains("sim_time"));
+        ++states;
+      }
+    }
+  }
+  EXPECT_GE(frames, 10);
+  EXPECT_GE(states, 5);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(frames / seconds, 40.0);  // capped at 30 fps
+}
+
+TEST_F(ViewerServerTest, WebSocketCommands) {
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  auto command = [&ws](const std::string& text) {
+    EXPECT_TRUE(ws.SendText(text));
+    for (int i = 0; i < 2000; ++i) {
+      auto m = ws.Read();
+      if (!m) return json();
+      if (m->opcode != 1) continue;
+      json j = json::parse(m->payload);
+      if (j["type"] == "result" || j["type"] == "error") return j;
+    }
+    return json();
+  };
+  EXPECT_EQ(command("{oops")["type"], "error");
+  EXPECT_EQ(command("[1,2]")["type"], "error");
+  json r = command(R"({"cmd":"dance"})");
+  EXPECT_EQ(r["type"], "error");
+  EXPECT_NE(r["message"].get<std::string>().find("dance"), std::string::npos);
+  EXPECT_EQ(command(R"({"cmd":"push","link":"nope","force":[0,0,1]})")["type"], "error");
+
+  r = command(R"({"cmd":"push","link":"link_4","point":[0,0,0.1],"force":[0,0,30],"duration":3})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+  Sleep(0.2);
+  json s = State(port);
+  EXPECT_GE(s["push_counters"]["accepted"].get<int>(), 1);
+  EXPECT_GE(s["active_pushes"].get<int>(), 1);
+
+  r = command(R"({"cmd":"camera","azimuth":1.0,"elevation":0.5,"distance":2.5})");
+  EXPECT_EQ(r["type"], "result");
+  EXPECT_DOUBLE_EQ(frames_->camera().azimuth, 1.0);
+  EXPECT_DOUBLE_EQ(frames_->camera().distance, 2.5);
+  EXPECT_DOUBLE_EQ(State(port)["camera"]["elevation"].get<double>(), 0.5);
+
+  EXPECT_EQ(command(R"({"cmd":"pause"})")["type"], "result");
+  Sleep(0.2);
+  s = State(port);
+  EXPECT_EQ(s["mode"], "paused");
+  const double paused_at = s["sim_time"].get<double>();
+  Sleep(0.3);
+  EXPECT_DOUBLE_EQ(State(port)["sim_time"].get<double>(), paused_at);
+  EXPECT_EQ(command(R"({"cmd":"resume"})")["type"], "result");
+  Sleep(0.3);
+  EXPECT_GT(State(port)["sim_time"].get<double>(), paused_at);
+
+  EXPECT_EQ(command(R"({"cmd":"scenario","name":"nope"})")["type"], "error");
+  EXPECT_EQ(command(R"({"cmd":"scenario","name":"ideal_push_kq5"})")["type"], "result");
+  Sleep(0.3);
+  EXPECT_EQ(State(port)["scenario"], "ideal_push_kq5");
+  Sleep(0.3);
+  const double before_reset = State(port)["sim_time"].get<double>();
+  EXPECT_EQ(command(R"({"cmd":"reset"})")["type"], "result");
+  Sleep(0.1);
+  EXPECT_LT(State(port)["sim_time"].get<double>(), before_reset);
+
+  // The HTTP twin of the commands.
+  EXPECT_EQ(Post(port, "/api/command", R"({"cmd":"pause"})").status, 200);
+  EXPECT_EQ(Post(port, "/api/command", R"({"cmd":"resume"})").status, 200);
+  EXPECT_EQ(Post(port, "/api/command", R"({"cmd":"x"})").status, 400);
+}
+
+TEST_F(ViewerServerTest, PushesEndWhenTheSocketCloses) {
+  const int port = StartServer(Options());
+  {
+    WsClient ws(port);
+    ASSERT_TRUE(ws.ok());
+    ASSERT_TRUE(ws.SendText(R"({"cmd":"push","link":"link_3","force":[0,10,0],"duration":4})"));
+    ASSERT_TRUE(ws.ReadType("result").has_value());
+    Sleep(0.1);
+    EXPECT_EQ(State(port)["active_pushes"].get<int>(), 1);
+  }
+  Sleep(0.3);
+  EXPECT_EQ(State(port)["active_pushes"].get<int>(), 0);
+}
+
+TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
+  PickedPoint pick;
+  pick.link = "link_4";
+  pick.point_link = Eigen::Vector3d(0.0, 0.0, 0.1);
+  frames_->SetPickAnswer(pick);
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"start","u":0.5,"v":0.5,"aspect":1.333})"));
+  auto started = ws.ReadType("result");
+  ASSERT_TRUE(started.has_value());
+  EXPECT_EQ(json::parse(*started)["link"], "link_4");
+  const json before = State(port);
+  json last;
+  for (int i = 0; i < 15; ++i) {  // 1.5 s of dragging 0.1 of the picture height to the left
+    ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"move","u":0.4,"v":0.5})"));
+    auto moved = ws.ReadType("result");
+    ASSERT_TRUE(moved.has_value());
+    last = json::parse(*moved);
+    Sleep(0.1);
+  }
+  EXPECT_GT(std::hypot(last["force"][0].get<double>(), last["force"][1].get<double>()), 1.0);
+  const json during = State(port);
+  EXPECT_GE(during["push_counters"]["accepted"].get<int>(), 15);
+  EXPECT_GE(during["push_counters"]["applied"].get<int>(), 10);
+  EXPECT_LE(during["active_pushes"].get<int>(), 1);  // renewed, never stacked
+  const double e4 = std::abs(during["joint_error"][3].get<double>());
+  EXPECT_GT(during["joint_error_norm"].get<double>(),
+            before["joint_error_norm"].get<double>() + 0.01);
+  EXPECT_LT(during["position_error"].get<double>(), 0.01);
+  ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"end"})"));
+  ASSERT_TRUE(ws.ReadType("result").has_value());
+  Sleep(0.1);
+  EXPECT_EQ(State(port)["active_pushes"].get<int>(), 0);
+  RecordProperty("joint4_error", std::to_string(e4));
+}
+
+TEST_F(ViewerServerTest, TwentyClientsReceiveFrames) {
+  const int port = StartServer(Options());
+  std::atomic<int> done{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 20; ++i) {
+    threads.emplace_back([port, i, &done] {
+      int frames = 0;
+      if (i % 2 == 0) {
+        WsClient ws(port);
+        if (!ws.ok()) return;
+        while (frames < 5) {
+          auto m = ws.Read();
+          if (!m) return;
+          frames += m->opcode == 2;
+        }
+      } else {
+        testing::Socket s(port);
+        std::string head;
+        if (!s.Send("GET /stream.mjpg HTTP/1.1\r\nHost: x\r\n\r\n") ||
+            !s.ReadUntil("\r\n\r\n", head) || testing::ParseHead(head).status != 200) {
+          return;
+        }
+        while (frames < 5) {
+          std::string part;
+          if (!s.ReadUntil("\r\n\r\n", part)) return;
+          const auto h =
+              testing::ParseHead("HTTP/1.1 200 OK\r\n" + part.substr(part.find("\r\n") + 2));
+          std::string jpeg;
+          if (!s.ReadExact(std::stoul(h.headers.at("content-length")) + 2, jpeg)) return;
+          if (static_cast<unsigned char>(jpeg[0]) != 0xFF) return;
+          ++frames;
+        }
+      }
+      ++done;
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(done.load(), 20);
+}
+
+TEST_F(ViewerServerTest, AStalledClientDoesNotSlowTheOthers) {
+  frames_ = std::make_unique<FakeFrameSource>(session_.get(), 640, 480, true);  // ~300 kB
+  const int port = StartServer(Options());
+  WsClient stalled(port, 5.0, 4096);  // never reads
+  testing::Socket stalled_mjpeg(port, 5.0, 4096);
+  ASSERT_TRUE(stalled.ok());
+  ASSERT_TRUE(stalled_mjpeg.Send("GET /stream.mjpg HTTP/1.1\r\nHost: x\r\n\r\n"));
+  Sleep(1.0);  // their socket buffers fill up
+  const double sim_before = session_->Latest()->sim_time;
+  WsClient reader(port);
+  ASSERT_TRUE(reader.ok());
+  int frames = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) {
+    auto m = reader.Read();
+    ASSERT_TRUE(m.has_value());
+    frames += m->opcode == 2;
+  }
+  EXPECT_GE(frames, 20);  // ~30 fps while two clients are stuck
+  EXPECT_GT(session_->Latest()->sim_time - sim_before, 1.8);
+  EXPECT_EQ(Get(port, "/api/state").status, 200);
+}
+
+TEST(ViewerServerBind, WarnsWhenNotLoopback) {
+  hri::LiveSession session(LoadScenario("ideal_tracking"));
+  ViewerOptions o;
+  o.port = 0;
+  o.bind = "0.0.0.0";
+  o.web_root = HRISIM_WEB_ROOT;
+  ViewerServer server(session, nullptr, o);
+  ::testing::internal::CaptureStderr();
+  server.Start();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("warning"), std::string::npos);
+  EXPECT_GT(server.port(), 0);
+  server.Stop();
+  ViewerOptions bad = o;
+  bad.bind = "not-an-address";
+  ViewerServer refused(session, nullptr, bad);
+  EXPECT_THROW(refused.Start(), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace hrisim::net
