@@ -1,0 +1,103 @@
+// The headless renderer: draws a hri::Snapshot (links, tool, base, table, obstacles, push arrows,
+// the tool's trace) into an offscreen framebuffer with EGL + OpenGL 3.3 core, encodes it as JPEG,
+// and maps pixels back to links and points (picking). World frame z up, SI units; pixel
+// coordinates have their origin at the top-left corner, x right, y down.
+//
+// EGL and GL are loaded at run time (dlopen of libEGL.so.1, then eglGetProcAddress): when they are
+// missing, Create returns nullptr with the reason and the rest of the program runs without
+// pictures. A Renderer instance (and its GL context) belongs to one thread: create, use and destroy
+// it on the same thread. Create sets LP_NUM_THREADS=1 (llvmpipe's rasteriser threads) when it is
+// unset, with setenv: create the first renderer before other threads read the environment.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hrisim/hri/snapshot.h"
+
+namespace hrisim::render {
+
+/// What Create sets up; fixed for the renderer's life.
+struct RenderOptions {
+  int width = 640;                        ///< pixels
+  int height = 480;                       ///< pixels
+  std::string urdf_path;                  ///< robot whose visual meshes are drawn; "" = lwr4
+  int jpeg_quality = 80;                  ///< 1..100, 4:2:0 subsampling
+  int trace_length = 600;                 ///< tool positions kept for the trace (0: no trace)
+  double arrow_metres_per_newton = 0.01;  ///< push arrow length per newton of force, m/N
+  double arrow_max_length = 0.4;          ///< m; longer arrows are capped
+};
+
+/// An orbit camera around `target`, world z up; azimuth from +x towards +y, elevation above the
+/// x-y plane.
+struct Camera {
+  Eigen::Vector3d target{0.4, 0.0, 0.3};  ///< m, world
+  double distance = 1.9;                  ///< m
+  double azimuth = -1.0;                  ///< rad (default: front-left, the arm seen side-on)
+  double elevation = 0.45;                ///< rad, clamped to about +-89 degrees
+  double fov_y_deg = 45.0;                ///< vertical field of view, degrees
+  /// The eye position, m, world.
+  Eigen::Vector3d Eye() const;
+};
+
+/// One encoded picture.
+struct Frame {
+  std::vector<unsigned char> jpeg;  ///< JPEG bytes; empty when encoding failed
+  int width = 0;                    ///< pixels
+  int height = 0;                   ///< pixels
+  double sim_time = 0.0;            ///< s, of the drawn snapshot
+  std::uint64_t sequence = 0;       ///< sequence number of the drawn snapshot
+};
+
+/// What lies under one pixel of the last Draw.
+struct PickResult {
+  bool hit = false;     ///< true for a link, the base, the table or an obstacle
+  int link_index = -2;  ///< 0..6 for link_1..link_7 (the tool counts as 6), -1 base, -2 other
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m, on the surface seen
+  Eigen::Vector3d point_link = Eigen::Vector3d::Zero();   ///< m, in the link frame (base: world)
+};
+
+class Renderer {
+ public:
+  /// Creates the EGL context (surfaceless Mesa platform, then the device platform), the
+  /// framebuffer and the robot meshes; nullptr with `*error` set when anything is unavailable.
+  static std::unique_ptr<Renderer> Create(const RenderOptions& options, std::string* error);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Draws the snapshot as seen by `camera` into the framebuffer (appends the tool tip to the
+  /// trace); push arrows lie along the force and end at the point of application.
+  void Draw(const hri::Snapshot& snapshot, const Camera& camera);
+  /// JPEG of the last Draw (right way up), with its snapshot's time and sequence number.
+  Frame EncodeJpeg();
+  /// RGB bytes of the last Draw, rows from the top, width * height * 3 bytes.
+  void ReadRgb(std::vector<unsigned char>& rgb);
+  /// The link and surface point under pixel (x, y) of the last Draw (ID buffer + depth
+  /// unprojected); no hit outside the picture or on background, arrows and the trace.
+  PickResult Pick(int x, int y) const;
+  /// Pixel coordinates (x right, y down, continuous: pixel (i, j) covers [i, i+1) x [j, j+1)) of
+  /// a world point (m) seen by `camera` at this renderer's size.
+  Eigen::Vector2d Project(const Eigen::Vector3d& world, const Camera& camera) const;
+  /// Forgets the tool trace (e.g. when a new session starts).
+  void ClearTrace();
+
+  /// Picture width, pixels.
+  int width() const;
+  /// Picture height, pixels.
+  int height() const;
+  /// GL_RENDERER and GL_VERSION of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 ...".
+  const std::string& gl_description() const;
+  /// Triangles drawn by the last Draw (robot, scene and arrows).
+  int last_triangle_count() const;
+
+ private:
+  struct Impl;
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hrisim::render
