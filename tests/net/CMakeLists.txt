@@ -1,0 +1,32 @@
+# net tests: real Cyclone DDS participants, loopback only, a private domain per executable.
+set(HRISIM_NET_TEST_ENV "CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")
+
+add_executable(dds_push_client push_client_helper.cpp)
+target_link_libraries(dds_push_client PRIVATE hrisim_net_dds)
+target_compile_options(dds_push_client PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(dds_push_client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+function(hrisim_add_net_test name domain)
+  hrisim_add_test(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hrisim_net_dds hrisim_msgs_types)
+  target_compile_definitions(${name} PRIVATE HRISIM_NET_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                             HRISIM_NET_DOMAIN=${domain}
+                             HRISIM_PUSH_CLIENT="$<TARGET_FILE:dds_push_client>")
+  add_dependencies(${name} hrisim dds_push_client)
+  # Timing checks (lateness, latency): run them one at a time.
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${HRISIM_NET_TEST_ENV}"
+                       RESOURCE_LOCK hrisim_realtime TIMEOUT 120)
+endfunction()
+
+hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)
+hrisim_add_net_test(dds_process_test 62 dds_process_test.cpp)
+hrisim_add_net_test(dds_two_hosts_test 63 dds_two_hosts_test.cpp)
+
+# Not registered with ctest: a 60 s soak of rt/hrisim/joint_states (run by hand, see README).
+add_executable(joint_states_soak joint_states_soak.cpp)
+target_link_libraries(joint_states_soak PRIVATE hrisim_net_dds hrisim_msgs_types)
+target_compile_definitions(joint_states_soak PRIVATE
+                           HRISIM_NET_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                           HRISIM_CYCLONEDDS_LOOPBACK="${HRISIM_CYCLONEDDS_LOOPBACK}")
+target_compile_options(joint_states_soak PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(joint_states_soak PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

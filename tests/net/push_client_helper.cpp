@@ -1,0 +1,40 @@
+// A tiny DDS push client for the tests: sends one push with the deadman QoS, prints "applied"
+// once the simulator reports it, then asserts its liveliness until killed.
+// Usage: dds_push_client DOMAIN LINK FX FY FZ DURATION
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "hrisim/net/dds_client.h"
+
+int main(int argc, char** argv) {
+  if (argc != 7) {
+    std::fprintf(stderr, "usage: dds_push_client DOMAIN LINK FX FY FZ DURATION\n");
+    return 2;
+  }
+  hrisim::net::PushClient client(std::atoi(argv[1]), "helper-" + std::to_string(getpid()));
+  if (!client.WaitForSimulator(10.0)) return 1;
+  hrisim::net::PushRequest request;
+  request.link = argv[2];
+  request.force = {std::atof(argv[3]), std::atof(argv[4]), std::atof(argv[5])};
+  request.duration = std::atof(argv[6]);
+  const std::uint32_t seq = client.Send(request);
+  bool applied = false;
+  for (;;) {
+    client.AssertLiveliness();
+    if (auto status = client.TakeStatus(); status && !applied) {
+      for (const auto& ack : status->acks) {
+        if (ack.client_id == client.client_id() && ack.seq == seq && ack.applied) applied = true;
+      }
+      if (applied) {
+        std::printf("applied\n");
+        std::fflush(stdout);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
