@@ -1,5 +1,8 @@
 #include "hrisim/net/dds_bridge.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -408,6 +411,10 @@ struct DdsBridge::Impl {
   }
 
   void PublishLoop() {
+    // Below the sim thread's SCHED_FIFO priority (10) when permitted, above ordinary work.
+    sched_param param{};
+    param.sched_priority = 5;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
     using Clock = std::chrono::steady_clock;
     const auto joint_period = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(1.0 / options.joint_state_rate_hz));
