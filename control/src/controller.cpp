@@ -125,6 +125,7 @@ void Controller::Reset(const Vector7& q0, const Vector7& dq0) {
   tau_prev_.setZero();
   started_ = false;
   safe_mode_ = false;
+  min_eigenvector_.resize(0);
   output_ = ControllerOutput();
 }
 
@@ -271,8 +272,24 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
   // Dynamically consistent inverse, damped near singularities (10.3).
   TaskMatrix a = j * b_inv_jt;
   const TaskMatrix jjt = j * j.transpose();
-  const double sigma_min_sq =
-      Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
+  // lambda_min(J J^T) by inverse iteration warm-started from the last tick's eigenvector (the
+  // matrix changes little in 2 ms); the full eigen-solver is 4x slower and runs only on a cold
+  // start.
+  double sigma_min_sq = 0.0;
+  const Eigen::LLT<TaskMatrix> jjt_llt(jjt);
+  if (jjt_llt.info() != Eigen::Success) {
+    sigma_min_sq = 0.0;
+  } else {
+    if (min_eigenvector_.size() != m_) {
+      const Eigen::SelfAdjointEigenSolver<TaskMatrix> solver(jjt);
+      min_eigenvector_ = solver.eigenvectors().col(0);
+    }
+    for (int iteration = 0; iteration < 2; ++iteration) {
+      min_eigenvector_ = jjt_llt.solve(min_eigenvector_);
+      min_eigenvector_.normalize();
+    }
+    sigma_min_sq = min_eigenvector_.dot(jjt * min_eigenvector_);
+  }
   const double sigma_min = std::sqrt(std::max(0.0, sigma_min_sq));
   output_.dls_active = sigma_min < options_.dls_epsilon;
   if (output_.dls_active) {

@@ -1,7 +1,7 @@
 // Kinematics and dynamics of the 7-joint chain, all in the world frame.
 //
-// Mass and Coriolis matrices come from the link Jacobians (Kane's form):
-//   B = sum_i m_i Jv_i^T Jv_i + Jw_i^T I_i Jw_i
+// The mass matrix comes from composite rigid bodies (equal to sum_i m_i Jv_i^T Jv_i + Jw_i^T I_i
+// Jw_i), the Coriolis matrix from the link Jacobians (Kane's form):
 //   C = sum_i m_i Jv_i^T dJv_i + Jw_i^T (I_i dJw_i + S(w_i) I_i Jw_i)
 // with I_i the world-frame inertia of link i about its centre of mass. Since dI_i/dt = S(w_i) I_i -
 // I_i S(w_i), C + C^T = dB/dt exactly, and C dq equals the Newton-Euler bias torque.
@@ -82,45 +82,71 @@ void TipJacobianAndDerivative(ModelData& data) {
   }
 }
 
-// B and (optionally) C from the link Jacobians; needs ForwardKinematicsVelocity (or FK when
-// !with_c).
-void MassAndCoriolis(const RobotModel& model, ModelData& data, bool with_coriolis) {
-  data.mass_matrix.setZero();
-  if (with_coriolis) data.coriolis_matrix.setZero();
+// B(q) by composite rigid bodies: a unit rate of joint k turns the subtree k..6 about its axis;
+// B_jk (j <= k) is that motion's momentum moment about axis j. Needs ForwardKinematics.
+void CompositeMassMatrix(const RobotModel& model, ModelData& data) {
+  double mass = 0.0;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();    // sum m c
+  Eigen::Matrix3d inertia_origin = Eigen::Matrix3d::Zero();  // about the world origin
+  std::array<Eigen::Vector3d, kDof> axis_moment;             // z_j x o_j
+  for (int j = 0; j < kDof; ++j) {
+    axis_moment[j] = data.axis_world[j].cross(data.link_pose_world[j].translation());
+  }
+  for (int k = kDof - 1; k >= 0; --k) {
+    const RigidBodyInertia& body = model.joints()[k].inertia;
+    const Eigen::Matrix3d& rotation = data.link_pose_world[k].linear();
+    const Eigen::Vector3d com = data.link_pose_world[k] * body.com;
+    mass += body.mass;
+    first_moment += body.mass * com;
+    inertia_origin.noalias() += rotation * body.inertia_com * rotation.transpose();
+    inertia_origin +=
+        body.mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+    const Eigen::Vector3d& z = data.axis_world[k];
+    const Eigen::Vector3d& o = data.link_pose_world[k].translation();
+    const Eigen::Vector3d angular = inertia_origin * z - first_moment.cross(z.cross(o));
+    const Eigen::Vector3d linear = z.cross(first_moment - mass * o);
+    for (int j = 0; j <= k; ++j) {
+      const double b = data.axis_world[j].dot(angular) - linear.dot(axis_moment[j]);
+      data.mass_matrix(j, k) = b;
+      data.mass_matrix(k, j) = b;
+    }
+  }
+}
+
+// C from the link Jacobians (Kane's form); needs ForwardKinematicsVelocity. Columns beyond link i
+// stay zero while link i is processed, so fixed-size 3x7 products are exact.
+void CoriolisFromJacobians(const RobotModel& model, ModelData& data) {
+  data.coriolis_matrix.setZero();
   Matrix3x7 jv = Matrix3x7::Zero(), jw = Matrix3x7::Zero();
   Matrix3x7 djv = Matrix3x7::Zero(), djw = Matrix3x7::Zero();
+  std::array<Eigen::Vector3d, kDof> dz;
+  for (int j = 0; j < kDof; ++j) dz[j] = data.link_angular_velocity[j].cross(data.axis_world[j]);
   for (int i = 0; i < kDof; ++i) {
     const RigidBodyInertia& body = model.joints()[i].inertia;
     const Eigen::Matrix3d& rotation = data.link_pose_world[i].linear();
     const Eigen::Vector3d com = data.link_pose_world[i] * body.com;
     const Eigen::Matrix3d inertia = rotation * body.inertia_com * rotation.transpose();
-    const int n = i + 1;  // columns 0..i are non-zero for link i
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Vector3d& z = data.axis_world[j];
-      jv.col(j) = z.cross(com - data.link_pose_world[j].translation());
-      jw.col(j) = z;
-    }
-    const auto jv_i = jv.leftCols(n);
-    const auto jw_i = jw.leftCols(n);
-    const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kDof> inertia_jw = inertia * jw_i;
-    data.mass_matrix.topLeftCorner(n, n).noalias() +=
-        body.mass * jv_i.transpose() * jv_i + jw_i.transpose() * inertia_jw;
-    if (!with_coriolis) continue;
     const Eigen::Vector3d& omega = data.link_angular_velocity[i];
     const Eigen::Vector3d com_velocity =
         data.origin_velocity[i] + omega.cross(com - data.link_pose_world[i].translation());
-    for (int j = 0; j < n; ++j) {
+    for (int j = 0; j <= i; ++j) {
       const Eigen::Vector3d& z = data.axis_world[j];
-      const Eigen::Vector3d dz = data.link_angular_velocity[j].cross(z);
-      djv.col(j) = dz.cross(com - data.link_pose_world[j].translation()) +
-                   z.cross(com_velocity - data.origin_velocity[j]);
-      djw.col(j) = dz;
+      const Eigen::Vector3d r = com - data.link_pose_world[j].translation();
+      jv.col(j) = z.cross(r);
+      jw.col(j) = z;
+      djv.col(j) = dz[j].cross(r) + z.cross(com_velocity - data.origin_velocity[j]);
+      djw.col(j) = dz[j];
     }
-    const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kDof> rhs =
-        inertia * djw.leftCols(n) + Skew(omega) * inertia_jw;
-    data.coriolis_matrix.topLeftCorner(n, n).noalias() +=
-        body.mass * jv_i.transpose() * djv.leftCols(n) + jw_i.transpose() * rhs;
+    const Matrix3x7 rhs = inertia * djw + Skew(omega) * (inertia * jw);
+    data.coriolis_matrix.noalias() += body.mass * (jv.transpose() * djv);
+    data.coriolis_matrix.noalias() += jw.transpose() * rhs;
   }
+}
+
+// B and (optionally) C; needs ForwardKinematicsVelocity (or FK when !with_coriolis).
+void MassAndCoriolis(const RobotModel& model, ModelData& data, bool with_coriolis) {
+  CompositeMassMatrix(model, data);
+  if (with_coriolis) CoriolisFromJacobians(model, data);
 }
 
 }  // namespace

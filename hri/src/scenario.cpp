@@ -266,7 +266,8 @@ void CheckStartsInTime(double start, const std::string& path, double duration) {
 }
 
 RobotModel ParseRobot(const YAML::Node& node, RobotSpec& robot) {
-  const Fields f(node, "robot", {"urdf", "initial_q", "joint_friction", "model_mass_error"});
+  const Fields f(node, "robot",
+                 {"urdf", "initial_q", "joint_friction", "friction_scale", "model_mass_error"});
   const std::string urdf_path = f.PathOf("urdf");
   const std::string urdf =
       f.Has("urdf") ? String(f.Get("urdf"), urdf_path) : std::string("lwr4/lwr4.urdf");
@@ -297,6 +298,10 @@ RobotModel ParseRobot(const YAML::Node& node, RobotSpec& robot) {
   }
   if (f.Has("joint_friction")) {
     robot.joint_friction = Bool(f.Get("joint_friction"), f.PathOf("joint_friction"));
+  }
+  if (f.Has("friction_scale")) {
+    const std::string p = f.PathOf("friction_scale");
+    robot.friction_scale = InRange(Number(f.Get("friction_scale"), p), p, 0.0, false, 1.0, false);
   }
   if (f.Has("model_mass_error")) {
     const std::string p = f.PathOf("model_mass_error");

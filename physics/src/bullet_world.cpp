@@ -16,6 +16,7 @@
 #include <btBulletDynamicsCommon.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <assimp/Importer.hpp>
 #include <cmath>
@@ -448,9 +449,21 @@ struct BulletWorld::Impl {
   void Step() {
     const double dt = options.step_dt;
     tau_ext.setZero();
+    // Viscous friction is applied semi-implicitly: an explicit -Fv dq diverges once Fv dt exceeds
+    // twice the joint's effective inertia 1 / (B^-1)_ii (the wrist's is about 1e-4 kg m^2), so the
+    // coefficient is scaled by 1 / (1 + Fv dt (B^-1)_ii), the exact implicit step of that joint
+    // alone.
+    control::Vector7 inverse_inertia = control::Vector7::Zero();
+    if (options.joint_friction) {
+      control::ComputeMassMatrix(model, data, q);
+      inverse_inertia = data.mass_matrix.llt().solve(control::Matrix7::Identity()).diagonal();
+    }
     for (int i = 0; i < kDof; ++i) {
       double t = tau[i];
-      if (options.joint_friction) t -= options.viscous_friction[i] * dq[i];
+      if (options.joint_friction) {
+        const double fv = options.viscous_friction[i];
+        t -= fv / (1.0 + fv * dt * inverse_inertia[i]) * dq[i];
+      }
       body->addJointTorque(i, t);
     }
     for (const Wrench& w : wrenches) {

@@ -128,6 +128,7 @@ class Controller {
   // observer state (CONTROL.md 10.6, trapezoidal)
   bool started_ = false;
   Vector7 momentum0_, integral_i_, integral_e_, beta_prev_, w_prev_, gamma_prev_, tau_prev_;
+  TaskVector min_eigenvector_;  // of J J^T, warm start of the inverse iteration
   // safe mode
   bool safe_mode_ = false;
   Vector7 hold_q_ = Vector7::Zero();

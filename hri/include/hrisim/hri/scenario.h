@@ -109,6 +109,10 @@ struct RobotSpec {
   std::string urdf;  ///< absolute path (resolved against the assets folder)
   Eigen::Matrix<double, 7, 1> initial_q = Eigen::Matrix<double, 7, 1>::Zero();  ///< rad
   bool joint_friction = false;
+  /// Factor on LWR4.md's identified friction set, [0, 1]. That set belongs to the real arm, whose
+  /// drives add 0.4 to 2 kg m^2 of rotor inertia per joint; this model has none (its wrist links
+  /// have 1e-4 kg m^2), so the full set sticks the wrist for good.
+  double friction_scale = 1.0;
   double model_mass_error = 0.0;  ///< relative, (-0.5, 0.5)
 };
 

@@ -1,0 +1,141 @@
+// The push arbiter: the same safety rules for every source (validation, clamps, expiry, caps).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hrisim/hri/push.h"
+
+namespace hrisim::hri {
+namespace {
+
+const control::RobotModel& Model() {
+  static const control::RobotModel model =
+      control::RobotModel::FromUrdfFile(std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf");
+  return model;
+}
+
+Push Valid() {
+  Push p;
+  p.link = "link_4";
+  p.point = Eigen::Vector3d(0.0, 0.0, 0.1);
+  p.force = Eigen::Vector3d(0.0, 0.0, 40.0);
+  p.start = 1.0;
+  p.duration = 2.0;
+  p.client_id = "a";
+  return p;
+}
+
+TEST(PushArbiter, ValidPushActsDuringItsIntervalOnlyAndExpires) {
+  PushArbiter arbiter(Model());
+  ASSERT_EQ(arbiter.Submit(Valid(), 0.0).verdict, PushVerdict::kAccepted);
+  std::vector<ActiveWrench> w;
+  arbiter.Collect(0.5, w);
+  EXPECT_TRUE(w.empty());
+  arbiter.Collect(1.5, w);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].link_index, 3);
+  EXPECT_DOUBLE_EQ(w[0].force.z(), 40.0);
+  arbiter.Collect(3.0, w);
+  EXPECT_TRUE(w.empty());
+  EXPECT_EQ(arbiter.active_count(), 0u);
+  EXPECT_EQ(arbiter.counters().applied, 1u);
+}
+
+TEST(PushArbiter, RejectsBadInputByReason) {
+  PushArbiter arbiter(Model());
+  Push p = Valid();
+  p.force.x() = std::nan("");
+  EXPECT_EQ(arbiter.Submit(p, 0).verdict, PushVerdict::kNonFinite);
+  p = Valid();
+  p.link = "link_9";
+  const SubmitResult unknown = arbiter.Submit(p, 0);
+  EXPECT_EQ(unknown.verdict, PushVerdict::kUnknownLink);
+  EXPECT_NE(unknown.message.find("link_9"), std::string::npos);
+  p = Valid();
+  p.link = "base_link";
+  EXPECT_EQ(arbiter.Submit(p, 0).verdict, PushVerdict::kUnknownLink);
+  p = Valid();
+  p.point = Eigen::Vector3d(0.0, 0.31, 0.0);
+  EXPECT_EQ(arbiter.Submit(p, 0).verdict, PushVerdict::kPointTooFar);
+  for (double d : {0.0, -1.0, 5.01}) {
+    p = Valid();
+    p.duration = d;
+    EXPECT_EQ(arbiter.Submit(p, 0).verdict, PushVerdict::kBadDuration) << d;
+  }
+  p = Valid();
+  p.client_id = std::string(65, 'x');
+  EXPECT_EQ(arbiter.Submit(p, 0).verdict, PushVerdict::kOversizedString);
+  const PushCounters c = arbiter.counters();
+  EXPECT_EQ(c.accepted, 0u);
+  EXPECT_EQ(c.rejected_total(), 8u);
+  EXPECT_EQ(c.rejected[static_cast<int>(PushVerdict::kBadDuration)], 3u);
+}
+
+TEST(PushArbiter, ClampsForceAndTorqueToTheLimits) {
+  PushArbiter arbiter(Model());
+  Push p = Valid();
+  p.force = Eigen::Vector3d(300.0, 0.0, 400.0);  // 500 N
+  p.torque = Eigen::Vector3d(0.0, 50.0, 0.0);
+  const SubmitResult r = arbiter.Submit(p, 0.0);
+  ASSERT_EQ(r.verdict, PushVerdict::kAccepted);
+  EXPECT_TRUE(r.force_clamped);
+  EXPECT_TRUE(r.torque_clamped);
+  std::vector<ActiveWrench> w;
+  arbiter.Collect(1.5, w);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NEAR(w[0].force.norm(), 150.0, 1e-9);
+  EXPECT_NEAR(w[0].force.x() / w[0].force.z(), 0.75, 1e-12);  // direction kept
+  EXPECT_NEAR(w[0].torque.norm(), 20.0, 1e-9);
+  EXPECT_EQ(arbiter.counters().force_clamped, 1u);
+}
+
+TEST(PushArbiter, EndClientRemovesItsPushesAtOnce) {
+  PushArbiter arbiter(Model());
+  Push a = Valid(), b = Valid();
+  b.client_id = "b";
+  arbiter.Submit(a, 0.0);
+  arbiter.Submit(b, 0.0);
+  arbiter.EndClient("a");
+  std::vector<ActiveWrench> w;
+  arbiter.Collect(1.5, w);
+  EXPECT_EQ(w.size(), 1u);
+}
+
+TEST(PushArbiter, CapsClientsAndRatePerClient) {
+  PushLimits limits;
+  limits.max_clients = 3;
+  PushArbiter arbiter(Model(), limits);
+  for (int i = 0; i < 3; ++i) {
+    Push p = Valid();
+    p.client_id = "c" + std::to_string(i);
+    EXPECT_EQ(arbiter.Submit(p, 0.0).verdict, PushVerdict::kAccepted);
+  }
+  Push extra = Valid();
+  extra.client_id = "c3";
+  EXPECT_EQ(arbiter.Submit(extra, 0.0).verdict, PushVerdict::kTooManyClients);
+  // One client flooding at one instant: the burst of 20 passes, the rest is rate limited.
+  int accepted = 0, limited = 0;
+  Push flood = Valid();
+  flood.client_id = "c0";
+  for (int i = 0; i < 100; ++i) {
+    const PushVerdict v = arbiter.Submit(flood, 0.0).verdict;
+    accepted += v == PushVerdict::kAccepted;
+    limited += v == PushVerdict::kRateLimited;
+  }
+  EXPECT_EQ(limited, 100 - accepted);
+  EXPECT_LE(accepted, 20);
+  EXPECT_GE(accepted, 15);
+}
+
+TEST(PushArbiter, ProfilesRiseAndFall) {
+  EXPECT_DOUBLE_EQ(ProfileFactor(PushProfile::kStep, 0.0, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(ProfileFactor(PushProfile::kStep, 1.0, 1.0), 0.0);
+  EXPECT_NEAR(ProfileFactor(PushProfile::kHalfSine, 0.5, 1.0), 1.0, 1e-15);
+  EXPECT_NEAR(ProfileFactor(PushProfile::kHalfSine, 0.25, 1.0), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(ProfileFactor(PushProfile::kRamp, 0.15, 3.0), 0.5, 1e-12);
+  EXPECT_NEAR(ProfileFactor(PushProfile::kRamp, 1.5, 3.0), 1.0, 1e-12);
+  EXPECT_NEAR(ProfileFactor(PushProfile::kRamp, 2.85, 3.0), 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace hrisim::hri
