@@ -33,6 +33,17 @@ hri::Scenario LoadScenario(const std::string& name) {
 
 void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+// Polls `condition` every 20 ms for up to `timeout_s`.
+template <typename F>
+bool WaitFor(F condition, double timeout_s = 5.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (condition()) return true;
+    Sleep(0.02);
+  }
+  return condition();
+}
+
 class ViewerServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -321,13 +332,11 @@ TEST_F(ViewerServerTest, WebSocketCommands) {
 
   EXPECT_EQ(command(R"({"cmd":"scenario","name":"nope"})")["type"], "error");
   EXPECT_EQ(command(R"({"cmd":"scenario","name":"ideal_push_kq5"})")["type"], "result");
-  Sleep(0.3);
-  EXPECT_EQ(State(port)["scenario"], "ideal_push_kq5");
+  EXPECT_TRUE(WaitFor([&] { return State(port)["scenario"] == "ideal_push_kq5"; }));
   Sleep(0.3);
   const double before_reset = State(port)["sim_time"].get<double>();
   EXPECT_EQ(command(R"({"cmd":"reset"})")["type"], "result");
-  Sleep(0.1);
-  EXPECT_LT(State(port)["sim_time"].get<double>(), before_reset);
+  EXPECT_TRUE(WaitFor([&] { return State(port)["sim_time"].get<double>() < before_reset; }));
 
   // The HTTP twin of the commands.
   EXPECT_EQ(Post(port, "/api/command", R"({"cmd":"pause"})").status, 200);
@@ -345,8 +354,7 @@ TEST_F(ViewerServerTest, PushesEndWhenTheSocketCloses) {
     Sleep(0.1);
     EXPECT_EQ(State(port)["active_pushes"].get<int>(), 1);
   }
-  Sleep(0.3);
-  EXPECT_EQ(State(port)["active_pushes"].get<int>(), 0);
+  EXPECT_TRUE(WaitFor([&] { return State(port)["active_pushes"].get<int>() == 0; }, 1.0));
 }
 
 TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {

@@ -4,6 +4,10 @@
 // queued), so a slow client only slows itself.
 #include "hrisim/net/viewer_server.h"
 
+// clang-format off
+#include <utility>  // before Asio: Boost 1.74 uses std::exchange without including it
+// clang-format on
+
 #include <array>
 #include <atomic>
 #include <boost/asio.hpp>
@@ -17,7 +21,6 @@
 #include <iostream>
 #include <sstream>
 #include <thread>
-#include <utility>  // before Asio, which uses std::exchange
 #include <utility>
 
 #include "viewer_core.h"
