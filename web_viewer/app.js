@@ -207,7 +207,7 @@
     const { ctx, w, h } = fitCanvas(canvas);
     const samples = viewer.samples;
     ctx.clearRect(0, 0, w, h);
-    const left = 52, right = 8, top = 8, bottom = 20;
+    const left = 52, right = 18, top = 8, bottom = 20;
     const tEnd = samples.length ? samples[samples.length - 1].t : PLOT_SECONDS;
     const tStart = Math.max(0, tEnd - PLOT_SECONDS);
     let lo = Infinity, hi = -Infinity;
