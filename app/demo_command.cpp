@@ -28,15 +28,6 @@ std::string FindScenario(const std::string& name) {
 
 }  // namespace
 
-std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& session,
-                                                            const DemoOptions& options) {
-  // The renderer (unless --no-render) and the viewer server on options.bind:options.port go
-  // here; they read session.Latest() and push through session.SubmitPush.
-  (void)session;
-  (void)options;
-  return {};
-}
-
 CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
   CLI::App* cmd = app.add_subcommand("demo", "Run a live, real-time session with DDS and viewer");
   cmd->add_option("scenario", options.scenario,

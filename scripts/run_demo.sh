@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job from a fresh clone: installs what is missing, builds, and runs the demo.
-# Until the live demo session exists, the demo prints the robot model at a sample configuration.
+# The demo: a real-time session of case 1 with the DDS bridge, the headless renderer and the
+# browser viewer on http://127.0.0.1:8080/ (Ctrl-C stops it). Arguments go to `hrisim demo`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 bash scripts/build.sh
-exec build/bin/hrisim model --q 0.0,-0.9,0.0,1.3,0.0,-0.95,0.0 "$@"
+exec build/bin/hrisim demo "$@"

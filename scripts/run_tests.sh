@@ -4,4 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure -j"$(nproc)"
+# Serially: the DDS, viewer and real-time tests measure timing and must not share the 2 cores.
+ctest --test-dir build --output-on-failure -j1

@@ -14,7 +14,7 @@
     framesReceived: 0,
     lastFrame: null, // {simTime, captureTime, sequence}
     lastState: null,
-    camera: { azimuth: 0.6, elevation: 0.4, distance: 1.8 },
+    camera: { azimuth: -1.0, elevation: 0.45, distance: 1.9 },
     cameraFromServer: false,
     drag: null, // {x0, y0, x, y, active, timer}
     orbit: null,

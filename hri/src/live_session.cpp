@@ -80,6 +80,11 @@ const control::RobotModel& LiveSession::model() const {
   return session_->model();
 }
 
+std::string LiveSession::model_urdf() const {
+  std::lock_guard<std::mutex> lock(session_mutex_);
+  return scenario_->robot.urdf;
+}
+
 LatenessStats LiveSession::lateness() const {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   LatenessStats stats = stats_;

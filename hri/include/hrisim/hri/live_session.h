@@ -66,6 +66,8 @@ class LiveSession {
   LatenessStats lateness() const;
   /// Model of the current session (link names, limits).
   const control::RobotModel& model() const;
+  /// URDF file of the current scenario's robot.
+  std::string model_urdf() const;
 
  private:
   void Loop(bool realtime);

@@ -45,9 +45,9 @@ struct PickedPoint {
 
 /// Camera orbit: eye = target + distance * (cos el cos az, cos el sin az, sin el), z up.
 struct CameraPose {
-  double azimuth = 0.6;    ///< rad, about world z from +x
-  double elevation = 0.4;  ///< rad above the xy plane
-  double distance = 1.8;   ///< m from the target
+  double azimuth = -1.0;    ///< rad, about world z from +x (the renderer's default view)
+  double elevation = 0.45;  ///< rad above the xy plane
+  double distance = 1.9;    ///< m from the target
 };
 
 /// Where the pictures come from (the renderer, or a fake in tests). Called from server threads.
