@@ -37,6 +37,8 @@ if(HRISIM_BUILD_TESTS)
 
   hrisim_add_test(model_command_test unit/model_command_test.cpp)
   add_dependencies(model_command_test hrisim)
+  hrisim_add_test(run_command_test unit/run_command_test.cpp)
+  add_dependencies(run_command_test hrisim)
 endif()
 
 # Per-module test folders (each owns its CMakeLists.txt and uses hrisim_add_test).

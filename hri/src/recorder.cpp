@@ -12,6 +12,8 @@ namespace hrisim::hri {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr std::size_t kBatch = 512;      // ticks handed to the writer thread at once
+constexpr std::size_t kMaxBatches = 64;  // the most batches waiting before the run waits
 
 double ConstrainedNorm(const Eigen::Vector3d& error, const TaskAxes& axes) {
   double sum = 0.0;
@@ -132,10 +134,51 @@ Recorder::Recorder(const Scenario& scenario, const std::string& out_dir)
   for (const std::string& c : LogColumns()) header += (header.empty() ? "" : ",") + c;
   header += "\n";
   WriteOrThrow(header.data(), header.size());
+  pending_.reserve(kBatch);
+  writer_ = std::thread([this] { WriterLoop(); });
 }
 
 Recorder::~Recorder() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+  }
+  changed_.notify_all();
+  if (writer_.joinable()) writer_.join();
   if (log_ != nullptr) std::fclose(log_);
+}
+
+void Recorder::WriterLoop() {
+  while (true) {
+    std::vector<TickRecord> batch;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [this] { return closing_ || !batches_.empty(); });
+      if (batches_.empty()) return;  // closing and drained
+      batch = std::move(batches_.front());
+      batches_.pop_front();
+    }
+    changed_.notify_all();  // room for the sim thread
+    try {
+      for (const TickRecord& r : batch) WriteRow(r);
+    } catch (const OutputError& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (write_error_.empty()) write_error_ = e.what();
+      batches_.clear();
+    }
+  }
+}
+
+void Recorder::FlushPending() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!write_error_.empty()) throw OutputError(write_error_);
+  // Back-pressure: a writer that falls far behind makes the run wait instead of filling memory.
+  changed_.wait(lock, [this] { return batches_.size() < kMaxBatches || !write_error_.empty(); });
+  batches_.push_back(std::move(pending_));
+  pending_ = std::vector<TickRecord>();
+  pending_.reserve(kBatch);
+  lock.unlock();
+  changed_.notify_all();
 }
 
 void Recorder::WriteOrThrow(const char* data, std::size_t size) {
@@ -147,6 +190,11 @@ void Recorder::WriteOrThrow(const char* data, std::size_t size) {
 
 void Recorder::Record(const TickRecord& r) {
   metrics_.Add(r);
+  pending_.push_back(r);
+  if (pending_.size() >= kBatch) FlushPending();
+}
+
+void Recorder::WriteRow(const TickRecord& r) {
   char line[4096];
   char* const end = line + sizeof line;
   char* p = std::to_chars(line, end, r.t, std::chars_format::fixed, 4).ptr;
@@ -179,6 +227,18 @@ void Recorder::Record(const TickRecord& r) {
 bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
                       const std::string& controller_info) {
   const std::string log_path = (std::filesystem::path(out_dir_) / "log.csv").string();
+  if (!pending_.empty()) FlushPending();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+  }
+  changed_.notify_all();
+  writer_.join();
+  if (!write_error_.empty()) {
+    std::fclose(log_);
+    log_ = nullptr;
+    throw OutputError(write_error_);
+  }
   const bool flushed = std::fflush(log_) == 0 && !std::ferror(log_);
   const bool closed = std::fclose(log_) == 0;
   log_ = nullptr;

@@ -2,11 +2,15 @@
 // the metrics behind the scenario's pass criteria.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hrisim/hri/push.h"
@@ -58,7 +62,8 @@ class RunMetrics {
   std::uint64_t hash_ = 1469598103934665603ull;
 };
 
-/// Writes log.csv row by row and summary.json at the end.
+/// Writes log.csv row by row (formatted and written on its own thread, in tick order) and
+/// summary.json at the end.
 class Recorder {
  public:
   /// Creates `out_dir` (and parents) and opens log.csv; throws OutputError.
@@ -67,7 +72,7 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  /// Appends one tick to log.csv and the metrics; throws OutputError when writing fails.
+  /// Appends one tick to log.csv and the metrics; throws OutputError once writing has failed.
   void Record(const TickRecord& record);
   /// Closes log.csv and writes summary.json (atomically: a failed write leaves no summary); returns
   /// whether every check passed. Throws OutputError.
@@ -77,11 +82,21 @@ class Recorder {
 
  private:
   void WriteOrThrow(const char* data, std::size_t size);
+  void WriteRow(const TickRecord& record);
+  void WriterLoop();
+  void FlushPending();
   Scenario scenario_;
   std::string out_dir_;
   std::FILE* log_ = nullptr;
   std::vector<char> buffer_;
   RunMetrics metrics_;
+  std::vector<TickRecord> pending_;              // filled by the sim thread
+  std::deque<std::vector<TickRecord>> batches_;  // handed to the writer thread
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool closing_ = false;
+  std::string write_error_;  // set by the writer thread
+  std::thread writer_;
 };
 
 /// The header of log.csv, in column order.

@@ -1,0 +1,84 @@
+// `hrisim run` end to end: each kind of scenario error exits 2 with a message naming the key, and
+// an output folder that cannot be written exits 2 without a summary.
+#include "run_command.h"  // tests/support: RunHrisim
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace {
+
+using hrisim::testing::CommandResult;
+using hrisim::testing::RunHrisim;
+
+const std::string kScenario = R"(name: errors
+duration: 2.0
+plant: ideal
+robot:
+  initial_q: [0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0]
+)";
+
+std::string WriteScenario(const std::string& name, const std::string& text) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "hrisim_run_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / (name + ".yaml")).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+void ExpectExit2(const std::string& name, const std::string& text, const std::string& message) {
+  const CommandResult r =
+      RunHrisim("run " + WriteScenario(name, text) + " --no-figures --out " +
+                (std::filesystem::temp_directory_path() / "hrisim_run_out").string());
+  EXPECT_EQ(r.exit_code, 2) << name << ":\n" << r.output;
+  EXPECT_NE(r.output.find(message), std::string::npos) << name << ":\n" << r.output;
+}
+
+TEST(RunCommand, EveryKindOfScenarioErrorExitsTwoNamingTheKey) {
+  ExpectExit2("unknown_key", kScenario + "bogus: 1\n", "bogus: unknown key");
+  ExpectExit2("wrong_type",
+              kScenario + "pushes:\n  - {start: 0.5, duration: 1, link: link_4, force: 3}\n",
+              "pushes[0].force");
+  ExpectExit2("out_of_range", std::string(kScenario).replace(kScenario.find("2.0"), 3, "5000"),
+              "duration: 5000 is outside (0, 3600] s");
+  ExpectExit2("missing_key", "name: x\nduration: 1.0\n", "robot: missing required key");
+  ExpectExit2("infeasible_timing",
+              kScenario +
+                  "trajectory:\n  position: {delta: [0, 0.3, 0], start: 0.0, acceleration: "
+                  "0.01, duration: 1.5}\n",
+              "trajectory.position: infeasible timing");
+  ExpectExit2("out_of_reach",
+              kScenario +
+                  "trajectory:\n  position: {delta: [1.5, 0, 0], start: 0.0, acceleration: "
+                  "4.0, duration: 1.5}\n",
+              "trajectory: trajectory out of reach");
+}
+
+TEST(RunCommand, AnUnwritableOutputExitsTwoWithoutASummary) {
+  const std::string scenario = WriteScenario("fine", kScenario);
+  const CommandResult r = RunHrisim("run " + scenario + " --no-figures --out /proc/hrisim-out");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("/proc/hrisim-out"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists("/proc/hrisim-out/summary.json"));
+}
+
+TEST(RunCommand, APassingScenarioExitsZeroAndAFailingOneExitsOne) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "hrisim_run_ok";
+  const CommandResult ok = RunHrisim(
+      "run " + WriteScenario("passes", kScenario + "expect:\n  max_position_error: 0.01\n") +
+      " --no-figures --out " + out.string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(out / "log.csv"));
+  const std::string strict =
+      kScenario +
+      "pushes:\n  - {start: 0.5, duration: 1, link: link_4, force: [0, 0, 30]}\n"
+      "expect:\n  max_position_error: 1.0e-9\n";
+  const CommandResult fail =
+      RunHrisim("run " + WriteScenario("fails", strict) + " --no-figures --out " + out.string());
+  EXPECT_EQ(fail.exit_code, 1) << fail.output;
+  EXPECT_NE(fail.output.find("check max_position_error failed"), std::string::npos) << fail.output;
+}
+
+}  // namespace
