@@ -142,6 +142,7 @@ struct BulletWorld::Impl {
   std::vector<std::unique_ptr<btCollisionObject>> statics;
   std::vector<std::string> static_names;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  bool fk_valid = false;                  // data's frames are those of q
   std::array<BodyInfo, kDof + 1> bodies;  // [0] base, [i + 1] link i
 
   std::array<Eigen::Isometry3d, kDof> principal_to_link;  // pose of L in P, per link
@@ -420,17 +421,25 @@ struct BulletWorld::Impl {
       body->setJointVel(i, dq0[i]);
     }
     RefreshState();
+    body->forwardKinematics(scratch_q, scratch_m);
+    body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
   }
 
-  // Reads the joint state back from Bullet and updates link transforms and our model's frames.
+  // Reads the joint state back from Bullet (stepSimulation has already updated the link transforms
+  // and colliders); our model's frames follow lazily, only when a wrench or a contact needs them.
   void RefreshState() {
     for (int i = 0; i < kDof; ++i) {
       q[i] = body->getJointPos(i);
       dq[i] = body->getJointVel(i);
     }
-    body->forwardKinematics(scratch_q, scratch_m);
-    body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+    fk_valid = false;
+  }
+
+  // Our model's frames at the current q (the start of the next step).
+  void EnsureFrames() {
+    if (fk_valid) return;
     control::ForwardKinematics(model, data, q);
+    fk_valid = true;
   }
 
   Eigen::Isometry3d LinkPose(int i) const {
@@ -440,6 +449,7 @@ struct BulletWorld::Impl {
   // tau_ext += -J_p^T [F; T] for a wrench at a world point on link i (J at the start state).
   void AccumulateExternal(int i, const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& f,
                           const Eigen::Vector3d& t) {
+    EnsureFrames();
     const control::Matrix6x7 jac = control::PointJacobian(model, data, i, point_in_link);
     control::Vector6 w;
     w << f, t;
@@ -456,6 +466,7 @@ struct BulletWorld::Impl {
     control::Vector7 inverse_inertia = control::Vector7::Zero();
     if (options.joint_friction) {
       control::ComputeMassMatrix(model, data, q);
+      fk_valid = true;
       inverse_inertia = data.mass_matrix.llt().solve(control::Matrix7::Identity()).diagonal();
     }
     for (int i = 0; i < kDof; ++i) {
@@ -467,6 +478,7 @@ struct BulletWorld::Impl {
       body->addJointTorque(i, t);
     }
     for (const Wrench& w : wrenches) {
+      EnsureFrames();
       const Eigen::Isometry3d& pose = data.link_pose_world[w.link];
       const Eigen::Vector3d com = pose * model.joints()[w.link].inertia.com;
       const Eigen::Vector3d p = pose * w.point;
@@ -528,6 +540,7 @@ struct BulletWorld::Impl {
           c.point_world = ToEigen(side == 0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
           c.normal_world = sign * ToEigen(pt.m_normalWorldOnB);
           c.force_world = sign * ToEigen(impulse) / dt;
+          EnsureFrames();
           const Eigen::Vector3d point_in_link =
               data.link_pose_world[link].inverse() * c.point_world;
           AccumulateExternal(link, point_in_link, c.force_world, Eigen::Vector3d::Zero());
