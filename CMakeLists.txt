@@ -12,6 +12,11 @@ endif()
 
 option(HRISIM_BUILD_TESTS "Build the tests" ON)
 option(HRISIM_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(HRISIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(HRISIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
