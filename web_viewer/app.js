@@ -20,6 +20,7 @@
     orbit: null,
     samples: [], // {t, pos, ori, joint, gamma[7], tau[7]}
     frameTimes: [],
+    frameAges: [], // s, capture to arrival of the last frames
     lastResult: null,
   };
   window.hrisimViewer = viewer;
@@ -93,6 +94,9 @@
       captureTime: dv.getFloat64(16, true),
       sequence: Number(dv.getBigUint64(24, true)),
     };
+    // Frame age at arrival (capture to receipt, same host clock), kept for the status and for tests.
+    viewer.frameAges.push(Date.now() / 1000 - frame.captureTime);
+    if (viewer.frameAges.length > 2000) viewer.frameAges.shift();
     const blob = new Blob([buffer.slice(headerSize)], { type: 'image/jpeg' });
     createImageBitmap(blob).then((bitmap) => {
       if (view.width !== bitmap.width || view.height !== bitmap.height) {

@@ -229,6 +229,9 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
       j["gamma"] = Vec7(s->gamma);
       j["tau_ext"] = Vec7(s->tau_ext);
       j["tool_position"] = Vec(s->tool_pose.translation());
+      json links = json::array();  // link frame origins, m, world (link_1..link_7)
+      for (const Eigen::Isometry3d& pose : s->link_poses) links.push_back(Vec(pose.translation()));
+      j["link_positions"] = links;
       j["desired_position"] = Vec(s->desired_position);
       j["contact"] = s->contact;
       j["renderer_status"] = s->renderer_status;

@@ -1,5 +1,6 @@
 #!/bin/sh
-# Runs the browser test: run_e2e.sh SERVER WEB_ROOT OUTPUT_DIR WORK_DIR. Installs playwright-core
+# Runs a browser test ($HRISIM_E2E_SCRIPT, default viewer_e2e.js): run_e2e.sh SERVER WEB_ROOT
+# OUTPUT_DIR WORK_DIR. Installs playwright-core
 # (pinned in package-lock.json) into WORK_DIR when missing; exits 77 (skipped) without node,
 # npm, chromium or the package.
 set -eu
@@ -17,5 +18,5 @@ if ! cmp -s "$here/package-lock.json" "$work_dir/package-lock.json" ||
   (cd "$work_dir" && { npm ci --no-audit --no-fund || npm install --no-audit --no-fund; }) ||
     { echo "skip: cannot install playwright-core"; rm -f "$work_dir/package-lock.json"; exit 77; }
 fi
-NODE_PATH="$work_dir/node_modules" exec node "$here/viewer_e2e.js" "$server" "$web_root" \
+NODE_PATH="$work_dir/node_modules" exec node "$here/${HRISIM_E2E_SCRIPT:-viewer_e2e.js}" "$server" "$web_root" \
   "$out_dir" "$chromium"
