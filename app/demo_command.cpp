@@ -28,6 +28,18 @@ std::string FindScenario(const std::string& name) {
 
 }  // namespace
 
+bool ParsePictureSize(const std::string& text, int& width, int& height) {
+  const std::size_t x = text.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 >= text.size()) return false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (i != x && (text[i] < '0' || text[i] > '9')) return false;
+  }
+  if (x > 4 || text.size() - x - 1 > 4) return false;
+  width = std::stoi(text.substr(0, x));
+  height = std::stoi(text.substr(x + 1));
+  return width >= 160 && width <= 1920 && height >= 120 && height <= 1080;
+}
+
 CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
   CLI::App* cmd = app.add_subcommand("demo", "Run a live, real-time session with DDS and viewer");
   cmd->add_option("scenario", options.scenario,
@@ -38,6 +50,7 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
   cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, 232));
   cmd->add_flag("--no-render", options.no_render, "run without the renderer");
+  cmd->add_option("--size", options.size, "picture size WIDTHxHEIGHT (default 640x480)");
   cmd->add_option("--joint-state-rate", options.joint_state_rate_hz,
                   "rt/hrisim/joint_states rate, Hz (default 100, up to the control rate)");
   cmd->add_option("--status-rate", options.status_rate_hz,
@@ -54,6 +67,12 @@ int RunDemoCommand(const DemoOptions& options) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  int width = 0, height = 0;
+  if (!ParsePictureSize(options.size, width, height)) {
+    std::cerr << "hrisim demo: --size: '" << options.size
+              << "' is not WIDTHxHEIGHT within 160x120 to 1920x1080\n";
+    return 2;
+  }
   const std::string path = FindScenario(options.scenario);
   hri::Scenario scenario;
   std::unique_ptr<hri::LiveSession> session;

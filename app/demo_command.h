@@ -21,6 +21,7 @@ struct DemoOptions {
   std::string bind = "127.0.0.1";  ///< viewer server address
   int domain = -1;                 ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
   bool no_render = false;          ///< no renderer (the viewer shows state only)
+  std::string size = "640x480";    ///< picture size WIDTHxHEIGHT, 160x120 to 1920x1080
   double joint_state_rate_hz = 100.0;
   double status_rate_hz = 20.0;
 };
@@ -39,6 +40,9 @@ class DemoService {
 /// returns none. Throws std::runtime_error when a service cannot start (the demo exits 1).
 std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& session,
                                                             const DemoOptions& options);
+
+/// Parses "WIDTHxHEIGHT" (pixels, 160x120 to 1920x1080); false when malformed or out of range.
+bool ParsePictureSize(const std::string& text, int& width, int& height);
 
 /// Adds the `demo` subcommand to `app`.
 CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options);

@@ -23,12 +23,15 @@ using Clock = std::chrono::steady_clock;
 // keeps only the newest JPEG. Picks are served on that thread too, from the last drawn picture.
 class RenderService final : public DemoService, public net::FrameSource {
  public:
-  RenderService(hri::LiveSession& session, const std::string& urdf) : session_(session) {
+  RenderService(hri::LiveSession& session, const std::string& urdf, int width, int height)
+      : session_(session) {
     std::promise<std::string> started;
     std::future<std::string> status = started.get_future();
-    thread_ = std::thread([this, urdf, promise = std::move(started)]() mutable {
+    thread_ = std::thread([this, urdf, width, height, promise = std::move(started)]() mutable {
       render::RenderOptions options;
       options.urdf_path = urdf;
+      options.width = width;
+      options.height = height;
       std::string error;
       std::unique_ptr<render::Renderer> renderer = render::Renderer::Create(options, &error);
       promise.set_value(renderer ? "ok" : error);
@@ -52,7 +55,7 @@ class RenderService final : public DemoService, public net::FrameSource {
 
   bool ok() const { return status_ == "ok"; }
   std::string Describe() const override {
-    return ok() ? "renderer: EGL headless, 640x480 JPEG at up to 30 fps"
+    return ok() ? "renderer: EGL headless, JPEG at up to 30 fps"
                 : "renderer: off (" + status_ + "); the session runs without pictures";
   }
 
@@ -193,7 +196,9 @@ std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& se
   std::vector<std::unique_ptr<DemoService>> services;
   RenderService* frames = nullptr;
   if (!options.no_render) {
-    auto renderer = std::make_unique<RenderService>(session, session.model_urdf());
+    int width = 640, height = 480;
+    ParsePictureSize(options.size, width, height);
+    auto renderer = std::make_unique<RenderService>(session, session.model_urdf(), width, height);
     if (renderer->ok()) frames = renderer.get();
     services.push_back(std::move(renderer));
   }

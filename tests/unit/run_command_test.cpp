@@ -82,3 +82,15 @@ TEST(RunCommand, APassingScenarioExitsZeroAndAFailingOneExitsOne) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DemoCommand, BadPictureSizeExitsTwoNamingTheArgument) {
+  for (const char* size : {"99x9", "640", "x480", "640x480x2", "abcxdef", "99999x480"}) {
+    const CommandResult r = RunHrisim(std::string("demo --size ") + size + " --domain 96");
+    EXPECT_EQ(r.exit_code, 2) << size << "\n" << r.output;
+    EXPECT_NE(r.output.find("--size"), std::string::npos) << size << "\n" << r.output;
+  }
+}
+
+}  // namespace
