@@ -10,17 +10,6 @@
 #include "hrisim/control/robot_model.h"
 
 namespace hrisim::control {
-namespace {
-
-inline Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return s;
-}
-
-using Matrix3x7 = Eigen::Matrix<double, 3, kDof>;
-
-}  // namespace
 
 void ForwardKinematics(const RobotModel& model, ModelData& data, const Vector7& q) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -113,13 +102,12 @@ void CompositeMassMatrix(const RobotModel& model, ModelData& data) {
   }
 }
 
-// C from the link Jacobians (Kane's form); needs ForwardKinematicsVelocity. Columns beyond link i
-// stay zero while link i is processed, so fixed-size 3x7 products are exact.
+// C from the link Jacobians (Kane's form); needs ForwardKinematicsVelocity. Link i contributes to
+// the leading (i + 1) x (i + 1) block only, so the sums run over that block with 3-vectors:
+//   C_jk += m_i Jv_ij . dJv_ik + z_j . (I_i dz_k + w_i x (I_i z_k)),  j, k <= i.
 void CoriolisFromJacobians(const RobotModel& model, ModelData& data) {
   data.coriolis_matrix.setZero();
-  Matrix3x7 jv = Matrix3x7::Zero(), jw = Matrix3x7::Zero();
-  Matrix3x7 djv = Matrix3x7::Zero(), djw = Matrix3x7::Zero();
-  std::array<Eigen::Vector3d, kDof> dz;
+  std::array<Eigen::Vector3d, kDof> dz, jv, djv, rhs;
   for (int j = 0; j < kDof; ++j) dz[j] = data.link_angular_velocity[j].cross(data.axis_world[j]);
   for (int i = 0; i < kDof; ++i) {
     const RigidBodyInertia& body = model.joints()[i].inertia;
@@ -129,17 +117,19 @@ void CoriolisFromJacobians(const RobotModel& model, ModelData& data) {
     const Eigen::Vector3d& omega = data.link_angular_velocity[i];
     const Eigen::Vector3d com_velocity =
         data.origin_velocity[i] + omega.cross(com - data.link_pose_world[i].translation());
-    for (int j = 0; j <= i; ++j) {
-      const Eigen::Vector3d& z = data.axis_world[j];
-      const Eigen::Vector3d r = com - data.link_pose_world[j].translation();
-      jv.col(j) = z.cross(r);
-      jw.col(j) = z;
-      djv.col(j) = dz[j].cross(r) + z.cross(com_velocity - data.origin_velocity[j]);
-      djw.col(j) = dz[j];
+    for (int k = 0; k <= i; ++k) {
+      const Eigen::Vector3d& z = data.axis_world[k];
+      const Eigen::Vector3d r = com - data.link_pose_world[k].translation();
+      jv[k] = z.cross(r);
+      djv[k] = body.mass * (dz[k].cross(r) + z.cross(com_velocity - data.origin_velocity[k]));
+      rhs[k] = inertia * dz[k] + omega.cross(inertia * z);
     }
-    const Matrix3x7 rhs = inertia * djw + Skew(omega) * (inertia * jw);
-    data.coriolis_matrix.noalias() += body.mass * (jv.transpose() * djv);
-    data.coriolis_matrix.noalias() += jw.transpose() * rhs;
+    for (int j = 0; j <= i; ++j) {
+      const Eigen::Vector3d& zj = data.axis_world[j];
+      for (int k = 0; k <= i; ++k) {
+        data.coriolis_matrix(j, k) += jv[j].dot(djv[k]) + zj.dot(rhs[k]);
+      }
+    }
   }
 }
 
