@@ -29,6 +29,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Warnings are errors for our own code; third-party headers come in as system includes.
 # -Wno-restrict: GCC 12 reports false positives inside std::string (GCC bug 105329).
 set(HRISIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror -Wno-restrict)
+if(HRISIM_SANITIZE)
+  # GCC's -Wmaybe-uninitialized reports false positives inside Boost.Beast under the sanitizers.
+  list(APPEND HRISIM_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
