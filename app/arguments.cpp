@@ -3,6 +3,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+
+#include "hrisim/hri/scenario.h"
 
 namespace hrisim::app {
 
@@ -34,6 +37,14 @@ std::vector<double> ParseNumberList(const std::string& name, const std::string& 
                         " comma-separated numbers, got " + std::to_string(values.size()));
   }
   return values;
+}
+
+std::string FindScenarioFile(const std::string& name) {
+  if (std::filesystem::exists(name)) return name;
+  const std::string in_assets = hri::ResolveAssetPath("scenarios/" + name);
+  if (std::filesystem::exists(in_assets)) return in_assets;
+  if (std::filesystem::exists(in_assets + ".yaml")) return in_assets + ".yaml";
+  return name;
 }
 
 }  // namespace hrisim::app

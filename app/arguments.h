@@ -18,4 +18,8 @@ class ArgumentError : public std::runtime_error {
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
                                     std::size_t expected_count);
 
+/// A scenario path as typed: an existing file, else assets/scenarios/NAME or NAME.yaml; unchanged
+/// when none exists (loading then reports it missing).
+std::string FindScenarioFile(const std::string& name);
+
 }  // namespace hrisim::app

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "arguments.h"
 #include "hrisim/hri/live_session.h"
 #include "hrisim/hri/scenario.h"
 #include "hrisim/net/dds_bridge.h"
@@ -19,11 +20,7 @@ std::string FindScenario(const std::string& name) {
     if (std::filesystem::exists(case1)) return case1;
     return hri::ResolveAssetPath("scenarios/ideal_tracking.yaml");
   }
-  if (std::filesystem::exists(name)) return name;
-  const std::string in_assets = hri::ResolveAssetPath("scenarios/" + name);
-  if (std::filesystem::exists(in_assets)) return in_assets;
-  if (std::filesystem::exists(in_assets + ".yaml")) return in_assets + ".yaml";
-  return name;  // LoadScenarioFile reports it missing
+  return FindScenarioFile(name);
 }
 
 }  // namespace

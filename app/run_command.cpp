@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "arguments.h"
 #include "hrisim/hri/figures.h"
 #include "hrisim/hri/recorder.h"
 #include "hrisim/hri/scenario.h"
@@ -15,14 +16,6 @@
 
 namespace hrisim::app {
 namespace {
-
-std::string FindScenario(const std::string& name) {
-  if (std::filesystem::exists(name)) return name;
-  const std::string in_assets = hri::ResolveAssetPath("scenarios/" + name);
-  if (std::filesystem::exists(in_assets)) return in_assets;
-  if (std::filesystem::exists(in_assets + ".yaml")) return in_assets + ".yaml";
-  return name;  // LoadScenarioFile reports it missing
-}
 
 std::string DefaultOutDir(const std::string& name) {
   const std::time_t now = std::time(nullptr);
@@ -54,7 +47,7 @@ int RunRunCommand(const RunOptions& options) {
   hri::Scenario scenario;
   std::unique_ptr<hri::Session> session;
   try {
-    scenario = hri::LoadScenarioFile(FindScenario(options.scenario));
+    scenario = hri::LoadScenarioFile(FindScenarioFile(options.scenario));
     session = std::make_unique<hri::Session>(scenario);
   } catch (const hri::ScenarioError& e) {
     std::cerr << "hrisim run: " << options.scenario << ": " << e.what() << "\n";
