@@ -42,7 +42,7 @@ if(HRISIM_BUILD_TESTS)
 endif()
 
 # Per-module test folders (each owns its CMakeLists.txt and uses hrisim_add_test).
-foreach(module control hri physics net render app web)
+foreach(module control hri physics net render app web fault fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
