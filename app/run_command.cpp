@@ -75,18 +75,22 @@ int RunRunCommand(const RunOptions& options) {
       DrawProgress(1.0, session->last().t / std::max(wall, 1e-9));
       std::fprintf(stderr, "\n");
     }
-    const bool passed = recorder.Finish(wall, session->arbiter().counters(),
-                                        hri::DescribeController(session->controller()));
+    // summary.json comes last: a folder that cannot take the log or the figures gets none.
+    recorder.CloseLog();
     if (!options.no_figures) {
       hri::FigureOptions figure_options;
       for (int i = 0; i < 3; ++i) figure_options.position_rows[i] = scenario.task.position[i];
       figure_options.title = scenario.name;
       try {
         hri::WriteFigures(out_dir, figure_options);
+      } catch (const hri::OutputError&) {
+        throw;  // the folder cannot take the figures (disk full): no summary, exit 2
       } catch (const std::runtime_error& e) {
         std::cerr << "hrisim run: figures not drawn: " << e.what() << "\n";
       }
     }
+    const bool passed = recorder.Finish(wall, session->arbiter().counters(),
+                                        hri::DescribeController(session->controller()));
     const hri::RunMetrics& m = recorder.metrics();
     std::printf(
         "%s: %s in %.2f s (%.0fx real time); max position error %.3g m, max orientation "

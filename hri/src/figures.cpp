@@ -4,13 +4,16 @@
 // are written inline into DIR/figures/figures.gp as a datablock, so gnuplot parses the data once.
 #include "hrisim/hri/figures.h"
 
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,6 +21,8 @@
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
+
+#include "hrisim/hri/recorder.h"
 
 namespace hrisim::hri {
 namespace {
@@ -33,6 +38,20 @@ constexpr const char* kContactColor = "#f5b971";
 
 [[noreturn]] void Fail(const std::string& what) {
   throw std::runtime_error("WriteFigures: " + what);
+}
+
+// Whether the file system holding `dir` has no block left for an ordinary user.
+bool DiskFull(const fs::path& dir) {
+  struct statvfs st {};
+  return statvfs(dir.c_str(), &st) == 0 && st.f_bavail == 0;
+}
+
+// A figure file could not be written: OutputError with the reason (errno, else a full disk).
+[[noreturn]] void FailWrite(const std::string& what, const fs::path& dir, int error) {
+  const char* reason = DiskFull(dir) ? std::strerror(ENOSPC)
+                       : error != 0  ? std::strerror(error)
+                                     : "write error";
+  throw OutputError("WriteFigures: " + what + ": " + reason);
 }
 
 std::string_view Trim(std::string_view s) {
@@ -451,9 +470,10 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
   const fs::path gp_log = fig_dir / "gnuplot.log";
   {
     std::ofstream out(script, std::ios::binary | std::ios::trunc);
+    errno = 0;
     out << gp.str();
     out.close();
-    if (!out) Fail(script.string() + ": cannot be written");
+    if (!out) FailWrite(script.string() + ": cannot be written", fig_dir, errno);
   }
   const std::string command =
       "gnuplot " + ShellQuote(script.string()) + " > " + ShellQuote(gp_log.string()) + " 2>&1";
@@ -469,10 +489,13 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
   if (status == -1) Fail("cannot run gnuplot (" + command + ")");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (DiskFull(fig_dir)) FailWrite("gnuplot could not write the figures", fig_dir, ENOSPC);
     if (code == 127) Fail("gnuplot not found (install gnuplot-nox): " + messages);
     Fail("gnuplot failed (exit " + std::to_string(code) + ") on " + script.string() + ": " +
          messages);
   }
+  // gnuplot may leave a truncated picture without an error when the disk fills up.
+  if (DiskFull(fig_dir)) FailWrite("gnuplot filled the disk writing the figures", fig_dir, ENOSPC);
   for (const std::string& png : outputs) {
     if (!fs::is_regular_file(png, ec) || fs::file_size(png, ec) == 0) {
       Fail("gnuplot did not write " + png + " (" + gp_log.string() + ": " + messages + ")");

@@ -13,6 +13,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr std::size_t kLatenessWindow = 100000;
+constexpr double kHistogramBin = 5e-6;         // s
+constexpr std::size_t kHistogramBins = 10000;  // up to 50 ms; the last bin takes the rest
 
 // Asks for SCHED_FIFO on the calling thread; silently keeps the default policy when not permitted.
 void TryRealtimePriority() {
@@ -27,6 +29,7 @@ LiveSession::LiveSession(const Scenario& scenario)
     : session_(std::make_unique<Session>(scenario)),
       scenario_(std::make_shared<const Scenario>(scenario)) {
   lateness_samples_.reserve(kLatenessWindow);
+  lateness_histogram_.assign(kHistogramBins, 0);
   PublishSnapshot(0.0);
 }
 
@@ -99,6 +102,22 @@ LatenessStats LiveSession::lateness() const {
     stats.p50 = quantile(0.5);
     stats.p99 = quantile(0.99);
     stats.p999 = quantile(0.999);
+  }
+  auto run_quantile = [this, &stats](double q) {
+    // The smallest bin edge with at least q of the ticks at or below it.
+    const double wanted = q * static_cast<double>(stats.ticks);
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i + 1 < kHistogramBins; ++i) {
+      seen += lateness_histogram_[i];
+      if (static_cast<double>(seen) >= wanted) {
+        return std::min(stats.max, static_cast<double>(i + 1) * kHistogramBin);
+      }
+    }
+    return stats.max;
+  };
+  if (stats.ticks > 0) {
+    stats.run_p99 = run_quantile(0.99);
+    stats.run_p999 = run_quantile(0.999);
   }
   return stats;
 }
@@ -191,6 +210,10 @@ void LiveSession::Loop(bool realtime) {
       ++stats_.ticks;
       stats_.max = std::max(stats_.max, late);
       stats_.late_over_period += late > period;
+      const double bin = std::max(0.0, late) / kHistogramBin;
+      ++lateness_histogram_[bin < static_cast<double>(kHistogramBins - 1)
+                                ? static_cast<std::size_t>(bin)
+                                : kHistogramBins - 1];
       if (lateness_samples_.size() < kLatenessWindow) {
         lateness_samples_.push_back(static_cast<float>(late));
       } else {

@@ -1,5 +1,7 @@
 #include "hrisim/hri/recorder.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -224,8 +226,12 @@ void Recorder::WriteRow(const TickRecord& r) {
   WriteOrThrow(line, static_cast<std::size_t>(p - line));
 }
 
-bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
-                      const std::string& controller_info) {
+void Recorder::CloseLog() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!write_error_.empty() && log_ == nullptr) throw OutputError(write_error_);
+  }
+  if (log_ == nullptr) return;
   const std::string log_path = (std::filesystem::path(out_dir_) / "log.csv").string();
   if (!pending_.empty()) FlushPending();
   {
@@ -233,16 +239,27 @@ bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
     closing_ = true;
   }
   changed_.notify_all();
-  writer_.join();
+  if (writer_.joinable()) writer_.join();
   if (!write_error_.empty()) {
     std::fclose(log_);
     log_ = nullptr;
     throw OutputError(write_error_);
   }
   const bool flushed = std::fflush(log_) == 0 && !std::ferror(log_);
+  const int flush_errno = errno;
   const bool closed = std::fclose(log_) == 0;
+  const int close_errno = errno;
   log_ = nullptr;
-  if (!flushed || !closed) throw OutputError(log_path + ": write failed: " + std::strerror(errno));
+  if (!flushed || !closed) {
+    write_error_ =
+        log_path + ": write failed: " + std::strerror(!flushed ? flush_errno : close_errno);
+    throw OutputError(write_error_);
+  }
+}
+
+bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
+                      const std::string& controller_info) {
+  CloseLog();  // throws again when the log failed before
 
   const std::vector<Check> checks = metrics_.Checks();
   bool passed = true;
@@ -290,13 +307,23 @@ bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
   const std::filesystem::path final_path = std::filesystem::path(out_dir_) / "summary.json";
   const std::filesystem::path temp_path = std::filesystem::path(out_dir_) / ".summary.json.tmp";
   {
-    std::ofstream out(temp_path);
-    out << summary.dump(2) << "\n";
-    out.flush();
-    if (!out) {
+    // Written to a temporary file, flushed to the disk, then renamed: a reader never sees a
+    // partial summary, and a full disk leaves none.
+    const std::string text = summary.dump(2) + "\n";
+    std::FILE* out = std::fopen(temp_path.c_str(), "w");
+    if (out == nullptr) {
+      throw OutputError(final_path.string() + ": cannot be written: " + std::strerror(errno));
+    }
+    bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+    ok = ok && std::fflush(out) == 0;
+    ok = ok && fsync(fileno(out)) == 0;
+    const int error = errno;
+    ok = (std::fclose(out) == 0) && ok;
+    if (!ok) {
       std::error_code ec;
       std::filesystem::remove(temp_path, ec);
-      throw OutputError(final_path.string() + ": write failed (disk full?)");
+      throw OutputError(final_path.string() +
+                        ": write failed: " + std::strerror(error != 0 ? error : EIO));
     }
   }
   std::error_code ec;

@@ -3,6 +3,8 @@
 #include <dlfcn.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 
 namespace hrisim::render::detail {
@@ -23,26 +25,35 @@ EglLibrary* LoadOnce() {
   static EglLibrary library;
   static std::once_flag once;
   std::call_once(once, [] {
-    void* handle = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
+    // HRISIM_EGL_LIBRARY names another EGL library to load (a file name or a path), e.g. to test
+    // the session without a working EGL; empty or unset means libEGL.so.1.
+    std::string name = "libEGL.so.1";
+    if (const char* override_name = std::getenv("HRISIM_EGL_LIBRARY");
+        override_name != nullptr && override_name[0] != '\0') {
+      if (std::strlen(override_name) > 4096) {
+        library.error = "HRISIM_EGL_LIBRARY: longer than 4096 characters";
+        return;
+      }
+      name = override_name;
+    }
+    void* handle = dlopen(name.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
       const char* reason = dlerror();
-      library.error = std::string(
-                          "cannot load libEGL.so.1 (install libegl1 libegl-mesa0 "
-                          "libgl1-mesa-dri): ") +
+      library.error = "cannot load " + name + " (install libegl1 libegl-mesa0 libgl1-mesa-dri): " +
                       (reason != nullptr ? reason : "unknown reason");
       return;
     }
     EglApi& api = library.api;
     api.GetProcAddress = Cast<PFNEGLGETPROCADDRESSPROC>(dlsym(handle, "eglGetProcAddress"));
     if (api.GetProcAddress == nullptr) {
-      library.error = "libEGL.so.1 has no eglGetProcAddress";
+      library.error = name + " has no eglGetProcAddress";
       return;
     }
-#define HRISIM_LOAD(type, name)                      \
-  api.name = Cast<type>(dlsym(handle, "egl" #name)); \
-  if (api.name == nullptr) {                         \
-    library.error = "libEGL.so.1 has no egl" #name;  \
-    return;                                          \
+#define HRISIM_LOAD(type, name_)                       \
+  api.name_ = Cast<type>(dlsym(handle, "egl" #name_)); \
+  if (api.name_ == nullptr) {                          \
+    library.error = name + " has no egl" #name_;       \
+    return;                                            \
   }
     HRISIM_EGL_FUNCTIONS(HRISIM_LOAD)
 #undef HRISIM_LOAD

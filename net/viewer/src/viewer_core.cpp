@@ -267,6 +267,34 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
   return "{\"type\":\"state\"," + body.substr(1);
 }
 
+std::string ViewerCore::StatusJson(std::size_t clients) {
+  const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
+  const std::shared_ptr<const EncodedFrame> frame = frames_ ? frames_->Latest() : nullptr;
+  const hri::LatenessStats l = session_.lateness();
+  json j;
+  j["sim_time"] = s ? s->sim_time : 0.0;
+  j["realtime_factor"] = s ? s->realtime_factor : 0.0;
+  j["mode"] = s ? s->mode : "starting";
+  j["renderer_status"] = s ? s->renderer_status : "off";
+  j["clients"] = clients;
+  j["frame"] = {{"available", frame != nullptr},
+                {"sequence", frame ? frame->sequence : 0},
+                {"sim_time", frame ? frame->sim_time : 0.0},
+                {"capture_time", frame ? frame->capture_time : 0.0}};
+  // Tick lateness, s: window quantiles over the last 100k ticks, run quantiles over every tick.
+  j["lateness"] = {{"ticks", l.ticks},     {"p50", l.p50},
+                   {"p99", l.p99},         {"p999", l.p999},
+                   {"run_p99", l.run_p99}, {"run_p999", l.run_p999},
+                   {"max", l.max},         {"late_over_period", l.late_over_period}};
+  if (s) {
+    j["active_pushes"] = s->pushes.size();
+    j["push_counters"] = {{"accepted", s->push_counters.accepted},
+                          {"applied", s->push_counters.applied},
+                          {"rejected_total", s->push_counters.rejected_total()}};
+  }
+  return j.dump();
+}
+
 Reply ViewerCore::PostPush(std::string_view body, const std::string& default_client) {
   const json j = json::parse(body, nullptr, false);
   if (j.is_discarded()) return ErrorReply(400, "bad JSON");

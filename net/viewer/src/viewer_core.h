@@ -56,6 +56,9 @@ class ViewerCore {
 
   /// The status JSON (GET /api/state; with "type": "state" for the WebSocket).
   std::string StateJson(bool websocket, std::size_t clients);
+  /// GET /api/status: the session's health (sim time, real-time factor, tick lateness
+  /// quantiles, renderer status, newest frame, clients); small, not cached.
+  std::string StatusJson(std::size_t clients);
   /// POST /api/push: 202 with the id, or 400 with the reason.
   Reply PostPush(std::string_view body, const std::string& default_client);
   /// POST /api/command: one page command (pause, resume, reset, scenario, camera, push).

@@ -423,6 +423,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (!get) return Error(405, "use GET", version, keep);
       return Json(200, impl_->core->StateJson(false, impl_->clients.load()), version, keep);
     }
+    if (path == "/api/status") {
+      if (!get) return Error(405, "use GET", version, keep);
+      return Json(200, impl_->core->StatusJson(impl_->clients.load()), version, keep);
+    }
     if (path == "/api/push" || path == "/api/command") {
       if (req.method() != http::verb::post) return Error(405, "use POST", version, keep);
       const detail::Reply reply = path == "/api/push" ? impl_->core->PostPush(req.body(), "http")

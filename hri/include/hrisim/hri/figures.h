@@ -23,7 +23,9 @@ struct FigureOptions {
 ///
 /// Throws std::runtime_error with a clear message when log.csv is missing or malformed (a missing
 /// column, a row with the wrong number of fields, a value that is not a number, no data rows) or
-/// gnuplot fails; the message names the file and, where it applies, the line and column.
+/// gnuplot fails; the message names the file and, where it applies, the line and column. A figure
+/// that cannot be written for want of space (or another write error) throws hri::OutputError
+/// (recorder.h, a std::runtime_error) naming the reason ("No space left on device").
 std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOptions& options);
 
 }  // namespace hrisim::hri

@@ -24,7 +24,10 @@ struct LatenessStats {
   std::uint64_t ticks = 0;
   double max = 0.0;
   double p50 = 0.0, p99 = 0.0, p999 = 0.0;  ///< over the last 100k ticks
-  std::uint64_t late_over_period = 0;       ///< ticks late by more than one control period
+  /// Over every tick since Start, from a histogram of 5 us bins (the upper edge of the bin;
+  /// lateness beyond 50 ms counts as the maximum).
+  double run_p99 = 0.0, run_p999 = 0.0;
+  std::uint64_t late_over_period = 0;  ///< ticks late by more than one control period
 };
 
 /// Called on the sim thread right after each tick (keep it short).
@@ -88,6 +91,7 @@ class LiveSession {
   mutable std::mutex stats_mutex_;
   std::vector<float> lateness_samples_;
   std::size_t lateness_next_ = 0;
+  std::vector<std::uint64_t> lateness_histogram_;  // 5 us bins over the whole run
   LatenessStats stats_;
 };
 

@@ -74,6 +74,9 @@ class Recorder {
 
   /// Appends one tick to log.csv and the metrics; throws OutputError once writing has failed.
   void Record(const TickRecord& record);
+  /// Waits for the writer thread and closes log.csv (idempotent; Finish calls it too); throws
+  /// OutputError when a row could not be written (the message names the file and the reason).
+  void CloseLog();
   /// Closes log.csv and writes summary.json (atomically: a failed write leaves no summary); returns
   /// whether every check passed. Throws OutputError.
   bool Finish(double wall_time_s, const PushCounters& pushes, const std::string& controller_info);

@@ -3,9 +3,9 @@
 // and maps pixels back to links and points (picking). World frame z up, SI units; pixel
 // coordinates have their origin at the top-left corner, x right, y down.
 //
-// EGL and GL are loaded at run time (dlopen of libEGL.so.1, then eglGetProcAddress): when they are
-// missing, Create returns nullptr with the reason and the rest of the program runs without
-// pictures. A Renderer instance (and its GL context) belongs to one thread: create, use and destroy
+// EGL and GL are loaded at run time (dlopen of libEGL.so.1, or of the library named by the
+// environment variable HRISIM_EGL_LIBRARY, then eglGetProcAddress): when they are missing,
+// Create returns nullptr with the reason and the rest of the program runs without pictures. A Renderer instance (and its GL context) belongs to one thread: create, use and destroy
 // it on the same thread. Create sets LP_NUM_THREADS=1 (llvmpipe's rasteriser threads) when it is
 // unset, with setenv: create the first renderer before other threads read the environment.
 #pragma once

@@ -1,0 +1,132 @@
+// Viewer clients that stop reading (an MJPEG stream and a WebSocket with a 4 KiB receive buffer,
+// never read): the session stays in real time and the other viewers keep getting frames.
+#include <atomic>
+
+#include "demo_util.h"
+
+namespace hrisim::fault {
+namespace {
+
+constexpr int kDomain = 72;
+
+// Reads /stream.mjpg until `stop`, counting the frames (one multipart boundary each).
+class MjpegReader {
+ public:
+  explicit MjpegReader(int port) {
+    thread_ = std::thread([this, port] {
+      net::testing::Socket socket(port, 2.0);
+      if (!socket.ok() || !socket.Send("GET /stream.mjpg HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")) {
+        return;
+      }
+      std::string head;
+      if (!socket.ReadUntil("\r\n\r\n", head) || head.find(" 200 ") == std::string::npos) return;
+      std::string part;
+      while (!stop_ && socket.ReadUntil("--hrisimframe", part)) frames_.fetch_add(1);
+    });
+  }
+  ~MjpegReader() {
+    stop_ = true;
+    thread_.join();
+  }
+  long frames() const { return frames_.load(); }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::atomic<long> frames_{0};
+  std::thread thread_;
+};
+
+struct Window {
+  double speed = 0.0;       // sim time / wall time
+  double late_share = 0.0;  // ticks late by more than a period / ticks
+  double reader_fps = 0.0;
+  double ws_fps = 0.0;
+};
+
+// Sim-time speed, the share of late ticks and the frame rates of the readers over `seconds`.
+Window Measure(Demo& demo, const MjpegReader& reader, net::testing::WsClient& ws, double seconds) {
+  Window w;
+  const std::optional<json> a = demo.Status();
+  const long frames0 = reader.frames();
+  const auto t0 = Clock::now();
+  long ws_frames = 0;
+  while (Seconds(t0) < seconds) {
+    const std::optional<net::testing::WsMessage> m = ws.Read();
+    if (!m) break;
+    ws_frames += m->opcode == 2;
+  }
+  const double wall = Seconds(t0);
+  const std::optional<json> b = demo.Status();
+  if (!a || !b) return w;
+  w.speed = ((*b)["sim_time"].get<double>() - (*a)["sim_time"].get<double>()) / wall;
+  const double ticks =
+      (*b)["lateness"]["ticks"].get<double>() - (*a)["lateness"]["ticks"].get<double>();
+  const double late = (*b)["lateness"]["late_over_period"].get<double>() -
+                      (*a)["lateness"]["late_over_period"].get<double>();
+  w.late_share = ticks > 0 ? late / ticks : 1.0;
+  w.reader_fps = static_cast<double>(reader.frames() - frames0) / wall;
+  w.ws_fps = static_cast<double>(ws_frames) / wall;
+  return w;
+}
+
+TEST(SlowViewerTest, StalledClientsLeaveTheSessionAndOtherViewersAlone) {
+  Demo demo(kDomain, {});
+  ASSERT_TRUE(demo.started()) << demo.Output();
+  const std::optional<json> first = demo.Status();
+  ASSERT_TRUE(first);
+  if ((*first)["renderer_status"] != "ok") {
+    GTEST_SKIP() << "no renderer here: " << (*first)["renderer_status"];
+  }
+  MjpegReader reader(demo.port());
+  net::testing::WsClient ws(demo.port(), 2.0);
+  ASSERT_TRUE(ws.ok());
+  Sleep(1.0);  // the readers are under way
+  const Window before = Measure(demo, reader, ws, 4.0);
+
+  // The stalled clients: a 4 KiB receive buffer each, requests sent, never a byte read.
+  net::testing::Socket stalled_mjpeg(demo.port(), 2.0, 4096);
+  ASSERT_TRUE(stalled_mjpeg.Send("GET /stream.mjpg HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"));
+  net::testing::Socket stalled_ws(demo.port(), 2.0, 4096);
+  ASSERT_TRUE(stalled_ws.Send(
+      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"));
+  Sleep(2.0);  // their socket buffers fill (a frame is tens of kB)
+  const std::optional<json> during = demo.Status();
+  ASSERT_TRUE(during);
+  EXPECT_GE((*during)["clients"].get<int>(), 4) << "the stalled clients are still connected";
+  const Window after = Measure(demo, reader, ws, 6.0);
+  const std::optional<json> end = demo.Status();
+  ASSERT_TRUE(end);
+
+  std::printf(
+      "before: speed %.4f, late ticks %.2f %%, MJPEG reader %.1f fps, WebSocket %.1f fps\n"
+      "with two stalled clients: speed %.4f, late ticks %.2f %%, MJPEG reader %.1f fps, "
+      "WebSocket %.1f fps; real-time factor %.4f; lateness p99 %.3f ms, p99.9 %.3f ms, max %.3f "
+      "ms\n",
+      before.speed, 100 * before.late_share, before.reader_fps, before.ws_fps, after.speed,
+      100 * after.late_share, after.reader_fps, after.ws_fps,
+      (*end)["realtime_factor"].get<double>(), 1e3 * (*end)["lateness"]["p99"].get<double>(),
+      1e3 * (*end)["lateness"]["p999"].get<double>(),
+      1e3 * (*end)["lateness"]["max"].get<double>());
+
+  // Real time: the sim thread catches up late ticks, so sim time keeps the wall clock's pace to
+  // the status requests' delays (3 % over 6 s is 180 ms); a sim thread held up by a stalled
+  // socket would fall behind by the stall. Ticks late by more than a control period stay rare:
+  // 1 to 2 % on this shared 2-core machine without stalled clients, and a blocked sim thread
+  // would make every tick of the stall late.
+  EXPECT_NEAR(after.speed, 1.0, 0.03);
+  EXPECT_NEAR((*end)["realtime_factor"].get<double>(), 1.0, 0.03);
+  EXPECT_LT(after.late_share, 0.05);
+  // The other viewers: the frame rate is 30 fps at most; each client gets the newest frame when
+  // its previous write is done, so a stalled client takes nothing from the others. 20 fps leaves
+  // room for the renderer thread losing the CPU to the other work on this machine, and the rate
+  // keeps 80 % of its value before the stall.
+  EXPECT_GT(after.reader_fps, 20.0);
+  EXPECT_GT(after.ws_fps, 20.0);
+  EXPECT_GT(after.reader_fps, 0.8 * before.reader_fps);
+  EXPECT_GT(after.ws_fps, 0.8 * before.ws_fps);
+  EXPECT_EQ(demo.Stop(), 0) << demo.Output();
+}
+
+}  // namespace
+}  // namespace hrisim::fault
