@@ -4,6 +4,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <bit>
 #include <cmath>
@@ -44,6 +45,54 @@ TaskVector DampingDiagonal(const ControllerGains& gains, const std::vector<int>&
   TaskVector d(static_cast<int>(rows.size()));
   for (std::size_t i = 0; i < rows.size(); ++i) d[static_cast<int>(i)] = rows[i] < 3 ? 20.0 : 10.0;
   return d;
+}
+
+// Solves A X = rhs column by column with a factorisation of A (LLT or LU): for these small
+// matrices the vector solves beat Eigen's blocked matrix solve by a wide margin.
+template <typename Factorisation, typename Rhs>
+auto SolveColumns(const Factorisation& factorisation, const Rhs& rhs) {
+  auto x = rhs.eval();
+  for (int c = 0; c < x.cols(); ++c) x.col(c) = factorisation.solve(x.col(c));
+  return x;
+}
+
+// Inverse of a small symmetric positive-definite matrix (n <= 7) by Cholesky with plain loops;
+// returns false when the matrix is not positive definite. Eigen's blocked solvers cost several
+// times more at these sizes.
+template <typename Matrix>
+bool InverseSpd(const Matrix& a, Matrix& inverse) {
+  const int n = static_cast<int>(a.rows());
+  double l[kDof][kDof] = {};
+  for (int j = 0; j < n; ++j) {
+    double d = a(j, j);
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    if (!(d > 0.0)) return false;
+    l[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double v = a(i, j);
+      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+      l[i][j] = v / l[j][j];
+    }
+  }
+  double li[kDof][kDof] = {};  // L^-1, lower triangular
+  for (int j = 0; j < n; ++j) {
+    li[j][j] = 1.0 / l[j][j];
+    for (int i = j + 1; i < n; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v -= l[i][k] * li[k][j];
+      li[i][j] = v / l[i][i];
+    }
+  }
+  inverse.resize(n, n);
+  for (int i = 0; i < n; ++i) {  // A^-1 = L^-T L^-1
+    for (int j = 0; j <= i; ++j) {
+      double v = 0.0;
+      for (int k = i; k < n; ++k) v += li[k][i] * li[k][j];
+      inverse(i, j) = v;
+      inverse(j, i) = v;
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -136,24 +185,29 @@ void Controller::ComputeNullSpace(const TaskJacobian& j, const TaskJacobian& j_d
   for (int c = 0; c < m_; ++c) ja.col(c) = j.col(permutation_[c]);
   for (int c = 0; c < r_; ++c) jb.col(c) = j.col(permutation_[m_ + c]);
   const Eigen::PartialPivLU<TaskMatrix> ja_lu(ja);
-  const auto x = ja_lu.solve(jb).eval();
+  const auto x = SolveColumns(ja_lu, jb);
   z_.setZero(kDof, r_);
   for (int c = 0; c < m_; ++c) z_.row(permutation_[c]) = -x.row(c);
   for (int c = 0; c < r_; ++c) z_(permutation_[m_ + c], c) = 1.0;
   const auto jdz = (j_dot * z_).eval();
-  const auto xd = ja_lu.solve(jdz).eval();
+  const auto xd = SolveColumns(ja_lu, jdz);
   terms_.z_dot.setZero(kDof, r_);
   for (int c = 0; c < m_; ++c) terms_.z_dot.row(permutation_[c]) = -xd.row(c);
 
   const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> bz = b * z_;
   terms_.lambda_matrix = z_.transpose() * bz;
-  const Eigen::LLT<NullMatrix> lambda_llt(terms_.lambda_matrix);
-  z_sharp_ = lambda_llt.solve(bz.transpose());
+  NullMatrix lambda_inverse;
+  if (!InverseSpd(terms_.lambda_matrix, lambda_inverse)) {
+    lambda_inverse = terms_.lambda_matrix.completeOrthogonalDecomposition().pseudoInverse();
+  }
+  z_sharp_.noalias() = lambda_inverse * bz.transpose();
   const Matrix7 b_dot = data_.coriolis_matrix + data_.coriolis_matrix.transpose();
   terms_.lambda_dot =
       terms_.z_dot.transpose() * bz + z_.transpose() * b_dot * z_ + bz.transpose() * terms_.z_dot;
-  terms_.z_sharp_dot = lambda_llt.solve(terms_.z_dot.transpose() * b + z_.transpose() * b_dot -
-                                        terms_.lambda_dot * z_sharp_);
+  terms_.z_sharp_dot.noalias() =
+      lambda_inverse *
+      (terms_.z_dot.transpose() * b + z_.transpose() * b_dot - terms_.lambda_dot * z_sharp_);
+  lambda_inverse_ = lambda_inverse;
   terms_.mu = z_.transpose() * (data_.coriolis_matrix * z_ + b * terms_.z_dot);
 }
 
@@ -247,7 +301,7 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
 
   // Momentum observer, trapezoidal discretisation (CONTROL.md 10.6).
   const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kMaxTaskRows> b_inv_jt =
-      b_llt.solve(j.transpose());
+      SolveColumns(b_llt, j.transpose());
   const Vector7 beta = data_.coriolis_matrix.transpose() * dq - data_.gravity_torque;
   const Vector7 w = b_inv_jt * e_v;
   const Vector7 momentum = data_.mass_matrix * dq;
@@ -276,8 +330,8 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
   // matrix changes little in 2 ms); the full eigen-solver is 4x slower and runs only on a cold
   // start.
   double sigma_min_sq = 0.0;
-  const Eigen::LLT<TaskMatrix> jjt_llt(jjt);
-  if (jjt_llt.info() != Eigen::Success) {
+  TaskMatrix jjt_inverse;
+  if (!InverseSpd(jjt, jjt_inverse)) {
     sigma_min_sq = 0.0;
   } else {
     if (min_eigenvector_.size() != m_) {
@@ -285,7 +339,7 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
       min_eigenvector_ = solver.eigenvectors().col(0);
     }
     for (int iteration = 0; iteration < 2; ++iteration) {
-      min_eigenvector_ = jjt_llt.solve(min_eigenvector_);
+      min_eigenvector_ = jjt_inverse * min_eigenvector_;
       min_eigenvector_.normalize();
     }
     sigma_min_sq = min_eigenvector_.dot(jjt * min_eigenvector_);
@@ -298,7 +352,11 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
     const double ratio = sigma_min / options_.dls_epsilon;
     a.diagonal().array() += options_.dls_rho_max_ratio * lambda_max * (1.0 - ratio * ratio);
   }
-  terms_.j_sharp = b_inv_jt * a.llt().solve(TaskMatrix::Identity(m_, m_));
+  TaskMatrix a_inverse;
+  if (!InverseSpd(a, a_inverse)) {
+    a_inverse = a.completeOrthogonalDecomposition().pseudoInverse();
+  }
+  terms_.j_sharp.noalias() = b_inv_jt * a_inverse;
 
   // Null space (13).
   ComputeNullSpace(j, j_dot);
@@ -313,8 +371,8 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
   NullMatrix mu_d = terms_.mu;
   mu_d.diagonal().array() += gains.dlambda;
   const NullVector u_lambda =
-      dlambda_d + terms_.lambda_matrix.llt().solve(
-                      mu_d * e_lambda + z_.transpose() * (gains.kq * e_q + gains.dq * de_q));
+      dlambda_d +
+      lambda_inverse_ * (mu_d * e_lambda + z_.transpose() * (gains.kq * e_q + gains.dq * de_q));
 
   const Vector7 u_q =
       terms_.j_sharp * (u_v - j_dot * dq) + z_ * (u_lambda - terms_.z_sharp_dot * dq);

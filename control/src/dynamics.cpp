@@ -6,21 +6,51 @@
 // with I_i the world-frame inertia of link i about its centre of mass. Since dI_i/dt = S(w_i) I_i -
 // I_i S(w_i), C + C^T = dB/dt exactly, and C dq equals the Newton-Euler bias torque.
 #include <Eigen/Cholesky>
+#include <cmath>
 
 #include "hrisim/control/robot_model.h"
 
 namespace hrisim::control {
 
+namespace {
+
+// Rotation matrix times a rotation of `angle` (rad) about `axis` (unit, in the rotated frame). Axes
+// along a coordinate direction (every LWR4 joint) rotate two columns; others use Rodrigues.
+void RotateAboutAxis(Eigen::Matrix3d& rotation, const Eigen::Vector3d& axis, double angle) {
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3;
+    const int b = (k + 2) % 3;
+    if (axis[a] != 0.0 || axis[b] != 0.0 || std::abs(axis[k]) != 1.0) continue;
+    const double s = std::sin(angle) * axis[k];
+    const double c = std::cos(angle);
+    const Eigen::Vector3d column_a = rotation.col(a);
+    rotation.col(a) = c * column_a + s * rotation.col(b);
+    rotation.col(b) = c * rotation.col(b) - s * column_a;
+    return;
+  }
+  rotation = rotation * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+}
+
+}  // namespace
+
 void ForwardKinematics(const RobotModel& model, ModelData& data, const Vector7& q) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   for (int i = 0; i < kDof; ++i) {
     const Joint& joint = model.joints()[i];
-    pose = pose * joint.parent_to_joint;
-    pose.linear() = pose.linear() * Eigen::AngleAxisd(q[i], joint.axis).toRotationMatrix();
-    data.link_pose_world[i] = pose;
-    data.axis_world[i] = pose.linear() * joint.axis;
+    origin += rotation * joint.parent_to_joint.translation();
+    if (joint.parent_to_joint.linear() != Eigen::Matrix3d::Identity()) {
+      rotation = rotation * joint.parent_to_joint.linear();  // none in the LWR4 URDF
+    }
+    RotateAboutAxis(rotation, joint.axis, q[i]);
+    Eigen::Isometry3d& pose = data.link_pose_world[i];
+    pose.linear() = rotation;
+    pose.translation() = origin;
+    data.axis_world[i] = rotation * joint.axis;
   }
-  data.tip_pose_world = data.link_pose_world[kDof - 1] * model.last_link_to_tip();
+  const Eigen::Isometry3d& tip = model.last_link_to_tip();
+  data.tip_pose_world.linear() = rotation * tip.linear();
+  data.tip_pose_world.translation() = origin + rotation * tip.translation();
 }
 
 void ForwardKinematicsVelocity(const RobotModel& model, ModelData& data, const Vector7& q,
@@ -257,12 +287,91 @@ void UpdateModel(const RobotModel& model, ModelData& data, const Vector7& q, con
   data.coriolis_torque.noalias() = data.coriolis_matrix * dq;
 }
 
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// Spatial vectors in world coordinates about the world origin: motion [w; v_O], force [n_O; f].
+Vector6 MotionCross(const Vector6& v, const Vector6& u) {
+  Vector6 r;
+  r.head<3>() = v.head<3>().cross(u.head<3>());
+  r.tail<3>() = v.head<3>().cross(u.tail<3>()) + v.tail<3>().cross(u.head<3>());
+  return r;
+}
+
+Vector6 ForceCross(const Vector6& v, const Vector6& f) {
+  Vector6 r;
+  r.head<3>() = v.head<3>().cross(f.head<3>()) + v.tail<3>().cross(f.tail<3>());
+  r.tail<3>() = v.head<3>().cross(f.tail<3>());
+  return r;
+}
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& x) {
+  Eigen::Matrix3d s;
+  s << 0.0, -x.z(), x.y(), x.z(), 0.0, -x.x(), -x.y(), x.x(), 0.0;
+  return s;
+}
+
+}  // namespace
+
 Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7& q,
                         const Vector7& dq, const Vector7& tau) {
-  // B from the link Jacobians and the bias C dq + g from one Newton-Euler pass.
-  const Vector7 bias = Rnea(model, data, q, dq, Vector7::Zero(), true);
-  MassAndCoriolis(model, data, false);
-  return data.mass_matrix.llt().solve(tau - bias);
+  // Featherstone's articulated-body algorithm with every spatial quantity in world coordinates
+  // about the world origin, so that no coordinate transform is needed between links.
+  ForwardKinematics(model, data, q);
+  std::array<Vector6, kDof> axis, bias_acceleration, inertia_axis;  // S_i, c_i, U_i
+  std::array<Matrix6, kDof> articulated_inertia;
+  std::array<Vector6, kDof> articulated_bias;   // p^A_i
+  std::array<double, kDof> pivot, joint_force;  // D_i, u_i
+  Vector6 velocity = Vector6::Zero();
+  for (int i = 0; i < kDof; ++i) {
+    const Eigen::Vector3d& z = data.axis_world[i];
+    const Eigen::Vector3d& o = data.link_pose_world[i].translation();
+    axis[i] << z, o.cross(z);
+    const Vector6 joint_velocity = axis[i] * dq[i];
+    velocity += joint_velocity;
+    bias_acceleration[i] = MotionCross(velocity, joint_velocity);
+    const RigidBodyInertia& body = model.joints()[i].inertia;
+    const Eigen::Matrix3d& rotation = data.link_pose_world[i].linear();
+    const Eigen::Vector3d com = o + rotation * body.com;
+    const Eigen::Matrix3d com_cross = Skew(com);
+    Matrix6& inertia = articulated_inertia[i];
+    inertia.topLeftCorner<3, 3>().noalias() = rotation * body.inertia_com * rotation.transpose();
+    inertia.topLeftCorner<3, 3>().noalias() -= body.mass * com_cross * com_cross;
+    inertia.topRightCorner<3, 3>() = body.mass * com_cross;
+    inertia.bottomLeftCorner<3, 3>() = -body.mass * com_cross;
+    inertia.bottomRightCorner<3, 3>() = body.mass * Eigen::Matrix3d::Identity();
+    // I v from the blocks: [I_bar w + m c x v_O; m (v_O - c x w)]
+    const Eigen::Vector3d w = velocity.head<3>();
+    const Eigen::Vector3d v_origin = velocity.tail<3>();
+    Vector6 momentum;
+    momentum.head<3>().noalias() = inertia.topLeftCorner<3, 3>() * w;
+    momentum.head<3>() += body.mass * com.cross(v_origin);
+    momentum.tail<3>() = body.mass * (v_origin - com.cross(w));
+    articulated_bias[i] = ForceCross(velocity, momentum);
+  }
+  for (int i = kDof - 1; i >= 0; --i) {
+    inertia_axis[i].noalias() = articulated_inertia[i] * axis[i];
+    pivot[i] = axis[i].dot(inertia_axis[i]);
+    joint_force[i] = tau[i] - axis[i].dot(articulated_bias[i]);
+    if (i == 0) break;
+    // I^a = I^A - U U^T / D passes to the parent, with p^a = p^A + I^a c + U u / D
+    const Vector6 scaled_axis = inertia_axis[i] / pivot[i];
+    articulated_bias[i - 1] +=
+        articulated_bias[i] + articulated_inertia[i] * bias_acceleration[i] +
+        scaled_axis * (joint_force[i] - inertia_axis[i].dot(bias_acceleration[i]));
+    articulated_inertia[i - 1] += articulated_inertia[i];
+    articulated_inertia[i - 1].noalias() -= scaled_axis * inertia_axis[i].transpose();
+  }
+  Vector7 ddq;
+  Vector6 acceleration;
+  acceleration << Eigen::Vector3d::Zero(), -model.gravity();  // the base accelerates against g
+  for (int i = 0; i < kDof; ++i) {
+    acceleration += bias_acceleration[i];
+    ddq[i] = (joint_force[i] - inertia_axis[i].dot(acceleration)) / pivot[i];
+    acceleration += axis[i] * ddq[i];
+  }
+  return ddq;
 }
 
 void IntegrateRk4(const RobotModel& model, ModelData& data, Vector7& q, Vector7& dq,

@@ -165,6 +165,61 @@ TEST_F(RobotModelTest, MassMatrixIsSymmetricPositiveDefinite) {
   EXPECT_GT(smallest, 0.0);
 }
 
+TEST_F(RobotModelTest, ArticulatedBodyAccelerationsMatchCompositeRigidBodySolve) {
+  // Two independent algorithms: ABA (ForwardDynamics) against B^-1 (tau - RNEA bias) with B from
+  // composite rigid bodies, and RNEA at the ABA accelerations gives back tau.
+  double worst_solve = 0.0, worst_inverse = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random_.Position();
+    const Vector7 dq = random_.Velocity();
+    const Vector7 tau = model_.effort_limits().cwiseProduct(Vector7::Random());
+    const Vector7 ddq = ForwardDynamics(model_, data_, q, dq, tau);
+    const Vector7 bias = Rnea(model_, data_, q, dq, Vector7::Zero(), true);
+    const Matrix7 b = ComputeMassMatrix(model_, data_, q);
+    const Vector7 expected = b.llt().solve(tau - bias);
+    worst_solve = std::max(worst_solve, RelativeError(ddq, expected));
+    const Vector7 tau_back = Rnea(model_, data_, q, dq, ddq, true);
+    worst_inverse = std::max(worst_inverse, RelativeError(tau_back, tau));
+  }
+  std::printf("ABA vs CRBA solve: %.3g relative; RNEA(ABA) vs tau: %.3g relative\n", worst_solve,
+              worst_inverse);
+  // B's condition number here is below 1e4, so double rounding leaves about 1e-12.
+  EXPECT_LT(worst_solve, 1e-9);
+  EXPECT_LT(worst_inverse, 1e-9);
+}
+
+TEST(RobotModelAxes, ForwardKinematicsHandlesAnyAxisDirection) {
+  // The coordinate-axis fast path and the Rodrigues path against a product of AngleAxis rotations.
+  std::string urdf;
+  {
+    std::FILE* file = std::fopen(kUrdf.c_str(), "r");
+    ASSERT_NE(file, nullptr);
+    char buffer[4096];
+    std::size_t n;
+    while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0) urdf.append(buffer, n);
+    std::fclose(file);
+  }
+  const std::string from = "<axis xyz=\"0 1 0\"/>";
+  const std::size_t at = urdf.find(from);
+  ASSERT_NE(at, std::string::npos);
+  urdf.replace(at, from.size(), "<axis xyz=\"0.48 0.6 0.64\"/>");  // a unit, skewed axis
+  const RobotModel model = RobotModel::FromUrdfString(urdf);
+  ModelData data;
+  testing::RandomState random(model);
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = random.Position();
+    ForwardKinematics(model, data, q);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < kDof; ++i) {
+      const Joint& joint = model.joints()[i];
+      pose = pose * joint.parent_to_joint * Eigen::AngleAxisd(q[i], joint.axis.normalized());
+      EXPECT_LT((data.link_pose_world[i].matrix() - pose.matrix()).norm(), 1e-14);
+    }
+    pose = pose * model.last_link_to_tip();
+    EXPECT_LT((data.tip_pose_world.matrix() - pose.matrix()).norm(), 1e-14);
+  }
+}
+
 TEST_F(RobotModelTest, FreeFallConservesEnergy) {
   // RK4 at 0.1 ms for 1 s of the model's own forward dynamics with tau = 0.
   Vector7 q = (Vector7() << 0.3, -0.9, 0.4, 1.3, -0.2, -0.95, 0.1).finished();

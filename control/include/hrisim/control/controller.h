@@ -124,6 +124,7 @@ class Controller {
   ControllerOutput output_;
   Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_;
   Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof> lambda_inverse_;  // Λ^-1
   NullSpaceTerms terms_;
   // observer state (CONTROL.md 10.6, trapezoidal)
   bool started_ = false;
