@@ -74,8 +74,13 @@ void LiveSession::AddTickObserver(TickObserver observer) {
 }
 
 void LiveSession::SetRendererStatus(const std::string& status) {
-  std::lock_guard<std::mutex> lock(session_mutex_);
-  renderer_status_ = status;
+  {
+    std::lock_guard<std::mutex> lock(session_mutex_);
+    renderer_status_ = status;
+  }
+  // Before Start no tick publishes: the snapshot of the constructor would say "off" until the
+  // first tick. Publish it now (the sim thread publishes after every tick once it runs).
+  if (!running_) PublishSnapshot(0.0);
 }
 
 const control::RobotModel& LiveSession::model() const {

@@ -1,6 +1,7 @@
 // Viewer clients that stop reading (an MJPEG stream and a WebSocket with a 4 KiB receive buffer,
 // never read): the session stays in real time and the other viewers keep getting frames.
 #include <atomic>
+#include <cstring>
 
 #include "demo_util.h"
 
@@ -36,6 +37,40 @@ class MjpegReader {
   std::thread thread_;
 };
 
+// Reads /ws until `stop`, counting the distinct pictures (binary "HRF1" messages).
+class WsReader {
+ public:
+  explicit WsReader(int port) {
+    thread_ = std::thread([this, port] {
+      net::testing::WsClient ws(port, 2.0);
+      ok_ = ws.ok();
+      std::uint64_t last_sequence = 0;
+      while (!stop_) {
+        const std::optional<net::testing::WsMessage> m = ws.Read();
+        if (!m) break;
+        if (m->opcode != 2 || m->payload.size() <= 32 || m->payload.compare(0, 4, "HRF1") != 0) {
+          continue;
+        }
+        std::uint64_t sequence = 0;
+        std::memcpy(&sequence, m->payload.data() + 24, 8);
+        if (sequence != last_sequence) frames_.fetch_add(1);
+        last_sequence = sequence;
+      }
+    });
+  }
+  ~WsReader() {
+    stop_ = true;
+    thread_.join();
+  }
+  bool ok() const { return ok_.load(); }
+  long frames() const { return frames_.load(); }
+
+ private:
+  std::atomic<bool> stop_{false}, ok_{false};
+  std::atomic<long> frames_{0};
+  std::thread thread_;
+};
+
 struct Window {
   double speed = 0.0;       // sim time / wall time
   double late_share = 0.0;  // ticks late by more than a period / ticks
@@ -44,18 +79,14 @@ struct Window {
 };
 
 // Sim-time speed, the share of late ticks and the frame rates of the readers over `seconds`.
-Window Measure(Demo& demo, const MjpegReader& reader, net::testing::WsClient& ws, double seconds) {
+Window Measure(Demo& demo, const MjpegReader& mjpeg, const WsReader& ws, double seconds) {
   Window w;
   const std::optional<json> a = demo.Status();
-  const long frames0 = reader.frames();
+  const long mjpeg0 = mjpeg.frames(), ws0 = ws.frames();
   const auto t0 = Clock::now();
-  long ws_frames = 0;
-  while (Seconds(t0) < seconds) {
-    const std::optional<net::testing::WsMessage> m = ws.Read();
-    if (!m) break;
-    ws_frames += m->opcode == 2;
-  }
+  Sleep(seconds);
   const double wall = Seconds(t0);
+  const long mjpeg1 = mjpeg.frames(), ws1 = ws.frames();
   const std::optional<json> b = demo.Status();
   if (!a || !b) return w;
   w.speed = ((*b)["sim_time"].get<double>() - (*a)["sim_time"].get<double>()) / wall;
@@ -64,8 +95,8 @@ Window Measure(Demo& demo, const MjpegReader& reader, net::testing::WsClient& ws
   const double late = (*b)["lateness"]["late_over_period"].get<double>() -
                       (*a)["lateness"]["late_over_period"].get<double>();
   w.late_share = ticks > 0 ? late / ticks : 1.0;
-  w.reader_fps = static_cast<double>(reader.frames() - frames0) / wall;
-  w.ws_fps = static_cast<double>(ws_frames) / wall;
+  w.reader_fps = static_cast<double>(mjpeg1 - mjpeg0) / wall;
+  w.ws_fps = static_cast<double>(ws1 - ws0) / wall;
   return w;
 }
 
@@ -77,10 +108,17 @@ TEST(SlowViewerTest, StalledClientsLeaveTheSessionAndOtherViewersAlone) {
   if ((*first)["renderer_status"] != "ok") {
     GTEST_SKIP() << "no renderer here: " << (*first)["renderer_status"];
   }
+  // /stream.mjpg answers 503 until the first frame exists.
+  const auto t0 = Clock::now();
+  while (Seconds(t0) < 10.0) {
+    const std::optional<json> s = demo.Status();
+    if (s && (*s)["frame"]["available"].get<bool>()) break;
+    Sleep(0.05);
+  }
   MjpegReader reader(demo.port());
-  net::testing::WsClient ws(demo.port(), 2.0);
-  ASSERT_TRUE(ws.ok());
+  WsReader ws(demo.port());
   Sleep(1.0);  // the readers are under way
+  ASSERT_TRUE(ws.ok());
   const Window before = Measure(demo, reader, ws, 4.0);
 
   // The stalled clients: a 4 KiB receive buffer each, requests sent, never a byte read.
