@@ -132,33 +132,43 @@ void CompositeMassMatrix(const RobotModel& model, ModelData& data) {
   }
 }
 
-// C from the link Jacobians (Kane's form); needs ForwardKinematicsVelocity. Link i contributes to
-// the leading (i + 1) x (i + 1) block only, so the sums run over that block with 3-vectors:
-//   C_jk += m_i Jv_ij . dJv_ik + z_j . (I_i dz_k + w_i x (I_i z_k)),  j, k <= i.
+// C from the link Jacobians (Kane's form); needs ForwardKinematicsVelocity. Link i contributes
+//   m_i Jv_ij . dJv_ik + z_j . (I_i dz_k + w_i x (I_i z_k)),  j, k <= i,
+// and Jv_ij . X = z_j . (c_i x X) - (z_j x o_j) . X, so with the suffix sums over i >= l of
+// P_ik = m_i c_i x dJv_ik + I_i dz_k + w_i x (I_i z_k) and Q_ik = m_i dJv_ik,
+//   C_jk = z_j . P_k(max(j, k)) - (z_j x o_j) . Q_k(max(j, k)).
 void CoriolisFromJacobians(const RobotModel& model, ModelData& data) {
-  data.coriolis_matrix.setZero();
-  std::array<Eigen::Vector3d, kDof> dz, jv, djv, rhs;
-  for (int j = 0; j < kDof; ++j) dz[j] = data.link_angular_velocity[j].cross(data.axis_world[j]);
+  std::array<Eigen::Vector3d, kDof> dz, com, com_velocity, axis_moment;
+  std::array<Eigen::Matrix3d, kDof> inertia;
   for (int i = 0; i < kDof; ++i) {
     const RigidBodyInertia& body = model.joints()[i].inertia;
     const Eigen::Matrix3d& rotation = data.link_pose_world[i].linear();
-    const Eigen::Vector3d com = data.link_pose_world[i] * body.com;
-    const Eigen::Matrix3d inertia = rotation * body.inertia_com * rotation.transpose();
-    const Eigen::Vector3d& omega = data.link_angular_velocity[i];
-    const Eigen::Vector3d com_velocity =
-        data.origin_velocity[i] + omega.cross(com - data.link_pose_world[i].translation());
-    for (int k = 0; k <= i; ++k) {
-      const Eigen::Vector3d& z = data.axis_world[k];
-      const Eigen::Vector3d r = com - data.link_pose_world[k].translation();
-      jv[k] = z.cross(r);
-      djv[k] = body.mass * (dz[k].cross(r) + z.cross(com_velocity - data.origin_velocity[k]));
-      rhs[k] = inertia * dz[k] + omega.cross(inertia * z);
-    }
-    for (int j = 0; j <= i; ++j) {
-      const Eigen::Vector3d& zj = data.axis_world[j];
-      for (int k = 0; k <= i; ++k) {
-        data.coriolis_matrix(j, k) += jv[j].dot(djv[k]) + zj.dot(rhs[k]);
+    const Eigen::Vector3d& origin = data.link_pose_world[i].translation();
+    dz[i] = data.link_angular_velocity[i].cross(data.axis_world[i]);
+    axis_moment[i] = data.axis_world[i].cross(origin);
+    com[i] = origin + rotation * body.com;
+    com_velocity[i] =
+        data.origin_velocity[i] + data.link_angular_velocity[i].cross(com[i] - origin);
+    inertia[i].noalias() = rotation * body.inertia_com * rotation.transpose();
+  }
+  for (int k = 0; k < kDof; ++k) {
+    const Eigen::Vector3d& z = data.axis_world[k];
+    const Eigen::Vector3d& o = data.link_pose_world[k].translation();
+    Eigen::Vector3d p_sum = Eigen::Vector3d::Zero();
+    Eigen::Vector3d q_sum = Eigen::Vector3d::Zero();
+    for (int i = kDof - 1; i >= k; --i) {
+      const double mass = model.joints()[i].inertia.mass;
+      const Eigen::Vector3d djv =
+          mass * (dz[k].cross(com[i] - o) + z.cross(com_velocity[i] - data.origin_velocity[k]));
+      p_sum += com[i].cross(djv) + inertia[i] * dz[k] +
+               data.link_angular_velocity[i].cross(inertia[i] * z);
+      q_sum += djv;
+      if (i > k) {
+        data.coriolis_matrix(i, k) = data.axis_world[i].dot(p_sum) - axis_moment[i].dot(q_sum);
       }
+    }
+    for (int j = 0; j <= k; ++j) {
+      data.coriolis_matrix(j, k) = data.axis_world[j].dot(p_sum) - axis_moment[j].dot(q_sum);
     }
   }
 }

@@ -142,7 +142,10 @@ struct BulletWorld::Impl {
   std::vector<std::unique_ptr<btCollisionObject>> statics;
   std::vector<std::string> static_names;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
-  bool fk_valid = false;                  // data's frames are those of q
+  bool fk_valid = false;  // data's frames are those of q
+  // diag(B^-1) for the semi-implicit viscous friction, and the q it was computed at.
+  control::Vector7 inverse_inertia = control::Vector7::Zero();
+  control::Vector7 inverse_inertia_q = control::Vector7::Constant(1e9);
   std::array<BodyInfo, kDof + 1> bodies;  // [0] base, [i + 1] link i
 
   std::array<Eigen::Isometry3d, kDof> principal_to_link;  // pose of L in P, per link
@@ -463,11 +466,14 @@ struct BulletWorld::Impl {
     // twice the joint's effective inertia 1 / (B^-1)_ii (the wrist's is about 1e-4 kg m^2), so the
     // coefficient is scaled by 1 / (1 + Fv dt (B^-1)_ii), the exact implicit step of that joint
     // alone.
-    control::Vector7 inverse_inertia = control::Vector7::Zero();
-    if (options.joint_friction) {
+    // diag(B^-1) changes by about 1 % per 0.01 rad, so it is refreshed only when a joint has moved
+    // that far: the factor it feeds is a stability scaling, not part of the friction law itself.
+    constexpr double kInertiaRefresh = 0.01;  // rad
+    if (options.joint_friction && (q - inverse_inertia_q).cwiseAbs().maxCoeff() > kInertiaRefresh) {
       control::ComputeMassMatrix(model, data, q);
       fk_valid = true;
       inverse_inertia = data.mass_matrix.llt().solve(control::Matrix7::Identity()).diagonal();
+      inverse_inertia_q = q;
     }
     for (int i = 0; i < kDof; ++i) {
       double t = tau[i];
