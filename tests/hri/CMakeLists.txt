@@ -7,9 +7,11 @@ hrisim_add_test(case_studies_test case_studies_test.cpp)
 target_link_libraries(case_studies_test PRIVATE hrisim_hri)
 hrisim_add_test(push_arbiter_test push_arbiter_test.cpp)
 target_link_libraries(push_arbiter_test PRIVATE hrisim_hri)
+hrisim_add_test(ideal_plant_test ideal_plant_test.cpp)
+target_link_libraries(ideal_plant_test PRIVATE hrisim_hri)
 
 # Every shipped scenario through the command line: exit 0 means all of its checks passed.
-foreach(scenario ideal_tracking ideal_push_kq5 ideal_push_kq0 case1 case2 case3)
+foreach(scenario ideal_tracking ideal_push_kq5 ideal_push_kq0 ideal_long case1 case2 case3)
   add_test(NAME run_${scenario}
            COMMAND hrisim run ${HRISIM_ASSETS_DIR}/scenarios/${scenario}.yaml
                    --out ${CMAKE_BINARY_DIR}/test-outputs/${scenario})
