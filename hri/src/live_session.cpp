@@ -94,9 +94,16 @@ std::string LiveSession::model_urdf() const {
 }
 
 LatenessStats LiveSession::lateness() const {
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  LatenessStats stats = stats_;
-  std::vector<float> sorted = lateness_samples_;
+  // Copies under the lock, sorts outside it: the sim thread takes the lock every tick.
+  LatenessStats stats;
+  std::vector<float> sorted;
+  std::vector<std::uint64_t> histogram;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats = stats_;
+    sorted = lateness_samples_;
+    histogram = lateness_histogram_;
+  }
   if (!sorted.empty()) {
     auto quantile = [&sorted](double q) {
       const std::size_t k = std::min(
@@ -108,12 +115,12 @@ LatenessStats LiveSession::lateness() const {
     stats.p99 = quantile(0.99);
     stats.p999 = quantile(0.999);
   }
-  auto run_quantile = [this, &stats](double q) {
+  auto run_quantile = [&histogram, &stats](double q) {
     // The smallest bin edge with at least q of the ticks at or below it.
     const double wanted = q * static_cast<double>(stats.ticks);
     std::uint64_t seen = 0;
     for (std::size_t i = 0; i + 1 < kHistogramBins; ++i) {
-      seen += lateness_histogram_[i];
+      seen += histogram[i];
       if (static_cast<double>(seen) >= wanted) {
         return std::min(stats.max, static_cast<double>(i + 1) * kHistogramBin);
       }
