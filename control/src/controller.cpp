@@ -25,12 +25,6 @@ TaskJacobian SelectRows(const Matrix6x7& full, const std::vector<int>& rows) {
   return out;
 }
 
-TaskVector SelectRows(const Vector6& full, const std::vector<int>& rows) {
-  TaskVector out(static_cast<int>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) out[static_cast<int>(i)] = full[rows[i]];
-  return out;
-}
-
 // Diagonal of K_v: kp per selected position axis, ko for angular rows.
 TaskVector StiffnessDiagonal(const ControllerGains& gains, const std::vector<int>& rows) {
   TaskVector k(static_cast<int>(rows.size()));
@@ -178,39 +172,6 @@ void Controller::Reset(const Vector7& q0, const Vector7& dq0) {
   output_ = ControllerOutput();
 }
 
-void Controller::ComputeNullSpace(const TaskJacobian& j, const TaskJacobian& j_dot) {
-  const Matrix7& b = data_.mass_matrix;
-  TaskMatrix ja(m_, m_);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kDof> jb(m_, r_);
-  for (int c = 0; c < m_; ++c) ja.col(c) = j.col(permutation_[c]);
-  for (int c = 0; c < r_; ++c) jb.col(c) = j.col(permutation_[m_ + c]);
-  const Eigen::PartialPivLU<TaskMatrix> ja_lu(ja);
-  const auto x = SolveColumns(ja_lu, jb);
-  z_.setZero(kDof, r_);
-  for (int c = 0; c < m_; ++c) z_.row(permutation_[c]) = -x.row(c);
-  for (int c = 0; c < r_; ++c) z_(permutation_[m_ + c], c) = 1.0;
-  const auto jdz = (j_dot * z_).eval();
-  const auto xd = SolveColumns(ja_lu, jdz);
-  terms_.z_dot.setZero(kDof, r_);
-  for (int c = 0; c < m_; ++c) terms_.z_dot.row(permutation_[c]) = -xd.row(c);
-
-  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> bz = b * z_;
-  terms_.lambda_matrix = z_.transpose() * bz;
-  NullMatrix lambda_inverse;
-  if (!InverseSpd(terms_.lambda_matrix, lambda_inverse)) {
-    lambda_inverse = terms_.lambda_matrix.completeOrthogonalDecomposition().pseudoInverse();
-  }
-  z_sharp_.noalias() = lambda_inverse * bz.transpose();
-  const Matrix7 b_dot = data_.coriolis_matrix + data_.coriolis_matrix.transpose();
-  terms_.lambda_dot =
-      terms_.z_dot.transpose() * bz + z_.transpose() * b_dot * z_ + bz.transpose() * terms_.z_dot;
-  terms_.z_sharp_dot.noalias() =
-      lambda_inverse *
-      (terms_.z_dot.transpose() * b + z_.transpose() * b_dot - terms_.lambda_dot * z_sharp_);
-  lambda_inverse_ = lambda_inverse;
-  terms_.mu = z_.transpose() * (data_.coriolis_matrix * z_ + b * terms_.z_dot);
-}
-
 void Controller::EnterSafeMode(const Vector7& q, const Vector7& dq) {
   if (!safe_mode_) {
     safe_mode_ = true;
@@ -243,6 +204,33 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
     EnterSafeMode(q, dq);
     return output_;
   }
+  // Fixed sizes for the paper's task (x, y and orientation: m = 5), so that Eigen unrolls the
+  // small products; any other m runs the same code with dynamic sizes.
+  switch (m_) {
+    case 5:
+      return UpdateLaw<5>(q, dq, reference);
+    default:
+      return UpdateLaw<Eigen::Dynamic>(q, dq, reference);
+  }
+}
+
+template <int M>
+const ControllerOutput& Controller::UpdateLaw(const Vector7& q, const Vector7& dq,
+                                              const Reference& reference) {
+  constexpr int R = M == Eigen::Dynamic ? Eigen::Dynamic : kDof - M;
+  constexpr int kMaxM = M == Eigen::Dynamic ? kMaxTaskRows : M;
+  constexpr int kMaxR = R == Eigen::Dynamic ? kDof : R;
+  using TaskMat = Eigen::Matrix<double, M, M, 0, kMaxM, kMaxM>;
+  using TaskVec = Eigen::Matrix<double, M, 1, 0, kMaxM, 1>;
+  using TaskJac = Eigen::Matrix<double, M, kDof, 0, kMaxM, kDof>;
+  using TaskJacT = Eigen::Matrix<double, kDof, M, 0, kDof, kMaxM>;
+  using NullMat = Eigen::Matrix<double, R, R, 0, kMaxR, kMaxR>;
+  using NullVec = Eigen::Matrix<double, R, 1, 0, kMaxR, 1>;
+  using Basis = Eigen::Matrix<double, kDof, R, 0, kDof, kMaxR>;         // Z, Z-dot
+  using BasisInverse = Eigen::Matrix<double, R, kDof, 0, kMaxR, kDof>;  // Z#, dZ#/dt
+  using Coupling = Eigen::Matrix<double, M, R, 0, kMaxM, kMaxR>;
+
+  const PoseReference& pose = reference.pose;
   const ControllerGains& gains = options_.gains;
   const double dt = options_.period;
 
@@ -260,8 +248,11 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
                             omega_e.cross(Eigen::Vector3d(data_.tip_jacobian.col(c).tail<3>())));
     }
   }
-  const TaskJacobian j = SelectRows(j_full, rows_);
-  const TaskJacobian j_dot = SelectRows(j_dot_full, rows_);
+  TaskJac j(m_, kDof), j_dot(m_, kDof);
+  for (int i = 0; i < m_; ++i) {
+    j.row(i) = j_full.row(rows_[i]);
+    j_dot.row(i) = j_dot_full.row(rows_[i]);
+  }
 
   // Errors (CONTROL.md 2 and 3).
   const Eigen::Vector3d pe = data_.tip_pose_world.translation();
@@ -286,11 +277,17 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
     desired_acceleration.tail<3>() =
         re.transpose() * (pose.angular_acceleration - omega_e.cross(pose.angular_velocity));
   }
-  const TaskVector e_t = SelectRows(pose_error, rows_);
-  const TaskVector e_v = SelectRows(desired_twist, rows_) - j * dq;
-  const TaskVector dv_d = SelectRows(desired_acceleration, rows_);
-  const TaskVector kv = StiffnessDiagonal(gains, rows_);
-  const TaskVector dv = DampingDiagonal(gains, rows_);
+  TaskVec e_t(m_), dv_d(m_), kv(m_), dv(m_), twist_d(m_);
+  const TaskVector dv_all = DampingDiagonal(gains, rows_);
+  const TaskVector kv_all = StiffnessDiagonal(gains, rows_);
+  for (int i = 0; i < m_; ++i) {
+    e_t[i] = pose_error[rows_[i]];
+    twist_d[i] = desired_twist[rows_[i]];
+    dv_d[i] = desired_acceleration[rows_[i]];
+    kv[i] = kv_all[i];
+    dv[i] = dv_all[i];
+  }
+  const TaskVec e_v = twist_d - j * dq;
   output_.task_velocity_error = e_v;
   double position_energy = 0.0;
   for (int i = 0; i < m_; ++i) {
@@ -300,8 +297,7 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
                         (options_.task.orientation ? 2.0 * gains.ko * (1.0 - error_q.w()) : 0.0);
 
   // Momentum observer, trapezoidal discretisation (CONTROL.md 10.6).
-  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kMaxTaskRows> b_inv_jt =
-      SolveColumns(b_llt, j.transpose());
+  const TaskJacT b_inv_jt = SolveColumns(b_llt, j.transpose());
   const Vector7 beta = data_.coriolis_matrix.transpose() * dq - data_.gravity_torque;
   const Vector7 w = b_inv_jt * e_v;
   const Vector7 momentum = data_.mass_matrix * dq;
@@ -320,63 +316,101 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
   output_.gamma = gamma;
 
   // Task-space law (9).
-  const TaskVector u_v =
+  const TaskVec u_v =
       dv_d + dv.cwiseProduct(e_v) + kv.cwiseProduct(e_t) - b_inv_jt.transpose() * gamma;
 
   // Dynamically consistent inverse, damped near singularities (10.3).
-  TaskMatrix a = j * b_inv_jt;
-  const TaskMatrix jjt = j * j.transpose();
+  TaskMat a = j * b_inv_jt;
+  const TaskMat jjt = j * j.transpose();
   // lambda_min(J J^T) by inverse iteration warm-started from the last tick's eigenvector (the
   // matrix changes little in 2 ms); the full eigen-solver is 4x slower and runs only on a cold
   // start.
   double sigma_min_sq = 0.0;
-  TaskMatrix jjt_inverse;
+  TaskMat jjt_inverse;
   if (!InverseSpd(jjt, jjt_inverse)) {
     sigma_min_sq = 0.0;
   } else {
     if (min_eigenvector_.size() != m_) {
-      const Eigen::SelfAdjointEigenSolver<TaskMatrix> solver(jjt);
+      const Eigen::SelfAdjointEigenSolver<TaskMat> solver(jjt);
       min_eigenvector_ = solver.eigenvectors().col(0);
     }
+    TaskVec v = min_eigenvector_;
     for (int iteration = 0; iteration < 2; ++iteration) {
-      min_eigenvector_ = jjt_inverse * min_eigenvector_;
-      min_eigenvector_.normalize();
+      v = (jjt_inverse * v).eval();
+      v.normalize();
     }
-    sigma_min_sq = min_eigenvector_.dot(jjt * min_eigenvector_);
+    min_eigenvector_ = v;
+    sigma_min_sq = v.dot(jjt * v);
   }
   const double sigma_min = std::sqrt(std::max(0.0, sigma_min_sq));
   output_.dls_active = sigma_min < options_.dls_epsilon;
   if (output_.dls_active) {
     const double lambda_max =
-        Eigen::SelfAdjointEigenSolver<TaskMatrix>(a, Eigen::EigenvaluesOnly).eigenvalues()[m_ - 1];
+        Eigen::SelfAdjointEigenSolver<TaskMat>(a, Eigen::EigenvaluesOnly).eigenvalues()[m_ - 1];
     const double ratio = sigma_min / options_.dls_epsilon;
     a.diagonal().array() += options_.dls_rho_max_ratio * lambda_max * (1.0 - ratio * ratio);
   }
-  TaskMatrix a_inverse;
+  TaskMat a_inverse;
   if (!InverseSpd(a, a_inverse)) {
     a_inverse = a.completeOrthogonalDecomposition().pseudoInverse();
   }
-  terms_.j_sharp.noalias() = b_inv_jt * a_inverse;
+  const TaskJacT j_sharp = b_inv_jt * a_inverse;
 
-  // Null space (13).
-  ComputeNullSpace(j, j_dot);
-  const NullVector lambda = z_sharp_ * dq;
-  const NullVector lambda_d = z_sharp_ * reference.dq;
-  const NullVector dlambda_d = terms_.z_sharp_dot * reference.dq + z_sharp_ * reference.ddq;
-  const NullVector e_lambda = lambda_d - lambda;
+  // Null space (13) on the partition basis Z (CONTROL.md 10.1), with the analytic derivatives.
+  const Matrix7& b = data_.mass_matrix;
+  TaskMat ja(m_, m_);
+  Coupling jb(m_, r_);
+  for (int c = 0; c < m_; ++c) ja.col(c) = j.col(permutation_[c]);
+  for (int c = 0; c < r_; ++c) jb.col(c) = j.col(permutation_[m_ + c]);
+  const Eigen::PartialPivLU<TaskMat> ja_lu(ja);
+  const Coupling x = SolveColumns(ja_lu, jb);
+  Basis z = Basis::Zero(kDof, r_);
+  for (int c = 0; c < m_; ++c) z.row(permutation_[c]) = -x.row(c);
+  for (int c = 0; c < r_; ++c) z(permutation_[m_ + c], c) = 1.0;
+  const Coupling xd = SolveColumns(ja_lu, Coupling(j_dot * z));
+  Basis z_dot = Basis::Zero(kDof, r_);
+  for (int c = 0; c < m_; ++c) z_dot.row(permutation_[c]) = -xd.row(c);
+
+  const Basis bz = b * z;
+  const NullMat lambda_matrix = z.transpose() * bz;
+  NullMat lambda_inverse;
+  if (!InverseSpd(lambda_matrix, lambda_inverse)) {
+    lambda_inverse = lambda_matrix.completeOrthogonalDecomposition().pseudoInverse();
+  }
+  const BasisInverse z_sharp = lambda_inverse * bz.transpose();
+  const Matrix7 b_dot = data_.coriolis_matrix + data_.coriolis_matrix.transpose();
+  const NullMat lambda_dot =
+      z_dot.transpose() * bz + z.transpose() * b_dot * z + bz.transpose() * z_dot;
+  const BasisInverse z_sharp_dot =
+      lambda_inverse * (z_dot.transpose() * b + z.transpose() * b_dot - lambda_dot * z_sharp);
+  const NullMat mu = z.transpose() * (data_.coriolis_matrix * z + b * z_dot);
+
+  const NullVec lambda = z_sharp * dq;
+  const NullVec lambda_d = z_sharp * reference.dq;
+  const NullVec dlambda_d = z_sharp_dot * reference.dq + z_sharp * reference.ddq;
+  const NullVec e_lambda = lambda_d - lambda;
   const Vector7 e_q = reference.q - q;
   const Vector7 de_q = reference.dq - dq;
   output_.joint_error = e_q;
   output_.lambda_error = e_lambda;
-  NullMatrix mu_d = terms_.mu;
+  NullMat mu_d = mu;
   mu_d.diagonal().array() += gains.dlambda;
-  const NullVector u_lambda =
+  const NullVec u_lambda =
       dlambda_d +
-      lambda_inverse_ * (mu_d * e_lambda + z_.transpose() * (gains.kq * e_q + gains.dq * de_q));
+      lambda_inverse * (mu_d * e_lambda + z.transpose() * (gains.kq * e_q + gains.dq * de_q));
 
-  const Vector7 u_q =
-      terms_.j_sharp * (u_v - j_dot * dq) + z_ * (u_lambda - terms_.z_sharp_dot * dq);
+  const Vector7 u_q = j_sharp * (u_v - j_dot * dq) + z * (u_lambda - z_sharp_dot * dq);
   Vector7 tau = data_.mass_matrix * u_q + data_.coriolis_torque + data_.gravity_torque;
+
+  // The null-space quantities stay readable for the tests.
+  z_ = z;
+  z_sharp_ = z_sharp;
+  terms_.z_dot = z_dot;
+  terms_.z_sharp_dot = z_sharp_dot;
+  terms_.lambda_matrix = lambda_matrix;
+  terms_.lambda_dot = lambda_dot;
+  terms_.mu = mu;
+  terms_.j_sharp = j_sharp;
 
   if (!tau.allFinite() || !gamma.allFinite()) {
     EnterSafeMode(q, dq);

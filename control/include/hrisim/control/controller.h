@@ -112,7 +112,10 @@ class Controller {
   const NullSpaceTerms& null_space_terms() const { return terms_; }
 
  private:
-  void ComputeNullSpace(const TaskJacobian& j, const TaskJacobian& j_dot);
+  // The control law with the task size M fixed at compile time (Eigen::Dynamic: any m).
+  template <int M>
+  const ControllerOutput& UpdateLaw(const Vector7& q, const Vector7& dq,
+                                    const Reference& reference);
   void EnterSafeMode(const Vector7& q, const Vector7& dq);
 
   const RobotModel& model_;
@@ -124,7 +127,6 @@ class Controller {
   ControllerOutput output_;
   Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_;
   Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof> lambda_inverse_;  // Λ^-1
   NullSpaceTerms terms_;
   // observer state (CONTROL.md 10.6, trapezoidal)
   bool started_ = false;
