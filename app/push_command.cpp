@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <vector>
 
 #include "arguments.h"
 #include "hrisim/net/dds_bridge.h"
@@ -134,10 +135,27 @@ int RunPushCommand(const PushOptions& options) {
                 << timeout << " s\n";
       return 1;
     }
-    const std::int64_t sent_ns = net::WallClockNs();
-    const std::uint32_t seq = client.Send(request);
+    std::vector<std::int64_t> sent_ns = {net::WallClockNs()};  // per sample sent
+    std::uint32_t seq = client.Send(request);
+    const std::uint32_t first_seq = seq;
+    // The simulator's push reader is best effort and may not know this new writer yet when the
+    // first sample arrives (discovery is not symmetric): a sample that no status acknowledges
+    // (accepted or rejected; each ack stays 0.5 s in the 20 Hz status) within kResendAfter is
+    // lost, and is sent again with the next seq, at most kMaxSends times in all.
+    constexpr double kResendAfter = 0.6;  // s
+    constexpr int kMaxSends = 5;
+    int sends = 1;
+    auto last_send = Clock::now();
+    bool acknowledged = false;
     std::optional<net::PushAckView> applied;
     while (!applied) {
+      if (!acknowledged && sends < kMaxSends &&
+          std::chrono::duration<double>(Clock::now() - last_send).count() > kResendAfter) {
+        sent_ns.push_back(net::WallClockNs());
+        seq = client.Send(request);
+        last_send = Clock::now();
+        ++sends;
+      }
       if (left() <= 0.0) {
         std::cerr << "hrisim push: the simulator did not report the push applied within " << timeout
                   << " s\n";
@@ -150,7 +168,11 @@ int RunPushCommand(const PushOptions& options) {
       client.AssertLiveliness();
       if (std::optional<net::StatusView> status = client.TakeStatus()) {
         for (const net::PushAckView& ack : status->acks) {
-          if (ack.client_id != client.client_id() || ack.seq != seq) continue;
+          // An ack of any of this push's samples is its answer (a late one stops the resending).
+          if (ack.client_id != client.client_id() || ack.seq < first_seq || ack.seq > seq) {
+            continue;
+          }
+          acknowledged = true;
           if (ack.verdict != "accepted") {
             std::cerr << "hrisim push: rejected by the simulator: " << ack.verdict << "\n";
             return 1;
@@ -159,10 +181,11 @@ int RunPushCommand(const PushOptions& options) {
         }
       }
     }
-    const double latency_ms = 1e-6 * static_cast<double>(applied->applied_wall_ns - sent_ns);
-    std::cout << "push " << client.client_id() << "#" << seq << " applied to " << request.link
-              << " at sim time " << applied->applied_sim_time << " s (" << latency_ms
-              << " ms after sending); holding it for " << request.duration << " s\n"
+    const double latency_ms =
+        1e-6 * static_cast<double>(applied->applied_wall_ns - sent_ns[applied->seq - first_seq]);
+    std::cout << "push " << client.client_id() << "#" << applied->seq << " applied to "
+              << request.link << " at sim time " << applied->applied_sim_time << " s ("
+              << latency_ms << " ms after sending); holding it for " << request.duration << " s\n"
               << std::flush;
     // Hold: assert liveliness while the push lasts (a killed client's push ends within 0.5 s).
     const auto hold_end = Clock::now() + std::chrono::duration<double>(request.duration);

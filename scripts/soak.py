@@ -203,6 +203,7 @@ def main():
         else:
             threads.append(threading.Thread(target=poller, daemon=True,
                                             args=(i, port, "/api/state", 0.1, stop, stats)))
+    time.sleep(1.0)  # the status request's connection is closed
     before_clients = proc_figures(demo.pid)
     for t in threads:
         t.start()

@@ -314,16 +314,20 @@ bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
     if (out == nullptr) {
       throw OutputError(final_path.string() + ": cannot be written: " + std::strerror(errno));
     }
-    bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
-    ok = ok && std::fflush(out) == 0;
-    ok = ok && fsync(fileno(out)) == 0;
-    const int error = errno;
-    ok = (std::fclose(out) == 0) && ok;
+    int error = 0;  // the first failure's errno
+    auto check = [&error](bool done) {
+      if (!done && error == 0) error = errno != 0 ? errno : EIO;
+      return done;
+    };
+    errno = 0;
+    bool ok = check(std::fwrite(text.data(), 1, text.size(), out) == text.size());
+    ok = ok && check(std::fflush(out) == 0);
+    ok = ok && check(fsync(fileno(out)) == 0);
+    ok = check(std::fclose(out) == 0) && ok;
     if (!ok) {
       std::error_code ec;
       std::filesystem::remove(temp_path, ec);
-      throw OutputError(final_path.string() +
-                        ": write failed: " + std::strerror(error != 0 ? error : EIO));
+      throw OutputError(final_path.string() + ": write failed: " + std::strerror(error));
     }
   }
   std::error_code ec;
