@@ -3,6 +3,7 @@
 // --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Cholesky>
 #include <vector>
 
 #include "../support/random_state.h"
@@ -101,6 +102,25 @@ void BM_ModelUpdate(benchmark::State& state) {
 }
 
 // orocos KDL on the same URDF and the same states.
+// Joint accelerations by the articulated-body algorithm (what the ideal plant calls 4x per RK4
+// step) and, for comparison, by B^-1 (tau - RNEA bias) with B from composite rigid bodies.
+void BM_ForwardDynamics(benchmark::State& state) {
+  ModelData data;
+  const Vector7 tau = Vector7::Constant(1.0);
+  Loop(state, [&](const RobotModel& m, const Vector7& q, const Vector7& dq) {
+    benchmark::DoNotOptimize(hrisim::control::ForwardDynamics(m, data, q, dq, tau));
+  });
+}
+void BM_ForwardDynamicsCrba(benchmark::State& state) {
+  ModelData data;
+  const Vector7 tau = Vector7::Constant(1.0);
+  Loop(state, [&](const RobotModel& m, const Vector7& q, const Vector7& dq) {
+    const Vector7 bias = hrisim::control::Rnea(m, data, q, dq, Vector7::Zero(), true);
+    hrisim::control::ComputeMassMatrix(m, data, q);
+    benchmark::DoNotOptimize(Vector7(data.mass_matrix.llt().solve(tau - bias)));
+  });
+}
+
 void BM_Kdl_ForwardKinematics(benchmark::State& state) {
   Eigen::Vector3d p;
   Eigen::Matrix3d r;
@@ -149,5 +169,7 @@ BENCHMARK(BM_Kdl_CoriolisTorque);
 BENCHMARK(BM_Gravity);
 BENCHMARK(BM_Kdl_Gravity);
 BENCHMARK(BM_ModelUpdate);
+BENCHMARK(BM_ForwardDynamics);
+BENCHMARK(BM_ForwardDynamicsCrba);
 
 }  // namespace
