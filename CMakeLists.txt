@@ -13,9 +13,19 @@ endif()
 option(HRISIM_BUILD_TESTS "Build the tests" ON)
 option(HRISIM_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(HRISIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets in tests/fuzz (clang only, on top of the sanitizers): every library is built
+# with libFuzzer's coverage instrumentation, so one build (scripts/run_sanitizer_tests.sh,
+# scripts/fuzz.sh: build-asan) serves both the sanitizer test run and the fuzzers.
+option(HRISIM_FUZZ "Build the libFuzzer targets (clang, needs HRISIM_SANITIZE)" OFF)
 if(HRISIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(HRISIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR NOT HRISIM_SANITIZE)
+    message(FATAL_ERROR "HRISIM_FUZZ needs clang (CC=clang CXX=clang++) and HRISIM_SANITIZE=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_program(CCACHE_PROGRAM ccache)
@@ -28,8 +38,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # Warnings are errors for our own code; third-party headers come in as system includes.
 # -Wno-restrict: GCC 12 reports false positives inside std::string (GCC bug 105329).
-set(HRISIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror -Wno-restrict)
-if(HRISIM_SANITIZE)
+set(HRISIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND HRISIM_WARNINGS -Wno-restrict)
+endif()
+if(HRISIM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC's -Wmaybe-uninitialized reports false positives inside Boost.Beast under the sanitizers.
   list(APPEND HRISIM_WARNINGS -Wno-maybe-uninitialized)
 endif()

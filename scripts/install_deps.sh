@@ -6,6 +6,8 @@ set -euo pipefail
 PACKAGES=(
   # toolchain
   build-essential cmake git pkg-config ccache
+  # the sanitizer and fuzzing build (scripts/run_sanitizer_tests.sh, scripts/fuzz.sh)
+  clang libclang-rt-14-dev
   # control/: robot model
   libeigen3-dev liburdfdom-dev
   # hri/ and app/: scenarios, command line, logs, figures

@@ -51,6 +51,18 @@ double ProfileFactor(PushProfile profile, double elapsed, double duration) {
   return 0.0;
 }
 
+bool ClampNorm(Eigen::Vector3d& v, double limit) {
+  // Scaled by its largest component first: a finite vector's norm may overflow (norm() of
+  // (1e200, 0, 0) is inf, and scaling by limit / inf would make the force zero).
+  const double largest = v.cwiseAbs().maxCoeff();
+  if (!(largest > 0.0)) return false;
+  const Eigen::Vector3d scaled = v / largest;  // largest component +-1
+  const double scaled_norm = scaled.norm();    // in [1, sqrt(3)]
+  if (largest <= limit / scaled_norm) return false;
+  v = scaled * (limit / scaled_norm);
+  return true;
+}
+
 int PushableLinkIndex(const control::RobotModel& model, const std::string& link) {
   if (link == "tool") return control::kDof - 1;  // the tool frame is link_7's frame
   for (int i = 0; i < control::kDof; ++i) {
@@ -88,9 +100,10 @@ SubmitResult PushArbiter::Submit(const Push& push, double now) {
     return reject(PushVerdict::kUnknownLink,
                   "link: '" + push.link + "' is not a pushable link (link_1..link_7, tool)");
   }
-  if (push.point.norm() > limits_.max_point_distance) {
+  // stableNorm: norm() reads inf for finite components above ~1e154.
+  if (push.point.stableNorm() > limits_.max_point_distance) {
     std::ostringstream msg;
-    msg << "point: " << push.point.norm() << " m from the link origin, allowed at most "
+    msg << "point: " << push.point.stableNorm() << " m from the link origin, allowed at most "
         << limits_.max_point_distance << " m";
     return reject(PushVerdict::kPointTooFar, msg.str());
   }
@@ -101,16 +114,8 @@ SubmitResult PushArbiter::Submit(const Push& push, double now) {
   }
   Push accepted = push;
   if (accepted.start < 0.0) accepted.start = now;
-  const double force = accepted.force.norm();
-  if (force > limits_.max_force) {
-    accepted.force *= limits_.max_force / force;
-    result.force_clamped = true;
-  }
-  const double torque = accepted.torque.norm();
-  if (torque > limits_.max_torque) {
-    accepted.torque *= limits_.max_torque / torque;
-    result.torque_clamped = true;
-  }
+  result.force_clamped = ClampNorm(accepted.force, limits_.max_force);
+  result.torque_clamped = ClampNorm(accepted.torque, limits_.max_torque);
   std::lock_guard<std::mutex> lock(mutex_);
   // Rate limit per client: a token bucket refilled at max_rate_per_client, burst of 20.
   const double burst = 20.0;

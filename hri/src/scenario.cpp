@@ -2,6 +2,8 @@
 // contract. Every error is a ScenarioError whose message starts with the key path.
 #include "hrisim/hri/scenario.h"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -580,6 +582,44 @@ bool ValidName(const std::string& name) {
   });
 }
 
+// Sees only where each document starts.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { last = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  YAML::Mark last = YAML::Mark::null_mark();
+};
+
+// The number of YAML documents in the text (throws YAML::Exception on a syntax error). Not
+// YAML::LoadAll: yaml-cpp 0.7 loops there for ever, allocating a null document per turn, when the
+// parser stops on a token no rule takes (a stray ',' or '!' where a node should begin;
+// jbeder/yaml-cpp#1040, fixed after 0.8 by #1319). Found by tests/fuzz/fuzz_scenario.
+std::size_t CountDocuments(const std::string& yaml_text) {
+  std::istringstream in(yaml_text);
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  std::size_t count = 0;
+  int previous = -1;
+  while (parser.HandleNextDocument(starts)) {
+    if (starts.last.pos == previous) {  // no progress: the parser is stuck on this token
+      throw YAML::ParserException(starts.last, "unexpected text where a value should start");
+    }
+    previous = starts.last.pos;
+    ++count;
+  }
+  return count;
+}
+
 Scenario ParseDocument(const YAML::Node& root) {
   if (!root.IsDefined() || root.IsNull()) Fail(kTopLevel, "the scenario is empty");
   const Fields f(root, "",
@@ -616,9 +656,11 @@ Scenario ParseDocument(const YAML::Node& root) {
 }  // namespace
 
 Scenario ParseScenario(const std::string& yaml_text) {
-  std::vector<YAML::Node> documents;
+  YAML::Node document;
+  std::size_t documents = 0;
   try {
-    documents = YAML::LoadAll(yaml_text);
+    documents = CountDocuments(yaml_text);
+    if (documents == 1) document = YAML::Load(yaml_text);  // the first document only
   } catch (const YAML::Exception& e) {
     // Marks are 0-based; people count lines from 1.
     std::string reason = "YAML syntax error";
@@ -628,11 +670,11 @@ Scenario ParseScenario(const std::string& yaml_text) {
     }
     Fail(kTopLevel, reason + ": " + e.msg);
   }
-  if (documents.size() > 1) {
-    Fail(kTopLevel, "expected one YAML document, got " + std::to_string(documents.size()));
+  if (documents > 1) {
+    Fail(kTopLevel, "expected one YAML document, got " + std::to_string(documents));
   }
   try {
-    return ParseDocument(documents.empty() ? YAML::Node() : documents.front());
+    return ParseDocument(document);
   } catch (const YAML::Exception& e) {  // should not happen: every access is checked first
     Fail(kTopLevel, std::string("YAML error: ") + e.what());
   }

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "dds_common.h"
+#include "dds_samples.h"
 #include "hrisim/net/dds_client.h"
 
 namespace hrisim::net {
@@ -27,7 +28,6 @@ using detail::Check;
 using detail::FromStamp;
 using detail::ToStamp;
 
-constexpr double kWrenchHold = 0.1;            // s each wrench sample acts
 constexpr double kWrenchMinInterval = 5.5e-3;  // s between submitted samples of one wrench writer
 constexpr double kAckKeep = 0.5;               // s an ack stays in the status
 constexpr double kPendingKeep = 2.0;           // s an accepted push may wait for its tick
@@ -197,17 +197,7 @@ struct DdsBridge::Impl {
             instance_clients[info.instance_handle] = client;
             writer_clients[info.publication_handle].insert(client);
             ++stats.push_samples;
-            hri::Push push;
-            push.link = s->link != nullptr ? s->link : "";
-            push.point = {s->point.x, s->point.y, s->point.z};
-            push.force = {s->force.x, s->force.y, s->force.z};
-            push.torque = {s->torque.x, s->torque.y, s->torque.z};
-            push.start = -1.0;
-            push.duration = s->duration;
-            push.profile = hri::PushProfile::kStep;
-            push.source = "dds";
-            push.client_id = client;
-            SubmitLocked(push, s->seq, FromStamp(s->header.stamp), true);
+            SubmitLocked(detail::PushFromSample(*s), s->seq, FromStamp(s->header.stamp), true);
           } else {
             auto it = instance_clients.find(info.instance_handle);
             if (it != instance_clients.end()) client = it->second;
@@ -257,23 +247,7 @@ struct DdsBridge::Impl {
             continue;
           }
           it->second = now;
-          hri::Push push;
-          push.link = s->header.frame_id != nullptr ? s->header.frame_id : "";
-          const Eigen::Vector3d f(s->wrench.force.x, s->wrench.force.y, s->wrench.force.z);
-          const Eigen::Vector3d t(s->wrench.torque.x, s->wrench.torque.y, s->wrench.torque.z);
-          const int link = LinkIndex(push.link);
-          if (link >= 0 && snapshot) {
-            const Eigen::Matrix3d r = snapshot->link_poses[link].linear();
-            push.force = r * f;  // link frame to world
-            push.torque = r * t;
-          } else {
-            push.force = f;  // the arbiter rejects the unknown link (and counts it)
-            push.torque = t;
-          }
-          push.start = -1.0;
-          push.duration = kWrenchHold;
-          push.source = "dds";
-          push.client_id = client;
+          const hri::Push push = detail::PushFromWrench(*s, client, link_names, snapshot.get());
           // The newest sample replaces the previous one of this writer.
           session.EndClient(client);
           SubmitLocked(push, 0, FromStamp(s->header.stamp), false);
@@ -282,14 +256,6 @@ struct DdsBridge::Impl {
       dds_return_loan(reader, samples, n);
       if (n < kTakeBatch) break;
     }
-  }
-
-  int LinkIndex(const std::string& link) const {
-    if (link == "tool") return 6;
-    for (std::size_t i = 0; i < link_names.size(); ++i) {
-      if (link_names[i] == link) return static_cast<int>(i);
-    }
-    return -1;
   }
 
   // Matches accepted pushes to the ticks that applied them (publisher thread).

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "hrisim/hri/push.h"
 
@@ -87,6 +88,29 @@ TEST(PushArbiter, ClampsForceAndTorqueToTheLimits) {
   EXPECT_NEAR(w[0].force.x() / w[0].force.z(), 0.75, 1e-12);  // direction kept
   EXPECT_NEAR(w[0].torque.norm(), 20.0, 1e-9);
   EXPECT_EQ(arbiter.counters().force_clamped, 1u);
+}
+
+// Found by tests/fuzz/fuzz_push: norm() of such a force is inf, and the clamp made it zero.
+TEST(PushArbiter, ClampsHugeFiniteForcesAlongTheirDirection) {
+  PushArbiter arbiter(Model());
+  Push p = Valid();
+  const double big = std::numeric_limits<double>::max();
+  p.force = Eigen::Vector3d(big, 0.0, big);
+  p.torque = Eigen::Vector3d(0.0, -1e200, 0.0);
+  const SubmitResult r = arbiter.Submit(p, 0.0);
+  ASSERT_EQ(r.verdict, PushVerdict::kAccepted);
+  EXPECT_TRUE(r.force_clamped);
+  EXPECT_TRUE(r.torque_clamped);
+  std::vector<ActiveWrench> w;
+  arbiter.Collect(1.5, w);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NEAR(w[0].force.x(), 150.0 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(w[0].force.z(), 150.0 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(w[0].torque.y(), -20.0, 1e-12);
+  p.point = Eigen::Vector3d(1e300, 0.0, 0.0);
+  const SubmitResult far = arbiter.Submit(p, 0.0);
+  EXPECT_EQ(far.verdict, PushVerdict::kPointTooFar);
+  EXPECT_EQ(far.message.find("inf"), std::string::npos) << far.message;
 }
 
 TEST(PushArbiter, EndClientRemovesItsPushesAtOnce) {

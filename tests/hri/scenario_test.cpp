@@ -421,6 +421,16 @@ TEST(ScenarioErrors, YamlSyntaxErrorNamesTheLine) {
   EXPECT_TRUE(StartsWith(bad_indent, "(top level): YAML syntax error at line 3")) << bad_indent;
 }
 
+// Found by tests/fuzz/fuzz_scenario: yaml-cpp 0.7's LoadAll looped for ever (allocating) on these.
+TEST(ScenarioErrors, StrayCommaIsASyntaxErrorNotAHang) {
+  for (const char* text : {",", "name: a\n,\n", ", -0.9, 0.0, 1.3, 0on: {delta: [0.0,!0.3]}\n"}) {
+    const std::string message = ErrorOf(text);
+    EXPECT_TRUE(StartsWith(message, "(top level): ")) << message;
+  }
+  EXPECT_TRUE(StartsWith(ErrorOf("name: a\n---\nname: b\n---\nname: c\n"),
+                         "(top level): expected one YAML document, got 3"));
+}
+
 TEST(ScenarioErrors, FileNotFound) {
   const std::string path = "/nonexistent/dir/missing.yaml";
   try {

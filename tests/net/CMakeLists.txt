@@ -13,9 +13,10 @@ function(hrisim_add_net_test name domain)
                              HRISIM_NET_DOMAIN=${domain}
                              HRISIM_PUSH_CLIENT="$<TARGET_FILE:dds_push_client>")
   add_dependencies(${name} hrisim dds_push_client)
-  # Timing checks (lateness, latency): run them one at a time.
+  # Timing checks (lateness, latency): run them one at a time; label `timing` (the sanitizer run,
+  # scripts/run_sanitizer_tests.sh, leaves them out: its slowdown is not the code's).
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${HRISIM_NET_TEST_ENV}"
-                       RESOURCE_LOCK hrisim_realtime TIMEOUT 120)
+                       RESOURCE_LOCK hrisim_realtime TIMEOUT 120 LABELS timing)
 endfunction()
 
 hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)

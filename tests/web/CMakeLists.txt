@@ -26,11 +26,12 @@ set_target_properties(viewer_e2e_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 add_test(NAME viewer_e2e_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:viewer_e2e_server>
                  ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
-set_tests_properties(viewer_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+# Both e2e tests measure frame rates, frame age and drag response: label `timing`.
+set_tests_properties(viewer_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS timing)
 
 # The live demo with the real renderer: a mouse drag on the elbow in the picture moves link 4.
 add_test(NAME demo_drag_e2e_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:hrisim>
                  ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
-set_tests_properties(demo_drag_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77
+set_tests_properties(demo_drag_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS timing
                      ENVIRONMENT "HRISIM_E2E_SCRIPT=demo_drag_e2e.js")

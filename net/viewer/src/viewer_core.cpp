@@ -295,19 +295,26 @@ std::string ViewerCore::StatusJson(std::size_t clients) {
   return j.dump();
 }
 
-Reply ViewerCore::PostPush(std::string_view body, const std::string& default_client) {
+std::string ParsePushRequest(std::string_view body, const std::string& default_client,
+                             hri::Push& push) {
   const json j = json::parse(body, nullptr, false);
-  if (j.is_discarded()) return ErrorReply(400, "bad JSON");
-  if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
+  if (j.is_discarded()) return "bad JSON";
+  if (!j.is_object()) return "expected a JSON object";
   std::string error =
       CheckKeys(j, {"link", "point", "force", "torque", "duration", "client_id", "seq", "profile"});
-  hri::Push push;
+  push = hri::Push{};
   push.source = "http";
   push.client_id = default_client;
   if (error.empty()) error = ReadPushFields(j, push, true);
   if (error.empty()) error = ReadString(j, "client_id", push.client_id, false);
   double seq = 0.0;
   if (error.empty()) error = ReadNumber(j, "seq", seq, false);
+  return error;
+}
+
+Reply ViewerCore::PostPush(std::string_view body, const std::string& default_client) {
+  hri::Push push;
+  const std::string error = ParsePushRequest(body, default_client, push);
   if (!error.empty()) return ErrorReply(400, error);
   const hri::SubmitResult r = session_.SubmitPush(push);
   if (r.verdict != hri::PushVerdict::kAccepted) return {400, Rejection(r).dump()};

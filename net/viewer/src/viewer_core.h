@@ -29,6 +29,12 @@ StaticFile ResolveStatic(const std::string& web_root, std::string_view target);
 /// The path part of a request target (no query string).
 std::string_view TargetPath(std::string_view target);
 
+/// POST /api/push's JSON body as a push (source "http", starting now; the client id is
+/// `default_client` unless the body names one). Returns "" when it reads, else the reason (the
+/// 400 answer's message). The arbiter validates and clamps what it reads.
+std::string ParsePushRequest(std::string_view body, const std::string& default_client,
+                             hri::Push& push);
+
 /// An HTTP answer: status and JSON body.
 struct Reply {
   int status = 200;

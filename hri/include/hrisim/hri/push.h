@@ -127,6 +127,10 @@ class PushArbiter {
   std::size_t active_ = 0;
 };
 
+/// Scales a finite `v` down to norm `limit` along its own direction when it is longer (true), for
+/// any finite components (even when the norm itself exceeds the largest double).
+bool ClampNorm(Eigen::Vector3d& v, double limit);
+
 /// Link index (0..6) of a pushable link name (link_1..link_7; the tool maps to link_7),
 /// -1 when unknown or not pushable.
 int PushableLinkIndex(const control::RobotModel& model, const std::string& link);

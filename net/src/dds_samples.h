@@ -1,0 +1,33 @@
+// Received DDS samples as pushes: the pure part of the bridge's listeners (no participant needed;
+// the fuzzer tests/fuzz/fuzz_push.cpp calls it too). Internal: it includes the generated types.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "Geometry.h"
+#include "HrisimMsgs.h"
+#include "hrisim/hri/push.h"
+#include "hrisim/hri/snapshot.h"
+
+namespace hrisim::net::detail {
+
+/// How long (s) each rt/hrisim/wrench sample acts (README's limits: "DDS wrench sample hold").
+inline constexpr double kWrenchHold = 0.1;
+
+/// Index 0..6 of `link` among `link_names` (link_1..link_7; "tool" is link_7), -1 when unknown.
+int SampleLinkIndex(const std::vector<std::string>& link_names, const std::string& link);
+
+/// An rt/hrisim/push sample as a push (source "dds", step profile, starting now), fields copied
+/// unchanged: the arbiter validates them. Null strings read as empty.
+hri::Push PushFromSample(const hrisim_msgs_msg_dds__Push_& sample);
+
+/// An rt/hrisim/wrench sample of one writer (`client_id`) as a push of kWrenchHold s on the link
+/// named by header.frame_id at its origin. Force and torque are in that link's frame: they are
+/// turned into the world frame with the snapshot's link pose when the link is known (else passed
+/// on unchanged, and the arbiter rejects the unknown link).
+hri::Push PushFromWrench(const geometry_msgs_msg_dds__WrenchStamped_& sample,
+                         const std::string& client_id, const std::vector<std::string>& link_names,
+                         const hri::Snapshot* snapshot);
+
+}  // namespace hrisim::net::detail

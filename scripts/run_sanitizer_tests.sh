@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds hrisim with clang, AddressSanitizer and UndefinedBehaviorSanitizer (and libFuzzer's
+# coverage instrumentation, so scripts/fuzz.sh reuses the same build) into build-asan/, then runs
+# every ctest entry that does not measure timing (label `timing`: DDS latency, browser e2e).
+# -O1 without full debug info and without the benchmarks keeps the build short on 2 cores.
+# Any sanitizer report (leaks included) fails the test that made it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/sanitizer_env.sh
+
+jobs="${HRISIM_JOBS:-$(nproc)}"
+jobs=$((jobs > 2 ? 2 : jobs))  # the 2-core machines: never more than two compile jobs
+# A build-asan/ configured with another compiler (an older GCC sanitizer build) starts over.
+if [ -f build-asan/CMakeCache.txt ] && ! grep -q '^CMAKE_CXX_COMPILER:FILEPATH=.*clang++' build-asan/CMakeCache.txt; then
+  rm -rf build-asan
+fi
+flags="-O1 -gline-tables-only -DNDEBUG"
+CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
+  -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON -DHRISIM_BUILD_BENCHMARKS=OFF
+if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then
+  cmake --build build-asan -j"$jobs"
+  exit 0
+fi
+cmake --build build-asan -j"$jobs"
+ctest --test-dir build-asan --output-on-failure -j1 -LE timing

@@ -1,0 +1,40 @@
+# libFuzzer targets (cmake -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON with clang; scripts/fuzz.sh runs
+# them for a while, scripts/run_sanitizer_tests.sh builds them). ctest replays each seed corpus
+# (corpus/<target>/, regression inputs included) once, under the sanitizers.
+if(NOT HRISIM_FUZZ)
+  return()
+endif()
+find_package(nlohmann_json REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+
+function(hrisim_add_fuzzer name corpus)
+  add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS} -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(${name} PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}"
+                             HRISIM_WEB_ROOT="${PROJECT_SOURCE_DIR}/web_viewer")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  file(GLOB seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}/*)
+  add_test(NAME ${name}_seeds COMMAND ${name} ${seeds})
+  set_tests_properties(${name}_seeds PROPERTIES LABELS fuzz TIMEOUT 300)
+endfunction()
+
+hrisim_add_fuzzer(fuzz_scenario scenario fuzz_scenario.cpp)
+target_link_libraries(fuzz_scenario PRIVATE hrisim_hri)
+
+# The DDS sample conversion is internal to net/ (net/src/dds_samples.h, generated types).
+hrisim_add_fuzzer(fuzz_push push fuzz_push.cpp)
+target_include_directories(fuzz_push PRIVATE ${PROJECT_SOURCE_DIR}/net/src
+                           ${PROJECT_SOURCE_DIR}/net/viewer/src)
+target_link_libraries(fuzz_push PRIVATE hrisim_net_dds hrisim_msgs_types hrisim_net_viewer
+                      hrisim_hri)
+
+hrisim_add_fuzzer(fuzz_ws ws fuzz_ws.cpp)
+target_include_directories(fuzz_ws PRIVATE ${PROJECT_SOURCE_DIR}/net/viewer/src)
+target_link_libraries(fuzz_ws PRIVATE hrisim_net_viewer hrisim_hri nlohmann_json::nlohmann_json)
+
+# The whole server over loopback TCP: Beast's parser with the server's limits, the router, the
+# static files, the API and the upgrades, exactly as a browser reaches them.
+hrisim_add_fuzzer(fuzz_http http fuzz_http.cpp)
+target_include_directories(fuzz_http SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
+target_link_libraries(fuzz_http PRIVATE hrisim_net_viewer hrisim_hri)
