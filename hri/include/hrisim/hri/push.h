@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
+#include "hrisim/hri/pi_mutex.h"
 #include "hrisim/hri/scenario.h"
 
 namespace hrisim::hri {
@@ -119,7 +120,7 @@ class PushArbiter {
   };
   const control::RobotModel& model_;
   PushLimits limits_;
-  mutable std::mutex mutex_;
+  mutable PriorityInheritanceMutex mutex_;  // shared with the real-time sim thread
   std::vector<Entry> entries_;
   std::map<std::string, Bucket> buckets_;
   PushCounters counters_;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
+#include "hrisim/hri/pi_mutex.h"
 #include "hrisim/hri/push.h"
 #include "hrisim/hri/scenario.h"
 
@@ -53,17 +54,17 @@ class SnapshotBuffer {
  public:
   /// Replaces the newest snapshot (sim thread).
   void Publish(std::shared_ptr<const Snapshot> snapshot) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
     latest_ = std::move(snapshot);
   }
   /// The newest snapshot, or nullptr before the first (any thread).
   std::shared_ptr<const Snapshot> Latest() const {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
     return latest_;
   }
 
  private:
-  mutable std::mutex mutex_;
+  mutable PriorityInheritanceMutex mutex_;
   std::shared_ptr<const Snapshot> latest_;
 };
 
