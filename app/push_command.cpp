@@ -135,13 +135,13 @@ int RunPushCommand(const PushOptions& options) {
                 << timeout << " s\n";
       return 1;
     }
-    std::vector<std::int64_t> sent_ns = {net::WallClockNs()};  // per sample sent
-    std::uint32_t seq = client.Send(request);
-    const std::uint32_t first_seq = seq;
+    std::int64_t sent_ns = net::WallClockNs();  // of the latest send
+    const std::uint32_t seq = client.Send(request);
     // The simulator's push reader is best effort and may not know this new writer yet when the
     // first sample arrives (discovery is not symmetric): a sample that no status acknowledges
     // (accepted or rejected; each ack stays 0.5 s in the 20 Hz status) within kResendAfter is
-    // lost, and is sent again with the next seq, at most kMaxSends times in all.
+    // lost, and is sent again under the same seq (the simulator applies a seq once), at most
+    // kMaxSends times in all.
     constexpr double kResendAfter = 0.6;  // s
     constexpr int kMaxSends = 5;
     int sends = 1;
@@ -151,8 +151,8 @@ int RunPushCommand(const PushOptions& options) {
     while (!applied) {
       if (!acknowledged && sends < kMaxSends &&
           std::chrono::duration<double>(Clock::now() - last_send).count() > kResendAfter) {
-        sent_ns.push_back(net::WallClockNs());
-        seq = client.Send(request);
+        sent_ns = net::WallClockNs();
+        client.Send(request, seq);
         last_send = Clock::now();
         ++sends;
       }
@@ -169,7 +169,7 @@ int RunPushCommand(const PushOptions& options) {
       if (std::optional<net::StatusView> status = client.TakeStatus()) {
         for (const net::PushAckView& ack : status->acks) {
           // An ack of any of this push's samples is its answer (a late one stops the resending).
-          if (ack.client_id != client.client_id() || ack.seq < first_seq || ack.seq > seq) {
+          if (ack.client_id != client.client_id() || ack.seq != seq) {
             continue;
           }
           acknowledged = true;
@@ -181,8 +181,7 @@ int RunPushCommand(const PushOptions& options) {
         }
       }
     }
-    const double latency_ms =
-        1e-6 * static_cast<double>(applied->applied_wall_ns - sent_ns[applied->seq - first_seq]);
+    const double latency_ms = 1e-6 * static_cast<double>(applied->applied_wall_ns - sent_ns);
     std::cout << "push " << client.client_id() << "#" << applied->seq << " applied to "
               << request.link << " at sim time " << applied->applied_sim_time << " s ("
               << latency_ms << " ms after sending); holding it for " << request.duration << " s\n"

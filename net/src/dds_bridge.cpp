@@ -122,6 +122,7 @@ struct DdsBridge::Impl {
 
   mutable std::mutex mutex;  // guards everything below (listener threads and the publisher)
   std::map<dds_instance_handle_t, std::string> instance_clients;  // push instance -> client id
+  std::map<std::string, std::uint32_t> last_push_seq;  // per client: the highest seq taken
   std::map<dds_instance_handle_t, std::set<std::string>> writer_clients;  // writer -> clients
   std::map<dds_instance_handle_t, double> wrench_last;  // wrench writer -> last submitted, steady s
   std::deque<Pending> pending;
@@ -152,6 +153,7 @@ struct DdsBridge::Impl {
 
   void EndClientLocked(const std::string& client_id) {
     session.EndClient(client_id);
+    last_push_seq.erase(client_id);
     ++stats.clients_ended;
   }
 
@@ -197,7 +199,15 @@ struct DdsBridge::Impl {
             instance_clients[info.instance_handle] = client;
             writer_clients[info.publication_handle].insert(client);
             ++stats.push_samples;
-            SubmitLocked(detail::PushFromSample(*s), s->seq, FromStamp(s->header.stamp), true);
+            // A resent sample (same client and seq: `hrisim push` resends when no status
+            // acknowledged the first) is applied once.
+            std::uint32_t& last_seq = last_push_seq[client];
+            if (s->seq != 0 && s->seq <= last_seq) {
+              ++stats.duplicates;
+            } else {
+              if (s->seq != 0) last_seq = s->seq;
+              SubmitLocked(detail::PushFromSample(*s), s->seq, FromStamp(s->header.stamp), true);
+            }
           } else {
             auto it = instance_clients.find(info.instance_handle);
             if (it != instance_clients.end()) client = it->second;

@@ -75,7 +75,7 @@ bool PushClient::WaitForSimulator(double timeout_s) {
   }
 }
 
-std::uint32_t PushClient::Send(const PushRequest& request) {
+std::uint32_t PushClient::Send(const PushRequest& request, std::uint32_t resend_seq) {
   hrisim_msgs_msg_dds__Push_ msg{};
   msg.header.stamp = ToStamp(WallClockNs());
   msg.header.frame_id = const_cast<char*>("world");
@@ -85,7 +85,7 @@ std::uint32_t PushClient::Send(const PushRequest& request) {
   msg.force = {request.force[0], request.force[1], request.force[2]};
   msg.torque = {request.torque[0], request.torque[1], request.torque[2]};
   msg.duration = request.duration;
-  msg.seq = ++impl_->seq;
+  msg.seq = resend_seq != 0 ? resend_seq : ++impl_->seq;
   const dds_return_t rc = dds_write(impl_->writer, &msg);
   if (rc != DDS_RETCODE_OK) throw DdsError(std::string("dds_write: ") + dds_strretcode(rc));
   return msg.seq;

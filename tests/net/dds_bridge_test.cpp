@@ -180,6 +180,27 @@ TEST(DdsBridgeTest, DisposedOrDeletedWriterEndsItsPushAtOnce) {
   EXPECT_GE(live.bridge->stats().clients_ended, 2u);
 }
 
+TEST(DdsBridgeTest, AResentSampleIsAppliedOnce) {
+  // `hrisim push` resends under the same seq when no status acknowledged the first sample.
+  Live live;
+  PushClient client(kDomain, "resender");
+  ASSERT_TRUE(client.WaitForSimulator(5.0));
+  PushRequest request;
+  request.link = "link_4";
+  request.force = {0.0, 0.0, -5.0};
+  request.duration = 3.0;
+  const std::uint32_t seq = client.Send(request);
+  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 2.0));
+  client.Send(request, seq);
+  client.Send(request, seq);
+  ASSERT_TRUE(WaitFor([&] { return live.bridge->stats().duplicates == 2; }, 2.0));
+  EXPECT_EQ(live.session.Latest()->pushes.size(), 1u);
+  EXPECT_EQ(live.counters().accepted, 1u);
+  client.Send(request);  // a new seq is a new push
+  EXPECT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 2; }, 2.0));
+  client.AssertLiveliness();
+}
+
 TEST(DdsBridgeTest, FloodOfTenThousandSamplesPerSecondKeepsRealTime) {
   Live live;
   Participant client(kDomain);

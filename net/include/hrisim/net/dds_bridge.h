@@ -32,6 +32,7 @@ struct BridgeStats {
   std::uint64_t push_samples = 0;    ///< valid rt/hrisim/push samples received
   std::uint64_t wrench_samples = 0;  ///< valid rt/hrisim/wrench samples received
   std::uint64_t coalesced = 0;       ///< wrench samples superseded within 5.5 ms, not submitted
+  std::uint64_t duplicates = 0;      ///< push samples whose (client, seq) was already taken
   std::uint64_t clients_ended = 0;   ///< EndClient calls (liveliness lost, disposed, unregistered)
   std::uint64_t joint_states_published = 0;
   std::uint64_t status_published = 0;

@@ -58,8 +58,9 @@ class PushClient {
 
   /// Waits until a simulator's push reader and status writer are matched; false on timeout (s).
   bool WaitForSimulator(double timeout_s);
-  /// Writes one push stamped now; returns its seq (1, 2, ...).
-  std::uint32_t Send(const PushRequest& request);
+  /// Writes one push stamped now; returns its seq (1, 2, ...). A nonzero `resend_seq` sends the
+  /// sample again under that seq: the simulator applies a (client, seq) at most once.
+  std::uint32_t Send(const PushRequest& request, std::uint32_t resend_seq = 0);
   /// Tells the simulator this client is alive (call at least every 500 ms while pushing).
   void AssertLiveliness();
   /// The newest status received since the last call.
