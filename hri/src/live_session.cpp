@@ -46,26 +46,26 @@ void LiveSession::Stop() {
 }
 
 SubmitResult LiveSession::SubmitPush(const Push& push) {
-  std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+  std::lock_guard<std::mutex> lock(session_mutex_);
   return session_->arbiter().Submit(push, session_->time());
 }
 
 void LiveSession::EndClient(const std::string& client_id) {
-  std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+  std::lock_guard<std::mutex> lock(session_mutex_);
   session_->arbiter().EndClient(client_id);
 }
 
 void LiveSession::SetPaused(bool paused) { paused_ = paused; }
 
 void LiveSession::Reset() {
-  std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+  std::lock_guard<std::mutex> lock(session_mutex_);
   pending_reset_ = true;
 }
 
 void LiveSession::ChangeScenario(const Scenario& scenario) {
   auto validated = std::make_unique<Session>(scenario);  // throws ScenarioError before any change
   (void)validated;
-  std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+  std::lock_guard<std::mutex> lock(session_mutex_);
   pending_scenario_ = std::make_unique<Scenario>(scenario);
 }
 
@@ -75,7 +75,7 @@ void LiveSession::AddTickObserver(TickObserver observer) {
 
 void LiveSession::SetRendererStatus(const std::string& status) {
   {
-    std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+    std::lock_guard<std::mutex> lock(session_mutex_);
     renderer_status_ = status;
   }
   // Before Start no tick publishes: the snapshot of the constructor would say "off" until the
@@ -84,12 +84,12 @@ void LiveSession::SetRendererStatus(const std::string& status) {
 }
 
 const control::RobotModel& LiveSession::model() const {
-  std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+  std::lock_guard<std::mutex> lock(session_mutex_);
   return session_->model();
 }
 
 std::string LiveSession::model_urdf() const {
-  std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+  std::lock_guard<std::mutex> lock(session_mutex_);
   return scenario_->robot.urdf;
 }
 
@@ -99,7 +99,7 @@ LatenessStats LiveSession::lateness() const {
   std::vector<float> sorted;
   std::vector<std::uint64_t> histogram;
   {
-    std::lock_guard<PriorityInheritanceMutex> lock(stats_mutex_);
+    std::lock_guard<std::mutex> lock(stats_mutex_);
     stats = stats_;
     sorted = lateness_samples_;
     histogram = lateness_histogram_;
@@ -137,7 +137,7 @@ LatenessStats LiveSession::lateness() const {
 void LiveSession::PublishSnapshot(double realtime_factor) {
   auto snapshot = std::make_shared<Snapshot>();
   {
-    std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+    std::lock_guard<std::mutex> lock(session_mutex_);
     const Session& s = *session_;
     const TickRecord& r = s.last();
     const control::ModelData& d = s.controller().model_data();
@@ -187,7 +187,7 @@ void LiveSession::Loop(bool realtime) {
   while (running_) {
     bool rebuilt = false;
     {
-      std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+      std::lock_guard<std::mutex> lock(session_mutex_);
       if (pending_scenario_ || pending_reset_) {
         const Scenario next = pending_scenario_ ? *pending_scenario_ : *scenario_;
         pending_scenario_.reset();
@@ -218,7 +218,7 @@ void LiveSession::Loop(bool realtime) {
     if (realtime) {
       std::this_thread::sleep_until(due);
       const double late = std::chrono::duration<double>(Clock::now() - due).count();
-      std::lock_guard<PriorityInheritanceMutex> lock(stats_mutex_);
+      std::lock_guard<std::mutex> lock(stats_mutex_);
       ++stats_.ticks;
       stats_.max = std::max(stats_.max, late);
       stats_.late_over_period += late > period;
@@ -234,7 +234,7 @@ void LiveSession::Loop(bool realtime) {
       }
     }
     {
-      std::lock_guard<PriorityInheritanceMutex> lock(session_mutex_);
+      std::lock_guard<std::mutex> lock(session_mutex_);
       session_->Tick();
       for (const TickObserver& observer : observers_) observer(*session_);
     }

@@ -79,7 +79,7 @@ SubmitResult PushArbiter::Submit(const Push& push, double now) {
   auto reject = [&](PushVerdict verdict, const std::string& message) {
     result.verdict = verdict;
     result.message = message;
-    std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(mutex_);
     ++counters_.rejected[static_cast<int>(verdict)];
     return result;
   };
@@ -116,7 +116,7 @@ SubmitResult PushArbiter::Submit(const Push& push, double now) {
   if (accepted.start < 0.0) accepted.start = now;
   result.force_clamped = ClampNorm(accepted.force, limits_.max_force);
   result.torque_clamped = ClampNorm(accepted.torque, limits_.max_torque);
-  std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
   // Rate limit per client: a token bucket refilled at max_rate_per_client, burst of 20.
   const double burst = 20.0;
   auto [it, inserted] = buckets_.try_emplace(accepted.client_id, Bucket{burst, now});
@@ -164,20 +164,20 @@ SubmitResult PushArbiter::Submit(const Push& push, double now) {
 }
 
 void PushArbiter::EndClient(const std::string& client_id) {
-  std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
   entries_.erase(std::remove_if(entries_.begin(), entries_.end(),
                                 [&](const Entry& e) { return e.push.client_id == client_id; }),
                  entries_.end());
 }
 
 void PushArbiter::Clear() {
-  std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
   entries_.clear();
 }
 
 void PushArbiter::Collect(double t, std::vector<ActiveWrench>& wrenches) {
   wrenches.clear();
-  std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
   entries_.erase(
       std::remove_if(entries_.begin(), entries_.end(),
                      [t](const Entry& e) { return t >= e.push.start + e.push.duration; }),
@@ -198,12 +198,12 @@ void PushArbiter::Collect(double t, std::vector<ActiveWrench>& wrenches) {
 }
 
 std::size_t PushArbiter::active_count() const {
-  std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
   return active_;
 }
 
 PushCounters PushArbiter::counters() const {
-  std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
   return counters_;
 }
 

@@ -12,7 +12,6 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/pi_mutex.h"
 #include "hrisim/hri/push.h"
 #include "hrisim/hri/scenario.h"
 #include "hrisim/hri/session.h"
@@ -77,7 +76,7 @@ class LiveSession {
   void Loop(bool realtime);
   void PublishSnapshot(double realtime_factor);
 
-  mutable PriorityInheritanceMutex session_mutex_;  // guards session_ swaps and arbiter access
+  mutable std::mutex session_mutex_;  // guards session_ swaps and arbiter access
   std::unique_ptr<Session> session_;
   std::shared_ptr<const Scenario> scenario_;
   std::unique_ptr<Scenario> pending_scenario_;
@@ -89,7 +88,7 @@ class LiveSession {
   std::vector<TickObserver> observers_;
   std::string renderer_status_ = "off";
   std::uint64_t sequence_ = 0;
-  mutable PriorityInheritanceMutex stats_mutex_;
+  mutable std::mutex stats_mutex_;
   std::vector<float> lateness_samples_;
   std::size_t lateness_next_ = 0;
   std::vector<std::uint64_t> lateness_histogram_;  // 5 us bins over the whole run

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/pi_mutex.h"
 #include "hrisim/hri/scenario.h"
 
 namespace hrisim::hri {
@@ -120,7 +119,7 @@ class PushArbiter {
   };
   const control::RobotModel& model_;
   PushLimits limits_;
-  mutable PriorityInheritanceMutex mutex_;  // shared with the real-time sim thread
+  mutable std::mutex mutex_;
   std::vector<Entry> entries_;
   std::map<std::string, Bucket> buckets_;
   PushCounters counters_;

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/pi_mutex.h"
 #include "hrisim/hri/push.h"
 #include "hrisim/hri/scenario.h"
 
@@ -54,17 +53,17 @@ class SnapshotBuffer {
  public:
   /// Replaces the newest snapshot (sim thread).
   void Publish(std::shared_ptr<const Snapshot> snapshot) {
-    std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(mutex_);
     latest_ = std::move(snapshot);
   }
   /// The newest snapshot, or nullptr before the first (any thread).
   std::shared_ptr<const Snapshot> Latest() const {
-    std::lock_guard<PriorityInheritanceMutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(mutex_);
     return latest_;
   }
 
  private:
-  mutable PriorityInheritanceMutex mutex_;
+  mutable std::mutex mutex_;
   std::shared_ptr<const Snapshot> latest_;
 };
 
