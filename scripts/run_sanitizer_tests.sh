@@ -23,4 +23,5 @@ if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then
   exit 0
 fi
 cmake --build build-asan -j"$jobs"
-ctest --test-dir build-asan --output-on-failure -j1 -LE timing
+# None of these measures time, so they may share the two cores.
+ctest --test-dir build-asan --output-on-failure -j2 -LE timing

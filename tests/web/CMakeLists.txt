@@ -15,7 +15,9 @@ hrisim_add_test(viewer_server_test viewer_server_test.cpp)
 target_link_libraries(viewer_server_test PRIVATE hrisim_web_test_support
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(viewer_server_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
-set_tests_properties(viewer_server_test PROPERTIES TIMEOUT 120)
+# Frame-rate checks (30 fps cap, a stalled client), twenty streaming clients and 5 s reply timeouts
+# (a scenario change builds a session: seconds under the sanitizers): label `timing`.
+set_tests_properties(viewer_server_test PROPERTIES TIMEOUT 120 LABELS timing)
 
 add_executable(viewer_e2e_server viewer_e2e_server.cpp)
 target_link_libraries(viewer_e2e_server PRIVATE hrisim_web_test_support)
