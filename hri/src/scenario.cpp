@@ -33,8 +33,23 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The key path used for errors about the document itself.
 constexpr const char* kTopLevel = "(top level)";
 
+// Control characters (a NUL in a key would cut what() short) are written as \xNN.
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out.push_back(c);
+    } else {
+      const char* hex = "0123456789abcdef";
+      out += {'\\', 'x', hex[u >> 4], hex[u & 15]};
+    }
+  }
+  return out;
+}
+
 [[noreturn]] void Fail(const std::string& path, const std::string& reason) {
-  throw ScenarioError((path.empty() ? std::string(kTopLevel) : path) + ": " + reason);
+  throw ScenarioError(Printable((path.empty() ? std::string(kTopLevel) : path) + ": " + reason));
 }
 
 // The shortest %g text (6 significant digits at least) that reads back as `v`.

@@ -102,6 +102,7 @@ std::string Exchange(int port, std::string_view request) {
   char buffer[16384];
   std::size_t sent = 0;
   bool open = true;
+  if (request.empty()) shutdown(fd, SHUT_WR);  // nothing to send: half-close at once
   // Write and read together: the server may answer (and stop reading) before the input ends.
   while (open) {
     pollfd p{fd, POLLIN, 0};

@@ -431,6 +431,13 @@ TEST(ScenarioErrors, StrayCommaIsASyntaxErrorNotAHang) {
                          "(top level): expected one YAML document, got 3"));
 }
 
+// Found by tests/fuzz/fuzz_scenario: a NUL in a key cut the message (what()) short of its reason.
+TEST(ScenarioErrors, ControlCharactersInKeysAreEscaped) {
+  const std::string message = ErrorOf(std::string("name: a\nd") + '\0' + "0k: 1\n");
+  EXPECT_TRUE(StartsWith(message, "d\\x00k: unknown key")) << message;
+  EXPECT_EQ(message.find('\0'), std::string::npos);
+}
+
 TEST(ScenarioErrors, FileNotFound) {
   const std::string path = "/nonexistent/dir/missing.yaml";
   try {
