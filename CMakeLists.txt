@@ -25,7 +25,8 @@ if(HRISIM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR NOT HRISIM_SANITIZE)
     message(FATAL_ERROR "HRISIM_FUZZ needs clang (CC=clang CXX=clang++) and HRISIM_SANITIZE=ON")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # libFuzzer's coverage instrumentation goes on the fuzzed libraries only (tests/fuzz/), so that
+  # the rest of the sanitizer build compiles and runs at plain ASan + UBSan cost.
 endif()
 
 find_program(CCACHE_PROGRAM ccache)

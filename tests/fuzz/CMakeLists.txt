@@ -7,6 +7,12 @@ endif()
 find_package(nlohmann_json REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
+# Coverage feedback from the code under fuzz: the scenario parser and arbiter (hri), the DDS sample
+# conversion (net) and the viewer's HTTP and WebSocket handling (net/viewer).
+foreach(fuzzed hrisim_hri hrisim_net_dds hrisim_net_viewer)
+  target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
+
 function(hrisim_add_fuzzer name corpus)
   add_executable(${name} ${ARGN})
   target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS} -fsanitize=fuzzer)
