@@ -22,10 +22,13 @@ if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then
   cmake --build build-asan -j"$jobs"
   exit 0
 fi
-# Only what the tests that do not measure timing need: their executables (a test's name is its
-# target; run_* and the command tests use hrisim; fuzz_X_seeds replays the corpus with fuzz_X).
+# Only what the tests that do not measure timing need: their executables (a test named like a
+# target runs that target; fuzz_X_seeds replays the corpus with fuzz_X; the run_<scenario> entries
+# and the command tests use hrisim).
+all_targets=$(cmake --build build-asan --target help | sed -n 's/^\.\.\. \([A-Za-z0-9_]*\).*/\1/p')
 targets=$(ctest --test-dir build-asan -N -LE timing |
-  sed -n 's/^ *Test *#[0-9]*: *\([A-Za-z0-9_]*\)$/\1/p' | sed 's/_seeds$//' | grep -v '^run_' | sort -u)
+  sed -n 's/^ *Test *#[0-9]*: *\([A-Za-z0-9_]*\)$/\1/p' | sed 's/_seeds$//' | sort -u |
+  grep -Fx -f <(printf '%s\n' "$all_targets"))
 # shellcheck disable=SC2086
 cmake --build build-asan -j"$jobs" --target hrisim $targets
 # None of these measures time, so they may share the two cores.
