@@ -18,8 +18,8 @@ flags="-O1 -gline-tables-only -DNDEBUG"
 CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
   -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON -DHRISIM_BUILD_BENCHMARKS=OFF
-if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then
-  cmake --build build-asan -j"$jobs"
+if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then  # scripts/fuzz.sh: the fuzz targets only
+  cmake --build build-asan -j"$jobs" --target fuzz_scenario fuzz_push fuzz_ws fuzz_http
   exit 0
 fi
 # Only what the tests that do not measure timing need: their executables (a test named like a
