@@ -16,8 +16,6 @@ namespace {
 
 using TaskMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kMaxTaskRows>;
-using NullMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof>;
-using NullVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kDof, 1>;
 
 TaskJacobian SelectRows(const Matrix6x7& full, const std::vector<int>& rows) {
   TaskJacobian out(static_cast<int>(rows.size()), kDof);

@@ -144,14 +144,20 @@ TEST(DdsBridgeTest, BadSamplesAreDroppedAndCounted) {
   EXPECT_LT(lateness.p99, live.scenario.control_period);
 }
 
+// A 5 N downward push at link 4's origin lasting `duration` s.
+PushRequest DownOnLink4(double duration) {
+  PushRequest request;
+  request.link = "link_4";
+  request.force = {0.0, 0.0, -5.0};
+  request.duration = duration;
+  return request;
+}
+
 TEST(DdsBridgeTest, DisposedOrDeletedWriterEndsItsPushAtOnce) {
   Live live;
   PushClient client(kDomain, "deadman");
   ASSERT_TRUE(client.WaitForSimulator(5.0));
-  PushRequest request;
-  request.link = "link_4";
-  request.force = {0.0, 0.0, -5.0};
-  request.duration = 5.0;
+  const PushRequest request = DownOnLink4(5.0);
   client.Send(request);
   ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 2.0));
   // Silent but alive for 300 ms: the push still acts.
@@ -185,10 +191,7 @@ TEST(DdsBridgeTest, AResentSampleIsAppliedOnce) {
   Live live;
   PushClient client(kDomain, "resender");
   ASSERT_TRUE(client.WaitForSimulator(5.0));
-  PushRequest request;
-  request.link = "link_4";
-  request.force = {0.0, 0.0, -5.0};
-  request.duration = 3.0;
+  const PushRequest request = DownOnLink4(3.0);
   const std::uint32_t seq = client.Send(request);
   ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 2.0));
   client.Send(request, seq);
