@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "arguments.h"
+#include "hrisim/hri/idle_poller.h"
 #include "hrisim/hri/live_session.h"
 #include "hrisim/hri/scenario.h"
 #include "hrisim/net/dds_bridge.h"
@@ -47,6 +48,9 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
   cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, 232));
   cmd->add_flag("--no-render", options.no_render, "run without the renderer");
+  cmd->add_flag("--idle-poll", options.idle_poll,
+                "keep every CPU out of its idle halt with a lowest-priority spinning thread "
+                "(uses all idle CPU time; cuts tick lateness on virtual machines)");
   cmd->add_option("--size", options.size, "picture size WIDTHxHEIGHT (default 640x480)");
   cmd->add_option("--joint-state-rate", options.joint_state_rate_hz,
                   "rt/hrisim/joint_states rate, Hz (default 100, up to the control rate)");
@@ -101,6 +105,9 @@ int RunDemoCommand(const DemoOptions& options) {
     std::cerr << "hrisim demo: " << e.what() << "\n";
     return 1;
   }
+  // Before the sim thread starts, so that its first timer wake-up finds its CPU awake.
+  std::unique_ptr<hri::IdlePoller> idle_poller;
+  if (options.idle_poll) idle_poller = std::make_unique<hri::IdlePoller>();
   session->Start(/*realtime=*/true);
   std::cout << "hrisim demo: scenario " << scenario.name << " (" << path << "), real time, "
             << "control period " << scenario.control_period * 1e3 << " ms\n"
@@ -108,6 +115,7 @@ int RunDemoCommand(const DemoOptions& options) {
             << "rt/hrisim/joint_states at " << dds.joint_state_rate_hz
             << " Hz, rt/hrisim/status at " << dds.status_rate_hz << " Hz\n";
   for (const auto& service : services) std::cout << "  " << service->Describe() << "\n";
+  if (idle_poller) std::cout << "  " << idle_poller->status() << "\n";
   if (services.empty()) {
     std::cout << "  viewer: not built yet (would serve http://" << options.bind << ":"
               << options.port << "/" << (options.no_render ? ", without pictures" : "") << ")\n";
@@ -118,6 +126,7 @@ int RunDemoCommand(const DemoOptions& options) {
   sigwait(&signals, &signal_number);
 
   session->Stop();
+  idle_poller.reset();
   const std::shared_ptr<const hri::Snapshot> last = session->Latest();
   const hri::LatenessStats lateness = session->lateness();
   services.clear();

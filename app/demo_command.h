@@ -1,6 +1,6 @@
-// `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]`: a live,
-// real-time session with the DDS bridge; the renderer and the viewer plug in through
-// StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
+// `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]
+// [--idle-poll]`: a live, real-time session with the DDS bridge; the renderer and the viewer plug
+// in through StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -21,6 +21,7 @@ struct DemoOptions {
   std::string bind = "127.0.0.1";  ///< viewer server address
   int domain = -1;                 ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
   bool no_render = false;          ///< no renderer (the viewer shows state only)
+  bool idle_poll = false;          ///< keep every CPU awake with a SCHED_IDLE spinner
   std::string size = "640x480";    ///< picture size WIDTHxHEIGHT, 160x120 to 1920x1080
   double joint_state_rate_hz = 100.0;
   double status_rate_hz = 20.0;

@@ -8,7 +8,9 @@ readers and keep-alive pollers of /api/state and /frame.jpg), sampling the demo 
 tick lateness and the real-time factor from GET /api/status, prints the figures and exits 1
 unless: RSS after the warm-up stays within 5 % of its value at the end of the warm-up, the tick
 lateness p99.9 over the whole run is below one control period (2 ms), and the thread and fd
-counts at the end equal those after the warm-up. Standard library only.
+counts at the end equal those after the warm-up. The demo runs with --idle-poll unless
+--no-idle-poll is given: on a virtual machine a halted idle CPU can wake the sim thread
+milliseconds late. Standard library only.
 """
 
 import argparse
@@ -45,6 +47,13 @@ def proc_figures(pid):
                 threads = int(line.split()[1])
     fds = len(os.listdir(f"/proc/{pid}/fd"))
     return rss, threads, fds
+
+
+def proc_cpu_seconds(pid):
+    """User plus system CPU time of a process so far, s."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def get_json(port, path, timeout=5.0):
@@ -148,6 +157,9 @@ def main():
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--hrisim", default=os.path.join(ROOT, "build", "bin", "hrisim"))
     ap.add_argument("--json", help="write the figures to this file")
+    ap.add_argument("--no-idle-poll", dest="idle_poll", action="store_false",
+                    help="run the demo without --idle-poll (CPUs may halt when idle; on a virtual "
+                    "machine the sim thread then wakes up late more often)")
     ap.add_argument("demo_args", nargs="*", help="more arguments of hrisim demo (after --)")
     args = ap.parse_args()
     if not (args.seconds > args.warmup > 0 and args.sample > 0):
@@ -167,8 +179,9 @@ def main():
 
     log_path = os.path.join(tempfile.mkdtemp(prefix="hrisim_soak_"), "demo.log")
     log = open(log_path, "w")
+    demo_args = (["--idle-poll"] if args.idle_poll else []) + args.demo_args
     demo = subprocess.Popen([args.hrisim, "demo", "--port", str(port), "--domain",
-                             str(args.domain)] + args.demo_args, stdout=log,
+                             str(args.domain)] + demo_args, stdout=log,
                             stderr=subprocess.STDOUT)
     deadline = time.time() + 60
     while time.time() < deadline:
@@ -186,6 +199,10 @@ def main():
     print(f"soak: hrisim demo pid {demo.pid}, port {port}, domain {args.domain}, renderer "
           f"{renderer!r}; {args.pushers} pushers, {args.viewers} viewers, {args.seconds:.0f} s "
           f"(warm-up {args.warmup:.0f} s); demo log {log_path}", flush=True)
+    with open(log_path) as f:
+        idle_poll_line = next((l.strip() for l in f if l.strip().startswith("idle poll:")),
+                              "idle poll: off")
+    print(f"soak: {idle_poll_line}", flush=True)
 
     stop = threading.Event()
     stats = Stats()
@@ -209,6 +226,7 @@ def main():
         t.start()
 
     start = time.monotonic()
+    cpu_start = proc_cpu_seconds(demo.pid)
     samples = []  # (t, rss kB, threads, fds)
     status_start = get_json(port, "/api/status")
     next_sample = start
@@ -228,6 +246,7 @@ def main():
             next_sample += args.sample
         time.sleep(min(0.2, max(0.0, next_sample - time.monotonic())))
     wall = time.monotonic() - start
+    cpu_used = None if failed_early else proc_cpu_seconds(demo.pid) - cpu_start
     end_status = None if failed_early else get_json(port, "/api/status")
     end_figures = None
     if not failed_early:
@@ -302,6 +321,8 @@ def main():
         "mjpeg_fps": {k: v / wall for k, v in frames.items()},
         "clients": stats.counts,
         "demo_exit": code,
+        "idle_poll": idle_poll_line,
+        "demo_cpu_seconds": cpu_used,
     }
     period = 0.002
     checks = [
@@ -324,6 +345,8 @@ def main():
           f"100k ticks {1e3 * lat['p999']:.3f} ms), max {1e3 * lat['max']:.3f} ms, "
           f"{lat['late_over_period']} of {lat['ticks']} ticks late by more than 2 ms; mode "
           f"{end_status.get('mode')}; pushes {end_status.get('push_counters')}")
+    print(f"  demo CPU time {cpu_used:.0f} s over {wall:.0f} s ({cpu_used / wall:.2f} CPUs; "
+          f"{idle_poll_line})")
     for k, v in sorted(frames.items()):
         print(f"  {k}: {v / wall:.1f} /s")
     ok = True

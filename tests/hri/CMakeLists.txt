@@ -16,3 +16,8 @@ foreach(scenario ideal_tracking ideal_push_kq5 ideal_push_kq0 ideal_long case1 c
            COMMAND hrisim run ${HRISIM_ASSETS_DIR}/scenarios/${scenario}.yaml
                    --out ${CMAKE_BINARY_DIR}/test-outputs/${scenario})
 endforeach()
+
+# Spinning threads and a CPU-share measurement: label timing, one at a time.
+hrisim_add_test(idle_poller_test idle_poller_test.cpp)
+target_link_libraries(idle_poller_test PRIVATE hrisim_hri)
+set_tests_properties(idle_poller_test PROPERTIES LABELS timing RESOURCE_LOCK hrisim_realtime)
