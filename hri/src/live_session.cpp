@@ -28,7 +28,8 @@ void TryRealtimePriority() {
 LiveSession::LiveSession(const Scenario& scenario)
     : session_(std::make_unique<Session>(scenario)),
       scenario_(std::make_shared<const Scenario>(scenario)) {
-  lateness_samples_.reserve(kLatenessWindow);
+  // Both written in full here: the sim thread never touches a fresh page (a page fault) of them.
+  lateness_samples_.assign(kLatenessWindow, 0.0f);
   lateness_histogram_.assign(kHistogramBins, 0);
   PublishSnapshot(0.0);
 }
@@ -101,7 +102,9 @@ LatenessStats LiveSession::lateness() const {
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     stats = stats_;
-    sorted = lateness_samples_;
+    sorted.assign(lateness_samples_.begin(),
+                  lateness_samples_.begin() +
+                      static_cast<long>(std::min<std::uint64_t>(stats_.ticks, kLatenessWindow)));
     histogram = lateness_histogram_;
   }
   if (!sorted.empty()) {
@@ -226,12 +229,8 @@ void LiveSession::Loop(bool realtime) {
       ++lateness_histogram_[bin < static_cast<double>(kHistogramBins - 1)
                                 ? static_cast<std::size_t>(bin)
                                 : kHistogramBins - 1];
-      if (lateness_samples_.size() < kLatenessWindow) {
-        lateness_samples_.push_back(static_cast<float>(late));
-      } else {
-        lateness_samples_[lateness_next_] = static_cast<float>(late);
-        lateness_next_ = (lateness_next_ + 1) % kLatenessWindow;
-      }
+      lateness_samples_[lateness_next_] = static_cast<float>(late);  // the last 100k ticks
+      lateness_next_ = (lateness_next_ + 1) % kLatenessWindow;
     }
     {
       std::lock_guard<std::mutex> lock(session_mutex_);

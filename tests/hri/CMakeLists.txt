@@ -21,3 +21,9 @@ endforeach()
 hrisim_add_test(idle_poller_test idle_poller_test.cpp)
 target_link_libraries(idle_poller_test PRIVATE hrisim_hri)
 set_tests_properties(idle_poller_test PROPERTIES LABELS timing RESOURCE_LOCK hrisim_realtime)
+
+# Not a test: the platform's wake-up lateness floor for a SCHED_FIFO thread (see its header).
+add_executable(wakeup_latency wakeup_latency.cpp)
+target_link_libraries(wakeup_latency PRIVATE hrisim_hri)
+target_compile_options(wakeup_latency PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(wakeup_latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
