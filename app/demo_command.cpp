@@ -1,5 +1,6 @@
 #include "demo_command.h"
 
+#include <malloc.h>
 #include <signal.h>
 
 #include <filesystem>
@@ -60,6 +61,13 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
 }
 
 int RunDemoCommand(const DemoOptions& options) {
+#ifdef __GLIBC__
+  // A fixed mmap threshold (glibc raises it after each free of an mmapped block, up to 32 MiB):
+  // the renderer's and the encoder's large buffers are then mapped and unmapped whole instead of
+  // fragmenting the arenas. A 240 s soak: RSS flat at 117 MiB instead of 145 MiB creeping by
+  // about 0.35 MiB a minute.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
   // Block the stop signals before any thread starts (threads inherit the mask); the main
   // thread takes them with sigwait: no work in a signal handler.
   sigset_t signals;
