@@ -37,6 +37,9 @@ char ThreadState(pid_t tid) {
 TEST(IdlePoller, OneSpinnerPerAllowedCpuPinnedAtSchedIdle) {
   const std::vector<int> cpus = IdlePoller::AllowedCpus();
   ASSERT_FALSE(cpus.empty());
+  // A thread first, so that helper threads a runtime starts with the first one (TSan's) are in
+  // the count before.
+  std::thread([] {}).join();
   const std::size_t before = ThreadsOfThisProcess();
   {
     IdlePoller poller;
