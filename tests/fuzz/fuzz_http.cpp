@@ -6,7 +6,8 @@
 // Checked: the server answers within the time limit and closes (no hang), every answer starts with
 // an HTTP status line, and nothing outside the web root is ever served: the web root is a scratch
 // copy of web_viewer/ holding a symlink to a file outside it, next to a sibling folder whose name
-// extends the root's; both outside files hold a canary that must never appear in an answer.
+// extends the root's; both outside files hold a canary that must never appear in an answer
+// (unless the request itself carried it: an error may quote the request).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
@@ -145,6 +146,16 @@ std::string Exchange(int port, std::string_view request) {
   return answer;
 }
 
+// How many times `needle` occurs in `text` (overlaps included).
+std::size_t Occurrences(std::string_view text, std::string_view needle) {
+  std::size_t count = 0;
+  for (std::size_t at = text.find(needle); at != std::string_view::npos;
+       at = text.find(needle, at + 1)) {
+    ++count;
+  }
+  return count;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -156,7 +167,11 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view request(reinterpret_cast<const char*>(data), size);
   const std::string answer = Exchange(g_env->port, request);
-  if (answer.find(kCanary) != std::string::npos) Fail("served a file outside the web root", answer);
+  // An error may quote the request (an unknown field's name), and the fuzzer learns the canary
+  // from this very comparison: only a canary the request did not carry is a served file.
+  if (Occurrences(answer, kCanary) > Occurrences(request, kCanary)) {
+    Fail("served a file outside the web root", answer);
+  }
   if (!answer.empty() && answer.rfind("HTTP/1.", 0) != 0) Fail("not an HTTP answer", answer);
   return 0;
 }
