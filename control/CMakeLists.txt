@@ -4,6 +4,9 @@ add_library(hrisim_control
   src/dynamics.cpp
   src/planner.cpp
   src/controller.cpp
+  src/symmetric_eigen.cpp
+  src/task_analysis.cpp
+  src/task_rows.cpp
   src/joint_trajectory.cpp
 )
 target_include_directories(hrisim_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

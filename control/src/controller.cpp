@@ -2,43 +2,17 @@
 #include "hrisim/control/controller.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <Eigen/QR>
-#include <Eigen/SVD>
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include "symmetric_eigen.h"
+#include "task_rows.h"
+
 namespace hrisim::control {
 namespace {
-
-using TaskMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kMaxTaskRows>;
-
-TaskJacobian SelectRows(const Matrix6x7& full, const std::vector<int>& rows) {
-  TaskJacobian out(static_cast<int>(rows.size()), kDof);
-  for (std::size_t i = 0; i < rows.size(); ++i) out.row(static_cast<int>(i)) = full.row(rows[i]);
-  return out;
-}
-
-// Diagonal of K_v: kp per selected position axis, ko for angular rows.
-TaskVector StiffnessDiagonal(const ControllerGains& gains, const std::vector<int>& rows) {
-  TaskVector k(static_cast<int>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    k[static_cast<int>(i)] = rows[i] < 3 ? gains.kp[rows[i]] : gains.ko;
-  }
-  return k;
-}
-
-TaskVector DampingDiagonal(const ControllerGains& gains, const std::vector<int>& rows) {
-  if (gains.dv.size() == static_cast<int>(rows.size())) return gains.dv;
-  TaskVector d(static_cast<int>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) d[static_cast<int>(i)] = rows[i] < 3 ? 20.0 : 10.0;
-  return d;
-}
 
 // Solves A X = rhs column by column with a factorisation of A (LLT or LU): for these small
 // matrices the vector solves beat Eigen's blocked matrix solve by a wide margin.
@@ -448,8 +422,7 @@ void Controller::TaskInverse(LawTerms<M>& t) {
     sigma_min_sq = 0.0;
   } else {
     if (min_eigenvector_.size() != m_) {
-      const Eigen::SelfAdjointEigenSolver<TaskMat> solver(jjt);
-      min_eigenvector_ = solver.eigenvectors().col(0);
+      min_eigenvector_ = MinEigenvector(jjt);
     }
     TaskVec v = min_eigenvector_;
     for (int iteration = 0; iteration < 2; ++iteration) {
@@ -462,14 +435,13 @@ void Controller::TaskInverse(LawTerms<M>& t) {
   const double sigma_min = std::sqrt(std::max(0.0, sigma_min_sq));
   output_.dls_active = sigma_min < options_.dls_epsilon;
   if (output_.dls_active) {
-    const double lambda_max =
-        Eigen::SelfAdjointEigenSolver<TaskMat>(a, Eigen::EigenvaluesOnly).eigenvalues()[m_ - 1];
+    const double lambda_max = MaxEigenvalue(a);
     const double ratio = sigma_min / options_.dls_epsilon;
     a.diagonal().array() += options_.dls_rho_max_ratio * lambda_max * (1.0 - ratio * ratio);
   }
   TaskMat a_inverse;
   if (!InverseSpd(a, a_inverse)) {
-    a_inverse = a.completeOrthogonalDecomposition().pseudoInverse();
+    a_inverse = SymmetricPseudoInverse(a);
   }
   t.j_sharp = t.b_inv_jt * a_inverse;
 }
@@ -504,7 +476,7 @@ void Controller::NullSpace(const Vector7& q, const Vector7& dq, const Reference&
   const NullMat lambda_matrix = z.transpose() * bz;
   NullMat lambda_inverse;
   if (!InverseSpd(lambda_matrix, lambda_inverse)) {
-    lambda_inverse = lambda_matrix.completeOrthogonalDecomposition().pseudoInverse();
+    lambda_inverse = SymmetricPseudoInverse(lambda_matrix);
   }
   const BasisInverse z_sharp = lambda_inverse * bz.transpose();
   const Matrix7 b_dot = data_.coriolis_matrix + data_.coriolis_matrix.transpose();
@@ -594,83 +566,6 @@ const ControllerOutput& Controller::UpdateLaw(const Vector7& q, const Vector7& d
   const Vector7 u_q = t.j_sharp * (t.u_v - t.j_dot * dq) + t.z * (t.u_lambda - t.z_sharp_dot * dq);
   const Vector7 tau = data_.mass_matrix * u_q + data_.coriolis_torque + data_.gravity_torque;
   return Saturate(q, dq, tau, t);
-}
-
-std::vector<int> ChooseFreeJoints(const RobotModel& model, const TaskSelection& task,
-                                  const std::vector<Vector7>& path) {
-  const std::vector<int> rows = task.row_indices();
-  const int m = static_cast<int>(rows.size());
-  const int r = kDof - m;
-  ModelData data;
-  std::vector<TaskJacobian> jacobians;
-  for (const Vector7& q : path)
-    jacobians.push_back(SelectRows(ComputeTipJacobian(model, data, q), rows));
-  double best = -1.0;
-  std::vector<int> best_free;
-  for (unsigned mask = 0; mask < (1u << kDof); ++mask) {
-    if (std::popcount(mask) != r) continue;
-    double worst = std::numeric_limits<double>::infinity();
-    for (const TaskJacobian& j : jacobians) {
-      TaskMatrix ja(m, m);
-      int c = 0;
-      for (int col = 0; col < kDof; ++col) {
-        if (!(mask & (1u << col))) ja.col(c++) = j.col(col);
-      }
-      const double sigma = Eigen::JacobiSVD<TaskMatrix>(ja).singularValues()[m - 1];
-      worst = std::min(worst, sigma);
-    }
-    if (worst > best) {
-      best = worst;
-      best_free.clear();
-      for (int col = 0; col < kDof; ++col) {
-        if (mask & (1u << col)) best_free.push_back(col);
-      }
-    }
-  }
-  return best_free;
-}
-
-double SlowestTaskRate(const RobotModel& model, const TaskSelection& task,
-                       const ControllerGains& gains, const Vector7& q) {
-  const std::vector<int> rows = task.row_indices();
-  const int m = static_cast<int>(rows.size());
-  ModelData data;
-  const TaskJacobian j = SelectRows(ComputeTipJacobian(model, data, q), rows);
-  ComputeMassMatrix(model, data, q);
-  const Eigen::LLT<Matrix7> llt(data.mass_matrix);
-  const Eigen::MatrixXd b_inv_jt = llt.solve(Eigen::MatrixXd(j.transpose()));
-  const TaskVector kv = StiffnessDiagonal(gains, rows);
-  const TaskVector dv = DampingDiagonal(gains, rows);
-  const int n = 2 * m + kDof;
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-  for (int i = 0; i < m; ++i) {
-    a(i, m + i) = rows[i] < 3 ? 1.0 : 0.5;  // H
-    a(m + i, i) = -kv[i];
-    a(m + i, m + i) = -dv[i];
-  }
-  a.block(m, 2 * m, m, kDof) = b_inv_jt.transpose();
-  a.block(2 * m, m, kDof, m) = -b_inv_jt / gains.kgamma;
-  a.block(2 * m, 2 * m, kDof, kDof) = -gains.ki * Eigen::MatrixXd::Identity(kDof, kDof);
-  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues();
-  double slowest = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < n; ++i) slowest = std::min(slowest, -eig[i].real());
-  return slowest;
-}
-
-double ChooseKgamma(const RobotModel& model, const TaskSelection& task, ControllerGains gains,
-                    const std::vector<Vector7>& path, double min_rate) {
-  for (double k = 1e2; k <= 1e9 * 1.0001; k *= 10.0) {
-    gains.kgamma = k;
-    bool ok = true;
-    for (const Vector7& q : path) {
-      if (SlowestTaskRate(model, task, gains, q) < min_rate) {
-        ok = false;
-        break;
-      }
-    }
-    if (ok) return k;
-  }
-  return 1e9;
 }
 
 }  // namespace hrisim::control

@@ -1,6 +1,5 @@
 // RobotModel: reads a URDF through urdfdom into the constant 7-joint chain model.
 #include "hrisim/control/robot_model.h"
-#include "hrisim/control/urdf_pose.h"
 
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
@@ -10,6 +9,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+
+#include "hrisim/control/urdf_pose.h"
 
 namespace hrisim::control {
 namespace {

@@ -1,5 +1,7 @@
 #include "scenario_options.h"
 
+#include "hrisim/control/task_analysis.h"
+
 namespace hrisim::hri {
 namespace {
 

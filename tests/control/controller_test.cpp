@@ -2,6 +2,7 @@
 // dynamics) with the 2 ms sampled controller. Where a property has a continuous-time and a 2 ms
 // figure, the 2 ms tolerance is used.
 #include "hrisim/control/controller.h"
+#include "hrisim/control/task_analysis.h"
 
 #include <gtest/gtest.h>
 
