@@ -11,9 +11,9 @@
 #include <string>
 
 #include "arguments.h"
-#include "hrisim/hri/idle_poller.h"
-#include "hrisim/hri/live_session.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/realtime/idle_poller.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
 
 namespace hrisim::app {
@@ -159,7 +159,8 @@ int RunDemoCommand(const DemoOptions& options) {
   idle_poller.reset();
   const std::shared_ptr<const hri::Snapshot> last = session->Latest();
   const hri::LatenessStats lateness = session->lateness();
-  services.clear();
+  // In reverse order of creation: the viewer stops before the renderer whose frames it reads.
+  while (!services.empty()) services.pop_back();
   const net::BridgeStats stats = bridge->stats();
   bridge.reset();
   std::cout << "hrisim demo: stopped by " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM")

@@ -7,7 +7,7 @@
 
 #include "arguments.h"
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 namespace hrisim::app {
 namespace {

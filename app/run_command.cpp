@@ -10,10 +10,10 @@
 #include <numbers>
 
 #include "arguments.h"
-#include "hrisim/hri/figures.h"
-#include "hrisim/hri/recorder.h"
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/session.h"
+#include "hrisim/hri/reports/figures.h"
+#include "hrisim/hri/reports/recorder.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::app {
 namespace {

@@ -5,6 +5,8 @@
 # not a long sweep (label `long`: the touch tests).
 # -O1 without full debug info and without the benchmarks keeps the build short on 2 cores.
 # Any sanitizer report (leaks included) fails the test that made it.
+# HRISIM_SANITIZER_TESTS=REGEX (CI) builds and runs only the ctest entries it matches, and not the
+# `hrisim` command unless one of them needs it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitizer_env.sh
@@ -34,12 +36,19 @@ all_targets=$(cmake --build build-asan --target help |
 # run_case1..3 entries run the same cases through `hrisim run` (a third of its time), so it is left
 # to the Release run.
 skip='^case_studies_test$'
-targets=$(ctest --test-dir build-asan -N -LE "timing|long" -E "$skip" |
+select=(-E "$skip")
+[ -n "${HRISIM_SANITIZER_TESTS:-}" ] && select+=(-R "$HRISIM_SANITIZER_TESTS")
+targets=$(ctest --test-dir build-asan -N -LE "timing|long" "${select[@]}" |
   sed -n 's/^ *Test *#[0-9]*: *\([A-Za-z0-9_]*\)$/\1/p' | sed 's/_seeds$//' | sort -u |
   grep -Fx -f <(printf '%s\n' "$all_targets"))
+# The run_<scenario>, command and fault entries run the hrisim command.
+if ctest --test-dir build-asan -N -LE "timing|long" "${select[@]}" |
+  grep -qE 'Test *#[0-9]+: *(run_|.*_command_test|.*_fault_test|disk_full_test)'; then
+  targets="hrisim $targets"
+fi
 # shellcheck disable=SC2086
-cmake --build build-asan -j"$jobs" --target hrisim $targets
+cmake --build build-asan -j"$jobs" --target $targets
 # HRISIM_SANITIZER_BUILD_ONLY=1 (.ci/run, beside the Release tests): the build only.
 if [ "${HRISIM_SANITIZER_BUILD_ONLY:-0}" = 1 ]; then exit 0; fi
 # None of these measures time, so they may share the two cores.
-ctest --test-dir build-asan --output-on-failure -j2 -LE "timing|long" -E "$skip"
+ctest --test-dir build-asan --output-on-failure -j2 -LE "timing|long" "${select[@]}"

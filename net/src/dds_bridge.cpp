@@ -16,7 +16,7 @@
 
 #include "dds_common.h"
 #include "dds_samples.h"
-#include "hrisim/hri/realtime.h"
+#include "hrisim/hri/realtime/realtime.h"
 #include "hrisim/net/dds_client.h"
 
 namespace hrisim::net {

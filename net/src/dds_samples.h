@@ -7,8 +7,8 @@
 
 #include "Geometry.h"
 #include "HrisimMsgs.h"
-#include "hrisim/hri/push.h"
-#include "hrisim/hri/snapshot.h"
+#include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/simulation/snapshot.h"
 
 namespace hrisim::net::detail {
 

@@ -1,54 +1,40 @@
-// The headless renderer: EGL context, framebuffer with an ID attachment, meshes, drawing, JPEG,
-// picking. See renderer.h.
+// The scene drawing of the headless renderer: shaders, the framebuffer with its ID attachment,
+// the robot's and the scene's meshes on the GPU, push arrows and the tool trace; the EGL context,
+// mesh geometry, projection, picking and JPEG encoding are in their own units. See renderer.h.
 #include "hrisim/render/renderer.h"
-
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-#include <turbojpeg.h>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <array>
-#include <assimp/Importer.hpp>
-#include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <deque>
-#include <filesystem>
 #include <map>
-#include <numbers>
-#include <unordered_map>
 
-#include "gl_loader.h"
-#include "hrisim/control/urdf_pose.h"
-#include "hrisim/hri/scenario.h"
+#include "egl_context.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "jpeg_encoder.h"
+#include "mesh_geometry.h"
+#include "picking.h"
+#include "projection.h"
+#include "robot_visuals.h"
 
 namespace hrisim::render {
 namespace {
 
-using detail::EglApi;
 using detail::GlApi;
-
-// Values of the ID attachment.
-constexpr unsigned kIdBackground = 0;
-constexpr unsigned kIdOverlay = 1;  // arrows, trace: not pickable
-constexpr unsigned kIdBase = 2;
-constexpr unsigned kIdLink0 = 3;   // link index i has kIdLink0 + i
-constexpr unsigned kIdTable = 10;  // table and obstacles (kIdTable + 1 + k)
+using detail::kIdBackground;
+using detail::kIdBase;
+using detail::kIdLink0;
+using detail::kIdOverlay;
+using detail::kIdTable;
+using detail::Vertex;
 
 const Eigen::Vector3f kBackground(0.80f, 0.84f, 0.89f);
 const Eigen::Vector3f kTableColour(0.70f, 0.58f, 0.44f);
 const Eigen::Vector3f kObstacleColour(0.25f, 0.62f, 0.55f);
 const Eigen::Vector3f kArrowColour(0.90f, 0.08f, 0.08f);
 const Eigen::Vector3f kTraceColour(0.75f, 0.10f, 0.65f);
-
-struct Vertex {
-  float position[3];
-  float normal[3];
-};
 
 struct GpuMesh {
   GLuint vao = 0;
@@ -72,216 +58,6 @@ struct Item {
   Eigen::Vector3f colour;
   unsigned id = kIdTable;
 };
-
-
-void Push(std::vector<Vertex>& out, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
-  out.push_back(
-      {{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())},
-       {static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z())}});
-}
-
-// Unit cube centred at the origin (edges 1), flat normals.
-std::vector<Vertex> MakeBox() {
-  std::vector<Vertex> v;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int sign = -1; sign <= 1; sign += 2) {
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      n[axis] = sign;
-      const Eigen::Vector3d u = Eigen::Vector3d::Unit((axis + 1) % 3) * 0.5;
-      const Eigen::Vector3d w = Eigen::Vector3d::Unit((axis + 2) % 3) * 0.5;
-      const Eigen::Vector3d c = n * 0.5;
-      const Eigen::Vector3d q[4] = {c - u - w, c + u - w, c + u + w, c - u + w};
-      for (int i : {0, 1, 2, 0, 2, 3}) Push(v, q[i], n);
-    }
-  }
-  return v;
-}
-
-// Cylinder of radius 1 along z from z0 to z1, smooth sides, flat caps.
-std::vector<Vertex> MakeCylinder(int segments, double z0, double z1) {
-  std::vector<Vertex> v;
-  for (int i = 0; i < segments; ++i) {
-    const double a0 = 2 * std::numbers::pi * i / segments, a1 = 2 * std::numbers::pi * (i + 1) / segments;
-    const Eigen::Vector3d r0(std::cos(a0), std::sin(a0), 0), r1(std::cos(a1), std::sin(a1), 0);
-    const Eigen::Vector3d b0 = r0 + Eigen::Vector3d(0, 0, z0), b1 = r1 + Eigen::Vector3d(0, 0, z0);
-    const Eigen::Vector3d t0 = r0 + Eigen::Vector3d(0, 0, z1), t1 = r1 + Eigen::Vector3d(0, 0, z1);
-    Push(v, b0, r0), Push(v, b1, r1), Push(v, t1, r1);
-    Push(v, b0, r0), Push(v, t1, r1), Push(v, t0, r0);
-    Push(v, Eigen::Vector3d(0, 0, z0), -Eigen::Vector3d::UnitZ()),
-        Push(v, b1, -Eigen::Vector3d::UnitZ()), Push(v, b0, -Eigen::Vector3d::UnitZ());
-    Push(v, Eigen::Vector3d(0, 0, z1), Eigen::Vector3d::UnitZ()),
-        Push(v, t0, Eigen::Vector3d::UnitZ()), Push(v, t1, Eigen::Vector3d::UnitZ());
-  }
-  return v;
-}
-
-// Cone of base radius 1 at z = 0, apex at z = 1, with its base disk.
-std::vector<Vertex> MakeCone(int segments) {
-  std::vector<Vertex> v;
-  const Eigen::Vector3d apex(0, 0, 1);
-  for (int i = 0; i < segments; ++i) {
-    const double a0 = 2 * std::numbers::pi * i / segments, a1 = 2 * std::numbers::pi * (i + 1) / segments;
-    const Eigen::Vector3d r0(std::cos(a0), std::sin(a0), 0), r1(std::cos(a1), std::sin(a1), 0);
-    const Eigen::Vector3d n0 = (r0 + Eigen::Vector3d(0, 0, 1)).normalized();
-    const Eigen::Vector3d n1 = (r1 + Eigen::Vector3d(0, 0, 1)).normalized();
-    Push(v, r0, n0), Push(v, r1, n1), Push(v, apex, (n0 + n1).normalized());
-    Push(v, Eigen::Vector3d::Zero(), -Eigen::Vector3d::UnitZ()),
-        Push(v, r1, -Eigen::Vector3d::UnitZ()), Push(v, r0, -Eigen::Vector3d::UnitZ());
-  }
-  return v;
-}
-
-// Sphere of radius 1, smooth.
-std::vector<Vertex> MakeSphere(int rings, int segments) {
-  std::vector<Vertex> v;
-  auto point = [&](int r, int s) {
-    const double polar = std::numbers::pi * r / rings, a = 2 * std::numbers::pi * s / segments;
-    return Eigen::Vector3d(std::sin(polar) * std::cos(a), std::sin(polar) * std::sin(a),
-                           std::cos(polar));
-  };
-  for (int r = 0; r < rings; ++r) {
-    for (int s = 0; s < segments; ++s) {
-      const Eigen::Vector3d p00 = point(r, s), p10 = point(r + 1, s), p11 = point(r + 1, s + 1),
-                            p01 = point(r, s + 1);
-      if (r > 0) Push(v, p00, p00), Push(v, p10, p10), Push(v, p01, p01);
-      if (r < rings - 1) Push(v, p10, p10), Push(v, p11, p11), Push(v, p01, p01);
-    }
-  }
-  return v;
-}
-
-// Normals for a triangle soup: each corner averages the (area-weighted) normals of the faces
-// meeting at its position within 40 degrees of its own face, so cylinders get smooth sides and
-// sharp cap edges.
-void ComputeCreaseNormals(std::vector<Vertex>& v) {
-  const size_t faces = v.size() / 3;
-  std::vector<Eigen::Vector3d> face_normal(faces);
-  auto pos = [&](size_t i) {
-    return Eigen::Vector3d(v[i].position[0], v[i].position[1], v[i].position[2]);
-  };
-  for (size_t f = 0; f < faces; ++f) {
-    face_normal[f] = (pos(3 * f + 1) - pos(3 * f)).cross(pos(3 * f + 2) - pos(3 * f));
-  }
-  auto key = [&](size_t i) {
-    const Eigen::Vector3d p = pos(i) * 1e5;
-    return std::array<long long, 3>{std::llround(p.x()), std::llround(p.y()), std::llround(p.z())};
-  };
-  std::map<std::array<long long, 3>, std::vector<size_t>> corners;
-  for (size_t i = 0; i < v.size(); ++i) corners[key(i)].push_back(i / 3);
-  const double cos_limit = std::cos(40.0 * std::numbers::pi / 180.0);
-  for (size_t i = 0; i < v.size(); ++i) {
-    const Eigen::Vector3d own = face_normal[i / 3].normalized();
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (size_t f : corners[key(i)]) {
-      const double area2 = face_normal[f].norm();
-      if (area2 <= 0) continue;
-      if (own.dot(face_normal[f] / area2) >= cos_limit) sum += face_normal[f];
-    }
-    const Eigen::Vector3d n = sum.norm() > 0 ? sum.normalized() : own;
-    for (int k = 0; k < 3; ++k) v[i].normal[k] = std::isfinite(n[k]) ? static_cast<float>(n[k]) : 0;
-  }
-}
-
-// A mesh file (OBJ, STL, ...) as a triangle soup, scaled, with crease normals.
-bool LoadMeshFile(const std::string& path, const Eigen::Vector3d& scale, std::vector<Vertex>& out,
-                  std::string* error) {
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_SortByPType);
-  if (scene == nullptr) {
-    *error = "cannot read mesh " + path + ": " + importer.GetErrorString();
-    return false;
-  }
-  out.clear();
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k) {
-        const aiVector3D& p = mesh->mVertices[face.mIndices[k]];
-        Push(out, Eigen::Vector3d(p.x * scale.x(), p.y * scale.y(), p.z * scale.z()),
-             Eigen::Vector3d::Zero());
-      }
-    }
-  }
-  if (out.empty()) {
-    *error = "mesh " + path + " has no triangles";
-    return false;
-  }
-  ComputeCreaseNormals(out);
-  return true;
-}
-
-using control::ToIsometry;
-
-// A URDF mesh filename as a path: package:// and file:// prefixes dropped, relative paths against
-// the URDF's folder (package://pkg/rest tries rest there, then the parent folders).
-std::string ResolveMeshPath(const std::string& filename, const std::filesystem::path& urdf_dir) {
-  namespace fs = std::filesystem;
-  std::string name = filename;
-  if (name.rfind("file://", 0) == 0) name = name.substr(7);
-  if (name.rfind("package://", 0) == 0) {
-    std::string rest = name.substr(10);
-    const size_t slash = rest.find('/');
-    rest = slash == std::string::npos ? rest : rest.substr(slash + 1);
-    for (fs::path dir = urdf_dir; !dir.empty(); dir = dir.parent_path()) {
-      if (fs::exists(dir / rest)) return (dir / rest).string();
-      if (dir == dir.parent_path()) break;
-    }
-    return (urdf_dir / rest).string();
-  }
-  const fs::path p(name);
-  return p.is_absolute() ? name : (urdf_dir / p).string();
-}
-
-Eigen::Matrix4d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                       const Eigen::Vector3d& up_hint) {
-  const Eigen::Vector3d f = (target - eye).normalized();
-  Eigen::Vector3d s = f.cross(up_hint);
-  if (s.norm() < 1e-9) s = f.cross(Eigen::Vector3d::UnitY());
-  s.normalize();
-  const Eigen::Vector3d u = s.cross(f);
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.block<1, 3>(0, 0) = s.transpose();
-  m.block<1, 3>(1, 0) = u.transpose();
-  m.block<1, 3>(2, 0) = -f.transpose();
-  m(0, 3) = -s.dot(eye);
-  m(1, 3) = -u.dot(eye);
-  m(2, 3) = f.dot(eye);
-  return m;
-}
-
-Eigen::Matrix4d Perspective(double fov_y_rad, double aspect, double near, double far) {
-  const double t = 1.0 / std::tan(fov_y_rad / 2);
-  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
-  m(0, 0) = t / aspect;
-  m(1, 1) = t;
-  m(2, 2) = (far + near) / (near - far);
-  m(2, 3) = 2 * far * near / (near - far);
-  m(3, 2) = -1;
-  return m;
-}
-
-Eigen::Matrix4d ViewProjection(const Camera& camera, int width, int height) {
-  const double fov = std::clamp(camera.fov_y_deg, 1.0, 170.0) * std::numbers::pi / 180.0;
-  const double distance = std::max(camera.distance, 1e-3);
-  const double near = std::clamp(distance * 0.01, 0.005, 0.05);
-  const double far = distance + 30.0;
-  return Perspective(fov, static_cast<double>(width) / height, near, far) *
-         LookAt(camera.Eye(), camera.target, Eigen::Vector3d::UnitZ());
-}
-
-bool HasToken(const char* list, const char* token) {
-  if (list == nullptr) return false;
-  const size_t n = std::strlen(token);
-  for (const char* p = list; (p = std::strstr(p, token)) != nullptr; p += n) {
-    const bool starts = p == list || p[-1] == ' ';
-    const bool ends = p[n] == '\0' || p[n] == ' ';
-    if (starts && ends) return true;
-  }
-  return false;
-}
 
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
@@ -328,20 +104,10 @@ void main() {
 
 }  // namespace
 
-Eigen::Vector3d Camera::Eye() const {
-  const double el = std::clamp(elevation, -1.55, 1.55);
-  return target + std::max(distance, 1e-3) * Eigen::Vector3d(std::cos(el) * std::cos(azimuth),
-                                                             std::cos(el) * std::sin(azimuth),
-                                                             std::sin(el));
-}
-
 struct Renderer::Impl {
   RenderOptions options;
-  const EglApi* egl = nullptr;
+  std::unique_ptr<detail::EglContext> context;  // destroyed after the GL objects below
   GlApi gl;
-  EGLDisplay display = EGL_NO_DISPLAY;
-  EGLContext context = EGL_NO_CONTEXT;
-  std::string description;
 
   GLuint fbo = 0;
   GLuint colour_rb = 0, id_rb = 0, depth_rb = 0;
@@ -372,11 +138,11 @@ struct Renderer::Impl {
   std::uint64_t sequence = 0;
   int triangles = 0;
 
-  tjhandle jpeg = nullptr;
+  std::unique_ptr<detail::JpegEncoder> jpeg;
   std::vector<unsigned char> rgb;
 
   ~Impl() {
-    if (context != EGL_NO_CONTEXT) {
+    if (context) {
       MakeCurrent();
       for (GpuMesh& m : meshes) Delete(m);
       Delete(trace_mesh);
@@ -385,11 +151,7 @@ struct Renderer::Impl {
       for (GLuint rb : {colour_rb, id_rb, depth_rb}) {
         if (rb != 0) gl.DeleteRenderbuffers(1, &rb);
       }
-      egl->MakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-      egl->DestroyContext(display, context);
-      // No eglTerminate: the display is shared by every renderer of the process.
     }
-    if (jpeg != nullptr) tjDestroy(jpeg);
   }
 
   void Delete(GpuMesh& m) {
@@ -398,116 +160,12 @@ struct Renderer::Impl {
     m = GpuMesh{};
   }
 
-  void MakeCurrent() const {
-    if (egl->GetCurrentContext() != context) {
-      egl->MakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context);
-    }
-  }
+  void MakeCurrent() const { context->MakeCurrent(); }
 
   bool CreateContext(std::string* error) {
-    egl = detail::LoadEgl(error);
-    if (egl == nullptr) return false;
-    // llvmpipe reads this when the screen is created: one thread is faster for small scenes on
-    // 2 cores and competes less with the physics thread.
-    setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
-
-    const char* client = egl->QueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-    if (egl->GetPlatformDisplayEXT == nullptr || !HasToken(client, "EGL_EXT_platform_base")) {
-      *error = "EGL offers no platforms (client extensions: \"" +
-               std::string(client != nullptr ? client : "") +
-               "\"): no EGL vendor library? install libegl-mesa0";
-      return false;
-    }
-    std::string reasons;
-    bool driver_hint = false;
-    auto try_display = [&](EGLenum platform, void* native, const char* label) {
-      EGLDisplay d = egl->GetPlatformDisplayEXT(platform, native, nullptr);
-      if (d == EGL_NO_DISPLAY) {
-        reasons +=
-            std::string(label) + ": no display (" + detail::EglErrorName(egl->GetError()) + "); ";
-        return false;
-      }
-      EGLint major = 0, minor = 0;
-      if (egl->Initialize(d, &major, &minor) != EGL_TRUE) {
-        const EGLint code = egl->GetError();
-        reasons +=
-            std::string(label) + ": eglInitialize failed (" + detail::EglErrorName(code) + "); ";
-        driver_hint = driver_hint || code == EGL_NOT_INITIALIZED || code == EGL_BAD_DISPLAY;
-        return false;
-      }
-      display = d;
-      return true;
-    };
-    bool ok = false;
-    if (HasToken(client, "EGL_MESA_platform_surfaceless")) {
-      ok = try_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, "surfaceless");
-    } else {
-      reasons += "surfaceless: not offered; ";
-    }
-    if (!ok && egl->QueryDevicesEXT != nullptr && HasToken(client, "EGL_EXT_platform_device")) {
-      EGLDeviceEXT devices[16];
-      EGLint count = 0;
-      if (egl->QueryDevicesEXT(16, devices, &count) == EGL_TRUE) {
-        for (EGLint i = 0; i < count && !ok; ++i) {
-          ok = try_display(EGL_PLATFORM_DEVICE_EXT, devices[i], "device");
-        }
-      }
-      if (count == 0) reasons += "device: no EGL device; ";
-    } else if (!ok) {
-      reasons += "device: not offered; ";
-    }
-    if (!ok) {
-      *error = "no usable EGL display: " + reasons;
-      if (driver_hint) {
-        *error += "is the llvmpipe driver (libgl1-mesa-dri) or a GPU's EGL driver installed?";
-      }
-      return false;
-    }
-
-    if (egl->BindAPI(EGL_OPENGL_API) != EGL_TRUE) {
-      *error = "eglBindAPI(EGL_OPENGL_API) failed: " + detail::EglErrorName(egl->GetError());
-      return false;
-    }
-    const char* display_ext = egl->QueryString(display, EGL_EXTENSIONS);
-    if (!HasToken(display_ext, "EGL_KHR_surfaceless_context")) {
-      *error = "EGL display lacks EGL_KHR_surfaceless_context";
-      return false;
-    }
-    EGLConfig config = EGL_NO_CONFIG_KHR;
-    const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE, 0,
-                                     EGL_NONE};
-    EGLint configs = 0;
-    if ((egl->ChooseConfig(display, config_attribs, &config, 1, &configs) != EGL_TRUE ||
-         configs == 0)) {
-      if (!HasToken(display_ext, "EGL_KHR_no_config_context")) {
-        *error = "no EGL config with desktop OpenGL";
-        return false;
-      }
-      config = EGL_NO_CONFIG_KHR;
-    }
-    const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
-                                      3,
-                                      EGL_CONTEXT_MINOR_VERSION,
-                                      3,
-                                      EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                      EGL_NONE};
-    context = egl->CreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
-    if (context == EGL_NO_CONTEXT) {
-      *error =
-          "eglCreateContext (OpenGL 3.3 core) failed: " + detail::EglErrorName(egl->GetError());
-      return false;
-    }
-    if (egl->MakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context) != EGL_TRUE) {
-      *error = "eglMakeCurrent (surfaceless) failed: " + detail::EglErrorName(egl->GetError());
-      return false;
-    }
-    if (!detail::LoadGl(*egl, gl, error)) return false;
-    auto str = [&](GLenum name) {
-      const GLubyte* s = gl.GetString(name);
-      return s != nullptr ? std::string(reinterpret_cast<const char*>(s)) : std::string("?");
-    };
-    description = str(GL_RENDERER) + ", OpenGL " + str(GL_VERSION);
+    context = detail::EglContext::Create(error);
+    if (!context) return false;
+    gl = context->gl();
     return true;
   }
 
@@ -608,84 +266,41 @@ struct Renderer::Impl {
   bool LoadRobot(std::string* error) {
     const std::string path = options.urdf_path.empty() ? hri::ResolveAssetPath("lwr4/lwr4.urdf")
                                                        : hri::ResolveAssetPath(options.urdf_path);
-    urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
-    if (!model) {
-      *error = "cannot parse URDF " + path;
-      return false;
-    }
-    const std::filesystem::path urdf_dir = std::filesystem::path(path).parent_path();
+    std::vector<detail::RobotVisual> visuals;
+    if (!detail::LoadRobotVisuals(path, visuals, error)) return false;
     std::map<std::string, int> file_meshes;
-    for (const auto& [name, link] : model->links_) {
-      std::vector<urdf::VisualSharedPtr> visuals = link->visual_array;
-      if (visuals.empty() && link->visual) visuals.push_back(link->visual);
-      if (visuals.empty()) continue;
-      // Walk up through fixed joints to the moving link (or the root) that carries this one.
-      Eigen::Isometry3d to_carrier = Eigen::Isometry3d::Identity();
-      urdf::LinkConstSharedPtr carrier = link;
-      while (carrier->parent_joint && carrier->parent_joint->type == urdf::Joint::FIXED) {
-        to_carrier =
-            ToIsometry(carrier->parent_joint->parent_to_joint_origin_transform) * to_carrier;
-        carrier = model->getLink(carrier->parent_joint->parent_link_name);
-      }
-      int index = -1;  // moving joints between the root and the carrier, minus one
-      for (urdf::LinkConstSharedPtr l = carrier; l->parent_joint;
-           l = model->getLink(l->parent_joint->parent_link_name)) {
-        if (l->parent_joint->type != urdf::Joint::FIXED) ++index;
-      }
-      if (index >= control::kDof) continue;
-      for (const urdf::VisualSharedPtr& visual : visuals) {
-        if (!visual || !visual->geometry) continue;
-        Part part;
-        part.link = index;
-        part.link_to_visual = to_carrier * ToIsometry(visual->origin);
-        urdf::MaterialSharedPtr material = visual->material;
-        if (!material && !visual->material_name.empty()) {
-          material = model->getMaterial(visual->material_name);
+    for (const detail::RobotVisual& visual : visuals) {
+      Part part;
+      part.link = visual.link;
+      part.link_to_visual = visual.link_to_visual;
+      part.colour = visual.colour;
+      part.scale = visual.size;
+      switch (visual.shape) {
+        case detail::VisualShape::kMesh: {
+          const std::string key = visual.mesh_file + "|" + std::to_string(visual.size.x()) + "," +
+                                  std::to_string(visual.size.y()) + "," +
+                                  std::to_string(visual.size.z());
+          auto it = file_meshes.find(key);
+          if (it == file_meshes.end()) {
+            std::vector<Vertex> vertices;
+            if (!detail::LoadMeshFile(visual.mesh_file, visual.size, vertices, error)) return false;
+            it = file_meshes.emplace(key, Upload(vertices)).first;
+          }
+          part.mesh = it->second;
+          part.scale = Eigen::Vector3d::Ones();  // scaled in the vertices
+          break;
         }
-        if (material) {
-          part.colour = Eigen::Vector3f(material->color.r, material->color.g, material->color.b);
-        }
-        switch (visual->geometry->type) {
-          case urdf::Geometry::MESH: {
-            const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
-            const std::string file = ResolveMeshPath(mesh.filename, urdf_dir);
-            const Eigen::Vector3d scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
-            const std::string key = file + "|" + std::to_string(scale.x()) + "," +
-                                    std::to_string(scale.y()) + "," + std::to_string(scale.z());
-            auto it = file_meshes.find(key);
-            if (it == file_meshes.end()) {
-              std::vector<Vertex> vertices;
-              if (!LoadMeshFile(file, scale, vertices, error)) return false;
-              it = file_meshes.emplace(key, Upload(vertices)).first;
-            }
-            part.mesh = it->second;
-            break;
-          }
-          case urdf::Geometry::BOX: {
-            const auto& b = static_cast<const urdf::Box&>(*visual->geometry);
-            part.mesh = box;
-            part.scale = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
-            break;
-          }
-          case urdf::Geometry::CYLINDER: {
-            const auto& c = static_cast<const urdf::Cylinder&>(*visual->geometry);
-            part.mesh = cylinder;
-            part.scale = Eigen::Vector3d(c.radius, c.radius, c.length);
-            break;
-          }
-          case urdf::Geometry::SPHERE: {
-            const auto& s = static_cast<const urdf::Sphere&>(*visual->geometry);
-            part.mesh = sphere;
-            part.scale = Eigen::Vector3d::Constant(s.radius);
-            break;
-          }
-        }
-        parts.push_back(part);
+        case detail::VisualShape::kBox:
+          part.mesh = box;
+          break;
+        case detail::VisualShape::kCylinder:
+          part.mesh = cylinder;
+          break;
+        case detail::VisualShape::kSphere:
+          part.mesh = sphere;
+          break;
       }
-    }
-    if (parts.empty()) {
-      *error = "URDF " + path + " has no visuals";
-      return false;
+      parts.push_back(part);
     }
     return true;
   }
@@ -701,7 +316,9 @@ struct Renderer::Impl {
       a.scale(scale);
       return a.matrix();
     };
-    if (s.table) items.push_back({box, affine(physics::TableCentre(), physics::TableSize()), kTableColour, kIdTable});
+    if (s.table)
+      items.push_back(
+          {box, affine(physics::TableCentre(), physics::TableSize()), kTableColour, kIdTable});
     unsigned id = kIdTable + 1;
     for (const physics::ObstacleDesc& o : s.obstacles) {
       Item item{box, Eigen::Matrix4d::Identity(), kObstacleColour, id++};
@@ -723,7 +340,8 @@ struct Renderer::Impl {
           if (it == mesh_cache.end()) {
             std::vector<Vertex> vertices;
             std::string error;
-            if (LoadMeshFile(o.mesh_file, Eigen::Vector3d::Constant(o.scale), vertices, &error)) {
+            if (detail::LoadMeshFile(o.mesh_file, Eigen::Vector3d::Constant(o.scale), vertices,
+                                     &error)) {
               it = mesh_cache.emplace(key, Upload(vertices)).first;
             } else {
               scene_error = error;  // drawn as a 10 cm cube instead
@@ -832,7 +450,7 @@ struct Renderer::Impl {
     gl.ClearBufferuiv(GL_COLOR, 1, no_id);
     gl.ClearBufferfv(GL_DEPTH, 0, &far_depth);
 
-    view_proj = ViewProjection(camera, options.width, options.height);
+    view_proj = detail::ViewProjection(camera, options.width, options.height);
     inverse_view_proj = view_proj.inverse();
     const Eigen::Vector3d eye = camera.Eye();
     const Eigen::Vector3d back = (eye - camera.target).normalized();
@@ -899,19 +517,16 @@ std::unique_ptr<Renderer> Renderer::Create(const RenderOptions& options, std::st
   if (!impl->CreateContext(err) || !impl->CreateProgram(err) || !impl->CreateFramebuffer(err)) {
     return nullptr;
   }
-  impl->box = impl->Upload(MakeBox());
-  impl->cylinder = impl->Upload(MakeCylinder(32, -0.5, 0.5));
-  impl->shaft = impl->Upload(MakeCylinder(12, 0.0, 1.0));
-  impl->cone = impl->Upload(MakeCone(16));
-  impl->sphere = impl->Upload(MakeSphere(12, 24));
+  impl->box = impl->Upload(detail::MakeBox());
+  impl->cylinder = impl->Upload(detail::MakeCylinder(32, -0.5, 0.5));
+  impl->shaft = impl->Upload(detail::MakeCylinder(12, 0.0, 1.0));
+  impl->cone = impl->Upload(detail::MakeCone(16));
+  impl->sphere = impl->Upload(detail::MakeSphere(12, 24));
   impl->trace_mesh = impl->meshes[static_cast<size_t>(impl->Upload({}, GL_STREAM_DRAW))];
   impl->meshes.pop_back();  // the trace buffer is owned separately
   if (!impl->LoadRobot(err)) return nullptr;
-  impl->jpeg = tjInitCompress();
-  if (impl->jpeg == nullptr) {
-    *err = std::string("tjInitCompress failed: ") + tjGetErrorStr();
-    return nullptr;
-  }
+  impl->jpeg = detail::JpegEncoder::Create(err);
+  if (!impl->jpeg) return nullptr;
   if (impl->gl.GetError() != GL_NO_ERROR) {
     *err = "OpenGL error while setting up the renderer";
     return nullptr;
@@ -930,14 +545,8 @@ Frame Renderer::EncodeJpeg() {
   frame.sim_time = impl_->sim_time;
   frame.sequence = impl_->sequence;
   impl_->ReadBottomUp();
-  unsigned char* buffer = nullptr;
-  unsigned long size = 0;
-  if (tjCompress2(impl_->jpeg, impl_->rgb.data(), frame.width, frame.width * 3, frame.height,
-                  TJPF_RGB, &buffer, &size, TJSAMP_420, impl_->options.jpeg_quality,
-                  TJFLAG_BOTTOMUP | TJFLAG_FASTDCT) == 0) {
-    frame.jpeg.assign(buffer, buffer + size);
-  }
-  tjFree(buffer);
+  frame.jpeg = impl_->jpeg->EncodeBottomUp(impl_->rgb.data(), frame.width, frame.height,
+                                           impl_->options.jpeg_quality);
   return frame;
 }
 
@@ -966,37 +575,20 @@ PickResult Renderer::Pick(int x, int y) const {
   gl.ReadBuffer(GL_COLOR_ATTACHMENT1);
   gl.ReadPixels(x, gl_y, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
   gl.ReadPixels(x, gl_y, 1, 1, GL_DEPTH_COMPONENT, GL_FLOAT, &depth);
-  if (id == kIdBackground || id == kIdOverlay) return result;
-  const Eigen::Vector4d ndc(2.0 * (x + 0.5) / impl.options.width - 1.0,
-                            1.0 - 2.0 * (y + 0.5) / impl.options.height, 2.0 * depth - 1.0, 1.0);
-  const Eigen::Vector4d world = impl.inverse_view_proj * ndc;
-  result.hit = true;
-  result.point_world = world.head<3>() / world.w();
-  result.point_link = result.point_world;
-  if (id == kIdBase) {
-    result.link_index = -1;
-  } else if (id >= kIdLink0 && id < kIdLink0 + control::kDof) {
-    result.link_index = static_cast<int>(id - kIdLink0);
-    result.point_link =
-        impl.link_poses[static_cast<size_t>(result.link_index)].inverse() * result.point_world;
-  } else {
-    result.link_index = -2;  // table or obstacle
-  }
-  return result;
+  const Eigen::Vector3d point = detail::UnprojectPixel(impl.inverse_view_proj, x, y, depth,
+                                                       impl.options.width, impl.options.height);
+  return detail::ClassifyPick(id, point, impl.link_poses);
 }
 
 Eigen::Vector2d Renderer::Project(const Eigen::Vector3d& world, const Camera& camera) const {
-  const Eigen::Vector4d clip =
-      ViewProjection(camera, impl_->options.width, impl_->options.height) * world.homogeneous();
-  const Eigen::Vector2d ndc = clip.head<2>() / clip.w();
-  return Eigen::Vector2d((ndc.x() + 1.0) * 0.5 * impl_->options.width,
-                         (1.0 - ndc.y()) * 0.5 * impl_->options.height);
+  const int w = impl_->options.width, h = impl_->options.height;
+  return detail::ProjectToPixel(detail::ViewProjection(camera, w, h), world, w, h);
 }
 
 void Renderer::ClearTrace() { impl_->trace.clear(); }
 int Renderer::width() const { return impl_->options.width; }
 int Renderer::height() const { return impl_->options.height; }
-const std::string& Renderer::gl_description() const { return impl_->description; }
+const std::string& Renderer::gl_description() const { return impl_->context->description(); }
 int Renderer::last_triangle_count() const { return impl_->triangles; }
 
 }  // namespace hrisim::render

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/render/renderer.h"
 
 namespace {

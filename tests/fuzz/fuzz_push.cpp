@@ -19,7 +19,7 @@
 
 #include "dds_samples.h"
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/push.h"
+#include "hrisim/hri/simulation/push.h"
 #include "viewer_core.h"
 
 namespace {

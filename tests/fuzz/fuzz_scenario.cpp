@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 namespace {
 

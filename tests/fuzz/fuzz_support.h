@@ -7,8 +7,8 @@
 #include <optional>
 #include <string>
 
-#include "hrisim/hri/live_session.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/simulation/live_session.h"
+#include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/net/viewer_server.h"
 
 namespace hrisim::fuzz {

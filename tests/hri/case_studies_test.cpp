@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <numbers>
 
-#include "hrisim/hri/recorder.h"
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/session.h"
+#include "hrisim/hri/reports/recorder.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
 namespace {

@@ -1,7 +1,7 @@
 // WriteFigures: five valid PNGs from a synthetic log.csv (10 s at 2 ms, a push between 2 and 4 s,
 // contact between 5 and 6 s), columns found by name in any order, and errors that name the file,
 // the column or the line. Set HRISIM_KEEP_FIGURES=1 to keep the output under the temp dir.
-#include "hrisim/hri/figures.h"
+#include "hrisim/hri/reports/figures.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -4,8 +4,8 @@
 
 #include <cstdio>
 
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/session.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
 namespace {

@@ -1,6 +1,6 @@
 // IdlePoller: one spinning thread per CPU, pinned, at SCHED_IDLE; gone with the poller; bad CPUs
 // reported instead of spun on; a normal thread on the same CPU keeps its share of it.
-#include "hrisim/hri/idle_poller.h"
+#include "hrisim/hri/realtime/idle_poller.h"
 
 #include <gtest/gtest.h>
 #include <pthread.h>

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 
 namespace hrisim::hri {
 namespace {

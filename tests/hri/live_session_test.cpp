@@ -2,7 +2,7 @@
 // swapped in at a tick boundary; a bad scenario leaves the running one; the model a caller holds
 // outlives the session it came from; and 21 changes from two threads while others push and
 // read snapshots end in a consistent state.
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 
 #include <gtest/gtest.h>
 

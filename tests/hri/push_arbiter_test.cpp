@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "hrisim/hri/push.h"
+#include "hrisim/hri/simulation/push.h"
 
 namespace hrisim::hri {
 namespace {

@@ -1,6 +1,6 @@
 // The scenario loader: the full example (assets/scenarios/examples/design_example.yaml), the
 // defaults, and an error naming the key path for every kind of mistake.
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 #include <gtest/gtest.h>
 

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/session.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
 namespace {

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "hrisim/hri/idle_poller.h"
-#include "hrisim/hri/realtime.h"
+#include "hrisim/hri/realtime/idle_poller.h"
+#include "hrisim/hri/realtime/realtime.h"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <thread>
 
-#include "hrisim/hri/idle_poller.h"
+#include "hrisim/hri/realtime/idle_poller.h"
 #include "net_test_util.h"
 
 namespace hrisim::net::test {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "JointState.h"
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
 #include "hrisim/net/dds_client.h"
 

@@ -15,8 +15,8 @@
 
 #include "Geometry.h"
 #include "HrisimMsgs.h"
-#include "hrisim/hri/live_session.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/simulation/live_session.h"
+#include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/net/dds_bridge.h"
 #include "hrisim/net/dds_client.h"
 

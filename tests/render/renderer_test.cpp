@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/snapshot.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/snapshot.h"
 
 namespace hrisim::render {
 namespace {

@@ -1,7 +1,7 @@
 // A scenario that trips the joint_velocity reflex, for the tests of where a reflex shows.
 #pragma once
 
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 namespace hrisim::testing {
 

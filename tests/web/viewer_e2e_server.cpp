@@ -5,7 +5,7 @@
 #include <string>
 
 #include "fake_frame_source.h"
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/viewer_server.h"
 
 int main(int argc, char** argv) {

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "fake_frame_source.h"
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "reflex_scenario.h"
 #include "test_client.h"
 

@@ -7,7 +7,7 @@
 #include <set>
 #include <utility>
 
-#include "hrisim/hri/reflex_json.h"
+#include "hrisim/hri/reports/reflex_json.h"
 #include "view_geometry.h"
 
 namespace hrisim::net::detail {
@@ -529,7 +529,7 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
   const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
   if (!s) return call.Fail("no state yet");
   // The spring pulls the grabbed point (where it is now) towards the pointer.
-  const double fov = frames_ ? frames_->VerticalFov() : 0.7854;
+  const double fov = frames_ ? frames_->VerticalFov() : CameraPose{}.FovY();
   const Eigen::Vector3d target = DragTarget(d.camera, fov, d.aspect, d.point_world, d.u, d.v, u, v);
   const Eigen::Vector3d current =
       s->link_poses[static_cast<std::size_t>(d.link_index)] * d.point_link;

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/viewer_server.h"
 
 namespace hrisim::net::detail {

@@ -139,7 +139,9 @@ std::shared_ptr<const EncodedFrame> FakeFrameSource::Latest() const {
 
 void FakeFrameSource::SetCamera(double azimuth, double elevation, double distance) {
   std::lock_guard<std::mutex> lock(mutex_);
-  camera_ = CameraPose{azimuth, elevation, distance};
+  camera_.azimuth = azimuth;
+  camera_.elevation = elevation;
+  camera_.distance = distance;
 }
 
 CameraPose FakeFrameSource::camera() const {

@@ -5,7 +5,7 @@
 #include <atomic>
 #include <mutex>
 
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/viewer_server.h"
 
 namespace hrisim::net::testing {

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 
 namespace hrisim::net {
 

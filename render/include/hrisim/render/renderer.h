@@ -5,9 +5,10 @@
 //
 // EGL and GL are loaded at run time (dlopen of libEGL.so.1, or of the library named by the
 // environment variable HRISIM_EGL_LIBRARY, then eglGetProcAddress): when they are missing,
-// Create returns nullptr with the reason and the rest of the program runs without pictures. A Renderer instance (and its GL context) belongs to one thread: create, use and destroy
-// it on the same thread. Create sets LP_NUM_THREADS=1 (llvmpipe's rasteriser threads) when it is
-// unset, with setenv: create the first renderer before other threads read the environment.
+// Create returns nullptr with the reason and the rest of the program runs without pictures. A
+// Renderer instance (and its GL context) belongs to one thread: create, use and destroy it on the
+// same thread. Create sets LP_NUM_THREADS=1 (llvmpipe's rasteriser threads) when it is unset, with
+// setenv: create the first renderer before other threads read the environment.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,7 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "hrisim/hri/snapshot.h"
+#include "hrisim/hri/simulation/snapshot.h"
+#include "hrisim/render/camera.h"
 
 namespace hrisim::render {
 
@@ -31,18 +33,6 @@ struct RenderOptions {
   double arrow_max_length = 0.4;          ///< m; longer arrows are capped
 };
 
-/// An orbit camera around `target`, world z up; azimuth from +x towards +y, elevation above the
-/// x-y plane.
-struct Camera {
-  Eigen::Vector3d target{0.4, 0.0, 0.3};  ///< m, world
-  double distance = 1.9;                  ///< m
-  double azimuth = -1.0;                  ///< rad (default: front-left, the arm seen side-on)
-  double elevation = 0.45;                ///< rad, clamped to about +-89 degrees
-  double fov_y_deg = 45.0;                ///< vertical field of view, degrees
-  /// The eye position, m, world.
-  Eigen::Vector3d Eye() const;
-};
-
 /// One encoded picture.
 struct Frame {
   std::vector<unsigned char> jpeg;  ///< JPEG bytes; empty when encoding failed
@@ -50,6 +40,7 @@ struct Frame {
   int height = 0;                   ///< pixels
   double sim_time = 0.0;            ///< s, of the drawn snapshot
   std::uint64_t sequence = 0;       ///< sequence number of the drawn snapshot
+  double capture_time = 0.0;        ///< s since the Unix epoch, when it was encoded
 };
 
 /// What lies under one pixel of the last Draw.

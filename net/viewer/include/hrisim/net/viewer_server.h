@@ -20,7 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/render/camera.h"
 
 namespace hrisim::hri {
 class LiveSession;
@@ -43,12 +44,9 @@ struct PickedPoint {
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m, world frame
 };
 
-/// Camera orbit: eye = target + distance * (cos el cos az, cos el sin az, sin el), z up.
-struct CameraPose {
-  double azimuth = -1.0;    ///< rad, about world z from +x (the renderer's default view)
-  double elevation = 0.45;  ///< rad above the xy plane
-  double distance = 1.9;    ///< m from the target
-};
+/// The camera orbit the page moves (azimuth, elevation, distance); its defaults are the view the
+/// pictures start from.
+using CameraPose = render::Camera;
 
 /// Where the pictures come from (the renderer, or a fake in tests). Called from server threads.
 class FrameSource {
@@ -61,7 +59,7 @@ class FrameSource {
   /// The robot point under image coordinates u, v in [0, 1] from the top-left corner (u right).
   virtual std::optional<PickedPoint> Pick(double /*u*/, double /*v*/) const { return std::nullopt; }
   /// Vertical field of view of the pictures, rad (maps drags on the picture to world motion).
-  virtual double VerticalFov() const { return 0.7854; }
+  virtual double VerticalFov() const { return CameraPose{}.FovY(); }
 };
 
 /// Server settings.

@@ -11,9 +11,9 @@
 #include "hrisim/control/joint_trajectory.h"
 #include "hrisim/control/planner.h"
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/plant.h"
-#include "hrisim/hri/push.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/simulation/plant.h"
+#include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 namespace hrisim::hri {
 

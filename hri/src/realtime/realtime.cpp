@@ -1,4 +1,4 @@
-#include "hrisim/hri/realtime.h"
+#include "hrisim/hri/realtime/realtime.h"
 
 #include <pthread.h>
 #include <sched.h>

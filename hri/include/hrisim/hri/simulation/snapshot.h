@@ -14,8 +14,8 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/push.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 namespace hrisim::hri {
 

@@ -1,10 +1,10 @@
-#include "hrisim/hri/session.h"
+#include "hrisim/hri/simulation/session.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "scenario_options.h"
+#include "scenarios/scenario_options.h"
 
 namespace hrisim::hri {
 Session::Session(const Scenario& scenario) : scenario_(scenario) {

@@ -1,4 +1,4 @@
-#include "hrisim/hri/recorder.h"
+#include "hrisim/hri/reports/recorder.h"
 
 #include <unistd.h>
 
@@ -12,7 +12,7 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
-#include "hrisim/hri/reflex_json.h"
+#include "hrisim/hri/reports/reflex_json.h"
 
 namespace hrisim::hri {
 namespace {

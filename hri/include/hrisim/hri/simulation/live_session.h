@@ -29,10 +29,10 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/push.h"
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/session.h"
-#include "hrisim/hri/snapshot.h"
+#include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/session.h"
+#include "hrisim/hri/simulation/snapshot.h"
 
 namespace hrisim::hri {
 

@@ -1,7 +1,7 @@
 // The scenario loader: YAML (yaml-cpp) to hrisim::hri::Scenario, validated against the scenario
 // file's keys and ranges (README, "Scenario files"). Every error is a ScenarioError whose message
 // starts with the key path.
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
@@ -23,7 +23,7 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/push.h"
+#include "hrisim/hri/simulation/push.h"
 
 namespace hrisim::hri {
 namespace {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "hrisim/control/controller.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/physics/bullet_world.h"
 
 namespace hrisim::hri {

@@ -2,7 +2,7 @@
 // columns are found by header name, the push and contact intervals are computed on every row, and
 // the plotted columns, subsampled to at most kMaxPoints rows and converted to the plotted units,
 // are written inline into DIR/figures/figures.gp as a datablock, so gnuplot parses the data once.
-#include "hrisim/hri/figures.h"
+#include "hrisim/hri/reports/figures.h"
 
 #include <sys/statvfs.h>
 #include <sys/wait.h>
@@ -23,7 +23,7 @@
 #include <string_view>
 #include <system_error>
 
-#include "hrisim/hri/recorder.h"
+#include "hrisim/hri/reports/recorder.h"
 
 namespace hrisim::hri {
 namespace {

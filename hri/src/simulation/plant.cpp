@@ -1,11 +1,11 @@
-#include "hrisim/hri/plant.h"
+#include "hrisim/hri/simulation/plant.h"
 
 #include <algorithm>
 #include <numbers>
 #include <stdexcept>
 
 #include "hrisim/physics/bullet_world.h"
-#include "scenario_options.h"
+#include "scenarios/scenario_options.h"
 
 namespace hrisim::hri {
 namespace {

@@ -1,4 +1,4 @@
-#include "hrisim/hri/live_session.h"
+#include "hrisim/hri/simulation/live_session.h"
 
 #include <algorithm>
 #include <boost/lockfree/queue.hpp>
@@ -7,7 +7,7 @@
 #include <deque>
 #include <stdexcept>
 
-#include "hrisim/hri/realtime.h"
+#include "hrisim/hri/realtime/realtime.h"
 
 namespace hrisim::hri {
 namespace {

@@ -13,9 +13,9 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/push.h"
-#include "hrisim/hri/scenario.h"
-#include "hrisim/hri/session.h"
+#include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
 

@@ -1,4 +1,4 @@
-#include "scenario_options.h"
+#include "scenarios/scenario_options.h"
 
 #include "hrisim/control/task_analysis.h"
 

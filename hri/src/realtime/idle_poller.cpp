@@ -1,4 +1,4 @@
-#include "hrisim/hri/idle_poller.h"
+#include "hrisim/hri/realtime/idle_poller.h"
 
 #include <pthread.h>
 #include <sched.h>

@@ -1,4 +1,4 @@
-#include "hrisim/hri/push.h"
+#include "hrisim/hri/simulation/push.h"
 
 #include <algorithm>
 #include <cmath>

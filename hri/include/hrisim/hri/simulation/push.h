@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/scenario.h"
+#include "hrisim/hri/scenarios/scenario.h"
 
 namespace hrisim::hri {
 

@@ -1,0 +1,32 @@
+// The orbit camera of the pictures, and its default view: the one definition that the renderer
+// draws with and the viewer starts from and sends to the page. Header only (Eigen).
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace hrisim::render {
+
+/// An orbit camera around `target`, world z up: eye = target + distance * (cos el cos az,
+/// cos el sin az, sin el); azimuth from +x towards +y, elevation above the x-y plane.
+struct Camera {
+  Eigen::Vector3d target{0.4, 0.0, 0.3};  ///< m, world
+  double azimuth = -1.0;                  ///< rad (default: front-left, the arm seen side-on)
+  double elevation = 0.45;                ///< rad, clamped to about +-89 degrees when drawn
+  double distance = 1.9;                  ///< m from the target
+  double fov_y_deg = 45.0;                ///< vertical field of view, degrees
+
+  /// The eye position, m, world.
+  Eigen::Vector3d Eye() const {
+    const double el = std::clamp(elevation, -1.55, 1.55);
+    return target + std::max(distance, 1e-3) * Eigen::Vector3d(std::cos(el) * std::cos(azimuth),
+                                                               std::cos(el) * std::sin(azimuth),
+                                                               std::sin(el));
+  }
+  /// The vertical field of view, rad.
+  double FovY() const { return fov_y_deg * std::numbers::pi / 180.0; }
+};
+
+}  // namespace hrisim::render

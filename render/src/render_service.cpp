@@ -1,0 +1,142 @@
+#include "hrisim/render/render_service.h"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <future>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace hrisim::render {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct PickRequest {
+  double u = 0.0, v = 0.0;
+  std::promise<std::optional<PickResult>> result;
+};
+
+}  // namespace
+
+// Shared by the render thread and the callers; `mutex` guards everything below it.
+struct RenderService::State {
+  hri::LiveSession& session;
+  RenderServiceOptions options;
+  std::string status;
+  mutable std::mutex mutex;
+  mutable std::condition_variable wake;
+  bool running = true;
+  Camera camera;
+  std::shared_ptr<const Frame> frame;
+  mutable std::vector<std::shared_ptr<PickRequest>> picks;
+  std::thread thread;
+
+  State(hri::LiveSession& s, const RenderServiceOptions& o) : session(s), options(o) {}
+
+  // The render loop: picks as they come, a frame each period when the snapshot is new.
+  void Loop(Renderer& renderer) {
+    const double rate = std::clamp(options.frame_rate, 1.0, 120.0);
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
+    auto next = Clock::now();
+    std::uint64_t drawn = 0;
+    while (true) {
+      std::vector<std::shared_ptr<PickRequest>> pending;
+      Camera view;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        wake.wait_until(lock, next, [this] { return !running || !picks.empty(); });
+        if (!running) break;
+        pending.swap(picks);
+        view = camera;
+      }
+      for (const auto& p : pending) {
+        const PickResult hit = renderer.Pick(static_cast<int>(p->u * renderer.width()),
+                                             static_cast<int>(p->v * renderer.height()));
+        p->result.set_value(hit);
+      }
+      if (Clock::now() < next) continue;  // woken for a pick only
+      next += period;
+      if (Clock::now() > next) next = Clock::now() + period;  // late: never queue frames
+      const std::shared_ptr<const hri::Snapshot> snapshot = session.Latest();
+      if (!snapshot || snapshot->sequence == drawn) continue;
+      drawn = snapshot->sequence;
+      renderer.Draw(*snapshot, view);
+      auto encoded = std::make_shared<Frame>(renderer.EncodeJpeg());
+      encoded->capture_time =
+          std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+              .count();
+      std::lock_guard<std::mutex> lock(mutex);
+      frame = std::move(encoded);
+    }
+  }
+};
+
+RenderService::RenderService(hri::LiveSession& session, const RenderServiceOptions& options)
+    : state_(std::make_unique<State>(session, options)) {
+  std::promise<std::string> started;
+  std::future<std::string> status = started.get_future();
+  State* state = state_.get();
+  state->thread = std::thread([state, promise = std::move(started)]() mutable {
+    std::string error;
+    std::unique_ptr<Renderer> renderer = Renderer::Create(state->options.render, &error);
+    promise.set_value(renderer ? "ok" : error);
+    if (renderer) state->Loop(*renderer);
+  });
+  state->status = status.get();
+  session.SetRendererStatus(state->status);
+  if (state->status != "ok") {
+    state->running = false;
+    state->thread.join();
+  }
+}
+
+RenderService::~RenderService() {
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->running = false;
+  }
+  state_->wake.notify_all();
+  if (state_->thread.joinable()) state_->thread.join();
+}
+
+bool RenderService::ok() const { return state_->status == "ok"; }
+
+const std::string& RenderService::status() const { return state_->status; }
+
+std::shared_ptr<const Frame> RenderService::Latest() const {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  return state_->frame;
+}
+
+void RenderService::SetCamera(const Camera& camera) {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->camera = camera;
+}
+
+Camera RenderService::camera() const {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  return state_->camera;
+}
+
+std::optional<PickResult> RenderService::Pick(double u, double v) const {
+  if (!ok()) return std::nullopt;
+  auto request = std::make_shared<PickRequest>();
+  request->u = u;
+  request->v = v;
+  std::future<std::optional<PickResult>> answer = request->result.get_future();
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->picks.push_back(request);
+  }
+  state_->wake.notify_all();
+  const auto timeout = std::chrono::duration<double>(std::max(0.0, state_->options.pick_timeout));
+  if (answer.wait_for(timeout) != std::future_status::ready) {
+    return std::nullopt;  // the renderer is busy: no pick rather than a stalled caller
+  }
+  return answer.get();
+}
+
+}  // namespace hrisim::render

@@ -1,0 +1,30 @@
+// The visuals of a URDF robot as the renderer draws them: each one's geometry, the moving link
+// that carries it (through fixed joints) and its fixed offset from that link's frame.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace hrisim::render::detail {
+
+enum class VisualShape { kMesh, kBox, kCylinder, kSphere };
+
+/// One <visual> of the URDF.
+struct RobotVisual {
+  VisualShape shape = VisualShape::kBox;
+  std::string mesh_file;  ///< resolved path (kMesh)
+  /// Mesh scale per axis (kMesh), box edges, cylinder (radius, radius, length), sphere radius x 3;
+  /// m.
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();
+  int link = -1;  ///< -1 the base (root), 0..6 the moving links
+  Eigen::Isometry3d link_to_visual = Eigen::Isometry3d::Identity();  ///< m, link frame
+  Eigen::Vector3f colour = Eigen::Vector3f(0.6f, 0.6f, 0.6f);        ///< RGB in [0, 1]
+};
+
+/// The visuals of the URDF at `urdf_path` carried by the base or the first seven moving links;
+/// false with `*error` when it cannot be parsed or has none.
+bool LoadRobotVisuals(const std::string& urdf_path, std::vector<RobotVisual>& visuals,
+                      std::string* error);
+
+}  // namespace hrisim::render::detail
