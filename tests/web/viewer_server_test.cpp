@@ -400,6 +400,9 @@ TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
   ASSERT_TRUE(started.has_value());
   EXPECT_EQ(json::parse(*started)["link"], "link_4");
   const json before = State(port);
+  // Without pushes the ideal plant keeps q on q_d to 1e-4 rad over the whole scenario, so the drag
+  // is measured from there; the state is printed in full should the arm be off its reference.
+  EXPECT_LT(before["joint_error_norm"].get<double>(), 0.01) << before.dump();
   json last;
   for (int i = 0; i < 15; ++i) {  // 1.5 s of dragging 0.1 of the picture height to the left
     ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"move","u":0.4,"v":0.5})"));
@@ -415,7 +418,8 @@ TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
   EXPECT_LE(during["active_pushes"].get<int>(), 1);  // renewed, never stacked
   const double e4 = std::abs(during["joint_error"][3].get<double>());
   EXPECT_GT(during["joint_error_norm"].get<double>(),
-            before["joint_error_norm"].get<double>() + 0.01);
+            before["joint_error_norm"].get<double>() + 0.01)
+      << "before: " << before.dump() << "\nduring: " << during.dump();
   EXPECT_LT(during["position_error"].get<double>(), 0.01);
   ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"end"})"));
   ASSERT_TRUE(ws.ReadType("result").has_value());
