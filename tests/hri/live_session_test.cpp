@@ -14,8 +14,13 @@
 namespace hrisim::hri {
 namespace {
 
+// A shipped scenario cut to 2 s: a session runs on past its duration (holding the last reference),
+// and building one plans its whole reference, which under the sanitizers takes seconds per
+// simulated 14 s.
 Scenario Load(const std::string& name) {
-  return LoadScenarioFile(ResolveAssetPath("scenarios/" + name + ".yaml"));
+  Scenario scenario = LoadScenarioFile(ResolveAssetPath("scenarios/" + name + ".yaml"));
+  scenario.duration = 2.0;
+  return scenario;
 }
 
 // Polls `done` every 5 ms for up to `timeout` s.
