@@ -20,4 +20,5 @@ target_compile_options(hrisim_app_commands PRIVATE ${HRISIM_WARNINGS})
 
 add_executable(hrisim main.cpp)
 target_link_libraries(hrisim PRIVATE hrisim_app_commands)
+target_compile_definitions(hrisim PRIVATE HRISIM_VERSION="${PROJECT_VERSION}")
 target_compile_options(hrisim PRIVATE ${HRISIM_WARNINGS})

@@ -1,11 +1,13 @@
 #include "arguments.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/scenarios/spelling.h"
 
 namespace hrisim::app {
 
@@ -45,6 +47,21 @@ std::string FindScenarioFile(const std::string& name) {
   if (std::filesystem::exists(in_assets)) return in_assets;
   if (std::filesystem::exists(in_assets + ".yaml")) return in_assets + ".yaml";
   return name;
+}
+
+std::string MissingScenarioMessage(const std::string& name) {
+  std::vector<std::string> shipped;
+  std::error_code ec;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(hri::ResolveAssetPath("scenarios"), ec)) {
+    if (entry.path().extension() == ".yaml") shipped.push_back(entry.path().stem().string());
+  }
+  std::sort(shipped.begin(), shipped.end());
+  std::string list;
+  for (const std::string& s : shipped) list += (list.empty() ? "" : ", ") + s;
+  const std::string stem = std::filesystem::path(name).stem().string();
+  return "no such file, and no shipped scenario of that name" + hri::DidYouMean(stem, shipped) +
+         "; shipped: " + list;
 }
 
 }  // namespace hrisim::app

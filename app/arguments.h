@@ -22,4 +22,8 @@ std::vector<double> ParseNumberList(const std::string& name, const std::string& 
 /// when none exists (loading then reports it missing).
 std::string FindScenarioFile(const std::string& name);
 
+/// Why `name` names no scenario: neither a file nor a shipped scenario, with the nearest shipped
+/// name and the list of them.
+std::string MissingScenarioMessage(const std::string& name);
+
 }  // namespace hrisim::app

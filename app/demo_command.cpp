@@ -86,6 +86,11 @@ int RunDemoCommand(const DemoOptions& options) {
     return 2;
   }
   const std::string path = FindScenario(options.scenario);
+  if (!std::filesystem::exists(path)) {
+    std::cerr << "hrisim demo: " << options.scenario << ": "
+              << MissingScenarioMessage(options.scenario) << "\n";
+    return 2;
+  }
   hri::Scenario scenario;
   std::unique_ptr<hri::LiveSession> session;
   try {

@@ -1,8 +1,12 @@
 // hrisim: the command that wires the simulator's modules together.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "demo_command.h"
+#include "hrisim/hri/scenarios/spelling.h"
 #include "model_command.h"
 #include "push_command.h"
 #include "run_command.h"
@@ -10,6 +14,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"hrisim: an interactive human-robot-interaction simulator of a KUKA LWR4 arm"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "hrisim " HRISIM_VERSION, "print the version and exit");
   hrisim::app::ModelOptions model_options;
   CLI::App* model = hrisim::app::AddModelCommand(app, model_options);
   hrisim::app::RunOptions run_options;
@@ -18,11 +23,31 @@ int main(int argc, char** argv) {
   CLI::App* demo = hrisim::app::AddDemoCommand(app, demo_options);
   hrisim::app::PushOptions push_options;
   CLI::App* push = hrisim::app::AddPushCommand(app, push_options);
+  // A bare `hrisim` prints the usage; an unknown command is named, with the nearest one.
+  if (argc < 2) {
+    std::cout << app.help();
+    return 2;
+  }
+  const std::string first = argv[1];
+  if (!first.empty() && first[0] != '-') {
+    std::vector<std::string> commands;
+    for (const CLI::App* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
+    if (std::find(commands.begin(), commands.end(), first) == commands.end()) {
+      std::string list;
+      for (const std::string& c : commands) list += (list.empty() ? "" : ", ") + c;
+      std::cerr << "hrisim: unknown command '" << first << "'"
+                << hrisim::hri::DidYouMean(first, commands) << "; the commands are " << list
+                << " (hrisim --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

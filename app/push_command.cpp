@@ -4,24 +4,40 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <vector>
 
 #include "arguments.h"
+#include "hrisim/hri/scenarios/spelling.h"
+#include "hrisim/hri/simulation/push.h"
 #include "hrisim/net/dds_bridge.h"
 #include "hrisim/net/dds_client.h"
 
 namespace hrisim::app {
 namespace {
 
-constexpr double kMaxDuration = 5.0;  // s, the arbiter's cap
-constexpr double kMaxPoint = 0.3;     // m from the link origin
-constexpr double kMaxForce = 150.0;   // N, larger forces are clamped by the simulator
-constexpr double kMaxTorque = 20.0;   // N m
+// The simulator's bounds, checked here too so that a bad push is refused before a round trip.
+const hri::PushLimits kLimits;
+
+// The links a push may name on the shipped arm: link_1..link_7 and `tool`.
+std::vector<std::string> PushableLinks() {
+  std::vector<std::string> links;
+  for (int i = 1; i <= 7; ++i) links.push_back("link_" + std::to_string(i));
+  links.push_back("tool");
+  return links;
+}
+
+std::string FormatNumber(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
 
 double ParseNumber(const std::string& name, const std::string& text) {
   char* end = nullptr;
@@ -82,8 +98,12 @@ int RunPushCommand(const PushOptions& options) {
   double timeout = 0.0;
   int domain = options.domain;
   try {
-    if (options.link.empty() || options.link.size() > 64) {
-      throw ArgumentError("--link: expected a link name of 1 to 64 characters");
+    const std::vector<std::string> links = PushableLinks();
+    if (std::find(links.begin(), links.end(), options.link) == links.end()) {
+      std::string list;
+      for (const std::string& l : links) list += (list.empty() ? "" : ", ") + l;
+      throw ArgumentError("--link: unknown link '" + options.link.substr(0, 64) + "'" +
+                          hri::DidYouMean(options.link, links) + "; expected one of " + list);
     }
     request.link = options.link;
     request.force = ParseVector("--force", options.force);
@@ -91,11 +111,13 @@ int RunPushCommand(const PushOptions& options) {
     request.torque = ParseVector("--torque", options.torque);
     request.duration = ParseNumber("--duration", options.duration);
     timeout = ParseNumber("--timeout", options.timeout);
-    if (!(request.duration > 0.0) || request.duration > kMaxDuration) {
-      throw ArgumentError("--duration: " + options.duration + " s is outside (0, 5]");
+    if (!(request.duration > 0.0) || request.duration > kLimits.max_duration) {
+      throw ArgumentError("--duration: " + options.duration + " s is outside (0, " +
+                          FormatNumber(kLimits.max_duration) + "] s");
     }
-    if (Norm(request.point) > kMaxPoint) {
-      throw ArgumentError("--point: farther than 0.3 m from the link origin");
+    if (Norm(request.point) > kLimits.max_point_distance) {
+      throw ArgumentError("--point: farther than " + FormatNumber(kLimits.max_point_distance) +
+                          " m from the link origin");
     }
     if (!(timeout > 0.0) || timeout > 3600.0) {
       throw ArgumentError("--timeout: " + options.timeout + " s is outside (0, 3600]");
@@ -108,11 +130,13 @@ int RunPushCommand(const PushOptions& options) {
     std::cerr << "hrisim push: " << e.what() << "\n";
     return 2;
   }
-  if (Norm(request.force) > kMaxForce) {
-    std::cerr << "hrisim push: note: the simulator clamps forces to " << kMaxForce << " N\n";
+  if (Norm(request.force) > kLimits.max_force) {
+    std::cerr << "hrisim push: note: the simulator clamps forces to " << kLimits.max_force
+              << " N\n";
   }
-  if (Norm(request.torque) > kMaxTorque) {
-    std::cerr << "hrisim push: note: the simulator clamps torques to " << kMaxTorque << " N m\n";
+  if (Norm(request.torque) > kLimits.max_torque) {
+    std::cerr << "hrisim push: note: the simulator clamps torques to " << kLimits.max_torque
+              << " N m\n";
   }
 
   // Ctrl-C or SIGTERM ends the push (the writer is deleted, its instance disposed): block them

@@ -47,8 +47,14 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
 int RunRunCommand(const RunOptions& options) {
   hri::Scenario scenario;
   std::unique_ptr<hri::Session> session;
+  const std::string path = FindScenarioFile(options.scenario);
+  if (!std::filesystem::exists(path)) {
+    std::cerr << "hrisim run: " << options.scenario << ": "
+              << MissingScenarioMessage(options.scenario) << "\n";
+    return 2;
+  }
   try {
-    scenario = hri::LoadScenarioFile(FindScenarioFile(options.scenario));
+    scenario = hri::LoadScenarioFile(path);
     session = std::make_unique<hri::Session>(scenario);
   } catch (const hri::ScenarioError& e) {
     std::cerr << "hrisim run: " << options.scenario << ": " << e.what() << "\n";

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace hrisim::control {
@@ -60,6 +61,45 @@ Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelecti
   return dq;
 }
 
+std::string FormatNumber(double value, int precision = 3) {
+  std::ostringstream out;
+  out << std::setprecision(precision) << value;
+  return out.str();
+}
+
+std::string FormatPoint(const Eigen::Vector3d& p) {
+  return "(" + FormatNumber(p.x()) + ", " + FormatNumber(p.y()) + ", " + FormatNumber(p.z()) +
+         ") m";
+}
+
+// The farthest tool target of the trajectory sampled every `step` s over [0, duration], when it
+// lies beyond the arm's reach from the shoulder (joint 2; the reach is shoulder to tip with the arm
+// stretched at q = 0), in plain words; "" when every target is within reach.
+std::string BeyondReach(const RobotModel& model, const PoseTrajectory& trajectory, double duration,
+                        double step) {
+  ModelData data;
+  ForwardKinematics(model, data, Vector7::Zero());
+  const Eigen::Vector3d shoulder = data.link_pose_world[1].translation();
+  const double reach = (data.tip_pose_world.translation() - shoulder).norm();
+  double farthest = 0.0, when = 0.0;
+  Eigen::Vector3d where = Eigen::Vector3d::Zero();
+  const int steps = static_cast<int>(std::ceil(duration / step - 1e-9));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = std::min(k * step, duration);
+    const Eigen::Vector3d p = trajectory.Evaluate(t).position;
+    const double distance = (p - shoulder).norm();
+    if (distance > farthest) {
+      farthest = distance;
+      when = t;
+      where = p;
+    }
+  }
+  if (farthest <= reach) return "";
+  return "the tool target " + FormatPoint(where) + " at t = " + FormatNumber(when) + " s is " +
+         FormatNumber(farthest) + " m from the shoulder (joint 2); the arm reaches " +
+         FormatNumber(reach) + " m";
+}
+
 }  // namespace
 
 JointTrajectory JointTrajectory::Generate(const RobotModel& model, const TaskSelection& task,
@@ -67,6 +107,10 @@ JointTrajectory JointTrajectory::Generate(const RobotModel& model, const TaskSel
                                           double duration, const ClikOptions& options) {
   if (!(duration > 0.0) || !(options.step > 0.0)) {
     throw PlannerError("IK: duration and step must be > 0");
+  }
+  if (const std::string far = BeyondReach(model, trajectory, duration, options.step);
+      !far.empty()) {
+    throw PlannerError("trajectory out of reach: " + far);
   }
   const std::vector<int> rows = task.row_indices();
   ModelData data;
@@ -85,10 +129,11 @@ JointTrajectory JointTrajectory::Generate(const RobotModel& model, const TaskSel
         ClikVelocity(model, data, task, rows, q, trajectory.Evaluate(t), options, &residual);
     table.max_residual_ = std::max(table.max_residual_, residual);
     if (residual > options.max_residual || !q.allFinite()) {
-      std::ostringstream msg;
-      msg << "trajectory out of reach at t = " << t << " s: the inverse kinematics leaves a task "
-          << "residual of " << residual << " (limit " << options.max_residual << ")";
-      throw PlannerError(msg.str());
+      throw PlannerError("trajectory out of reach at t = " + FormatNumber(t) +
+                         " s: the inverse kinematics cannot hold the tool on " +
+                         FormatPoint(trajectory.Evaluate(t).position) + ": a task error of " +
+                         FormatNumber(residual) + " remains (limit " +
+                         FormatNumber(options.max_residual) + ", m or rad)");
     }
     for (int i = 0; i < kDof; ++i) {
       if (q[i] < lower[i] || q[i] > upper[i]) {

@@ -117,3 +117,60 @@ TEST(DemoCommand, BadPictureSizeExitsTwoNamingTheArgument) {
 }
 
 }  // namespace
+
+TEST(Cli, BareVersionAndUnknownCommands) {
+  CommandResult r = RunHrisim("");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("Subcommands:"), std::string::npos) << r.output;  // the usage
+  r = RunHrisim("--version");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("hrisim " HRISIM_TEST_VERSION), std::string::npos) << r.output;
+  r = RunHrisim("foo");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown command 'foo'; the commands are model, run, demo, push"),
+            std::string::npos)
+      << r.output;
+  r = RunHrisim("demoo");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown command 'demoo' (did you mean 'demo'?)"), std::string::npos)
+      << r.output;
+}
+
+TEST(Cli, AMissingScenarioIsNamedOnceWithTheShippedOnes) {
+  CommandResult r = RunHrisim("run /nonexistent.yaml --no-figures");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("hrisim run: /nonexistent.yaml: no such file, and no shipped scenario"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("/nonexistent.yaml: /nonexistent.yaml"), std::string::npos) << r.output;
+  r = RunHrisim("run case_1 --no-figures");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("(did you mean 'case1'?); shipped: case1, case2, case3"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST(Cli, AnUnreachableTargetIsExplainedInMetres) {
+  // 1.5 m along x from A (0.63, 0, 0.13): about 2.1 m from the shoulder, beyond the arm's reach.
+  ExpectExit2("far_target",
+              kScenario +
+                  "trajectory:\n  position: {delta: [1.5, 0, 0], start: 0.0, acceleration: "
+                  "4.0, duration: 1.5}\n",
+              "m from the shoulder (joint 2); the arm reaches");
+}
+
+TEST(Cli, PushChecksTheLinkBeforeSending) {
+  // Refused locally (exit 2, no DDS participant needed): the valid links are listed.
+  CommandResult r = RunHrisim("push --link link_9 --force 0 0 5 --duration 1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--link: unknown link 'link_9'; expected one of link_1, link_2, link_3, "
+                          "link_4, link_5, link_6, link_7, tool"),
+            std::string::npos)
+      << r.output;
+  r = RunHrisim("push --link lnik_4 --force 0 0 5 --duration 1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("(did you mean 'link_4'?)"), std::string::npos) << r.output;
+  r = RunHrisim("push --link tool --force 0 0 5 --duration 9");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--duration: 9 s is outside (0, 5] s"), std::string::npos) << r.output;
+}

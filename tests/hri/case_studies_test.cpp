@@ -191,7 +191,8 @@ TEST(CaseStudies, JointFrictionKeepsErrorsBoundedButJointErrorShortOfZero) {
       "|e_q| %.3g rad (without friction %.3g m, %.3g deg, %.3g rad)\n",
       100.0 * s.robot.friction_scale, rough.metrics.max_position_error,
       rough.metrics.max_orientation_error * 180 / std::numbers::pi, rough.metrics.final_joint_error,
-      free_run.metrics.max_position_error, free_run.metrics.max_orientation_error * 180 / std::numbers::pi,
+      free_run.metrics.max_position_error,
+      free_run.metrics.max_orientation_error * 180 / std::numbers::pi,
       free_run.metrics.final_joint_error);
   EXPECT_LT(rough.metrics.max_position_error, 0.02);
   EXPECT_LT(rough.metrics.max_orientation_error * 180 / std::numbers::pi, 3.0);

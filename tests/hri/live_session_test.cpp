@@ -34,6 +34,20 @@ bool WaitFor(F done, double timeout) {
   return done();
 }
 
+TEST(LiveSession, TheFirstSnapshotIsTheStateAtTimeZero) {
+  const LiveSession live(Load("ideal_tracking"));  // not started: no tick has run
+  const std::shared_ptr<const Snapshot> s = live.Latest();
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->sim_time, 0.0);
+  EXPECT_TRUE(s->q.allFinite() && s->dq.allFinite() && s->q_d.allFinite() && s->tau.allFinite() &&
+              s->gamma.allFinite() && s->tau_ext.allFinite());
+  EXPECT_EQ(s->dq, control::Vector7::Zero());  // at rest
+  EXPECT_NEAR(s->joint_error_norm, (s->q_d - s->q).norm(), 1e-12);
+  // ideal_tracking starts on its planned pose, and q_d(0) is initial_q (the IK starts there).
+  EXPECT_LT(s->joint_error_norm, 1e-12);
+  EXPECT_LT(s->position_error, 1e-12);
+}
+
 TEST(LiveSession, ChangesAndResetsSwapInWhileTheModelAHolderKeepsStays) {
   LiveSession live(Load("ideal_tracking"));
   // Paced to the wall clock, so that after the reset the sim time stays below `before` (0.5 s or

@@ -10,15 +10,20 @@
 #include <fstream>
 #include <string>
 
+#include "hrisim/hri/scenarios/spelling.h"
+
 namespace {
 
+using hrisim::hri::ClosestName;
+using hrisim::hri::DidYouMean;
+using hrisim::hri::EditDistance;
 using hrisim::hri::LoadScenarioFile;
-using hrisim::physics::ObstacleShape;
 using hrisim::hri::ParseScenario;
 using hrisim::hri::PlantKind;
 using hrisim::hri::PushProfile;
 using hrisim::hri::Scenario;
 using hrisim::hri::ScenarioError;
+using hrisim::physics::ObstacleShape;
 
 const std::string kAssets = HRISIM_ASSETS_DIR;
 const std::string kExample = kAssets + "/scenarios/examples/design_example.yaml";
@@ -411,6 +416,36 @@ TEST(ScenarioErrors, BadUrdf) {
       "scene.obstacles[0].file: 'obstacles/none.obj' not found");
 }
 
+TEST(ScenarioErrors, MisspeltKeysAndLinksGetTheNearestName) {
+  EXPECT_ERROR_STARTS_WITH(With("pushes: [{durration: 1, link: link_4, force: [1, 0, 0]}]\n"),
+                           "pushes[0].durration: unknown key (did you mean 'duration'?)");
+  EXPECT_ERROR_STARTS_WITH(With("pushes: [{duration: 1, lnk: link_4, force: [1, 0, 0]}]\n"),
+                           "pushes[0].lnk: unknown key (did you mean 'link'?)");
+  EXPECT_ERROR_STARTS_WITH(With("pushes: [{duration: 1, link: lnk_4, force: [1, 0, 0]}]\n"),
+                           "pushes[0].link: unknown link 'lnk_4' (did you mean 'link_4'?)");
+  EXPECT_ERROR_STARTS_WITH(With("pushes: [{duration: 1, link: tol, force: [1, 0, 0]}]\n"),
+                           "pushes[0].link: unknown link 'tol' (did you mean 'tool'?)");
+}
+
+TEST(Scenario, ToolIsAPushableLink) {
+  const Scenario s = ParseScenario(With("pushes: [{duration: 1, link: tool, force: [1, 0, 0]}]\n"));
+  ASSERT_EQ(s.pushes.size(), 1u);
+  EXPECT_EQ(s.pushes[0].link, "tool");
+}
+
+TEST(Spelling, EditDistanceAndSuggestions) {
+  EXPECT_EQ(EditDistance("duration", "duration"), 0);
+  EXPECT_EQ(EditDistance("durration", "duration"), 1);  // an insertion
+  EXPECT_EQ(EditDistance("duraiton", "duration"), 1);   // a swap of neighbours
+  EXPECT_EQ(EditDistance("Kp", "kp"), 0);               // case is ignored
+  EXPECT_EQ(EditDistance("", "abc"), 3);
+  EXPECT_EQ(EditDistance("kitten", "sitting"), 3);
+  EXPECT_EQ(ClosestName("lnk", {"link", "force", "point"}), "link");
+  EXPECT_EQ(ClosestName("link_9", {"link_1", "link_2", "link_3"}), "");  // equally near: none
+  EXPECT_EQ(ClosestName("velocity", {"link", "force", "point"}), "");    // too far
+  EXPECT_EQ(DidYouMean("demoo", {"model", "run", "demo", "push"}), " (did you mean 'demo'?)");
+}
+
 TEST(ScenarioErrors, UnknownPushLink) {
   EXPECT_ERROR_STARTS_WITH(With("pushes: [{duration: 1, link: link_9, force: [1, 0, 0]}]\n"),
                            "pushes[0].link: unknown link 'link_9'");
@@ -456,8 +491,8 @@ TEST(ScenarioErrors, FileNotFound) {
     LoadScenarioFile(path);
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              path + ": cannot open scenario file (No such file or directory)");
+    // The caller names the file once ("hrisim run: PATH: ..."), as for every other error.
+    EXPECT_EQ(std::string(e.what()), "cannot open scenario file (No such file or directory)");
   }
 }
 

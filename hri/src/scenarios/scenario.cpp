@@ -23,6 +23,7 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/robot_model.h"
+#include "hrisim/hri/scenarios/spelling.h"
 #include "hrisim/hri/simulation/push.h"
 
 namespace hrisim::hri {
@@ -102,12 +103,6 @@ std::string Join(const std::vector<std::string>& items, const std::string& separ
   return out;
 }
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
 std::string Child(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
@@ -131,11 +126,8 @@ class Fields {
       }
       const std::string key = entry.first.Scalar();
       if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
-        std::string hint;
-        for (const std::string& a : allowed_) {
-          if (Lower(a) == Lower(key)) hint = " (did you mean '" + a + "'?)";
-        }
-        Fail(Child(path_, key), "unknown key" + hint + "; expected one of " + Join(allowed_));
+        Fail(Child(path_, key),
+             "unknown key" + DidYouMean(key, allowed_) + "; expected one of " + Join(allowed_));
       }
       for (const auto& seen : entries_) {
         if (seen.first == key) Fail(Child(path_, key), "duplicate key");
@@ -560,15 +552,20 @@ ScriptedPush ParsePush(const YAML::Node& node, const std::string& path, const Ro
   {
     const std::string p = f.PathOf("link");
     push.link = String(f.Require("link"), p);
-    int index = -1;
-    try {
-      index = model.LinkIndex(push.link);
-    } catch (const ModelError&) {
+    // The links of `hrisim push` and the page: the moving links and `tool` (link_7's frame).
+    if (PushableLinkIndex(model, push.link) < 0) {
+      bool base = false;
+      try {
+        base = model.LinkIndex(push.link) < 0;
+      } catch (const ModelError&) {
+      }
+      if (base) Fail(p, Quote(push.link) + " is the fixed base and cannot be pushed");
       std::vector<std::string> links;
       for (const auto& joint : model.joints()) links.push_back(joint.link_name);
-      Fail(p, "unknown link " + Quote(push.link) + "; expected one of " + Join(links));
+      links.push_back("tool");
+      Fail(p, "unknown link " + Quote(push.link) + DidYouMean(push.link, links) +
+                  "; expected one of " + Join(links));
     }
-    if (index < 0) Fail(p, Quote(push.link) + " is the fixed base and cannot be pushed");
   }
   if (f.Has("point")) {
     push.point = BoundedVector3(f.Get("point"), f.PathOf("point"), limits.max_point_distance, "m");
@@ -740,15 +737,15 @@ Scenario ParseScenario(const std::string& yaml_text) {
 Scenario LoadScenarioFile(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
-    throw ScenarioError(path + ": cannot open scenario file (it is a directory)");
+    throw ScenarioError("cannot open scenario file (it is a directory)");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ScenarioError(path + ": cannot open scenario file (" + std::strerror(errno) + ")");
+    throw ScenarioError(std::string("cannot open scenario file (") + std::strerror(errno) + ")");
   }
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path + ": cannot read scenario file");
+  if (in.bad()) throw ScenarioError("cannot read scenario file");
   Scenario scenario = ParseScenario(text.str());
   scenario.source_path = path;
   return scenario;

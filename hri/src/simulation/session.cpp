@@ -94,6 +94,18 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     throw ScenarioError(std::string("scene: ") + e.what());
   }
   total_ticks_ = std::lround(scenario.duration / scenario.control_period);
+  // Before the first tick, last() is the state at t = 0: at rest at initial_q, on the planned
+  // pose, with q_d(0) as the joint reference.
+  last_.q = plant_->q();
+  last_.dq = plant_->dq();
+  control::Vector7 dq_d, ddq_d;
+  joints_->Evaluate(0.0, last_.q_d, dq_d, ddq_d);
+  last_.joint_error = last_.q_d - last_.q;
+  last_.position = p0;
+  last_.desired_position = trajectory_->Evaluate(0.0).position;
+  last_.position_error = last_.desired_position - p0;
+  const Eigen::Quaterniond tool(data_.tip_pose_world.linear());
+  last_.quaternion = Eigen::Vector4d(tool.w(), tool.x(), tool.y(), tool.z());
 }
 
 Session::~Session() = default;

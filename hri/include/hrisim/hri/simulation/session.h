@@ -11,16 +11,19 @@
 #include "hrisim/control/joint_trajectory.h"
 #include "hrisim/control/planner.h"
 #include "hrisim/control/robot_model.h"
+#include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/plant.h"
 #include "hrisim/hri/simulation/push.h"
-#include "hrisim/hri/scenarios/scenario.h"
 
 namespace hrisim::hri {
 
 /// Everything one control tick measured and commanded (world frame, SI units).
 struct TickRecord {
   double t = 0.0;  ///< s
-  control::Vector7 q, dq, q_d, tau, gamma, tau_ext, joint_error;
+  control::Vector7 q = control::Vector7::Zero(), dq = control::Vector7::Zero(),
+                   q_d = control::Vector7::Zero(), tau = control::Vector7::Zero(),
+                   gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero(),
+                   joint_error = control::Vector7::Zero();     ///< rad, rad/s, N m
   Eigen::Vector3d position = Eigen::Vector3d::Zero();          ///< tool tip, m
   Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  ///< m
   Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);    ///< tool, w x y z
