@@ -45,21 +45,28 @@ bool ParsePictureSize(const std::string& text, int& width, int& height) {
 CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
   CLI::App* cmd = app.add_subcommand("demo", "Run a live, real-time session with DDS and viewer");
   cmd->add_option("scenario", options.scenario,
-                  "scenario YAML file (default case1.yaml, else ideal_tracking.yaml)");
-  cmd->add_option("--port", options.port, "viewer port (default 8080)")
-      ->check(CLI::Range(1, 65535));
-  cmd->add_option("--bind", options.bind, "viewer address (default 127.0.0.1)");
-  cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)")
-      ->check(CLI::Range(0, 232));
+                  "a scenario file or a name in assets/scenarios (default case1)")
+      ->type_name("SCENARIO");
+  cmd->add_option("--port", options.port, "viewer port, 1 to 65535 (default 8080)")
+      ->check(CLI::Range(1, 65535))
+      ->type_name("PORT");
+  cmd->add_option("--bind", options.bind, "viewer address (default 127.0.0.1)")
+      ->type_name("ADDRESS");
+  cmd->add_option("--domain", options.domain,
+                  "DDS domain, 0 to 232 (default ROS_DOMAIN_ID, else 0)")
+      ->check(CLI::Range(0, 232))
+      ->type_name("N");
   cmd->add_flag("--no-render", options.no_render, "run without the renderer");
   cmd->add_flag("--idle-poll", options.idle_poll,
                 "keep every CPU out of its idle halt with a lowest-priority spinning thread "
                 "(uses all idle CPU time; cuts tick lateness on virtual machines)");
-  cmd->add_option("--size", options.size, "picture size WIDTHxHEIGHT (default 640x480)");
+  cmd->add_option("--size", options.size, "picture size, 160x120 to 1920x1080 (default 640x480)")
+      ->type_name("WxH");
   cmd->add_option("--joint-state-rate", options.joint_state_rate_hz,
-                  "rt/hrisim/joint_states rate, Hz (default 100, up to the control rate)");
-  cmd->add_option("--status-rate", options.status_rate_hz,
-                  "rt/hrisim/status rate, Hz (default 20)");
+                  "rt/hrisim/joint_states rate, Hz (default 100, up to the control rate)")
+      ->type_name("HZ");
+  cmd->add_option("--status-rate", options.status_rate_hz, "rt/hrisim/status rate, Hz (default 20)")
+      ->type_name("HZ");
   return cmd;
 }
 

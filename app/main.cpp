@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,31 @@
 #include "push_command.h"
 #include "run_command.h"
 
+namespace {
+
+// Help lines that read "--force FX FY FZ (required)": the value's own name, without CLI11's
+// "TEXT x 3" or validator text (the ranges are in the descriptions).
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    std::string out;
+    if (opt->get_type_size() != 0) {
+      const std::string type = opt->get_type_name();
+      const std::string name = type.substr(0, type.find(':'));
+      if (!name.empty()) out += " " + name;
+      if (!opt->get_default_str().empty()) out += " [" + opt->get_default_str() + "]";
+    }
+    if (opt->get_required()) out += " (required)";
+    return out;
+  }
+};
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"hrisim: an interactive human-robot-interaction simulator of a KUKA LWR4 arm"};
+  CLI::App app{"hrisim: an interactive human-robot-interaction simulator of a KUKA LWR4 arm",
+               "hrisim"};
+  app.formatter(std::make_shared<HelpFormatter>());
   app.require_subcommand(1);
   app.set_version_flag("--version", "hrisim " HRISIM_VERSION, "print the version and exit");
   hrisim::app::ModelOptions model_options;

@@ -69,11 +69,15 @@ void PrintMatrix(std::ostream& out, const char* title, const Matrix& m) {
 CLI::App* AddModelCommand(CLI::App& app, ModelOptions& options) {
   CLI::App* cmd = app.add_subcommand(
       "model", "Print the robot model (pose, Jacobian, B, C, g) at one configuration");
-  cmd->add_option("--q", options.q, "joint positions, rad: Q1,...,Q7")->capture_default_str();
-  cmd->add_option("--dq", options.dq, "joint velocities, rad/s: DQ1,...,DQ7")
-      ->capture_default_str();
+  cmd->add_option("--q", options.q, "joint positions, rad")
+      ->capture_default_str()
+      ->type_name("Q1,...,Q7");
+  cmd->add_option("--dq", options.dq, "joint velocities, rad/s")
+      ->capture_default_str()
+      ->type_name("DQ1,...,DQ7");
   cmd->add_option("--urdf", options.urdf, "robot URDF (relative to the assets folder)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("FILE");
   cmd->add_flag("--json", options.json, "print JSON instead of a table");
   return cmd;
 }

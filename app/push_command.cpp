@@ -78,18 +78,26 @@ bool WaitSignal(const sigset_t& set, double seconds) {
 
 CLI::App* AddPushCommand(CLI::App& app, PushOptions& options) {
   CLI::App* cmd = app.add_subcommand("push", "Push the simulated robot once over DDS");
-  cmd->add_option("--link", options.link, "link to push: link_1..link_7 or tool")->required();
-  cmd->add_option("--force", options.force, "force FX FY FZ, N, world frame")
+  cmd->add_option("--link", options.link, "link to push: link_1..link_7 or tool")
       ->required()
-      ->expected(3);
-  cmd->add_option("--point", options.point, "application point X Y Z, m, link frame (default 0)")
-      ->expected(3);
-  cmd->add_option("--torque", options.torque, "torque TX TY TZ, N m, world frame (default 0)")
-      ->expected(3);
-  cmd->add_option("--duration", options.duration, "s, (0, 5] (default 1)");
-  cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)");
+      ->type_name("LINK");
+  cmd->add_option("--force", options.force, "force, N, world frame")
+      ->required()
+      ->expected(3)
+      ->type_name("FX FY FZ");
+  cmd->add_option("--point", options.point, "application point, m, link frame (default 0 0 0)")
+      ->expected(3)
+      ->type_name("X Y Z");
+  cmd->add_option("--torque", options.torque, "torque, N m, world frame (default 0 0 0)")
+      ->expected(3)
+      ->type_name("TX TY TZ");
+  cmd->add_option("--duration", options.duration, "push duration, s, in (0, 5] (default 1)")
+      ->type_name("S");
+  cmd->add_option("--domain", options.domain, "DDS domain (default ROS_DOMAIN_ID, else 0)")
+      ->type_name("N");
   cmd->add_option("--timeout", options.timeout,
-                  "s to wait for the simulator to report the push applied (default 5)");
+                  "s to wait for the simulator to report the push applied (default 5)")
+      ->type_name("S");
   return cmd;
 }
 

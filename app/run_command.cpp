@@ -38,8 +38,11 @@ void DrawProgress(double fraction, double realtime_factor) {
 
 CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
   CLI::App* cmd = app.add_subcommand("run", "Run a scenario as fast as possible and check it");
-  cmd->add_option("scenario", options.scenario, "scenario YAML file")->required();
-  cmd->add_option("--out", options.out, "output folder (default runs/<name>-<timestamp>)");
+  cmd->add_option("scenario", options.scenario, "a scenario file or a name in assets/scenarios")
+      ->required()
+      ->type_name("SCENARIO");
+  cmd->add_option("--out", options.out, "output folder (default runs/<name>-<timestamp>)")
+      ->type_name("DIR");
   cmd->add_flag("--no-figures", options.no_figures, "skip the PNG figures");
   return cmd;
 }

@@ -174,3 +174,17 @@ TEST(Cli, PushChecksTheLinkBeforeSending) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--duration: 9 s is outside (0, 5] s"), std::string::npos) << r.output;
 }
+
+TEST(Cli, HelpNamesEachValue) {
+  const CommandResult r = RunHrisim("push --help");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Usage: hrisim push"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--force FX FY FZ (required)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--duration S"), std::string::npos) << r.output;
+  const CommandResult demo = RunHrisim("demo --help");
+  EXPECT_NE(demo.output.find("--domain N"), std::string::npos) << demo.output;
+  for (const char* noise : {"TEXT x 3", "INT:INT", "TEXT"}) {
+    EXPECT_EQ(r.output.find(noise), std::string::npos) << noise << " in\n" << r.output;
+    EXPECT_EQ(demo.output.find(noise), std::string::npos) << noise << " in\n" << demo.output;
+  }
+}
