@@ -1,10 +1,16 @@
 // hrisim viewer page: the live picture and state over the WebSocket /ws (falls back to
-// /stream.mjpg and polling /api/state), plots of the last 20 s, drags, camera moves and commands.
+// /stream.mjpg and polling /api/state), plots of the current run (up to 60 s, with the history
+// from /api/history for a late visitor), drags, camera moves, keys and commands.
 'use strict';
 
 (() => {
   const $ = (id) => document.getElementById(id);
-  const PLOT_SECONDS = 20;
+  const PLOT_SECONDS = 60; // longest span the plots show
+  const PLOT_MIN_SPAN = 10; // s: a young run is drawn on at least this span
+  const MESSAGE_SECONDS = 4; // a message disappears after this long
+  const ORBIT_RAD_PER_PX = 0.004; // 200 px turn the view by 0.8 rad
+  const MAX_PICTURE = [1920, 1080];
+  const MIN_PICTURE = [160, 120];
   const JOINT_COLOURS = ['#5cc8ff', '#ffb454', '#7bd88f', '#ff6b6b', '#c792ea', '#f78c6c', '#e6e6e6'];
 
   // What the page knows; exposed for tests as window.hrisimViewer.
@@ -12,16 +18,21 @@
     ws: null,
     connected: false,
     framesReceived: 0,
-    lastFrame: null, // {simTime, captureTime, sequence}
+    lastFrame: null, // {simTime, captureTime, sequence, width, height}
     lastState: null,
-    camera: null, // {azimuth, elevation, distance}: the server's, then the page's orbit and zoom
+    camera: null, // {azimuth, elevation, distance, target}: the server's, then the page's
     cameraLimits: null, // {max_elevation, min_distance, max_distance}, from the server
     drag: null, // {x0, y0, x, y, active, timer}
     orbit: null,
-    samples: [], // {t, pos, ori, joint, gamma[7], tau[7]}
-    frameTimes: [],
+    pan: null,
+    samples: [], // {t, pos, ori, joint, gamma[7], tau[7], pushing}
+    historyLoaded: false,
+    frameTimes: [], // performance.now() of the frames drawn in the last second
     frameAges: [], // s, capture to arrival of the last frames
+    viewport: null, // [width, height] last asked of the server
+    restarts: null,
     lastResult: null,
+    message: { text: '', kind: '', until: 0 },
   };
   window.hrisimViewer = viewer;
 
@@ -31,8 +42,15 @@
   const overlayCtx = overlay.getContext('2d');
   const fallback = $('fallback');
 
-  function message(text) {
-    $('message').textContent = text || '';
+  // A message under the picture; it expires after `seconds` (0: until replaced or cleared).
+  let messageTimer = null;
+  function message(text, kind = 'warn', seconds = MESSAGE_SECONDS) {
+    const el = $('message');
+    el.textContent = text || '';
+    el.className = `message ${kind}`;
+    viewer.message = { text: text || '', kind, until: seconds ? Date.now() + 1000 * seconds : 0 };
+    if (messageTimer) clearTimeout(messageTimer);
+    messageTimer = seconds && text ? setTimeout(() => message(''), 1000 * seconds) : null;
   }
 
   function send(obj) {
@@ -48,9 +66,10 @@
     try {
       const r = await fetch('/api/command', { method: 'POST', body: JSON.stringify(obj) });
       const j = await r.json();
-      if (!r.ok) message(j.error || 'command failed');
+      if (!r.ok) message(j.error || 'command failed', 'error');
+      else onResult({ ...j, type: 'result' });
     } catch (e) {
-      message('server unreachable');
+      message('server unreachable', 'error');
     }
   }
 
@@ -62,6 +81,9 @@
     ws.onopen = () => {
       viewer.connected = true;
       setBadge(true);
+      viewer.viewport = null;
+      requestViewport();
+      loadHistory();
     };
     ws.onclose = () => {
       viewer.connected = false;
@@ -94,7 +116,7 @@
       captureTime: dv.getFloat64(16, true),
       sequence: Number(dv.getBigUint64(24, true)),
     };
-    // Frame age at arrival (capture to receipt, same host clock), kept for the status and for tests.
+    // Frame age at arrival (capture to receipt, same host clock), kept for the status and tests.
     viewer.frameAges.push(Date.now() / 1000 - frame.captureTime);
     if (viewer.frameAges.length > 2000) viewer.frameAges.shift();
     const blob = new Blob([buffer.slice(headerSize)], { type: 'image/jpeg' });
@@ -104,6 +126,8 @@
         view.height = bitmap.height;
       }
       viewCtx.drawImage(bitmap, 0, 0);
+      frame.width = bitmap.width;
+      frame.height = bitmap.height;
       bitmap.close();
       viewer.framesReceived += 1;
       viewer.lastFrame = frame;
@@ -125,14 +149,21 @@
     if (m.type === 'state') onState(m);
     else if (m.type === 'error') {
       viewer.lastResult = m;
-      message(`${m.cmd ? m.cmd + ': ' : ''}${m.message}`);
+      message(`${m.cmd ? m.cmd + ': ' : ''}${m.message}`, 'error');
       if (m.cmd === 'drag' && viewer.drag) endDrag(false);
-    } else if (m.type === 'result') {
-      viewer.lastResult = m;
-      if (m.cmd === 'push') message(`push ${m.id} accepted${m.force_clamped ? ' (force clamped)' : ''}`);
-      else if (m.cmd === 'drag' && m.phase === 'start') startDragTimer(m);
-      else if (m.cmd === 'scenario') message(`scenario ${m.name}`);
-    }
+    } else if (m.type === 'result') onResult(m);
+  }
+
+  function onResult(m) {
+    viewer.lastResult = m;
+    if (m.cmd === 'push') {
+      const clamped = m.force_clamped ? ' (force clamped to the limit)' : '';
+      if (m.acts_on_resume) message(`push ${m.id} accepted${clamped}; it acts when you resume`, 'warn');
+      else message(`push ${m.id} accepted${clamped}`, 'info');
+    } else if (m.cmd === 'drag' && m.phase === 'start') startDragTimer(m);
+    else if (m.cmd === 'scenario') message(`scenario ${m.name}`, 'info');
+    else if (m.cmd === 'pick') recentre(m);
+    else if (m.cmd === 'camera' && viewer.camera && m.target) viewer.camera.target = m.target;
   }
 
   // ---- state, status and plots ----------------------------------------------------------------
@@ -155,6 +186,34 @@
     banner.hidden = false;
   }
 
+  // Mode, pause toggle, the paused and finished banners, and the "restarting" notice.
+  let restartingUntil = 0;
+  function showRunState(s) {
+    const paused = s.mode === 'paused';
+    const pause = $('pause');
+    pause.textContent = paused ? 'Resume' : 'Pause';
+    pause.disabled = s.mode === 'reflex';
+    $('paused-banner').hidden = !paused;
+    if (viewer.restarts !== null && s.restarts > viewer.restarts) {
+      restartingUntil = Date.now() + 3000;
+      message(`restarting ${s.scenario} from the beginning`, 'info', 3);
+    }
+    viewer.restarts = s.restarts ?? 0;
+    const finished = !!s.finished && s.mode !== 'reflex';
+    $('finished-banner').hidden = !finished;
+    if (finished) {
+      $('finished-text').textContent = s.loop
+        ? `Finished ${s.scenario} (${fmt(s.duration, 1)} s). Restarting it in a moment.`
+        : `Finished ${s.scenario} (${fmt(s.duration, 1)} s). The arm holds its last pose; Reset runs it again.`;
+    }
+    let label = s.mode || 'starting';
+    if (finished) label = s.loop ? 'finished, restarting' : 'finished';
+    if (Date.now() < restartingUntil && !finished && s.mode === 'running') label = 'restarting';
+    const badge = $('run-state');
+    badge.textContent = label;
+    badge.className = `badge run ${finished ? 'finished' : s.mode || ''}`;
+  }
+
   function onState(s) {
     viewer.lastState = s;
     if (!viewer.camera && s.camera) viewer.camera = { ...s.camera };
@@ -164,6 +223,7 @@
     $('rtf').textContent = fmt(s.realtime_factor, 2);
     $('mode').textContent = s.mode || '–';
     showReflex(s.reflex);
+    showRunState(s);
     $('pos-err').textContent = `${fmt(1000 * s.position_error, 3)} mm`;
     $('ori-err').textContent = `${fmt((180 / Math.PI) * s.orientation_error, 3)}°`;
     $('joint-err').textContent = `${fmt(s.joint_error_norm, 4)} rad`;
@@ -177,26 +237,72 @@
         .map(([k, n]) => `${k}: ${n}`).join('\n') || 'none';
     }
     $('renderer').textContent = s.renderer_status || '–';
-    $('fps').textContent = `${viewer.frameTimes.length} fps` +
-      (viewer.lastFrame ? `, t = ${fmt(viewer.lastFrame.simTime, 2)} s` : '');
+    showFrameInfo();
     const noPicture = !(s.frame && s.frame.available);
     $('no-picture').hidden = !noPicture;
     $('no-picture-why').textContent = s.renderer_status || 'renderer off';
+    addSample(s);
+  }
 
+  // Frames per second over the last second and the median age of the last 30 frames.
+  function showFrameInfo() {
+    const fps = viewer.frameTimes.length;
+    const ages = viewer.frameAges.slice(-30).sort((a, b) => a - b);
+    const age = ages.length ? 1000 * ages[Math.floor(ages.length / 2)] : NaN;
+    const size = viewer.lastFrame ? `${viewer.lastFrame.width}×${viewer.lastFrame.height}` : '';
+    const text = viewer.lastFrame ? `${fps} fps · age ${fmt(age, 0)} ms · ${size}` : 'no frames yet';
+    $('frame-info').textContent = text;
+    $('fps').textContent = viewer.lastFrame ? `${fps} fps, age ${fmt(age, 0)} ms` : '–';
+  }
+
+  function sampleOf(s) {
+    return {
+      t: s.sim_time,
+      pos: 1000 * s.position_error,
+      ori: (180 / Math.PI) * s.orientation_error,
+      joint: s.joint_error_norm,
+      gamma: s.gamma || [],
+      tau: (s.tau_ext || []).map((x) => -x),
+      pushing: (s.active_pushes || 0) > 0,
+    };
+  }
+
+  let runKey = null; // scenario and restart count of the samples held
+  function addSample(s) {
     const samples = viewer.samples;
-    if (samples.length && s.sim_time < samples[samples.length - 1].t) samples.length = 0; // reset
-    if (!samples.length || s.sim_time > samples[samples.length - 1].t) {
-      samples.push({
-        t: s.sim_time,
-        pos: 1000 * s.position_error,
-        ori: (180 / Math.PI) * s.orientation_error,
-        joint: s.joint_error_norm,
-        gamma: s.gamma || [],
-        tau: (s.tau_ext || []).map((x) => -x),
-      });
+    const key = `${s.scenario}/${s.restarts ?? 0}`;
+    if (key !== runKey || (samples.length && s.sim_time < samples[samples.length - 1].t)) {
+      samples.length = 0; // a new run: reset, restart or another scenario
+      runKey = key;
     }
+    if (!samples.length || s.sim_time > samples[samples.length - 1].t) samples.push(sampleOf(s));
     while (samples.length && s.sim_time - samples[0].t > PLOT_SECONDS) samples.shift();
     drawPlots();
+  }
+
+  // The last 60 s of the current run, for a page that opens late or reconnects.
+  async function loadHistory() {
+    try {
+      const r = await fetch('/api/history', { cache: 'no-store' });
+      if (!r.ok) return;
+      const h = await r.json();
+      const key = `${h.scenario}/${h.restarts}`;
+      if (runKey !== null && key !== runKey) return; // the run changed meanwhile
+      const old = h.t.map((t, i) => ({
+        t,
+        pos: 1000 * h.position_error[i],
+        ori: (180 / Math.PI) * h.orientation_error[i],
+        joint: h.joint_error_norm[i],
+        gamma: h.gamma[i],
+        tau: h.tau_ext[i].map((x) => -x),
+        pushing: h.pushing[i],
+      }));
+      const first = viewer.samples.length ? viewer.samples[0].t : Infinity;
+      viewer.samples = old.filter((x) => x.t < first).concat(viewer.samples);
+      runKey = key;
+      viewer.historyLoaded = true;
+      drawPlots();
+    } catch (e) { /* the live samples keep coming */ }
   }
 
   function fillScenarios(s) {
@@ -222,40 +328,95 @@
     return { ctx, w: canvas.clientWidth, h: canvas.clientHeight };
   }
 
-  // Draws series [{values, colour, dash}] against sample time over the last 20 s.
-  function plot(canvas, series) {
+  const tickLabel = (v, step) => {
+    if (v === 0) return '0';
+    const digits = Math.max(0, Math.min(4, -Math.floor(Math.log10(step) + 1e-9)));
+    return Math.abs(v) >= 1e4 ? v.toExponential(1) : v.toFixed(digits);
+  };
+  function niceStep(span) {
+    const raw = span / 4, p = 10 ** Math.floor(Math.log10(raw)), m = raw / p;
+    return p * (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10);
+  }
+
+  // The plots: id, series and the smallest value span drawn (so that noise is not magnified).
+  const PLOTS = [
+    { id: 'plot-pos', unit: 'mm', minSpan: 0.5, floor0: true, digits: 3,
+      series: () => [{ key: 'pos', colour: JOINT_COLOURS[0], label: 'position error' }] },
+    { id: 'plot-ori', unit: '°', minSpan: 0.2, floor0: true, digits: 3,
+      series: () => [{ key: 'ori', colour: JOINT_COLOURS[1], label: 'orientation error' }] },
+    { id: 'plot-joint', unit: 'rad', minSpan: 0.005, floor0: true, digits: 4,
+      series: () => [{ key: 'joint', colour: JOINT_COLOURS[2], label: '|q_d − q|' }] },
+    { id: 'plot-gamma', unit: 'N·m', minSpan: 0.5, floor0: false, digits: 3,
+      series: () => JOINT_COLOURS.flatMap((colour, j) => [
+        { key: 'gamma', index: j, colour, label: `γ${j + 1}` },
+        { key: 'tau', index: j, colour, dash: true, label: `−τext${j + 1}` }]) },
+  ];
+  const valueOf = (sample, s) => (s.index === undefined ? sample[s.key] : sample[s.key][s.index]);
+
+  function timeSpan() {
+    const samples = viewer.samples;
+    const tEnd = samples.length ? samples[samples.length - 1].t : 0;
+    const tFirst = samples.length ? samples[0].t : 0;
+    const span = Math.min(PLOT_SECONDS, Math.max(PLOT_MIN_SPAN, tEnd - tFirst));
+    const tStart = Math.max(0, Math.min(tFirst, tEnd - span));
+    return { tStart, span };
+  }
+
+  function plot(spec, hoverT) {
+    const canvas = $(spec.id);
     const { ctx, w, h } = fitCanvas(canvas);
     const samples = viewer.samples;
+    const series = spec.series();
     ctx.clearRect(0, 0, w, h);
-    const left = 52, right = 18, top = 8, bottom = 20;
-    const tEnd = samples.length ? samples[samples.length - 1].t : PLOT_SECONDS;
-    const tStart = Math.max(0, tEnd - PLOT_SECONDS);
+    const left = 46, right = 8, top = 6, bottom = 16;
+    const { tStart, span } = timeSpan();
     let lo = Infinity, hi = -Infinity;
-    for (const s of series) for (const v of s.values) if (isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-    if (!isFinite(lo)) { lo = 0; hi = 1; }
-    if (hi - lo < 1e-9) { hi += 0.5 * Math.max(1e-6, Math.abs(hi)) + 1e-6; lo -= 0.5 * Math.max(1e-6, Math.abs(lo)) + 1e-6; }
-    const pad = 0.08 * (hi - lo);
-    lo -= pad; hi += pad;
-    const X = (t) => left + ((t - tStart) / PLOT_SECONDS) * (w - left - right);
+    for (const s of series) {
+      for (const x of samples) {
+        const v = valueOf(x, s);
+        if (isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+      }
+    }
+    if (!isFinite(lo)) { lo = 0; hi = spec.minSpan; }
+    if (spec.floor0) lo = Math.min(0, lo);
+    if (hi - lo < spec.minSpan) {
+      const mid = spec.floor0 && lo >= 0 ? spec.minSpan / 2 : 0.5 * (hi + lo);
+      lo = spec.floor0 && lo >= 0 ? 0 : mid - spec.minSpan / 2;
+      hi = lo + spec.minSpan;
+    }
+    const step = niceStep(hi - lo);
+    lo = Math.floor(lo / step) * step;
+    hi = Math.ceil(hi / step) * step;
+    const X = (t) => left + ((t - tStart) / span) * (w - left - right);
     const Y = (v) => top + (1 - (v - lo) / (hi - lo)) * (h - top - bottom);
+    // Push intervals, shaded as in the offline figures.
+    ctx.fillStyle = '#ffb45426';
+    for (let i = 0; i < samples.length; ++i) {
+      if (!samples[i].pushing) continue;
+      let k = i;
+      while (k + 1 < samples.length && samples[k + 1].pushing) ++k;
+      const x0 = X(samples[i].t), x1 = X(samples[Math.min(k + 1, samples.length - 1)].t);
+      ctx.fillRect(x0, top, Math.max(1, x1 - x0), h - top - bottom);
+      i = k;
+    }
     ctx.strokeStyle = '#2c3440';
     ctx.fillStyle = '#8a94a6';
     ctx.lineWidth = 1;
-    ctx.font = '11px system-ui, sans-serif';
+    ctx.font = '10px system-ui, sans-serif';
     ctx.textAlign = 'right';
     ctx.textBaseline = 'middle';
-    for (let i = 0; i <= 4; ++i) {
-      const v = lo + ((hi - lo) * i) / 4;
+    for (let v = lo; v <= hi + step / 2; v += step) {
       const y = Y(v);
       ctx.beginPath(); ctx.moveTo(left, y); ctx.lineTo(w - right, y); ctx.stroke();
-      ctx.fillText(Math.abs(v) >= 100 || (Math.abs(v) < 0.01 && v !== 0) ? v.toExponential(1) : v.toFixed(2), left - 4, y);
+      ctx.fillText(tickLabel(Math.abs(v) < step / 1e6 ? 0 : v, step), left - 4, y);
     }
     ctx.textAlign = 'center';
     ctx.textBaseline = 'top';
-    for (let t = Math.ceil(tStart / 5) * 5; t <= tStart + PLOT_SECONDS; t += 5) {
+    const tStep = span > 30 ? 10 : 5;
+    for (let t = Math.ceil(tStart / tStep) * tStep; t <= tStart + span; t += tStep) {
       const x = X(t);
       ctx.beginPath(); ctx.moveTo(x, top); ctx.lineTo(x, h - bottom); ctx.stroke();
-      ctx.fillText(`${t} s`, x, h - bottom + 4);
+      ctx.fillText(`${t} s`, x, h - bottom + 3);
     }
     for (const s of series) {
       ctx.strokeStyle = s.colour;
@@ -263,45 +424,94 @@
       ctx.setLineDash(s.dash ? [4, 3] : []);
       ctx.beginPath();
       let started = false;
-      for (let i = 0; i < samples.length; ++i) {
-        const v = s.values[i];
+      for (const x of samples) {
+        const v = valueOf(x, s);
         if (!isFinite(v)) continue;
-        const x = X(samples[i].t), y = Y(v);
-        if (started) ctx.lineTo(x, y); else { ctx.moveTo(x, y); started = true; }
+        if (started) ctx.lineTo(X(x.t), Y(v)); else { ctx.moveTo(X(x.t), Y(v)); started = true; }
       }
       ctx.stroke();
     }
     ctx.setLineDash([]);
+    const readout = canvas.parentElement.querySelector('.readout');
+    if (hoverT === undefined || !samples.length) { readout.hidden = true; return; }
+    // The sample nearest the pointer: a vertical line and its values.
+    let best = samples[0];
+    for (const x of samples) if (Math.abs(x.t - hoverT) < Math.abs(best.t - hoverT)) best = x;
+    ctx.strokeStyle = '#d8dee9';
+    ctx.beginPath(); ctx.moveTo(X(best.t), top); ctx.lineTo(X(best.t), h - bottom); ctx.stroke();
+    const lines = [`t = ${best.t.toFixed(2)} s${best.pushing ? ', push acting' : ''}`];
+    if (series.length === 1) lines.push(`${fmt(valueOf(best, series[0]), spec.digits)} ${spec.unit}`);
+    else {
+      for (let j = 0; j < 7; ++j) {
+        lines.push(`j${j + 1} γ ${fmt(best.gamma[j], spec.digits)}  −τ ${fmt(best.tau[j], spec.digits)}`);
+      }
+    }
+    readout.textContent = lines.join('\n');
+    readout.hidden = false;
   }
 
+  const hover = {}; // plot id -> sim time under the pointer
   let plotPending = false;
   function drawPlots() {
     if (plotPending) return;
     plotPending = true;
     requestAnimationFrame(() => {
       plotPending = false;
-      const s = viewer.samples;
-      plot($('plot-pos'), [{ values: s.map((x) => x.pos), colour: JOINT_COLOURS[0] }]);
-      plot($('plot-ori'), [{ values: s.map((x) => x.ori), colour: JOINT_COLOURS[1] }]);
-      plot($('plot-joint'), [{ values: s.map((x) => x.joint), colour: JOINT_COLOURS[2] }]);
-      const gamma = [];
-      for (let j = 0; j < 7; ++j) {
-        gamma.push({ values: s.map((x) => x.gamma[j]), colour: JOINT_COLOURS[j] });
-        gamma.push({ values: s.map((x) => x.tau[j]), colour: JOINT_COLOURS[j], dash: true });
-      }
-      plot($('plot-gamma'), gamma);
+      for (const spec of PLOTS) plot(spec, hover[spec.id]);
     });
   }
+  for (const spec of PLOTS) {
+    const canvas = $(spec.id);
+    canvas.addEventListener('pointermove', (ev) => {
+      const rect = canvas.getBoundingClientRect();
+      const { tStart, span } = timeSpan();
+      hover[spec.id] = tStart + ((ev.clientX - rect.left - 46) / (rect.width - 54)) * span;
+      drawPlots();
+    });
+    canvas.addEventListener('pointerleave', () => { delete hover[spec.id]; drawPlots(); });
+  }
+  $('plot-legend').innerHTML = JOINT_COLOURS.map((c, j) =>
+    `<span class="key"><span class="line" style="background:${c}"></span>joint ${j + 1}</span>`).join('') +
+    '<span class="key"><span class="shade"></span>a push acts</span>' +
+    '<span class="key">hover a plot for values</span>';
 
-  // ---- picture interaction: drags push, right/shift-drag orbits, wheel zooms ------------------
-  function imageCoords(ev) {
-    // u, v in [0, 1] over the drawn picture (object-fit: contain leaves bars).
+  // ---- the picture's size: what the page shows it at, up to 1920 x 1080 ---------------------
+  function wantedViewport() {
+    const box = $('view-box').getBoundingClientRect();
+    const ratio = window.devicePixelRatio || 1;
+    let w = box.width * ratio, h = box.height * ratio;
+    const down = Math.min(1, MAX_PICTURE[0] / w, MAX_PICTURE[1] / h);
+    w *= down; h *= down;
+    const up = Math.max(1, MIN_PICTURE[0] / w, MIN_PICTURE[1] / h);
+    w = Math.min(MAX_PICTURE[0], Math.round(w * up));
+    h = Math.min(MAX_PICTURE[1], Math.round(h * up));
+    return [w, h];
+  }
+  let viewportTimer = null;
+  function requestViewport() {
+    if (viewportTimer) clearTimeout(viewportTimer);
+    viewportTimer = setTimeout(() => {
+      viewportTimer = null;
+      const [w, h] = wantedViewport();
+      const v = viewer.viewport;
+      if (v && Math.abs(v[0] - w) <= 2 && Math.abs(v[1] - h) <= 2) return;
+      if (send({ cmd: 'viewport', width: w, height: h })) viewer.viewport = [w, h];
+    }, 150);
+  }
+
+  // ---- picture interaction: drags push, right/shift-drag orbits, middle/ctrl-drag pans -------
+  function pictureRect() {
+    // The drawn picture inside the overlay (object-fit: contain leaves bars).
     const rect = overlay.getBoundingClientRect();
     const aspect = view.width / view.height;
     let w = rect.width, h = rect.height;
     if (w / h > aspect) w = h * aspect; else h = w / aspect;
-    const x0 = rect.left + (rect.width - w) / 2, y0 = rect.top + (rect.height - h) / 2;
-    return { u: (ev.clientX - x0) / w, v: (ev.clientY - y0) / h, px: ev.clientX - rect.left, py: ev.clientY - rect.top };
+    return { x0: rect.left + (rect.width - w) / 2, y0: rect.top + (rect.height - h) / 2, w, h, rect };
+  }
+  function imageCoords(ev) {
+    const p = pictureRect();
+    return { u: (ev.clientX - p.x0) / p.w, v: (ev.clientY - p.y0) / p.h,
+             px: ev.clientX - p.rect.left, py: ev.clientY - p.rect.top };
   }
 
   function drawArrow() {
@@ -332,7 +542,7 @@
     d.active = true;
     d.link = result.link;
     overlay.classList.add('dragging');
-    message(`dragging ${result.link}`);
+    message(`dragging ${result.link}`, 'info', 0);
     const renew = () => send({ cmd: 'drag', phase: 'move', u: d.u, v: d.v });
     renew();
     d.timer = setInterval(renew, 100); // each drag push lasts 0.2 s: renew while dragging
@@ -346,22 +556,56 @@
     viewer.drag = null;
     overlay.classList.remove('dragging');
     if (notify) send({ cmd: 'drag', phase: 'end' });
+    if (d.active) message(`released ${d.link}`, 'info', 2);
     drawArrow();
   }
 
   let cameraPending = null;
   function sendCamera() {
+    if (viewer.message.kind === 'error') message(''); // a stale pick error goes with the view
     if (cameraPending) return;
     cameraPending = setTimeout(() => {
       cameraPending = null;
       send({ cmd: 'camera', ...viewer.camera });
-    }, 50);
+    }, 40);
+  }
+
+  // Double-click: the clicked point of the robot becomes the centre of the view; elsewhere the
+  // default view comes back.
+  function recentre(result) {
+    if (!viewer.camera) return;
+    if (result.hit) {
+      viewer.camera.target = result.point_world;
+      message(`view centred on ${result.link}`, 'info', 2);
+      sendCamera();
+    } else {
+      send({ cmd: 'camera', reset: true });
+      viewer.camera = null; // the next state brings the default view
+      message('default view', 'info', 2);
+    }
+  }
+
+  function panBy(dx, dy) {
+    const c = viewer.camera;
+    if (!c || !c.target) return;
+    const fov = (viewer.lastState && viewer.lastState.camera && viewer.lastState.camera.fov_y) || 0.785;
+    const metresPerPixel = (2 * c.distance * Math.tan(fov / 2)) / Math.max(1, pictureRect().h);
+    const az = c.azimuth, el = c.elevation;
+    const right = [-Math.sin(az), Math.cos(az), 0];
+    const up = [-Math.sin(el) * Math.cos(az), -Math.sin(el) * Math.sin(az), Math.cos(el)];
+    c.target = c.target.map((v, i) => v - metresPerPixel * (dx * right[i] - dy * up[i]));
+    sendCamera();
   }
 
   overlay.addEventListener('contextmenu', (ev) => ev.preventDefault());
   overlay.addEventListener('pointerdown', (ev) => {
     overlay.setPointerCapture(ev.pointerId);
     const p = imageCoords(ev);
+    if (ev.button === 1 || (ev.button === 0 && (ev.ctrlKey || ev.metaKey))) {
+      ev.preventDefault();
+      viewer.pan = { x: ev.clientX, y: ev.clientY };
+      return;
+    }
     if (ev.button === 2 || ev.shiftKey) {
       viewer.orbit = { x: ev.clientX, y: ev.clientY };
       return;
@@ -372,12 +616,17 @@
     send({ cmd: 'drag', phase: 'start', u: p.u, v: p.v, aspect: view.width / view.height });
   });
   overlay.addEventListener('pointermove', (ev) => {
+    if (viewer.pan) {
+      panBy(ev.clientX - viewer.pan.x, ev.clientY - viewer.pan.y);
+      viewer.pan = { x: ev.clientX, y: ev.clientY };
+      return;
+    }
     if (viewer.orbit) {
       const c = viewer.camera, limits = viewer.cameraLimits;
       if (!c || !limits) return; // no state from the server yet
-      c.azimuth -= 0.01 * (ev.clientX - viewer.orbit.x);
+      c.azimuth -= ORBIT_RAD_PER_PX * (ev.clientX - viewer.orbit.x);
       c.elevation = Math.max(-limits.max_elevation,
-        Math.min(limits.max_elevation, c.elevation + 0.01 * (ev.clientY - viewer.orbit.y)));
+        Math.min(limits.max_elevation, c.elevation + ORBIT_RAD_PER_PX * (ev.clientY - viewer.orbit.y)));
       viewer.orbit = { x: ev.clientX, y: ev.clientY };
       sendCamera();
       return;
@@ -390,10 +639,16 @@
   });
   const release = () => {
     viewer.orbit = null;
+    viewer.pan = null;
     endDrag();
   };
   overlay.addEventListener('pointerup', release);
   overlay.addEventListener('pointercancel', release);
+  overlay.addEventListener('dblclick', (ev) => {
+    const p = imageCoords(ev);
+    send({ cmd: 'pick', u: p.u, v: p.v });
+  });
+  overlay.addEventListener('auxclick', (ev) => ev.preventDefault());
   overlay.addEventListener('wheel', (ev) => {
     ev.preventDefault();
     const c = viewer.camera, limits = viewer.cameraLimits;
@@ -403,32 +658,77 @@
     sendCamera();
   }, { passive: false });
 
-  // ---- buttons and the push form --------------------------------------------------------------
-  $('pause').addEventListener('click', () => command({ cmd: 'pause' }));
-  $('resume').addEventListener('click', () => command({ cmd: 'resume' }));
+  // ---- buttons, keys and the push form --------------------------------------------------------
+  function togglePause() {
+    const s = viewer.lastState;
+    if (!s || s.mode === 'reflex') return;
+    command({ cmd: s.mode === 'paused' ? 'resume' : 'pause' });
+  }
+  $('pause').addEventListener('click', togglePause);
+  $('paused-resume').addEventListener('click', () => command({ cmd: 'resume' }));
   $('reset').addEventListener('click', () => command({ cmd: 'reset' }));
   $('reflex-reset').addEventListener('click', () => command({ cmd: 'reset' }));
   $('scenario').addEventListener('change', (ev) => command({ cmd: 'scenario', name: ev.target.value }));
+  document.addEventListener('keydown', (ev) => {
+    const tag = (ev.target && ev.target.tagName) || '';
+    if (/^(INPUT|SELECT|TEXTAREA)$/.test(tag) || ev.ctrlKey || ev.metaKey || ev.altKey) return;
+    if (ev.key === ' ') {
+      ev.preventDefault();
+      togglePause();
+    } else if (ev.key === 'r' || ev.key === 'R') {
+      command({ cmd: 'reset' });
+      message('reset', 'info', 2);
+    }
+  });
+
+  // A number typed in a field, or an error naming it.
+  const NUMBER = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
+  function readField(id, name, check) {
+    const input = $(id);
+    const text = input.value.trim();
+    let error = '';
+    const value = NUMBER.test(text) ? Number(text) : NaN;
+    if (!isFinite(value)) error = `${name}: '${text}' is not a number`;
+    else if (check) error = check(value);
+    input.classList.toggle('invalid', !!error);
+    input.setAttribute('aria-invalid', error ? 'true' : 'false');
+    return { value, error };
+  }
+  function readPushForm() {
+    const fx = readField('fx', 'force x'), fy = readField('fy', 'force y'), fz = readField('fz', 'force z');
+    const duration = readField('duration', 'duration',
+      (v) => (v > 0 && v <= 5 ? '' : `duration: ${v} s is outside (0, 5] s`));
+    const forceError = fx.error || fy.error || fz.error;
+    $('force-error').textContent = forceError;
+    $('duration-error').textContent = duration.error;
+    if (forceError || duration.error) return null;
+    return { link: $('push-link').value, point: [0, 0, 0], force: [fx.value, fy.value, fz.value],
+             duration: duration.value };
+  }
+  for (const id of ['fx', 'fy', 'fz', 'duration']) $(id).addEventListener('input', () => {
+    if ($(id).classList.contains('invalid')) readPushForm();
+  });
   $('push-form').addEventListener('submit', async (ev) => {
     ev.preventDefault();
-    const push = {
-      link: $('push-link').value,
-      point: [0, 0, 0],
-      force: [+$('fx').value, +$('fy').value, +$('fz').value],
-      duration: +$('duration').value,
-    };
+    const push = readPushForm();
+    if (!push) {
+      message('push not sent: correct the field marked in red', 'error');
+      return;
+    }
     if (send({ cmd: 'push', ...push })) return;
     try {
       const r = await fetch('/api/push', { method: 'POST', body: JSON.stringify(push) });
       const j = await r.json();
-      message(r.ok ? `push ${j.id} accepted` : j.error);
+      if (r.ok) onResult({ ...j, cmd: 'push', type: 'result' });
+      else message(j.error, 'error');
     } catch (e) {
-      message('server unreachable');
+      message('server unreachable', 'error');
     }
   });
 
   // ---- fallbacks: MJPEG when the socket brings no pictures, polling when it is down ----------
   setInterval(async () => {
+    showFrameInfo();
     const lastFrameAt = viewer.frameTimes[viewer.frameTimes.length - 1] || 0;
     const stale = performance.now() - lastFrameAt > 2000;
     const available = viewer.lastState && viewer.lastState.frame && viewer.lastState.frame.available;
@@ -444,7 +744,8 @@
       } catch (e) { /* server down: keep trying */ }
     }
   }, 500);
-  window.addEventListener('resize', () => { drawPlots(); drawArrow(); });
+  window.addEventListener('resize', () => { drawPlots(); drawArrow(); requestViewport(); });
+  new ResizeObserver(() => requestViewport()).observe($('view-box'));
 
   connect();
 })();

@@ -48,6 +48,52 @@ TEST(LiveSession, TheFirstSnapshotIsTheStateAtTimeZero) {
   EXPECT_LT(s->position_error, 1e-12);
 }
 
+TEST(LiveSession, ALoopingSessionRestartsAfterItsEndAndHolds) {
+  Scenario scenario = Load("ideal_tracking");
+  scenario.duration = 0.5;
+  LiveSession live(scenario);
+  live.SetLoop(true, /*hold=*/0.3);
+  live.Start(/*realtime=*/true);
+  // Finished after 0.5 s; it holds to 0.8 s and then starts again from t = 0.
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->finished; }, 10.0));
+  const std::shared_ptr<const Snapshot> finished = live.Latest();
+  EXPECT_TRUE(finished->loop);
+  EXPECT_EQ(finished->restarts, 0u);
+  EXPECT_EQ(finished->duration, 0.5);
+  EXPECT_GE(finished->sim_time, 0.5);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->restarts >= 1; }, 10.0));
+  const std::shared_ptr<const Snapshot> restarted = live.Latest();
+  EXPECT_LT(restarted->sim_time, 0.5);
+  EXPECT_FALSE(restarted->finished);
+  EXPECT_EQ(restarted->scenario, scenario.name);
+  // One restart per end: the second comes only after the second run's end and hold.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(live.Latest()->restarts, 1u);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->restarts >= 2; }, 10.0));
+  // Paused at the end, it holds: a paused or stopped arm is never restarted.
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->finished; }, 10.0));
+  live.SetPaused(true);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->mode == SessionMode::kPaused; }, 5.0));
+  const std::uint64_t paused_restarts = live.Latest()->restarts;
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  EXPECT_EQ(live.Latest()->restarts, paused_restarts);
+  EXPECT_TRUE(live.Latest()->finished);
+  live.Stop();
+}
+
+TEST(LiveSession, WithoutLoopAFinishedSessionHoldsItsLastReference) {
+  Scenario scenario = Load("ideal_tracking");
+  scenario.duration = 0.3;
+  LiveSession live(scenario);
+  live.Start(/*realtime=*/false);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->sim_time > 1.5; }, 20.0));
+  const std::shared_ptr<const Snapshot> s = live.Latest();
+  EXPECT_TRUE(s->finished);
+  EXPECT_FALSE(s->loop);
+  EXPECT_EQ(s->restarts, 0u);
+  live.Stop();
+}
+
 TEST(LiveSession, ChangesAndResetsSwapInWhileTheModelAHolderKeepsStays) {
   LiveSession live(Load("ideal_tracking"));
   // Paced to the wall clock, so that after the reset the sim time stays below `before` (0.5 s or

@@ -45,6 +45,19 @@ bool WaitFor(F condition, double timeout_s = 5.0) {
   return condition();
 }
 
+// Sends a command and returns its answer (the next "result" or "error"; null on timeout).
+json WsCommand(WsClient& ws, const std::string& text) {
+  EXPECT_TRUE(ws.SendText(text));
+  for (int i = 0; i < 2000; ++i) {
+    auto m = ws.Read();
+    if (!m) return json();
+    if (m->opcode != 1) continue;
+    json j = json::parse(m->payload);
+    if (j["type"] == "result" || j["type"] == "error") return j;
+  }
+  return json();
+}
+
 class ViewerServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -423,9 +436,136 @@ TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
   EXPECT_LT(during["position_error"].get<double>(), 0.01);
   ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"end"})"));
   ASSERT_TRUE(ws.ReadType("result").has_value());
-  Sleep(0.1);
-  EXPECT_EQ(State(port)["active_pushes"].get<int>(), 0);
+  // Released: the force fades from the last one to zero over drag_release (0.2 s), then ends.
+  Sleep(0.08);
+  const json fading = State(port);
+  ASSERT_EQ(fading["active_pushes"].get<int>(), 1) << fading.dump();
+  const auto norm = [](const json& v) {
+    return std::hypot(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+  };
+  const double last_force = norm(last["force"]);
+  const double fading_force = norm(fading["pushes"][0]["force_world"]);
+  EXPECT_LT(fading_force, 0.9 * last_force);
+  EXPECT_GT(fading_force, 0.1 * last_force);
+  EXPECT_TRUE(WaitFor([&] { return State(port)["active_pushes"].get<int>() == 0; }, 1.0));
   RecordProperty("joint4_error", std::to_string(e4));
+}
+
+TEST_F(ViewerServerTest, ANewVisitorGetsThePlotHistoryOfTheRun) {
+  const int port = StartServer(Options());
+  ASSERT_TRUE(WaitFor([&] { return session_->Latest()->sim_time > 1.2; }, 10.0));
+  const auto r = Get(port, "/api/history");
+  ASSERT_EQ(r.status, 200);
+  const json h = json::parse(r.body);
+  EXPECT_EQ(h["scenario"], "ideal_tracking");
+  EXPECT_EQ(h["seconds"].get<double>(), 60.0);
+  const json& t = h["t"];
+  // Sampled at the state rate (20 Hz) from the server's start: about 24 samples by 1.2 s.
+  ASSERT_GE(t.size(), 12u) << r.body.substr(0, 400);
+  for (const char* key :
+       {"position_error", "orientation_error", "joint_error_norm", "gamma", "tau_ext", "pushing"}) {
+    EXPECT_EQ(h[key].size(), t.size()) << key;
+  }
+  EXPECT_EQ(h["gamma"][0].size(), 7u);
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_GT(t[i].get<double>(), t[i - 1].get<double>());
+  EXPECT_GT(t.back().get<double>() - t.front().get<double>(), 0.8);
+  EXPECT_NEAR(t.back().get<double>(), State(port)["sim_time"].get<double>(), 0.3);
+  // A push shows in the history as a pushing interval.
+  ASSERT_EQ(Post(port, "/api/push", R"({"link":"link_4","force":[0,5,0],"duration":0.5})").status,
+            202);
+  Sleep(0.4);
+  const json pushed = json::parse(Get(port, "/api/history").body);
+  int pushing = 0;
+  for (const json& p : pushed["pushing"]) pushing += p.get<bool>() ? 1 : 0;
+  EXPECT_GE(pushing, 3);
+  // A reset starts a new history.
+  ASSERT_EQ(Post(port, "/api/command", R"({"cmd":"reset"})").status, 200);
+  ASSERT_TRUE(WaitFor([&] {
+    const json again = json::parse(Get(port, "/api/history").body);
+    return !again["t"].empty() && again["t"].front().get<double>() < 0.3;
+  }));
+}
+
+TEST_F(ViewerServerTest, ThePageSetsThePictureSizeWithinLimits) {
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  auto command = [&](const std::string& text) { return WsCommand(ws, text); };
+  json r = command(R"({"cmd":"viewport","width":1280,"height":720})");
+  EXPECT_EQ(r["type"], "result") << r.dump();
+  EXPECT_EQ(frames_->size(), std::make_pair(1280, 720));
+  for (const char* bad : {R"({"cmd":"viewport","width":100,"height":720})",
+                          R"({"cmd":"viewport","width":2560,"height":720})",
+                          R"({"cmd":"viewport","width":1280.5,"height":720})",
+                          R"({"cmd":"viewport","width":"abc","height":720})"}) {
+    r = command(bad);
+    EXPECT_EQ(r["type"], "error") << bad;
+    EXPECT_EQ(r["message"], "width: expected a whole number of pixels in [160, 1920]") << bad;
+  }
+  r = command(R"({"cmd":"viewport","width":640,"height":2000})");
+  EXPECT_EQ(r["message"], "height: expected a whole number of pixels in [120, 1080]");
+  r = command(R"({"cmd":"viewport","width":640})");
+  EXPECT_EQ(r["message"], "height: missing");
+  EXPECT_EQ(frames_->size(), std::make_pair(1280, 720));  // refused sizes change nothing
+}
+
+TEST_F(ViewerServerTest, CameraPanRecentreAndPick) {
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  auto command = [&](const std::string& text) { return WsCommand(ws, text); };
+  json r = command(R"({"cmd":"camera","target":[0.5,0.1,0.4],"azimuth":0.3})");
+  EXPECT_EQ(r["type"], "result") << r.dump();
+  EXPECT_EQ(frames_->camera().target, Eigen::Vector3d(0.5, 0.1, 0.4));
+  EXPECT_DOUBLE_EQ(frames_->camera().azimuth, 0.3);
+  EXPECT_EQ(State(port)["camera"]["target"], json::array({0.5, 0.1, 0.4}));
+  r = command(R"({"cmd":"camera","target":[9,-9,5]})");  // clamped to the camera's reach
+  EXPECT_EQ(frames_->camera().target, Eigen::Vector3d(2.0, -2.0, 2.0));
+  r = command(R"({"cmd":"camera","target":[1,"a",2]})");
+  EXPECT_EQ(r["message"], "target: expected 3 numbers");
+  r = command(R"({"cmd":"camera","reset":true})");
+  EXPECT_EQ(frames_->camera().target, CameraPose{}.target);
+  EXPECT_DOUBLE_EQ(frames_->camera().azimuth, CameraPose{}.azimuth);
+  // A pick answers what lies under a pixel without pushing anything.
+  PickedPoint pick;
+  pick.link = "link_4";
+  pick.point_link = Eigen::Vector3d(0.0, 0.0, 0.1);
+  frames_->SetPickAnswer(pick);
+  const std::uint64_t accepted = session_->Latest()->push_counters.accepted;
+  r = command(R"({"cmd":"pick","u":0.5,"v":0.5})");
+  EXPECT_EQ(r["hit"], true);
+  EXPECT_EQ(r["link"], "link_4");
+  EXPECT_EQ(r["point_world"].size(), 3u);
+  frames_->SetPickAnswer(std::nullopt);
+  r = command(R"({"cmd":"pick","u":0.5,"v":0.5})");
+  EXPECT_EQ(r["hit"], false);
+  r = command(R"({"cmd":"pick","u":"x","v":0.5})");
+  EXPECT_EQ(r["message"], "u: expected a number");
+  EXPECT_EQ(session_->Latest()->push_counters.accepted, accepted);
+}
+
+TEST_F(ViewerServerTest, APushWhilePausedSaysItActsOnResume) {
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  ASSERT_TRUE(ws.SendText(R"({"cmd":"pause"})"));
+  ASSERT_TRUE(ws.ReadType("result").has_value());
+  ASSERT_TRUE(WaitFor([&] { return State(port)["mode"] == "paused"; }));
+  ASSERT_TRUE(ws.SendText(R"({"cmd":"push","link":"link_4","force":[0,5,0],"duration":0.5})"));
+  auto paused = ws.ReadType("result");
+  ASSERT_TRUE(paused.has_value());
+  EXPECT_EQ(json::parse(*paused)["acts_on_resume"], true) << *paused;
+  const double t_paused = State(port)["sim_time"].get<double>();
+  Sleep(0.3);
+  EXPECT_EQ(State(port)["sim_time"].get<double>(), t_paused);  // nothing moves while paused
+  ASSERT_TRUE(ws.SendText(R"({"cmd":"resume"})"));
+  ASSERT_TRUE(ws.ReadType("result").has_value());
+  // The push acts once resumed, for its whole duration.
+  EXPECT_TRUE(WaitFor([&] { return State(port)["active_pushes"].get<int>() == 1; }, 2.0));
+  ASSERT_TRUE(ws.SendText(R"({"cmd":"push","link":"link_4","force":[0,5,0],"duration":0.5})"));
+  auto running = ws.ReadType("result");
+  ASSERT_TRUE(running.has_value());
+  EXPECT_EQ(json::parse(*running)["acts_on_resume"], false);
 }
 
 TEST_F(ViewerServerTest, TwentyClientsReceiveFrames) {

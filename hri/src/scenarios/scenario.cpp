@@ -576,7 +576,7 @@ ScriptedPush ParsePush(const YAML::Node& node, const std::string& path, const Ro
   }
   if (f.Has("profile")) {
     push.profile = static_cast<PushProfile>(
-        Enum(f.Get("profile"), f.PathOf("profile"), {"step", "ramp", "half_sine"}));
+        Enum(f.Get("profile"), f.PathOf("profile"), {"step", "ramp", "half_sine", "fade"}));
   }
   return push;
 }

@@ -30,6 +30,7 @@ double SteadySeconds() {
 struct LiveSession::Handover {
   std::unique_ptr<Session> session;
   std::shared_ptr<const Scenario> scenario;
+  bool restart = false;  // handed by the loop thread: counts as a restart
 };
 
 // One input for the sim thread: plain data (the queue copies it without constructors).
@@ -82,11 +83,43 @@ LiveSession::~LiveSession() {
 void LiveSession::Start(bool realtime) {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this, realtime] { Loop(realtime); });
+  if (loop_) loop_thread_ = std::thread([this] { KeepLooping(); });
 }
 
 void LiveSession::Stop() {
   running_ = false;
+  if (loop_thread_.joinable()) loop_thread_.join();
   if (thread_.joinable()) thread_.join();
+}
+
+void LiveSession::SetLoop(bool loop, double hold) {
+  loop_ = loop;
+  loop_hold_ = std::max(0.0, hold);
+}
+
+void LiveSession::KeepLooping() {
+  std::uint64_t handed = 0;  // restarts the sim thread will have counted after our last hand-over
+  while (running_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const std::shared_ptr<const Snapshot> s = Latest();
+    if (!s || s->mode != SessionMode::kRunning || !s->finished || s->restarts < handed) continue;
+    if (s->sim_time < s->duration + loop_hold_) continue;
+    handed = s->restarts + 1;
+    Restart();
+  }
+}
+
+void LiveSession::Restart() {
+  std::shared_ptr<const Scenario> current;
+  {
+    std::lock_guard<std::mutex> lock(callers_mutex_);
+    current = scenario_;
+  }
+  try {
+    Hand(std::make_unique<Session>(*current), current, /*restart=*/true);
+  } catch (const std::exception&) {
+    // built once already; on failure the finished session keeps holding its last reference
+  }
 }
 
 SubmitResult LiveSession::SubmitPush(const Push& push) {
@@ -142,7 +175,7 @@ void LiveSession::Reset() {
     current = scenario_;
   }
   try {
-    Hand(std::make_unique<Session>(*current), current);
+    Hand(std::make_unique<Session>(*current), current, /*restart=*/false);
   } catch (const ScenarioError&) {
     // it was built once already; keep the running session if it fails anyway
   }
@@ -150,12 +183,13 @@ void LiveSession::Reset() {
 
 void LiveSession::ChangeScenario(const Scenario& scenario) {
   auto next = std::make_unique<Session>(scenario);  // throws ScenarioError before any change
-  Hand(std::move(next), std::make_shared<const Scenario>(scenario));
+  Hand(std::move(next), std::make_shared<const Scenario>(scenario), /*restart=*/false);
 }
 
-void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario) {
+void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario,
+                       bool restart) {
   inputs_->DestroyRetired();
-  auto handover = std::make_unique<Handover>(Handover{std::move(next), scenario});
+  auto handover = std::make_unique<Handover>(Handover{std::move(next), scenario, restart});
   InputCommand command;
   command.kind = InputCommand::Kind::kSwap;
   command.handover = handover.get();
@@ -273,6 +307,7 @@ void LiveSession::DrainInputs() {
       case InputCommand::Kind::kSwap: {
         Handover* next = static_cast<Handover*>(command.handover);
         next->session->arbiter().ContinueIds(session.arbiter());
+        if (next->restart) ++restarts_;
         Handover* old = current_.release();
         current_.reset(next);
         // Handed back to be destroyed by a caller; kept here when the callers never take them.
@@ -295,10 +330,14 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   const TickRecord& r = s.last();
   snapshot->sequence = ++sequence_;
   snapshot->scenario = s.scenario().name;
-  snapshot->mode = s.reflex() ? SessionMode::kReflex
-                               : (paused_ ? SessionMode::kPaused : SessionMode::kRunning);
+  snapshot->mode =
+      s.reflex() ? SessionMode::kReflex : (paused_ ? SessionMode::kPaused : SessionMode::kRunning);
   snapshot->reflex = s.reflex();
   snapshot->sim_time = s.ticks() == 0 ? 0.0 : r.t;
+  snapshot->duration = s.scenario().duration;
+  snapshot->finished = s.done();
+  snapshot->loop = loop_;
+  snapshot->restarts = restarts_;
   snapshot->realtime_factor = realtime_factor;
   snapshot->q = s.ticks() == 0 ? s.scenario().robot.initial_q : r.q;
   snapshot->dq = r.dq;
@@ -311,6 +350,9 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   snapshot->link_poses = pose_data.link_pose_world;
   snapshot->tool_pose = pose_data.tip_pose_world;
   snapshot->desired_position = r.desired_position;
+  snapshot->desired_orientation =
+      Eigen::Quaterniond(r.desired_quaternion[0], r.desired_quaternion[1], r.desired_quaternion[2],
+                         r.desired_quaternion[3]);
   double e = 0.0;
   for (int i = 0; i < 3; ++i) {
     if (s.scenario().task.position[i]) e += r.position_error[i] * r.position_error[i];

@@ -66,6 +66,8 @@ double ProfileFactor(PushProfile profile, double elapsed, double duration) {
     }
     case PushProfile::kHalfSine:
       return std::sin(std::numbers::pi * elapsed / duration);
+    case PushProfile::kFade:
+      return 1.0 - elapsed / duration;
   }
   return 0.0;
 }

@@ -102,7 +102,11 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
   joints_->Evaluate(0.0, last_.q_d, dq_d, ddq_d);
   last_.joint_error = last_.q_d - last_.q;
   last_.position = p0;
-  last_.desired_position = trajectory_->Evaluate(0.0).position;
+  const control::PoseReference start = trajectory_->Evaluate(0.0);
+  last_.desired_position = start.position;
+  const Eigen::Quaterniond start_orientation(start.rotation);
+  last_.desired_quaternion << start_orientation.w(), start_orientation.x(), start_orientation.y(),
+      start_orientation.z();
   last_.position_error = last_.desired_position - p0;
   const Eigen::Quaterniond tool(data_.tip_pose_world.linear());
   last_.quaternion = Eigen::Vector4d(tool.w(), tool.x(), tool.y(), tool.z());
@@ -143,6 +147,8 @@ void Session::Tick() {
   const control::ModelData& d = controller_->model_data();
   r.position = reference.pose.position - out.position_error;
   r.desired_position = reference.pose.position;
+  const Eigen::Quaterniond desired(reference.pose.rotation);
+  r.desired_quaternion << desired.w(), desired.x(), desired.y(), desired.z();
   const Eigen::Quaterniond quat(d.tip_pose_world.linear());
   r.quaternion << quat.w(), quat.x(), quat.y(), quat.z();
 

@@ -10,6 +10,9 @@ CameraPose ClampCamera(CameraPose pose) {
   pose.azimuth = std::remainder(pose.azimuth, 2.0 * std::numbers::pi);
   pose.elevation = std::clamp(pose.elevation, -kCameraMaxElevation, kCameraMaxElevation);
   pose.distance = std::clamp(pose.distance, kCameraMinDistance, kCameraMaxDistance);
+  pose.target.x() = std::clamp(pose.target.x(), -kCameraTargetReach, kCameraTargetReach);
+  pose.target.y() = std::clamp(pose.target.y(), -kCameraTargetReach, kCameraTargetReach);
+  pose.target.z() = std::clamp(pose.target.z(), kCameraTargetMinZ, kCameraTargetMaxZ);
   return pose;
 }
 
@@ -21,7 +24,11 @@ Eigen::Vector3d DragTarget(const CameraPose& camera, double fov_y, double aspect
   const Eigen::Vector3d right(-std::sin(az), std::cos(az), 0.0);
   const Eigen::Vector3d up(-std::sin(el) * std::cos(az), -std::sin(el) * std::sin(az),
                            std::cos(el));
-  const double height = 2.0 * camera.distance * std::tan(0.5 * fov_y);
+  // The picture's height in metres at the grabbed point's depth along the line of sight.
+  const Eigen::Vector3d eye = camera.Eye();
+  const Eigen::Vector3d forward = (camera.target - eye).normalized();
+  const double depth = std::max(0.05, (grabbed_world - eye).dot(forward));
+  const double height = 2.0 * depth * std::tan(0.5 * fov_y);
   return grabbed_world + height * ((u - u0) * aspect * right - (v - v0) * up);
 }
 

@@ -119,8 +119,10 @@ std::string ReadPushFields(const json& j, hri::Push& push, bool need_link) {
     push.profile = hri::PushProfile::kRamp;
   } else if (profile == "half_sine") {
     push.profile = hri::PushProfile::kHalfSine;
+  } else if (profile == "fade") {
+    push.profile = hri::PushProfile::kFade;
   } else {
-    return "profile: expected step, ramp or half_sine";
+    return "profile: expected step, ramp, half_sine or fade";
   }
   push.start = -1.0;
   return "";
@@ -182,7 +184,7 @@ StaticFile ResolveStatic(const std::string& web_root, std::string_view target) {
 ViewerCore::ViewerCore(hri::LiveSession& session, FrameSource* frames, const ViewerOptions& options)
     : session_(session), frames_(frames), options_(options) {
   for (const auto& joint : session_.model()->joints()) link_names_.push_back(joint.link_name);
-  if (frames_) frames_->SetCamera(camera_.azimuth, camera_.elevation, camera_.distance);
+  if (frames_) frames_->SetCamera(camera_);
 }
 
 int ViewerCore::LinkIndex(const std::string& link) const {
@@ -215,8 +217,11 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
     const CameraPose cam = camera();
     j["scenarios"] = options_.scenario_names;
     j["clients"] = clients;
-    j["camera"] = {
-        {"azimuth", cam.azimuth}, {"elevation", cam.elevation}, {"distance", cam.distance}};
+    j["camera"] = {{"azimuth", cam.azimuth},
+                   {"elevation", cam.elevation},
+                   {"distance", cam.distance},
+                   {"target", Vec(cam.target)},
+                   {"fov_y", cam.FovY()}};
     j["camera_limits"] = {{"max_elevation", kCameraMaxElevation},
                           {"min_distance", kCameraMinDistance},
                           {"max_distance", kCameraMaxDistance}};
@@ -230,6 +235,10 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
       j["mode"] = hri::SessionModeName(s->mode);
       j["reflex"] = ReflexJson(s->reflex);
       j["sim_time"] = s->sim_time;
+      j["duration"] = s->duration;
+      j["finished"] = s->finished;
+      j["loop"] = s->loop;
+      j["restarts"] = s->restarts;
       j["realtime_factor"] = s->realtime_factor;
       j["position_error"] = s->position_error;
       j["orientation_error"] = s->orientation_error;
@@ -244,6 +253,8 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
       for (const Eigen::Isometry3d& pose : s->link_poses) links.push_back(Vec(pose.translation()));
       j["link_positions"] = links;
       j["desired_position"] = Vec(s->desired_position);
+      const Eigen::Quaterniond& dq = s->desired_orientation;
+      j["desired_orientation"] = json::array({dq.w(), dq.x(), dq.y(), dq.z()});
       j["contact"] = s->contact;
       j["renderer_status"] = session_.renderer_status();
       json pushes = json::array();
@@ -377,13 +388,11 @@ struct ViewerCore::CommandCall {
 Reply ViewerCore::Command(std::string_view text, ClientState& client) {
   using Handler = Reply (ViewerCore::*)(const CommandCall&);
   static constexpr std::pair<std::string_view, Handler> kHandlers[] = {
-      {"pause", &ViewerCore::OnPauseOrResume},
-      {"resume", &ViewerCore::OnPauseOrResume},
-      {"reset", &ViewerCore::OnReset},
-      {"scenario", &ViewerCore::OnScenario},
-      {"camera", &ViewerCore::OnCamera},
-      {"push", &ViewerCore::OnPush},
-      {"drag", &ViewerCore::OnDrag}};
+      {"pause", &ViewerCore::OnPauseOrResume}, {"resume", &ViewerCore::OnPauseOrResume},
+      {"reset", &ViewerCore::OnReset},         {"scenario", &ViewerCore::OnScenario},
+      {"camera", &ViewerCore::OnCamera},       {"push", &ViewerCore::OnPush},
+      {"drag", &ViewerCore::OnDrag},           {"pick", &ViewerCore::OnPick},
+      {"viewport", &ViewerCore::OnViewport}};
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) return ErrorReply(400, "bad JSON");
   if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
@@ -433,10 +442,17 @@ Reply ViewerCore::OnScenario(const CommandCall& call) {
 Reply ViewerCore::OnCamera(const CommandCall& call) {
   const json& j = call.j;
   std::string error;
-  if (!(error = CheckKeys(j, {"cmd", "azimuth", "elevation", "distance"})).empty()) {
+  if (!(error = CheckKeys(j, {"cmd", "azimuth", "elevation", "distance", "target", "reset"}))
+           .empty()) {
     return call.Fail(error);
   }
   CameraPose cam = camera();
+  if (j.contains("reset")) {
+    if (!j["reset"].is_boolean()) return call.Fail("reset: expected true or false");
+    if (j["reset"].get<bool>()) cam = CameraPose{};
+  }
+  if (!(error = ReadVec3(j, "target", cam.target, false)).empty()) return call.Fail(error);
+  if (!cam.target.allFinite()) return call.Fail("target: values must be finite");
   if (!(error = ReadNumber(j, "azimuth", cam.azimuth, false)).empty()) return call.Fail(error);
   if (!(error = ReadNumber(j, "elevation", cam.elevation, false)).empty()) return call.Fail(error);
   if (!(error = ReadNumber(j, "distance", cam.distance, false)).empty()) return call.Fail(error);
@@ -450,9 +466,11 @@ Reply ViewerCore::OnCamera(const CommandCall& call) {
     camera_ = cam;
     cached_state_.clear();
   }
-  if (frames_) frames_->SetCamera(cam.azimuth, cam.elevation, cam.distance);
-  return call.Ok(
-      {{"azimuth", cam.azimuth}, {"elevation", cam.elevation}, {"distance", cam.distance}});
+  if (frames_) frames_->SetCamera(cam);
+  return call.Ok({{"azimuth", cam.azimuth},
+                  {"elevation", cam.elevation},
+                  {"distance", cam.distance},
+                  {"target", Vec(cam.target)}});
 }
 
 Reply ViewerCore::OnPush(const CommandCall& call) {
@@ -483,6 +501,9 @@ Reply ViewerCore::OnPush(const CommandCall& call) {
   if (r.verdict != hri::PushVerdict::kAccepted) return call.Fail(r.message);
   extra.update(Accepted(r));
   extra["link"] = push.link;
+  // Paused: the push waits in the arbiter and acts for its whole duration once resumed.
+  const std::shared_ptr<const hri::Snapshot> now = session_.Latest();
+  extra["acts_on_resume"] = now && now->mode == hri::SessionMode::kPaused;
   return call.Ok(extra);
 }
 
@@ -496,8 +517,7 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
   if (!(error = ReadString(j, "phase", phase, true)).empty()) return call.Fail(error);
   const std::string drag_client = client.id + "/drag";
   if (phase == "end") {
-    session_.EndClient(drag_client);
-    client.drag.reset();
+    ReleaseDrag(client);
     return call.Ok({{"phase", phase}});
   }
   double u = 0.0, v = 0.0;
@@ -544,11 +564,131 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
   session_.EndClient(drag_client);  // the new push replaces the previous one, never adds to it
   const hri::SubmitResult r = session_.SubmitPush(push);
   if (r.verdict != hri::PushVerdict::kAccepted) return call.Fail(r.message);
+  client.drag->last_force = push.force;
+  client.drag->last_move = std::chrono::steady_clock::now();
   json extra = Accepted(r);
   extra["phase"] = phase;
   extra["force"] = Vec(push.force);
   extra["target_world"] = Vec(target);
   return call.Ok(extra);
+}
+
+void ViewerCore::ReleaseDrag(ClientState& client) {
+  const std::string drag_client = client.id + "/drag";
+  session_.EndClient(drag_client);
+  if (!client.drag) return;
+  const ClientState::Drag d = *client.drag;
+  client.drag.reset();
+  // The last move's push still acts (it lasts drag_push_duration): it is replaced by one that
+  // fades from the same force to zero, so the arm is not let go of all at once.
+  const double since =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - d.last_move).count();
+  if (d.last_force.isZero() || since >= options_.drag_push_duration ||
+      !(options_.drag_release > 0.0)) {
+    return;
+  }
+  hri::Push push;
+  push.link = d.link;
+  push.point = d.point_link;
+  push.force = d.last_force;
+  push.duration = options_.drag_release;
+  push.profile = hri::PushProfile::kFade;
+  push.start = -1.0;
+  push.source = hri::PushSource::kBrowser;
+  push.client_id = drag_client;
+  session_.SubmitPush(push);  // a refusal (rate limit) leaves the drag ended at once
+}
+
+Reply ViewerCore::OnPick(const CommandCall& call) {
+  std::string error;
+  if (!(error = CheckKeys(call.j, {"cmd", "u", "v"})).empty()) return call.Fail(error);
+  double u = 0.0, v = 0.0;
+  if (!(error = ReadNumber(call.j, "u", u, true)).empty()) return call.Fail(error);
+  if (!(error = ReadNumber(call.j, "v", v, true)).empty()) return call.Fail(error);
+  if (!std::isfinite(u) || !std::isfinite(v)) return call.Fail("u, v: must be finite");
+  const std::optional<PickedPoint> picked = frames_ ? frames_->Pick(u, v) : std::nullopt;
+  if (!picked) return call.Ok({{"hit", false}});
+  return call.Ok(
+      {{"hit", true}, {"link", picked->link}, {"point_world", Vec(picked->point_world)}});
+}
+
+Reply ViewerCore::OnViewport(const CommandCall& call) {
+  std::string error;
+  if (!(error = CheckKeys(call.j, {"cmd", "width", "height"})).empty()) return call.Fail(error);
+  int size[2] = {0, 0};
+  const char* keys[2] = {"width", "height"};
+  const int low[2] = {kMinPictureWidth, kMinPictureHeight};
+  const int high[2] = {kMaxPictureWidth, kMaxPictureHeight};
+  for (int i = 0; i < 2; ++i) {
+    const auto it = call.j.find(keys[i]);
+    if (it == call.j.end()) return call.Fail(std::string(keys[i]) + ": missing");
+    if (!it->is_number_integer() || it->get<std::int64_t>() < low[i] ||
+        it->get<std::int64_t>() > high[i]) {
+      return call.Fail(std::string(keys[i]) + ": expected a whole number of pixels in [" +
+                       std::to_string(low[i]) + ", " + std::to_string(high[i]) + "]");
+    }
+    size[i] = static_cast<int>(it->get<std::int64_t>());
+  }
+  if (frames_) frames_->SetViewport(size[0], size[1]);
+  return call.Ok({{"width", size[0]}, {"height", size[1]}});
+}
+
+void ViewerCore::SampleHistory() {
+  const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
+  if (!s) return;
+  std::lock_guard<std::mutex> lock(history_mutex_);
+  if (s->sequence == history_sequence_) return;
+  history_sequence_ = s->sequence;
+  const bool new_run = s->scenario != history_scenario_ || s->restarts != history_restarts_ ||
+                       (!history_.empty() && s->sim_time < history_.back().t);
+  if (new_run) {
+    history_.clear();
+    history_scenario_ = s->scenario;
+    history_restarts_ = s->restarts;
+  }
+  if (!history_.empty() && s->sim_time <= history_.back().t) return;  // paused: nothing new
+  HistorySample h;
+  h.t = s->sim_time;
+  h.position_error = s->position_error;
+  h.orientation_error = s->orientation_error;
+  h.joint_error_norm = s->joint_error_norm;
+  h.gamma = s->gamma;
+  h.tau_ext = s->tau_ext;
+  h.pushing = !s->pushes.empty();
+  history_.push_back(h);
+  while (history_.front().t < h.t - options_.history_seconds) history_.pop_front();
+}
+
+std::string ViewerCore::HistoryJson() const {
+  json t = json::array(), pos = json::array(), ori = json::array(), joint = json::array(),
+       gamma = json::array(), tau = json::array(), pushing = json::array();
+  std::string scenario;
+  std::uint64_t restarts = 0;
+  {
+    std::lock_guard<std::mutex> lock(history_mutex_);
+    scenario = history_scenario_;
+    restarts = history_restarts_;
+    for (const HistorySample& h : history_) {
+      t.push_back(h.t);
+      pos.push_back(h.position_error);
+      ori.push_back(h.orientation_error);
+      joint.push_back(h.joint_error_norm);
+      gamma.push_back(Vec7(h.gamma));
+      tau.push_back(Vec7(h.tau_ext));
+      pushing.push_back(h.pushing);
+    }
+  }
+  return json{{"scenario", scenario},
+              {"restarts", restarts},
+              {"seconds", options_.history_seconds},
+              {"t", t},
+              {"position_error", pos},
+              {"orientation_error", ori},
+              {"joint_error_norm", joint},
+              {"gamma", gamma},
+              {"tau_ext", tau},
+              {"pushing", pushing}}
+      .dump();
 }
 
 }  // namespace hrisim::net::detail

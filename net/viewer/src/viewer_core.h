@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <mutex>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -52,6 +53,8 @@ struct ClientState {
     Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< where it was grabbed
     double u = 0.0, v = 0.0, aspect = 4.0 / 3.0;
     CameraPose camera;
+    Eigen::Vector3d last_force = Eigen::Vector3d::Zero();  ///< N, world, of the last move
+    std::chrono::steady_clock::time_point last_move{};     ///< when that push was sent
   };
   std::optional<Drag> drag;
 };
@@ -72,6 +75,11 @@ class ViewerCore {
   Reply PostCommand(std::string_view body);
   /// One text message from the page; returns the JSON reply ("type": "result" or "error").
   std::string HandleText(std::string_view text, ClientState& client);
+  /// Appends the newest snapshot to the plot history (the server calls it at the state rate);
+  /// a new run (sim time going back, another scenario) starts the history afresh.
+  void SampleHistory();
+  /// GET /api/history: the last history_seconds of the current run, one array per field.
+  std::string HistoryJson() const;
   /// Ends every push of a connection (socket closed).
   void EndClient(const ClientState& client);
   /// The camera the page set last.
@@ -88,6 +96,10 @@ class ViewerCore {
   Reply OnCamera(const CommandCall& call);
   Reply OnPush(const CommandCall& call);
   Reply OnDrag(const CommandCall& call);
+  Reply OnPick(const CommandCall& call);
+  Reply OnViewport(const CommandCall& call);
+  // Ends a drag: its force fades to zero over drag_release instead of stopping at once.
+  void ReleaseDrag(ClientState& client);
   int LinkIndex(const std::string& link) const;
 
   hri::LiveSession& session_;
@@ -100,6 +112,19 @@ class ViewerCore {
   std::size_t cached_clients_ = 0;
   std::uint64_t cached_frame_ = 0;
   std::string cached_state_;
+
+  // The plot history (under history_mutex_).
+  struct HistorySample {
+    double t = 0.0;
+    double position_error = 0.0, orientation_error = 0.0, joint_error_norm = 0.0;
+    control::Vector7 gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero();
+    bool pushing = false;
+  };
+  mutable std::mutex history_mutex_;
+  std::deque<HistorySample> history_;
+  std::string history_scenario_;
+  std::uint64_t history_restarts_ = 0;
+  std::uint64_t history_sequence_ = 0;
 };
 
 }  // namespace hrisim::net::detail

@@ -56,6 +56,7 @@ struct ServerState {
   std::unique_ptr<detail::ViewerCore> core;
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<tcp::acceptor> acceptor;
+  std::unique_ptr<asio::steady_timer> history_timer;  // samples the plot history
   std::vector<std::thread> threads;
   std::atomic<std::size_t> clients{0};
   std::atomic<std::uint64_t> next_client{1};
@@ -63,6 +64,7 @@ struct ServerState {
   int port = 0;
 
   void Accept();
+  void SampleHistory();
 };
 
 }  // namespace detail
@@ -423,6 +425,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (!get) return Error(405, "use GET", version, keep);
       return Json(200, impl_->core->StateJson(false, impl_->clients.load()), version, keep);
     }
+    if (path == "/api/history") {
+      if (!get) return Error(405, "use GET", version, keep);
+      return Json(200, impl_->core->HistoryJson(), version, keep);
+    }
     if (path == "/api/status") {
       if (!get) return Error(405, "use GET", version, keep);
       return Json(200, impl_->core->StatusJson(impl_->clients.load()), version, keep);
@@ -508,6 +514,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
 }  // namespace
 
+void detail::ServerState::SampleHistory() {
+  core->SampleHistory();
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / std::max(1.0, options.state_rate)));
+  history_timer->expires_after(period);
+  history_timer->async_wait([this](beast::error_code ec) {
+    if (!ec && running) SampleHistory();
+  });
+}
+
 void detail::ServerState::Accept() {
   acceptor->async_accept(asio::make_strand(*ioc), [this](beast::error_code ec, tcp::socket s) {
     if (ec) {
@@ -555,6 +571,8 @@ void ViewerServer::Start() {
   im.port = im.acceptor->local_endpoint().port();
   im.running = true;
   im.Accept();
+  im.history_timer = std::make_unique<asio::steady_timer>(asio::make_strand(*im.ioc));
+  im.SampleHistory();
   for (int i = 0; i < 2; ++i) im.threads.emplace_back([&im] { im.ioc->run(); });
 }
 
@@ -569,6 +587,7 @@ void ViewerServer::Stop() {
   for (std::thread& t : im.threads) t.join();
   im.threads.clear();
   im.acceptor.reset();
+  im.history_timer.reset();
   im.ioc.reset();  // destroys the pending handlers and with them every connection
 }
 

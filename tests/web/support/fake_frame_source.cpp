@@ -57,9 +57,8 @@ std::vector<unsigned char> EncodeJpeg(const std::vector<unsigned char>& rgb, int
 FakeFrameSource::FakeFrameSource(const hri::LiveSession* session, int width, int height, bool noise)
     : session_(session), width_(width), height_(height), noise_(noise) {}
 
-std::vector<unsigned char> FakeFrameSource::Draw(const hri::Snapshot* s,
-                                                 std::uint64_t sequence) const {
-  const int w = width_, h = height_;
+std::vector<unsigned char> FakeFrameSource::Draw(const hri::Snapshot* s, std::uint64_t sequence,
+                                                 int w, int h) const {
   std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * h * 3);
   if (noise_) {
     std::mt19937 rng(static_cast<unsigned>(sequence));
@@ -121,14 +120,17 @@ std::shared_ptr<const EncodedFrame> FakeFrameSource::Latest() const {
   }
   std::shared_ptr<const hri::Snapshot> s = session_ ? session_->Latest() : nullptr;
   std::uint64_t sequence = 0;
+  int width = 0, height = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (latest_ && now - last_wall_ < 1.0 / 30.0) return latest_;
     sequence = latest_ ? latest_->sequence + 1 : 1;
     last_wall_ = now;
+    width = width_;
+    height = height_;
   }
   auto frame = std::make_shared<EncodedFrame>();
-  frame->jpeg = EncodeJpeg(Draw(s.get(), sequence), width_, height_);
+  frame->jpeg = EncodeJpeg(Draw(s.get(), sequence, width, height), width, height);
   frame->sim_time = s ? s->sim_time : 0.0;
   frame->capture_time = now;
   frame->sequence = sequence;
@@ -137,11 +139,15 @@ std::shared_ptr<const EncodedFrame> FakeFrameSource::Latest() const {
   return latest_;
 }
 
-void FakeFrameSource::SetCamera(double azimuth, double elevation, double distance) {
+void FakeFrameSource::SetCamera(const CameraPose& camera) {
   std::lock_guard<std::mutex> lock(mutex_);
-  camera_.azimuth = azimuth;
-  camera_.elevation = elevation;
-  camera_.distance = distance;
+  camera_ = camera;
+}
+
+void FakeFrameSource::SetViewport(int width, int height) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  width_ = width;
+  height_ = height;
 }
 
 CameraPose FakeFrameSource::camera() const {

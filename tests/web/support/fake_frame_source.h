@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <mutex>
+#include <utility>
 
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/viewer_server.h"
@@ -16,18 +17,26 @@ class FakeFrameSource : public FrameSource {
   explicit FakeFrameSource(const hri::LiveSession* session, int width = 320, int height = 240,
                            bool noise = false);
   std::shared_ptr<const EncodedFrame> Latest() const override;
-  void SetCamera(double azimuth, double elevation, double distance) override;
+  void SetCamera(const CameraPose& camera) override;
+  /// The frames to come have this size (no limits here: the viewer checks them).
+  void SetViewport(int width, int height) override;
   std::optional<PickedPoint> Pick(double u, double v) const override;
 
   /// Every pick answers this link and point (link frame); nullopt: nothing is ever hit.
   void SetPickAnswer(std::optional<PickedPoint> answer);
   /// The last camera set through SetCamera.
   CameraPose camera() const;
+  /// The size of the frames to come, pixels.
+  std::pair<int, int> size() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {width_, height_};
+  }
   /// Number of Pick calls so far.
   int pick_count() const { return picks_; }
 
  private:
-  std::vector<unsigned char> Draw(const hri::Snapshot* snapshot, std::uint64_t sequence) const;
+  std::vector<unsigned char> Draw(const hri::Snapshot* snapshot, std::uint64_t sequence, int w,
+                                  int h) const;
 
   const hri::LiveSession* session_;
   int width_, height_;

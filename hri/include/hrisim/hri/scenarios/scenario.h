@@ -20,7 +20,9 @@ class ScenarioError : public std::runtime_error {
 };
 
 enum class PlantKind { kIdeal, kBullet };
-enum class PushProfile { kStep, kRamp, kHalfSine };
+/// How a push's force varies over its duration: constant, ramped up and down, half a sine, or
+/// fading linearly from full to zero (a released drag).
+enum class PushProfile { kStep, kRamp, kHalfSine, kFade };
 
 /// The controller as a scenario sets it: the paper's gains (docs/CONTROLLER.md section 4; the
 /// defaults are the paper's) and how K_gamma and the null-space guard are chosen.

@@ -15,6 +15,8 @@
 //   it; the sim thread swaps it in at a tick boundary and hands the old one back through a second
 //   lock-free queue, to be destroyed by the next caller that hands a session over (or the
 //   destructor), never on the sim thread.
+// - The loop thread (SetLoop) is a caller like the others: it watches the snapshots and, once a
+//   finished scenario has held for a while, builds a fresh session and hands it over.
 // - Locks: `callers_mutex_` only, taken by callers, never by the sim thread; no lock is held
 //   while another is taken. Snapshots, lateness and counters are read lock-free (atomics).
 // - The model is shared (model()): a scenario change never destroys a model someone holds.
@@ -29,8 +31,8 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/snapshot.h"
 
@@ -77,6 +79,10 @@ class LiveSession {
   /// Switches to another scenario (any thread): built here (throws ScenarioError, leaving the
   /// running session as it was) and swapped in at the next tick.
   void ChangeScenario(const Scenario& scenario);
+  /// Restarts a finished scenario by itself, `hold` simulated seconds after its end, unless it is
+  /// paused or stopped by a reflex (call before Start; the new session is built on a thread of
+  /// the live session's own, never the sim thread).
+  void SetLoop(bool loop, double hold = 2.0);
   /// Adds an observer called after every tick on the sim thread (call before Start).
   void AddTickObserver(TickObserver observer);
   /// Lets the renderer report its state ("ok", or why there are no pictures; any thread).
@@ -100,18 +106,22 @@ class LiveSession {
   struct Handover;
 
   void Loop(bool realtime);
+  // The loop thread: hands a fresh session over once the current one has finished and held.
+  void KeepLooping();
+  void Restart();
   void DrainInputs();
   void PublishSnapshot(double realtime_factor);
   void RecordLateness(double late, double period);
   // Queues a session built by the caller for the sim thread, and destroys what the sim thread
   // handed back, on the caller's thread.
-  void Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario);
+  void Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario, bool restart);
 
   // Sim thread (before Start: the constructing thread).
   std::unique_ptr<Handover> current_;
   std::uint64_t sequence_ = 0;
   std::vector<TickObserver> observers_;
   std::size_t lateness_next_ = 0;
+  std::uint64_t restarts_ = 0;
 
   // Callers, under callers_mutex_.
   mutable std::mutex callers_mutex_;
@@ -131,6 +141,9 @@ class LiveSession {
   std::unique_ptr<std::atomic<std::uint64_t>[]> lateness_histogram_;  // 5 us bins, whole run
   SnapshotBuffer snapshots_;
   std::thread thread_;
+  bool loop_ = false;       // set before Start
+  double loop_hold_ = 2.0;  // s
+  std::thread loop_thread_;
 };
 
 }  // namespace hrisim::hri

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/push.h"
 
 namespace hrisim::hri {
 

@@ -23,13 +23,14 @@ struct TickRecord {
   control::Vector7 q = control::Vector7::Zero(), dq = control::Vector7::Zero(),
                    q_d = control::Vector7::Zero(), tau = control::Vector7::Zero(),
                    gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero(),
-                   joint_error = control::Vector7::Zero();     ///< rad, rad/s, N m
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();          ///< tool tip, m
-  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  ///< m
-  Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);    ///< tool, w x y z
-  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();    ///< p_d - p, m
-  double orientation_error = 0.0;                              ///< geodesic, rad
-  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();        ///< sum of active push forces, N
+                   joint_error = control::Vector7::Zero();           ///< rad, rad/s, N m
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();                ///< tool tip, m
+  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();        ///< m
+  Eigen::Vector4d desired_quaternion = Eigen::Vector4d(1, 0, 0, 0);  ///< tool reference, w x y z
+  Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);          ///< tool, w x y z
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();          ///< p_d - p, m
+  double orientation_error = 0.0;                                    ///< geodesic, rad
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();  ///< sum of active push forces, N
   std::size_t active_pushes = 0;
   bool contact = false;                    ///< the robot touched something during the tick
   bool tool_contact = false;               ///< the tool touched an obstacle or the table

@@ -14,8 +14,8 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/push.h"
 
 namespace hrisim::hri {
 
@@ -47,7 +47,11 @@ struct Snapshot {
   std::string scenario;                      ///< scenario name
   SessionMode mode = SessionMode::kRunning;  ///< kReflex: stopped until a reset
   double sim_time = 0.0;                     ///< s
-  double realtime_factor = 0.0;              ///< sim time over wall time, last second
+  double duration = 0.0;                     ///< s, the scenario's
+  bool finished = false;         ///< the duration has been simulated; the last reference holds
+  bool loop = false;             ///< a finished scenario restarts by itself (LiveSession::SetLoop)
+  std::uint64_t restarts = 0;    ///< times it restarted by itself since the live session began
+  double realtime_factor = 0.0;  ///< sim time over wall time, last second
   control::Vector7 q = control::Vector7::Zero(), dq = control::Vector7::Zero();
   control::Vector7 q_d = control::Vector7::Zero(), tau = control::Vector7::Zero();
   control::Vector7 gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero();

@@ -9,6 +9,8 @@
 //   offset 24  uint64   frame sequence
 //   offset 32  ...      the JPEG
 // Text messages are JSON objects with a "type": "state" (as GET /api/state), "result" or "error".
+// GET /api/history: the last `history_seconds` of the plotted state of the current run, sampled
+// at the state rate, one array per field.
 #pragma once
 
 #include <Eigen/Core>
@@ -54,8 +56,11 @@ class FrameSource {
   virtual ~FrameSource() = default;
   /// The newest frame, or nullptr when there is none yet.
   virtual std::shared_ptr<const EncodedFrame> Latest() const = 0;
-  /// Moves the camera (see CameraPose for the convention).
-  virtual void SetCamera(double /*azimuth*/, double /*elevation*/, double /*distance*/) {}
+  /// Moves the camera (see CameraPose for the convention; target in m, world).
+  virtual void SetCamera(const CameraPose& /*camera*/) {}
+  /// The size the page shows the pictures at, pixels (160x120 to 1920x1080): the frames to come
+  /// are drawn at it.
+  virtual void SetViewport(int /*width*/, int /*height*/) {}
   /// The robot point under image coordinates u, v in [0, 1] from the top-left corner (u right).
   virtual std::optional<PickedPoint> Pick(double /*u*/, double /*v*/) const { return std::nullopt; }
   /// Vertical field of view of the pictures, rad (maps drags on the picture to world motion).
@@ -75,6 +80,8 @@ struct ViewerOptions {
   std::function<std::optional<hri::Scenario>(const std::string&)> load_scenario;
   double drag_stiffness = 300.0;    ///< N/m of the spring between the dragged point and the pointer
   double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
+  double drag_release = 0.2;        ///< s over which a released drag's force fades to zero
+  double history_seconds = 60.0;    ///< s of plot history kept for a new visitor (GET /api/history)
   double frame_rate = 30.0;         ///< most frames per second to each WebSocket/MJPEG client
   double state_rate = 20.0;         ///< most state messages per second to each WebSocket client
 };
