@@ -80,7 +80,21 @@ namespace hrisim::render::detail {
   X(PFNGLBUFFERDATAPROC, BufferData)                              \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)            \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)    \
-  X(PFNGLDRAWARRAYSPROC, DrawArrays)
+  X(PFNGLDRAWARRAYSPROC, DrawArrays)                              \
+  X(PFNGLGETINTEGERVPROC, GetIntegerv)                            \
+  X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample) \
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                    \
+  X(PFNGLGENTEXTURESPROC, GenTextures)                            \
+  X(PFNGLDELETETEXTURESPROC, DeleteTextures)                      \
+  X(PFNGLBINDTEXTUREPROC, BindTexture)                            \
+  X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                        \
+  X(PFNGLTEXIMAGE2DPROC, TexImage2D)                              \
+  X(PFNGLTEXPARAMETERIPROC, TexParameteri)                        \
+  X(PFNGLTEXPARAMETERFVPROC, TexParameterfv)                      \
+  X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)          \
+  X(PFNGLUNIFORM1IPROC, Uniform1i)                                \
+  X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)                        \
+  X(PFNGLBLENDFUNCPROC, BlendFunc)
 // clang-format on
 
 /// EGL 1.5 core entry points plus the extension ones the renderer may use (null when absent).

@@ -15,12 +15,12 @@ std::unique_ptr<JpegEncoder> JpegEncoder::Create(std::string* error) {
 
 JpegEncoder::~JpegEncoder() { tjDestroy(handle_); }
 
-std::vector<unsigned char> JpegEncoder::EncodeBottomUp(const unsigned char* rgb, int width,
+std::vector<unsigned char> JpegEncoder::EncodeBottomUp(const unsigned char* rgba, int width,
                                                        int height, int quality) {
   std::vector<unsigned char> jpeg;
   unsigned char* buffer = nullptr;
   unsigned long size = 0;
-  if (tjCompress2(handle_, rgb, width, width * 3, height, TJPF_RGB, &buffer, &size, TJSAMP_420,
+  if (tjCompress2(handle_, rgba, width, width * 4, height, TJPF_RGBX, &buffer, &size, TJSAMP_420,
                   quality, TJFLAG_BOTTOMUP | TJFLAG_FASTDCT) == 0) {
     jpeg.assign(buffer, buffer + size);
   }

@@ -1,4 +1,4 @@
-// JPEG encoding of RGB pictures with libturbojpeg (4:2:0 subsampling, fast DCT).
+// JPEG encoding of RGBA pictures with libturbojpeg (4:2:0 subsampling, fast DCT).
 #pragma once
 
 #include <memory>
@@ -15,9 +15,9 @@ class JpegEncoder {
   JpegEncoder(const JpegEncoder&) = delete;
   JpegEncoder& operator=(const JpegEncoder&) = delete;
 
-  /// JPEG of `width` x `height` RGB bytes stored bottom row first (as OpenGL reads them), at
-  /// `quality` 1..100; empty when encoding fails.
-  std::vector<unsigned char> EncodeBottomUp(const unsigned char* rgb, int width, int height,
+  /// JPEG of `width` x `height` RGBA pixels (alpha ignored) stored bottom row first (as OpenGL
+  /// reads them), at `quality` 1..100; empty when encoding fails.
+  std::vector<unsigned char> EncodeBottomUp(const unsigned char* rgba, int width, int height,
                                             int quality);
 
  private:

@@ -59,4 +59,58 @@ Eigen::Vector2d ProjectToPixel(const Eigen::Matrix4d& view_proj, const Eigen::Ve
   return Eigen::Vector2d((ndc.x() + 1.0) * 0.5 * width, (1.0 - ndc.y()) * 0.5 * height);
 }
 
+Eigen::Matrix4d Orthographic(double left, double right, double bottom, double top, double near,
+                             double far) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m(0, 0) = 2.0 / (right - left);
+  m(1, 1) = 2.0 / (top - bottom);
+  m(2, 2) = -2.0 / (far - near);
+  m(0, 3) = -(right + left) / (right - left);
+  m(1, 3) = -(top + bottom) / (top - bottom);
+  m(2, 3) = -(far + near) / (far - near);
+  return m;
+}
+
+Eigen::Matrix4d FitShadowViewProjection(const Eigen::Vector3d& light_direction,
+                                        const Eigen::AlignedBox3d& casters,
+                                        const Eigen::AlignedBox3d& receivers, int map_size) {
+  Eigen::Vector3d l = light_direction;
+  if (!(l.norm() > 1e-9) || !l.allFinite()) l = Eigen::Vector3d::UnitZ();
+  l.normalize();
+  const Eigen::AlignedBox3d all = casters.merged(receivers);
+  // The eye sits on the light's side of the world origin; the footprint is placed around the
+  // casters in that frame, so a fixed scene gives a fixed matrix.
+  const double reach = (all.max() - all.min()).norm() + all.max().norm() + all.min().norm() + 1.0;
+  const Eigen::Matrix4d view =
+      LookAt(reach * l, Eigen::Vector3d::Zero(),
+             std::abs(l.z()) > 0.99 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ());
+  auto corners = [&](const Eigen::AlignedBox3d& box, Eigen::AlignedBox3d& out) {
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d c = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k));
+      out.extend((view * c.homogeneous()).head<3>());
+    }
+  };
+  Eigen::AlignedBox3d caster_box, depth_box;
+  corners(casters, caster_box);
+  depth_box = caster_box;
+  corners(receivers, depth_box);
+  const Eigen::Vector3d extent = caster_box.max() - caster_box.min();
+  const double half = 0.05 * std::ceil((0.5 * std::max(extent.x(), extent.y()) + 1e-6) / 0.05);
+  const double texel = 2.0 * half / std::max(map_size, 1);
+  const Eigen::Vector3d centre = caster_box.center();
+  const double cx = texel * std::round(centre.x() / texel);
+  const double cy = texel * std::round(centre.y() / texel);
+  const double near = -depth_box.max().z() - 0.05, far = -depth_box.min().z() + 0.05;
+  return Orthographic(cx - half, cx + half, cy - half, cy + half, near, far) * view;
+}
+
+std::chrono::steady_clock::time_point NextFrameDue(std::chrono::steady_clock::time_point due,
+                                                   std::chrono::steady_clock::time_point now,
+                                                   std::chrono::steady_clock::duration period) {
+  if (period <= std::chrono::steady_clock::duration::zero()) return now;
+  std::chrono::steady_clock::time_point next = due + period;
+  if (next < now) next += ((now - next) / period + 1) * period;
+  return next;
+}
+
 }  // namespace hrisim::render::detail

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <chrono>
 
 #include "hrisim/render/renderer.h"
 
@@ -22,5 +24,21 @@ Eigen::Vector3d UnprojectPixel(const Eigen::Matrix4d& inverse_view_proj, int x, 
 /// Continuous pixel coordinates (x right, y down) of a world point (m) through `view_proj`.
 Eigen::Vector2d ProjectToPixel(const Eigen::Matrix4d& view_proj, const Eigen::Vector3d& world,
                                int width, int height);
+
+/// Orthographic projection of the eye-frame box [left, right] x [bottom, top] x [-far, -near], m.
+Eigen::Matrix4d Orthographic(double left, double right, double bottom, double top, double near,
+                             double far);
+/// Projection times view of a directional light shining along -`light_direction` (unit, world,
+/// from the scene towards the light) for a `map_size` square shadow map: its square footprint
+/// covers `casters` (m, world), its depth range covers the casters and `receivers`, and the
+/// footprint's centre and size are snapped (texel, 5 cm steps) so that it moves in whole texels.
+Eigen::Matrix4d FitShadowViewProjection(const Eigen::Vector3d& light_direction,
+                                        const Eigen::AlignedBox3d& casters,
+                                        const Eigen::AlignedBox3d& receivers, int map_size);
+/// When the frame after one due at `due` is due: one `period` later, or the first slot of that
+/// steady grid after `now` when drawing ran late (a missed slot is skipped, never caught up).
+std::chrono::steady_clock::time_point NextFrameDue(std::chrono::steady_clock::time_point due,
+                                                   std::chrono::steady_clock::time_point now,
+                                                   std::chrono::steady_clock::duration period);
 
 }  // namespace hrisim::render::detail

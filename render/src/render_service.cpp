@@ -1,6 +1,7 @@
 #include "hrisim/render/render_service.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <future>
@@ -8,10 +9,26 @@
 #include <thread>
 #include <vector>
 
+#include "projection.h"
+
 namespace hrisim::render {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// A picture size packed into one word (width high, height low), for a lock-free request.
+std::uint64_t PackSize(int width, int height) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(width)) << 32) |
+         static_cast<std::uint32_t>(height);
+}
+std::pair<int, int> UnpackSize(std::uint64_t packed) {
+  return {static_cast<int>(packed >> 32), static_cast<int>(packed & 0xffffffffu)};
+}
+
+bool SameView(const Camera& a, const Camera& b) {
+  return a.target == b.target && a.azimuth == b.azimuth && a.elevation == b.elevation &&
+         a.distance == b.distance && a.fov_y_deg == b.fov_y_deg;
+}
 
 struct PickRequest {
   double u = 0.0, v = 0.0;
@@ -25,6 +42,7 @@ struct RenderService::State {
   hri::LiveSession& session;
   RenderServiceOptions options;
   std::string status;
+  std::atomic<std::uint64_t> size;  // PackSize of the frames to come
   mutable std::mutex mutex;
   mutable std::condition_variable wake;
   bool running = true;
@@ -33,15 +51,19 @@ struct RenderService::State {
   mutable std::vector<std::shared_ptr<PickRequest>> picks;
   std::thread thread;
 
-  State(hri::LiveSession& s, const RenderServiceOptions& o) : session(s), options(o) {}
+  State(hri::LiveSession& s, const RenderServiceOptions& o)
+      : session(s), options(o), size(PackSize(o.render.width, o.render.height)) {}
 
-  // The render loop: picks as they come, a frame each period when the snapshot is new.
+  // The render loop: picks as they come, a frame in each slot of the steady frame clock when the
+  // snapshot, the camera or the size is new.
   void Loop(Renderer& renderer) {
     const double rate = std::clamp(options.frame_rate, 1.0, 120.0);
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
     auto next = Clock::now();
     std::uint64_t drawn = 0;
+    Camera drawn_view;
+    bool any = false;
     while (true) {
       std::vector<std::shared_ptr<PickRequest>> pending;
       Camera view;
@@ -58,11 +80,16 @@ struct RenderService::State {
         p->result.set_value(hit);
       }
       if (Clock::now() < next) continue;  // woken for a pick only
-      next += period;
-      if (Clock::now() > next) next = Clock::now() + period;  // late: never queue frames
+      next = detail::NextFrameDue(next, Clock::now(), period);
+      const auto [width, height] = UnpackSize(size.load());
+      const bool resized = width != renderer.width() || height != renderer.height();
+      if (resized) renderer.Resize(width, height);
       const std::shared_ptr<const hri::Snapshot> snapshot = session.Latest();
-      if (!snapshot || snapshot->sequence == drawn) continue;
+      if (!snapshot) continue;
+      if (any && snapshot->sequence == drawn && !resized && SameView(view, drawn_view)) continue;
       drawn = snapshot->sequence;
+      drawn_view = view;
+      any = true;
       renderer.Draw(*snapshot, view);
       auto encoded = std::make_shared<Frame>(renderer.EncodeJpeg());
       encoded->capture_time =
@@ -120,6 +147,13 @@ Camera RenderService::camera() const {
   std::lock_guard<std::mutex> lock(state_->mutex);
   return state_->camera;
 }
+
+void RenderService::SetSize(int width, int height) {
+  const auto [w, h] = ClampRenderSize(width, height);
+  state_->size.store(PackSize(w, h));
+}
+
+std::pair<int, int> RenderService::size() const { return UnpackSize(state_->size.load()); }
 
 std::optional<PickResult> RenderService::Pick(double u, double v) const {
   if (!ok()) return std::nullopt;

@@ -41,6 +41,7 @@ bool LoadRobotVisuals(const std::string& path, std::vector<RobotVisual>& out, st
       if (!visual || !visual->geometry) continue;
       RobotVisual part;
       part.link = index;
+      part.fixed_child = carrier != link;
       part.link_to_visual = to_carrier * ToIsometry(visual->origin);
       urdf::MaterialSharedPtr material = visual->material;
       if (!material && !visual->material_name.empty()) {

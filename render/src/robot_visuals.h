@@ -20,6 +20,7 @@ struct RobotVisual {
   int link = -1;  ///< -1 the base (root), 0..6 the moving links
   Eigen::Isometry3d link_to_visual = Eigen::Isometry3d::Identity();  ///< m, link frame
   Eigen::Vector3f colour = Eigen::Vector3f(0.6f, 0.6f, 0.6f);        ///< RGB in [0, 1]
+  bool fixed_child = false;  ///< on a link fixed to its carrier (e.g. the tool on link_7)
 };
 
 /// The visuals of the URDF at `urdf_path` carried by the base or the first seven moving links;

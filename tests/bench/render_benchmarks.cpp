@@ -1,5 +1,7 @@
 // Benchmarks of the headless renderer (EGL + llvmpipe here).
 // Run: build/bin/hrisim_benchmarks --benchmark_filter=Render
+// BM_RenderAndEncode/w:W/h:H/samples:S/shadows:D: W x H pixels, S MSAA samples, D = 1 with shadows;
+// its CPU column is the whole process (this thread and llvmpipe's rasteriser).
 #include <benchmark/benchmark.h>
 
 #if __has_include("hrisim/render/renderer.h")
@@ -23,8 +25,8 @@ struct RenderFixture {
   hrisim::control::Vector7 q;
   int step = 0;
 
-  RenderFixture() {
-    renderer = hrisim::render::Renderer::Create(hrisim::render::RenderOptions{}, &error);
+  explicit RenderFixture(const hrisim::render::RenderOptions& options = {}) {
+    renderer = hrisim::render::Renderer::Create(options, &error);
     q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;
     auto scenario = std::make_shared<hrisim::hri::Scenario>();
     hrisim::physics::ObstacleDesc box;
@@ -47,6 +49,8 @@ struct RenderFixture {
     snapshot.sequence = static_cast<std::uint64_t>(step);
     snapshot.link_poses = data.link_pose_world;
     snapshot.tool_pose = data.tip_pose_world;
+    snapshot.desired_position = data.tip_pose_world.translation() + Eigen::Vector3d(0, 0.03, 0);
+    snapshot.desired_orientation = Eigen::Quaterniond(data.tip_pose_world.linear());
     hrisim::hri::PushView push;
     push.point_world = data.link_pose_world[3].translation() + Eigen::Vector3d(0, 0, 0.06);
     push.force_world = Eigen::Vector3d(0, 0, -20);
@@ -55,9 +59,16 @@ struct RenderFixture {
   }
 };
 
-// Draw + JPEG (q80, 4:2:0) of a 640x480 frame: the demo's per-frame cost (target <= 33 ms).
+// Draw + JPEG (q80, 4:2:0) of a frame, the demo's per-frame cost (target <= 25 ms for 30 fps with
+// room to spare): size, MSAA samples and shadows from the arguments; grid, frames, ghost, trace
+// and a push arrow drawn.
 void BM_RenderAndEncode(benchmark::State& state) {
-  RenderFixture f;
+  hrisim::render::RenderOptions options;
+  options.width = static_cast<int>(state.range(0));
+  options.height = static_cast<int>(state.range(1));
+  options.samples = static_cast<int>(state.range(2));
+  options.shadows = state.range(3) != 0;
+  RenderFixture f(options);
   if (!f.renderer) {
     state.SkipWithError(("no renderer: " + f.error).c_str());
     return;
@@ -74,8 +85,19 @@ void BM_RenderAndEncode(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["jpeg_bytes"] = static_cast<double>(bytes);
   state.counters["triangles"] = f.renderer->last_triangle_count();
+  state.counters["samples"] = f.renderer->samples();
 }
-BENCHMARK(BM_RenderAndEncode)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderAndEncode)
+    ->ArgNames({"w", "h", "samples", "shadows"})
+    ->Args({640, 480, 4, 1})
+    ->Args({640, 480, 1, 0})
+    ->Args({1280, 720, 4, 1})
+    ->Args({1280, 720, 1, 1})
+    ->Args({1280, 720, 4, 0})
+    ->Args({1280, 720, 1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()  // CPU: this thread and llvmpipe's rasteriser together
+    ->UseRealTime();
 
 // Draw + RGB readback only (no JPEG).
 void BM_RenderReadback(benchmark::State& state) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cmath>
 #include <random>
 
@@ -83,6 +84,51 @@ TEST(Picking, IdsMapToLinksAndFrames) {
   EXPECT_TRUE(table.hit);
   EXPECT_EQ(table.link_index, -2);
   EXPECT_EQ(ClassifyPick(kIdTable + 3, point, poses).link_index, -2);  // an obstacle
+}
+
+TEST(ShadowFit, CastersFillTheMapAndReceiversLieInItsDepthRange) {
+  const Eigen::AlignedBox3d casters(Eigen::Vector3d(-0.2, -0.3, 0.0),
+                                    Eigen::Vector3d(0.7, 0.4, 1.1));
+  const Eigen::AlignedBox3d table(Eigen::Vector3d(-0.4, -0.8, -0.1),
+                                  Eigen::Vector3d(1.2, 0.8, 0.0));
+  for (const Eigen::Vector3d& light : {Eigen::Vector3d(-0.196, -0.539, 0.819),
+                                       Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 0.2)}) {
+    const Eigen::Matrix4d m = FitShadowViewProjection(light, casters, table, 2048);
+    double extent = 0;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector4d c =
+          m * casters.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)).homogeneous();
+      EXPECT_LE(c.head<3>().cwiseAbs().maxCoeff(), 1.0 + 1e-9) << c.transpose();
+      extent = std::max(extent, c.head<2>().cwiseAbs().maxCoeff());
+      const Eigen::Vector4d r =
+          m * table.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)).homogeneous();
+      EXPECT_LE(std::abs(r.z()), 1.0 + 1e-9);
+    }
+    EXPECT_GT(extent, 0.6);  // the casters use most of the map
+    // Points along the light direction share a map position; nearer the light is smaller depth.
+    const Eigen::Vector4d low = m * Eigen::Vector4d(0.3, 0.0, 0.2, 1.0);
+    const Eigen::Vector4d high =
+        m * (Eigen::Vector3d(0.3, 0.0, 0.2) + 0.3 * light.normalized()).homogeneous();
+    EXPECT_LT((low.head<2>() - high.head<2>()).norm(), 1e-9);
+    EXPECT_LT(high.z(), low.z());
+  }
+}
+
+TEST(FramePacing, FramesStayOnTheSteadyClockAndLateSlotsAreSkipped) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0{};
+  const Clock::duration period = std::chrono::microseconds(33333);
+  // On time: one period after the previous due time, whenever the previous frame finished.
+  EXPECT_EQ(NextFrameDue(t0, t0 + std::chrono::milliseconds(5), period), t0 + period);
+  EXPECT_EQ(NextFrameDue(t0, t0 + period - std::chrono::microseconds(1), period), t0 + period);
+  // Late by 2.5 periods: the next slot on the same grid, not a burst of catch-up frames.
+  EXPECT_EQ(NextFrameDue(t0, t0 + 5 * period / 2, period), t0 + 3 * period);
+  // A run of frames each finishing 20 ms after its due time keeps even gaps.
+  Clock::time_point due = t0;
+  for (int k = 1; k <= 100; ++k) {
+    due = NextFrameDue(due, due + std::chrono::milliseconds(20), period);
+    EXPECT_EQ(due, t0 + k * period);
+  }
 }
 
 }  // namespace

@@ -433,6 +433,276 @@ TEST_F(RendererTest, RenderersOnTheirOwnThreadsAndSideBySide) {
   EXPECT_EQ(renderer_->Pick(x, y).link_index, 3);
 }
 
+// A renderer of its own with `options`; nullptr (and a test failure) when it cannot be made.
+std::unique_ptr<Renderer> MakeRenderer(const RenderOptions& options) {
+  std::string error;
+  auto renderer = Renderer::Create(options, &error);
+  EXPECT_NE(renderer, nullptr) << error;
+  return renderer;
+}
+
+// Only the robot and the scene: no grid, frames, ghost or trace.
+RenderOptions Plain() {
+  RenderOptions options;
+  options.grid = false;
+  options.frames = false;
+  options.ghost = false;
+  options.trace_length = 0;
+  return options;
+}
+
+// Mean of R, G and B over the 3 x 3 pixels around (x, y) of a width-wide picture.
+double Brightness(const std::vector<unsigned char>& rgb, int width, int x, int y) {
+  double sum = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const size_t i = (static_cast<size_t>(y + dy) * width + static_cast<size_t>(x + dx)) * 3;
+      sum += rgb[i] + rgb[i + 1] + rgb[i + 2];
+    }
+  }
+  return sum / 27.0;
+}
+
+// Distance (m) from the ray origin + t * dir (t >= 0) to the segment a-b, sampled finely.
+double RayToSegment(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                    const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 50; ++k) {
+    const Eigen::Vector3d q = a + (b - a) * (k / 50.0);
+    const double t = std::max(0.0, (q - origin).dot(dir));
+    best = std::min(best, (origin + t * dir - q).norm());
+  }
+  return best;
+}
+
+// For each shipped scenario at its initial pose, seen by the default camera: the table point
+// where the shadow of link_4's origin falls (along the light direction) is a visible table pixel,
+// darker than a table pixel whose view of the light no link or obstacle comes near; without
+// shadows the two are about equally bright.
+TEST_F(RendererTest, ElbowShadowFallsOnTheTableWhereTheDefaultCameraSeesIt) {
+  RenderOptions shadowed = Plain();
+  RenderOptions unshadowed = Plain();
+  unshadowed.shadows = false;
+  auto with = MakeRenderer(shadowed), without = MakeRenderer(unshadowed);
+  ASSERT_TRUE(with && without);
+  const Eigen::Vector3d light = shadowed.light_direction.normalized();
+  const Camera camera;
+  for (const std::string name : {"case1", "ideal_tracking"}) {
+    SCOPED_TRACE(name);
+    auto scenario = std::make_shared<hri::Scenario>(
+        hri::LoadScenarioFile(kAssets + "/scenarios/" + name + ".yaml"));
+    ASSERT_TRUE(scenario->scene.table);
+    control::ModelData data;
+    control::ForwardKinematics(*model_, data, scenario->robot.initial_q);
+    hri::Snapshot snapshot;
+    snapshot.link_poses = data.link_pose_world;
+    snapshot.tool_pose = data.tip_pose_world;
+    snapshot.scene = scenario;
+
+    const Eigen::Vector3d elbow = data.link_pose_world[3].translation();
+    ASSERT_GT(elbow.z(), 0.2);
+    const Eigen::Vector3d shadow = elbow - (elbow.z() / light.z()) * light;
+    std::cout << name << " elbow " << elbow.transpose() << " shadow " << shadow.transpose()
+              << " px " << with->Project(shadow, camera).transpose() << "\n";
+    // A table point whose path towards the light passes no link and no obstacle.
+    std::vector<Eigen::Vector3d> chain = {Eigen::Vector3d::Zero()};
+    for (const Eigen::Isometry3d& pose : data.link_pose_world) chain.push_back(pose.translation());
+    chain.push_back(data.tip_pose_world.translation());
+    std::optional<Eigen::Vector3d> bright;
+    for (const Eigen::Vector3d& candidate :
+         {Eigen::Vector3d(0.8, -0.5, 0), Eigen::Vector3d(0.2, -0.55, 0),
+          Eigen::Vector3d(0.9, 0.2, 0), Eigen::Vector3d(-0.2, 0.4, 0)}) {
+      const Eigen::Vector2d pixel = with->Project(candidate, camera);
+      bool clear = pixel.x() > 10 && pixel.x() < 630 && pixel.y() > 10 && pixel.y() < 470;
+      for (size_t k = 0; k + 1 < chain.size(); ++k) {
+        clear = clear && RayToSegment(candidate, light, chain[k], chain[k + 1]) > 0.25;
+      }
+      for (const physics::ObstacleDesc& o : scenario->scene.obstacles) {
+        clear = clear && RayToSegment(candidate, light, o.position, o.position) > 0.25;
+      }
+      if (clear) {
+        bright = candidate;
+        break;
+      }
+    }
+    ASSERT_TRUE(bright.has_value());
+
+    std::vector<unsigned char> rgb_with, rgb_without;
+    with->Draw(snapshot, camera);
+    with->ReadRgb(rgb_with);
+    without->Draw(snapshot, camera);
+    without->ReadRgb(rgb_without);
+    WritePng(kOutputDir + "/shadow_" + name + ".png", rgb_with, 640, 480);
+    const auto [sx, sy] = PixelOf(shadow, camera);
+    const auto [bx, by] = PixelOf(*bright, camera);
+    for (const auto& [x, y] : {std::pair{sx, sy}, std::pair{bx, by}}) {
+      const PickResult pick = with->Pick(x, y);  // the table, not an arm in front of it
+      ASSERT_TRUE(pick.hit) << x << "," << y;
+      EXPECT_EQ(pick.link_index, -2);
+      EXPECT_NEAR(pick.point_world.z(), 0.0, 0.01);
+    }
+    const double dark_on = Brightness(rgb_with, 640, sx, sy);
+    const double bright_on = Brightness(rgb_with, 640, bx, by);
+    const double dark_off = Brightness(rgb_without, 640, sx, sy);
+    const double bright_off = Brightness(rgb_without, 640, bx, by);
+    EXPECT_LT(dark_on, bright_on - 30) << "shadow pixel " << sx << "," << sy;
+    EXPECT_NEAR(dark_off, bright_off, 8.0);
+    EXPECT_NEAR(bright_on, bright_off, 8.0);  // the lit table is the same either way
+  }
+}
+
+// Fraction of the arm's silhouette crossings (rows and columns, both ways, background to at least
+// four arm pixels) whose first two arm pixels include one of intermediate colour: between the
+// background and the arm colour four pixels in, 15..85 % of the way.
+double MixedEdgeFraction(const std::vector<unsigned char>& rgb, int w, int h) {
+  const std::array<int, 3> bg = {rgb[0], rgb[1], rgb[2]};
+  auto at = [&](int x, int y) {
+    const size_t i = (static_cast<size_t>(y) * w + static_cast<size_t>(x)) * 3;
+    return std::array<int, 3>{rgb[i], rgb[i + 1], rgb[i + 2]};
+  };
+  int crossings = 0, mixed = 0;
+  auto scan = [&](int n, auto pixel) {
+    for (int i = 1; i + 4 < n; ++i) {
+      if (pixel(i - 1) != bg || pixel(i) == bg) continue;
+      bool solid = true;
+      for (int k = 1; k <= 4; ++k) solid = solid && pixel(i + k) != bg;
+      const std::array<int, 3> arm = pixel(i + 4);
+      double span = 0;
+      for (int c = 0; c < 3; ++c) span += (arm[c] - bg[c]) * (arm[c] - bg[c]);
+      if (!solid || span < 60.0 * 60.0) continue;
+      ++crossings;
+      bool between = false;
+      for (int k = 0; k <= 1; ++k) {
+        const std::array<int, 3> p = pixel(i + k);
+        double t = 0;
+        for (int c = 0; c < 3; ++c) t += (p[c] - bg[c]) * (arm[c] - bg[c]);
+        t /= span;
+        between = between || (t > 0.15 && t < 0.85);
+      }
+      mixed += between;
+    }
+  };
+  for (int y = 0; y < h; ++y) {
+    scan(w, [&](int i) { return at(i, y); });
+    scan(w, [&](int i) { return at(w - 1 - i, y); });
+  }
+  for (int x = 0; x < w; ++x) {
+    scan(h, [&](int i) { return at(x, i); });
+    scan(h, [&](int i) { return at(x, h - 1 - i); });
+  }
+  EXPECT_GT(crossings, 200);
+  return crossings > 0 ? static_cast<double>(mixed) / crossings : 0.0;
+}
+
+TEST_F(RendererTest, MultisamplingSmoothsTheArmsSilhouette) {
+  RenderOptions aliased = Plain(), smoothed = Plain();
+  aliased.samples = 1;
+  smoothed.samples = 4;
+  aliased.shadows = smoothed.shadows = false;
+  auto one = MakeRenderer(aliased), four = MakeRenderer(smoothed);
+  ASSERT_TRUE(one && four);
+  EXPECT_EQ(one->samples(), 1);
+  EXPECT_GT(four->samples(), 1);
+  auto empty = std::make_shared<hri::Scenario>();
+  empty->scene.table = false;  // the arm against the background only
+  snapshot_.scene = empty;
+  std::vector<unsigned char> rgb_one, rgb_four;
+  one->Draw(snapshot_, FrontLeft());
+  one->ReadRgb(rgb_one);
+  four->Draw(snapshot_, FrontLeft());
+  four->ReadRgb(rgb_four);
+  WritePng(kOutputDir + "/edges_1x.png", rgb_one, 640, 480);
+  WritePng(kOutputDir + "/edges_4x.png", rgb_four, 640, 480);
+  const double f1 = MixedEdgeFraction(rgb_one, 640, 480);
+  const double f4 = MixedEdgeFraction(rgb_four, 640, 480);
+  std::cout << "silhouette crossings with intermediate colour: 1 sample " << f1 << ", "
+            << four->samples() << " samples " << f4 << "\n";
+  EXPECT_GT(f4, 0.5);
+  EXPECT_GT(f4, f1 + 0.3);
+  // Picking reads one sample per pixel: the elbow is still link_4.
+  const auto [x, y] = PixelOf(snapshot_.link_poses[3].translation(), FrontLeft());
+  EXPECT_EQ(four->Pick(x, y).link_index, 3);
+  EXPECT_EQ(one->Pick(x, y).link_index, 3);
+}
+
+TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {
+  auto renderer = MakeRenderer(RenderOptions{});
+  ASSERT_TRUE(renderer);
+  const Camera camera = FrontLeft();
+  renderer->Draw(snapshot_, camera);
+  renderer->Resize(1024, 576);
+  EXPECT_EQ(renderer->width(), 1024);
+  EXPECT_EQ(renderer->height(), 576);
+  EXPECT_FALSE(renderer->Pick(10, 10).hit);  // nothing drawn at this size yet
+  renderer->Draw(snapshot_, camera);
+  std::vector<unsigned char> rgb;
+  renderer->ReadRgb(rgb);
+  EXPECT_EQ(rgb.size(), 1024u * 576u * 3u);
+  const Frame frame = renderer->EncodeJpeg();
+  EXPECT_EQ(frame.width, 1024);
+  EXPECT_EQ(frame.height, 576);
+  tjhandle handle = tjInitDecompress();
+  int w = 0, h = 0, subsampling = 0, colourspace = 0;
+  ASSERT_EQ(tjDecompressHeader3(handle, frame.jpeg.data(), frame.jpeg.size(), &w, &h, &subsampling,
+                                &colourspace),
+            0);
+  tjDestroy(handle);
+  EXPECT_EQ(w, 1024);
+  EXPECT_EQ(h, 576);
+  const Eigen::Vector2d centre = renderer->Project(camera.target, camera);
+  EXPECT_NEAR(centre.x(), 512.0, 1e-6);
+  EXPECT_NEAR(centre.y(), 288.0, 1e-6);
+  const Eigen::Vector2d elbow = renderer->Project(snapshot_.link_poses[3].translation(), camera);
+  const PickResult pick =
+      renderer->Pick(static_cast<int>(std::floor(elbow.x())), static_cast<int>(elbow.y()));
+  ASSERT_TRUE(pick.hit);
+  EXPECT_EQ(pick.link_index, 3);
+  const Eigen::Vector2d tip =
+      renderer->Project(snapshot_.tool_pose * Eigen::Vector3d(0, 0, -0.01), camera);
+  EXPECT_EQ(renderer->Pick(static_cast<int>(tip.x()), static_cast<int>(tip.y())).link_index, 6);
+  EXPECT_FALSE(renderer->Pick(1023, 575).hit || renderer->Pick(1024, 10).hit);
+  // Out-of-range sizes are clamped.
+  renderer->Resize(10, 5000);
+  EXPECT_EQ(renderer->width(), kMinRenderWidth);
+  EXPECT_EQ(renderer->height(), kMaxRenderHeight);
+  renderer->Draw(snapshot_, camera);
+  EXPECT_EQ(renderer->EncodeJpeg().width, kMinRenderWidth);
+}
+
+// The desired pose's ghost is seen but never picked: picks through it give what lies behind, as
+// in a picture without it.
+TEST_F(RendererTest, GhostIsDrawnButNotPickable) {
+  const Camera camera = FrontLeft();
+  snapshot_.desired_position = snapshot_.tool_pose.translation() + Eigen::Vector3d(0, -0.25, 0);
+  snapshot_.desired_orientation = Eigen::Quaterniond(snapshot_.tool_pose.linear());
+  const Eigen::Isometry3d desired =
+      Eigen::Translation3d(snapshot_.desired_position) * snapshot_.desired_orientation;
+  hri::Snapshot no_ghost = snapshot_;
+  no_ghost.desired_position.setZero();
+  int seen = 0;
+  for (const double along : {-0.02, -0.04, -0.06, -0.08}) {  // inside the ghost's stick
+    const Eigen::Vector3d point = desired * Eigen::Vector3d(0, 0, along);
+    std::vector<unsigned char> with, without;
+    renderer_->Draw(no_ghost, camera);
+    renderer_->ReadRgb(without);
+    const auto [x, y] = PixelOf(point, camera);
+    const PickResult behind = renderer_->Pick(x, y);
+    renderer_->Draw(snapshot_, camera);
+    renderer_->ReadRgb(with);
+    const PickResult pick = renderer_->Pick(x, y);
+    EXPECT_EQ(pick.hit, behind.hit);
+    EXPECT_EQ(pick.link_index, behind.link_index);
+    EXPECT_NE(pick.link_index, 6);
+    EXPECT_LT((pick.point_world - behind.point_world).norm(), 1e-9);
+    const auto a = Rgb(with, x, y), b = Rgb(without, x, y);
+    seen += std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > 30;
+  }
+  EXPECT_GE(seen, 3);
+  std::vector<unsigned char> rgb;
+  renderer_->ReadRgb(rgb);
+  WritePng(kOutputDir + "/ghost.png", rgb, 640, 480);
+}
+
 TEST_F(RendererTest, ProjectMatchesTheCameraGeometry) {
   const Camera camera;
   const Eigen::Vector2d centre = renderer_->Project(camera.target, camera);

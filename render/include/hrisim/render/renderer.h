@@ -1,7 +1,9 @@
 // The headless renderer: draws a hri::Snapshot (links, tool, base, table, obstacles, push arrows,
-// the tool's trace) into an offscreen framebuffer with EGL + OpenGL 3.3 core, encodes it as JPEG,
-// and maps pixels back to links and points (picking). World frame z up, SI units; pixel
-// coordinates have their origin at the top-left corner, x right, y down.
+// the tool's trace, a floor grid, the world and tool frames, the desired tool pose as a translucent
+// ghost) with multisampling and the shadow of one directional light into an offscreen framebuffer
+// with EGL + OpenGL 3.3 core, encodes it as JPEG, and maps pixels back to links and points
+// (picking; the grid, frames, ghost, arrows and trace are never picked). World frame z up, SI
+// units; pixel coordinates have their origin at the top-left corner, x right, y down.
 //
 // EGL and GL are loaded at run time (dlopen of libEGL.so.1, or of the library named by the
 // environment variable HRISIM_EGL_LIBRARY, then eglGetProcAddress): when they are missing,
@@ -15,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hrisim/hri/simulation/snapshot.h"
@@ -22,13 +25,30 @@
 
 namespace hrisim::render {
 
-/// What Create sets up; fixed for the renderer's life.
+/// Sizes Renderer::Resize accepts, pixels; others are clamped into them.
+inline constexpr int kMinRenderWidth = 160, kMaxRenderWidth = 1920;
+inline constexpr int kMinRenderHeight = 120, kMaxRenderHeight = 1080;
+
+/// `width` x `height` (pixels) clamped to kMinRenderWidth..kMaxRenderWidth x
+/// kMinRenderHeight..kMaxRenderHeight.
+std::pair<int, int> ClampRenderSize(int width, int height);
+
+/// What Create sets up; fixed for the renderer's life, except the size (Renderer::Resize).
 struct RenderOptions {
-  int width = 640;                        ///< pixels
-  int height = 480;                       ///< pixels
-  std::string urdf_path;                  ///< robot whose visual meshes are drawn; "" = lwr4
-  int jpeg_quality = 80;                  ///< 1..100, 4:2:0 subsampling
-  int trace_length = 600;                 ///< tool positions kept for the trace (0: no trace)
+  int width = 640;      ///< initial size, pixels (16..8192)
+  int height = 480;     ///< initial size, pixels (16..8192)
+  int samples = 4;      ///< MSAA samples per pixel, 1 = off; clamped to the GL's
+  bool shadows = true;  ///< shadow of the light (1024^2 map, 2 x 2 PCF)
+  /// Unit vector from the scene towards the light, world: azimuth 25 degrees (from +x towards
+  /// +y), elevation 55 degrees, i.e. (0.520, 0.242, 0.819): high on the default camera's right,
+  /// so the arm's shadow falls on the table to the left of the base, in that camera's view.
+  Eigen::Vector3d light_direction{0.520, 0.242, 0.819};
+  bool grid = true;        ///< 0.1 m grid on the table top (z = 0, or the floor without a table)
+  bool frames = true;      ///< xyz = RGB triads: world frame (0.15 m), tool frame (0.08 m)
+  bool ghost = true;       ///< the tool at the desired pose, translucent, with a small triad
+  std::string urdf_path;   ///< robot whose visual meshes are drawn; "" = lwr4
+  int jpeg_quality = 80;   ///< 1..100, 4:2:0 subsampling
+  int trace_length = 600;  ///< tool positions kept for the trace (0: no trace)
   double arrow_metres_per_newton = 0.01;  ///< push arrow length per newton of force, m/N
   double arrow_max_length = 0.4;          ///< m; longer arrows are capped
 };
@@ -61,7 +81,8 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   /// Draws the snapshot as seen by `camera` into the framebuffer (appends the tool tip to the
-  /// trace); push arrows lie along the force and end at the point of application.
+  /// trace); push arrows lie along the force and end at the point of application; the ghost is
+  /// drawn at desired_position / desired_orientation unless desired_position is exactly zero.
   void Draw(const hri::Snapshot& snapshot, const Camera& camera);
   /// JPEG of the last Draw (right way up), with its snapshot's time and sequence number.
   Frame EncodeJpeg();
@@ -75,11 +96,16 @@ class Renderer {
   Eigen::Vector2d Project(const Eigen::Vector3d& world, const Camera& camera) const;
   /// Forgets the tool trace (e.g. when a new session starts).
   void ClearTrace();
+  /// Sets the picture size (pixels, clamped by ClampRenderSize) and recreates the framebuffers;
+  /// the last picture is dropped (Pick misses until the next Draw), Project uses the new size.
+  void Resize(int width, int height);
 
   /// Picture width, pixels.
   int width() const;
   /// Picture height, pixels.
   int height() const;
+  /// MSAA samples per pixel in use (1: off).
+  int samples() const;
   /// GL_RENDERER and GL_VERSION of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 ...".
   const std::string& gl_description() const;
   /// Triangles drawn by the last Draw (robot, scene and arrows).
