@@ -57,11 +57,22 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->check(CLI::Range(0, 232))
       ->type_name("N");
   cmd->add_flag("--no-render", options.no_render, "run without the renderer");
+  cmd->add_flag("--no-loop", options.no_loop,
+                "hold at the end of the scenario (default: restart it 2 s after its end)");
   cmd->add_flag("--idle-poll", options.idle_poll,
                 "keep every CPU out of its idle halt with a lowest-priority spinning thread "
                 "(uses all idle CPU time; cuts tick lateness on virtual machines)");
-  cmd->add_option("--size", options.size, "picture size, 160x120 to 1920x1080 (default 640x480)")
+  cmd->add_option("--size", options.size,
+                  "first picture size, 160x120 to 1920x1080, until the page asks for its own "
+                  "(default 640x480)")
       ->type_name("WxH");
+  cmd->add_option("--msaa", options.msaa,
+                  "anti-aliasing samples per pixel, 1 (off) to 8 (default 4)")
+      ->check(CLI::Range(1, 8))
+      ->type_name("N");
+  cmd->add_option("--jpeg-quality", options.jpeg_quality, "JPEG quality, 1 to 100 (default 85)")
+      ->check(CLI::Range(1, 100))
+      ->type_name("Q");
   cmd->add_option("--joint-state-rate", options.joint_state_rate_hz,
                   "rt/hrisim/joint_states rate, Hz (default 100, up to the control rate)")
       ->type_name("HZ");
@@ -131,9 +142,11 @@ int RunDemoCommand(const DemoOptions& options) {
   // Before the sim thread starts, so that its first timer wake-up finds its CPU awake.
   std::unique_ptr<hri::IdlePoller> idle_poller;
   if (options.idle_poll) idle_poller = std::make_unique<hri::IdlePoller>();
+  session->SetLoop(!options.no_loop);
   session->Start(/*realtime=*/true);
   std::cout << "hrisim demo: scenario " << scenario.name << " (" << path << "), real time, "
-            << "control period " << scenario.control_period * 1e3 << " ms\n"
+            << "control period " << scenario.control_period * 1e3 << " ms, "
+            << (options.no_loop ? "holds at its end" : "restarts 2 s after its end") << "\n"
             << "  DDS domain " << dds.domain << ": pushes on rt/hrisim/push and rt/hrisim/wrench; "
             << "rt/hrisim/joint_states at " << dds.joint_state_rate_hz
             << " Hz, rt/hrisim/status at " << dds.status_rate_hz << " Hz\n";

@@ -1,6 +1,7 @@
 // `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]
-// [--idle-poll]`: a live, real-time session with the DDS bridge; the renderer and the viewer plug
-// in through StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
+// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q]`: a live, real-time session
+// with the DDS bridge; the renderer and the viewer plug in through StartDemoServices (see below).
+// Ctrl-C or SIGTERM stops it cleanly.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -22,7 +23,10 @@ struct DemoOptions {
   int domain = -1;                 ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
   bool no_render = false;          ///< no renderer (the viewer shows state only)
   bool idle_poll = false;          ///< keep every CPU awake with a SCHED_IDLE spinner
-  std::string size = "640x480";    ///< picture size WIDTHxHEIGHT, 160x120 to 1920x1080
+  std::string size = "640x480";    ///< first picture size WIDTHxHEIGHT, 160x120 to 1920x1080
+  int msaa = 4;                    ///< samples per pixel of the anti-aliasing, 1 (off) to 8
+  int jpeg_quality = 85;           ///< 1..100
+  bool no_loop = false;            ///< hold at the end of the scenario instead of restarting
   double joint_state_rate_hz = 100.0;
   double status_rate_hz = 20.0;
 };

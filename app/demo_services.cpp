@@ -23,7 +23,7 @@ class RenderFrames final : public DemoService, public net::FrameSource {
 
   bool ok() const { return service_.ok(); }
   std::string Describe() const override {
-    return ok() ? "renderer: EGL headless, JPEG at up to 30 fps"
+    return ok() ? "renderer: EGL headless, JPEG at up to 30 fps, at the page's size"
                 : "renderer: off (" + service_.status() + "); the session runs without pictures";
   }
 
@@ -41,13 +41,8 @@ class RenderFrames final : public DemoService, public net::FrameSource {
     }
     return latest_;
   }
-  void SetCamera(double azimuth, double elevation, double distance) override {
-    render::Camera camera = service_.camera();
-    camera.azimuth = azimuth;
-    camera.elevation = elevation;
-    camera.distance = distance;
-    service_.SetCamera(camera);
-  }
+  void SetCamera(const net::CameraPose& camera) override { service_.SetCamera(camera); }
+  void SetViewport(int width, int height) override { service_.SetSize(width, height); }
   std::optional<net::PickedPoint> Pick(double u, double v) const override {
     const std::optional<render::PickResult> hit = service_.Pick(u, v);
     if (!hit || !hit->hit || hit->link_index < 0) return std::nullopt;
@@ -115,6 +110,8 @@ std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& se
     render::RenderServiceOptions render;
     render.render.urdf_path = session.model_urdf();
     ParsePictureSize(options.size, render.render.width, render.render.height);
+    render.render.samples = options.msaa;
+    render.render.jpeg_quality = options.jpeg_quality;
     auto renderer = std::make_unique<RenderFrames>(session, render);
     if (renderer->ok()) frames = renderer.get();
     services.push_back(std::move(renderer));

@@ -28,11 +28,13 @@
     samples: [], // {t, pos, ori, joint, gamma[7], tau[7], pushing}
     historyLoaded: false,
     frameTimes: [], // performance.now() of the frames drawn in the last second
+    drawLog: [], // performance.now() of the last 3000 frames drawn (frame pacing measurements)
     frameAges: [], // s, capture to arrival of the last frames
     viewport: null, // [width, height] last asked of the server
     restarts: null,
     lastResult: null,
     message: { text: '', kind: '', until: 0 },
+    plotInfo: {}, // per plot: {lo, hi, span, shaded}: the drawn value range and push intervals
   };
   window.hrisimViewer = viewer;
 
@@ -133,6 +135,8 @@
       viewer.lastFrame = frame;
       const now = performance.now();
       viewer.frameTimes.push(now);
+      viewer.drawLog.push(now);
+      if (viewer.drawLog.length > 3000) viewer.drawLog.shift();
       while (viewer.frameTimes.length && now - viewer.frameTimes[0] > 1000) viewer.frameTimes.shift();
       fallback.hidden = true;
       view.hidden = false;
@@ -391,14 +395,17 @@
     const Y = (v) => top + (1 - (v - lo) / (hi - lo)) * (h - top - bottom);
     // Push intervals, shaded as in the offline figures.
     ctx.fillStyle = '#ffb45426';
+    let shaded = 0;
     for (let i = 0; i < samples.length; ++i) {
       if (!samples[i].pushing) continue;
       let k = i;
       while (k + 1 < samples.length && samples[k + 1].pushing) ++k;
       const x0 = X(samples[i].t), x1 = X(samples[Math.min(k + 1, samples.length - 1)].t);
       ctx.fillRect(x0, top, Math.max(1, x1 - x0), h - top - bottom);
+      ++shaded;
       i = k;
     }
+    viewer.plotInfo[spec.id] = { lo, hi, span, shaded };
     ctx.strokeStyle = '#2c3440';
     ctx.fillStyle = '#8a94a6';
     ctx.lineWidth = 1;
@@ -566,7 +573,8 @@
     if (cameraPending) return;
     cameraPending = setTimeout(() => {
       cameraPending = null;
-      send({ cmd: 'camera', ...viewer.camera });
+      const { azimuth, elevation, distance, target } = viewer.camera;
+      send({ cmd: 'camera', azimuth, elevation, distance, target });
     }, 40);
   }
 

@@ -94,6 +94,8 @@ BENCHMARK(BM_RenderAndEncode)
     ->Args({1280, 720, 4, 1})
     ->Args({1280, 720, 1, 1})
     ->Args({1280, 720, 4, 0})
+    ->Args({916, 407, 4, 1})
+    ->Args({916, 407, 1, 1})
     ->Args({1280, 720, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU: this thread and llvmpipe's rasteriser together

@@ -1,5 +1,7 @@
 // The viewer for the browser test: an ideal-plant live session, the fake frame source (picks hit
 // link_4) and the server on an ephemeral port; prints "PORT <n>", runs until stdin closes.
+// Arguments: WEB_ROOT PORT [SCENARIO] [--no-loop]; a finished scenario restarts 1 s after its end
+// unless --no-loop.
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -13,15 +15,23 @@ int main(int argc, char** argv) {
   const std::string web_root = argc > 1 ? argv[1] : HRISIM_WEB_ROOT;
   const int port = argc > 2 ? std::stoi(argv[2]) : 0;
   auto load = [](const std::string& name) -> std::optional<hri::Scenario> {
-    if (name == "reflex_test") {  // trips the joint_velocity reflex 0.26 s after its start
-      return hri::LoadScenarioFile(std::string(HRISIM_E2E_DIR) + "/reflex_test.yaml");
+    if (name == "reflex_test" || name == "loop_test") {  // test scenarios (tests/web/e2e)
+      return hri::LoadScenarioFile(std::string(HRISIM_E2E_DIR) + "/" + name + ".yaml");
     }
     if (name != "ideal_tracking" && name != "ideal_push_kq5" && name != "ideal_push_kq0") {
       return std::nullopt;
     }
     return hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/" + name + ".yaml"));
   };
-  hri::LiveSession session(*load("ideal_tracking"));
+  const std::string first = argc > 3 ? argv[3] : "ideal_tracking";
+  const bool loop = !(argc > 4 && std::string(argv[4]) == "--no-loop");
+  const std::optional<hri::Scenario> scenario = load(first);
+  if (!scenario) {
+    std::cerr << "unknown scenario " << first << "\n";
+    return 2;
+  }
+  hri::LiveSession session(*scenario);
+  session.SetLoop(loop, 1.0);
   session.SetRendererStatus("fake frames (test)");
   net::testing::FakeFrameSource frames(&session, 480, 360);
   net::PickedPoint pick;
@@ -31,7 +41,8 @@ int main(int argc, char** argv) {
   net::ViewerOptions options;
   options.port = port;
   options.web_root = web_root;
-  options.scenario_names = {"ideal_tracking", "ideal_push_kq5", "ideal_push_kq0", "reflex_test"};
+  options.scenario_names = {"ideal_tracking", "ideal_push_kq5", "ideal_push_kq0", "reflex_test",
+                            "loop_test"};
   options.load_scenario = load;
   net::ViewerServer server(session, &frames, options);
   session.Start(true);

@@ -7,9 +7,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -436,8 +438,8 @@ TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
   EXPECT_LT(during["position_error"].get<double>(), 0.01);
   ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"end"})"));
   ASSERT_TRUE(ws.ReadType("result").has_value());
-  // Released: the force fades from the last one to zero over drag_release (0.2 s), then ends.
-  Sleep(0.08);
+  // Released: the force fades from the last one to zero over drag_release (0.4 s), then ends.
+  Sleep(0.2);
   const json fading = State(port);
   ASSERT_EQ(fading["active_pushes"].get<int>(), 1) << fading.dump();
   const auto norm = [](const json& v) {
@@ -629,6 +631,102 @@ TEST_F(ViewerServerTest, AStalledClientDoesNotSlowTheOthers) {
   EXPECT_GE(frames, 20);  // ~30 fps while two clients are stuck
   EXPECT_GT(session_->Latest()->sim_time - sim_before, 1.8);
   EXPECT_EQ(Get(port, "/api/state").status, 200);
+}
+
+// The largest tool errors while the elbow is dragged and in the second after the drag is let go,
+// on case 1's Bullet plant (its scripted pushes and obstacles removed), with the viewer's drag
+// release time. The drag pulls link 4 with about 17 N at release.
+struct DragErrors {
+  double during_position = 0.0, during_orientation = 0.0;      // m, rad
+  double after_position = 0.0, after_orientation = 0.0;        // m, rad, the second after release
+  double baseline_position = 0.0, baseline_orientation = 0.0;  // m, rad, before the drag
+  double release_force = 0.0;                                  // N
+};
+
+DragErrors DragAndRelease(double drag_release) {
+  hri::Scenario scenario = LoadScenario("case1");
+  scenario.pushes.clear();
+  scenario.scene.obstacles.clear();  // the tool runs into them without the pushes
+  scenario.duration = 10.0;
+  hri::LiveSession session(scenario);
+  struct Sample {
+    double t, position, orientation;
+  };
+  std::vector<Sample> samples;
+  samples.reserve(20000);
+  session.AddTickObserver([&samples](const hri::Session& s) {
+    const hri::TickRecord& r = s.last();
+    // The constrained position rows of case 1 are x and y.
+    if (samples.size() < samples.capacity()) {
+      samples.push_back({r.t, r.position_error.head<2>().norm(), r.orientation_error});
+    }
+  });
+  FakeFrameSource frames(&session);
+  PickedPoint pick;
+  pick.link = "link_4";
+  pick.point_link = Eigen::Vector3d::Zero();
+  frames.SetPickAnswer(pick);
+  ViewerOptions options;
+  options.port = 0;
+  options.web_root = HRISIM_WEB_ROOT;
+  options.drag_release = drag_release;
+  ViewerServer server(session, &frames, options);
+  session.Start(true);
+  server.Start();
+  DragErrors e;
+  WsClient ws(server.port());
+  EXPECT_TRUE(ws.ok());
+  EXPECT_TRUE(WaitFor([&] { return session.Latest()->sim_time > 1.5; }, 10.0));
+  const double t_start = session.Latest()->sim_time;
+  EXPECT_EQ(
+      WsCommand(ws, R"({"cmd":"drag","phase":"start","u":0.5,"v":0.5,"aspect":1.333})")["type"],
+      "result");
+  json last;
+  for (int i = 0; i < 15; ++i) {  // 1.5 s of dragging, a twentieth of the picture up and left
+    last = WsCommand(ws, R"({"cmd":"drag","phase":"move","u":0.45,"v":0.45})");
+    Sleep(0.1);
+  }
+  const double t_release = session.Latest()->sim_time;
+  EXPECT_EQ(WsCommand(ws, R"({"cmd":"drag","phase":"end"})")["type"], "result");
+  EXPECT_TRUE(WaitFor([&] { return session.Latest()->sim_time > t_release + 1.0; }, 10.0));
+  server.Stop();
+  session.Stop();
+  e.release_force = std::hypot(last["force"][0].get<double>(), last["force"][1].get<double>(),
+                               last["force"][2].get<double>());
+  for (const Sample& x : samples) {
+    if (x.t > 1.0 && x.t < t_start) {
+      e.baseline_position = std::max(e.baseline_position, x.position);
+      e.baseline_orientation = std::max(e.baseline_orientation, x.orientation);
+    } else if (x.t >= t_start && x.t < t_release) {
+      e.during_position = std::max(e.during_position, x.position);
+      e.during_orientation = std::max(e.during_orientation, x.orientation);
+    } else if (x.t >= t_release && x.t < t_release + 1.0) {
+      e.after_position = std::max(e.after_position, x.position);
+      e.after_orientation = std::max(e.after_orientation, x.orientation);
+    }
+  }
+  return e;
+}
+
+TEST(ViewerDrag, AReleasedDragFadesAndTheToolStaysOnItsPath) {
+  const DragErrors fade = DragAndRelease(ViewerOptions{}.drag_release);
+  const DragErrors abrupt = DragAndRelease(0.0);
+  const auto describe = [](const DragErrors& e) {
+    return "before " + std::to_string(1e3 * e.baseline_position) + " mm " +
+           std::to_string(e.baseline_orientation * 180 / M_PI) + " deg; during " +
+           std::to_string(1e3 * e.during_position) + " mm " +
+           std::to_string(e.during_orientation * 180 / M_PI) + " deg; after release " +
+           std::to_string(1e3 * e.after_position) + " mm " +
+           std::to_string(e.after_orientation * 180 / M_PI) + " deg; force at release " +
+           std::to_string(e.release_force) + " N";
+  };
+  std::cout << "released over " << ViewerOptions{}.drag_release << " s: " << describe(fade)
+            << "\nreleased at once: " << describe(abrupt) << "\n";
+  RecordProperty("fade", describe(fade));
+  RecordProperty("abrupt", describe(abrupt));
+  EXPECT_GT(fade.release_force, 5.0);  // a real drag: the spring pulled with several newtons
+  EXPECT_LT(fade.after_position, 0.002);
+  EXPECT_LT(fade.after_orientation, 1.0 * M_PI / 180);
 }
 
 TEST(ViewerServerBind, WarnsWhenNotLoopback) {

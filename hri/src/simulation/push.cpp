@@ -66,8 +66,8 @@ double ProfileFactor(PushProfile profile, double elapsed, double duration) {
     }
     case PushProfile::kHalfSine:
       return std::sin(std::numbers::pi * elapsed / duration);
-    case PushProfile::kFade:
-      return 1.0 - elapsed / duration;
+    case PushProfile::kFade:  // from full to zero, with zero slope at both ends
+      return 0.5 * (1.0 + std::cos(std::numbers::pi * elapsed / duration));
   }
   return 0.0;
 }

@@ -1,6 +1,10 @@
-// End-to-end test of `hrisim demo` with the real EGL renderer, in headless Chromium: frames arrive,
-// and a mouse drag on the elbow in the picture (picked by the renderer) moves link 4 while the tool
-// error stays small. Keeps a screenshot. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM.
+// End-to-end test of `hrisim demo` with the real EGL renderer, in headless Chromium. The page asks
+// for its own picture size and the frames come at it; the table is darker in the arm's shadow than
+// in the open; with 4 MSAA samples the arm's silhouettes show intermediate colours on far more
+// edge crossings than with 1 (both runs at JPEG quality 100, so the JPEG adds no blur to speak of);
+// a mouse drag on the elbow in the picture (picked by the renderer) moves link 4 while the tool
+// error stays small, and after the release the tool stays within 2 mm and 1 degree. Keeps
+// screenshots. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM.
 'use strict';
 
 const { spawn } = require('child_process');
@@ -11,6 +15,8 @@ const [hrisim, , outDir, chromiumPath] = process.argv.slice(2);
 const scenario = path.join(__dirname, 'demo_hold.yaml');
 const port = 18000 + (process.pid % 1000);
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+// The renderer's light (render::RenderOptions::light_direction: towards the light, world frame).
+const LIGHT = [0.520, 0.242, 0.819];
 
 function fail(message) {
   throw new Error(message);
@@ -22,49 +28,182 @@ async function state() {
   return r.json();
 }
 
-// Pixel of a world point for the renderer's default camera (render::Camera: target (0.4, 0, 0.3),
-// distance 1.9, azimuth -1.0, elevation 0.45, vertical field of view 45 degrees), 640 x 480.
-function project(p) {
-  const target = [0.4, 0.0, 0.3], d = 1.9, az = -1.0, el = 0.45, fov = (45 * Math.PI) / 180;
+const sub = (a, b) => a.map((v, i) => v - b[i]);
+const dot = (a, b) => a.reduce((s, v, i) => s + v * b[i], 0);
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const unit = (a) => a.map((v) => v / Math.hypot(...a));
+
+// Pixel (x right, y down) of a world point for the state's camera (render::Camera) in a W x H picture.
+function project(p, camera, W, H) {
+  const { target, distance: d, azimuth: az, elevation: el, fov_y: fov } = camera;
   const eye = [target[0] + d * Math.cos(el) * Math.cos(az), target[1] + d * Math.cos(el) * Math.sin(az),
                target[2] + d * Math.sin(el)];
-  const sub = (a, b) => a.map((v, i) => v - b[i]);
-  const dot = (a, b) => a.reduce((s, v, i) => s + v * b[i], 0);
-  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-  const norm = (a) => a.map((v) => v / Math.hypot(...a));
-  const forward = norm(sub(target, eye));
-  const right = norm(cross(forward, [0, 0, 1]));
+  const forward = unit(sub(target, eye));
+  const right = unit(cross(forward, [0, 0, 1]));
   const up = cross(right, forward);
   const rel = sub(p, eye);
-  const depth = dot(rel, forward), f = 1 / Math.tan(fov / 2), aspect = 640 / 480;
+  const depth = dot(rel, forward), f = 1 / Math.tan(fov / 2), aspect = W / H;
   const x = (f / aspect) * dot(rel, right) / depth, y = f * dot(rel, up) / depth;
-  return [(x + 1) * 0.5 * 640, (1 - y) * 0.5 * 480];
+  return [(x + 1) * 0.5 * W, (1 - y) * 0.5 * H];
 }
 
-(async () => {
-  const demo = spawn(hrisim, ['demo', scenario, '--port', String(port), '--domain', '94'],
+async function startDemo(extra) {
+  const demo = spawn(hrisim, ['demo', scenario, '--port', String(port), '--domain', '94', ...extra],
                      { stdio: ['ignore', 'pipe', 'inherit'] });
   let output = '';
   demo.stdout.on('data', (d) => { output += d.toString(); });
-  let browser;
+  for (let i = 0; i < 100 && !/Ctrl-C stops it/.test(output); ++i) await sleep(100);
+  if (!/renderer: EGL headless/.test(output)) {
+    demo.kill('SIGTERM');
+    fail(`demo has no renderer:\n${output}`);
+  }
+  return demo;
+}
+
+async function openPage(browser) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+  await page.goto(`http://127.0.0.1:${port}/`);
+  // Frames at the size the page asked for.
+  await page.waitForFunction(() => {
+    const v = window.hrisimViewer;
+    return v && v.viewport && v.lastFrame && v.framesReceived > 5 &&
+      v.lastFrame.width === v.viewport[0] && v.lastFrame.height === v.viewport[1];
+  }, null, { timeout: 30000 });
+  await sleep(1000);
+  return page;
+}
+
+// Luma of the picture canvas: median over a (2r+1)^2 patch around (x, y).
+async function luma(page, points, r = 3) {
+  return page.evaluate(([pts, rr]) => {
+    const c = document.getElementById('view');
+    const ctx = c.getContext('2d');
+    return pts.map(([x, y]) => {
+      const d = ctx.getImageData(Math.round(x) - rr, Math.round(y) - rr, 2 * rr + 1, 2 * rr + 1).data;
+      const values = [];
+      for (let i = 0; i < d.length; i += 4) values.push(0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2]);
+      values.sort((a, b) => a - b);
+      return values[values.length >> 1];
+    });
+  }, [points, r]);
+}
+
+// The fraction of strong horizontal luma steps (over 3 pixels) inside `box` whose middle pixel is
+// a blend (in the middle half of the step): about zero for hard edges, large with anti-aliasing.
+async function edgeBlendFraction(page, box) {
+  return page.evaluate(([x0, y0, x1, y1]) => {
+    const c = document.getElementById('view');
+    const w = Math.round(x1 - x0), h = Math.round(y1 - y0);
+    const d = c.getContext('2d').getImageData(Math.round(x0), Math.round(y0), w, h).data;
+    const Y = (i) => 0.299 * d[4 * i] + 0.587 * d[4 * i + 1] + 0.114 * d[4 * i + 2];
+    let steps = 0, blended = 0;
+    for (let y = 0; y < h; ++y) {
+      for (let x = 1; x + 1 < w; ++x) {
+        const a = Y(y * w + x - 1), m = Y(y * w + x), b = Y(y * w + x + 1);
+        const lo = Math.min(a, b), hi = Math.max(a, b);
+        if (hi - lo < 60) continue;
+        // Count one step once: the middle pixel must be the one nearest the step's centre.
+        ++steps;
+        if (m > lo + 0.25 * (hi - lo) && m < hi - 0.25 * (hi - lo)) ++blended;
+      }
+    }
+    return { steps, blended, fraction: steps ? blended / steps : 0 };
+  }, box);
+}
+
+function armBox(s, W, H) {
+  const pts = [...s.link_positions, s.tool_position].map((p) => project(p, s.camera, W, H));
+  const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
+  return [Math.max(0, Math.min(...xs) - 40), Math.max(0, Math.min(...ys) - 40),
+          Math.min(W, Math.max(...xs) + 40), Math.min(H, Math.max(...ys) + 40)];
+}
+
+async function pick(page, u, v) {
+  return page.evaluate(([uu, vv]) => new Promise((resolve) => {
+    const ws = window.hrisimViewer.ws;
+    const onMessage = (ev) => {
+      if (typeof ev.data !== 'string') return;
+      const m = JSON.parse(ev.data);
+      if (m.type === 'result' && m.cmd === 'pick') {
+        ws.removeEventListener('message', onMessage);
+        resolve(m);
+      }
+    };
+    ws.addEventListener('message', onMessage);
+    ws.send(JSON.stringify({ cmd: 'pick', u: uu, v: vv }));
+  }), [u, v]);
+}
+
+async function checkShadow(page, s, W, H) {
+  // Shadows of points along the upper arm and forearm, on the table top (z = 0).
+  const L = s.link_positions;
+  const casters = [];
+  for (const [a, b] of [[L[2], L[4]], [L[4], L[5]]]) {
+    for (const f of [0.3, 0.5, 0.7]) casters.push(a.map((v, i) => v + f * (b[i] - v)));
+  }
+  const shadows = casters.map((p) => [p[0] - (p[2] / LIGHT[2]) * LIGHT[0], p[1] - (p[2] / LIGHT[2]) * LIGHT[1], 0]);
+  const shadowPx = shadows.map((p) => project(p, s.camera, W, H));
+  // Open table in front of the arm (x >= 0.75 m: every shadow falls towards -x, -y from the arm,
+  // whose points all lie at x <= 0.6 m), at grid cell centres, inside the picture and not robot.
+  const openPx = [];
+  for (let x = 0.75; x <= 1.1; x += 0.1) {
+    for (let y = -0.55; y <= 0.55; y += 0.1) {
+      const [u, v] = project([x, y, 0], s.camera, W, H);
+      if (u < 10 || v < 10 || u > W - 10 || v > H - 10) continue;
+      if (!(await pick(page, u / W, v / H)).hit) openPx.push([u, v]);
+    }
+  }
+  if (openPx.length < 3) fail(`only ${openPx.length} open table points in the picture`);
+  const visible = [];
+  for (const [x, y] of shadowPx) {
+    if (x < 5 || y < 5 || x > W - 5 || y > H - 5) continue;
+    if (!(await pick(page, x / W, y / H)).hit) visible.push([x, y]);  // table, not the robot
+  }
+  if (visible.length < 2) fail(`only ${visible.length} shadow points are visible table: ${JSON.stringify(shadowPx)}`);
+  const inShadow = await luma(page, visible);
+  const inOpen = await luma(page, openPx);
+  inOpen.sort((a, b) => a - b);
+  const darkest = Math.max(...inShadow), open0 = inOpen[inOpen.length >> 1];  // the median
+  console.log(`shadow: table luma ${inShadow.map((v) => v.toFixed(0))} in the arm's shadow at ` +
+              `${JSON.stringify(visible.map((p) => p.map(Math.round)))}, luma ${inOpen[0].toFixed(0)} to ${inOpen[inOpen.length - 1].toFixed(0)} at ${inOpen.length} open table points`);
+  if (!(darkest < 0.85 * open0)) fail(`the shadow (luma ${darkest}) is not darker than the open table (${open0})`);
+  return { inShadow, inOpen };
+}
+
+(async () => {
+  let browser, demo;
   try {
-    for (let i = 0; i < 100 && !/Ctrl-C stops it/.test(output); ++i) await sleep(100);
-    if (!/renderer: EGL headless/.test(output)) fail(`demo has no renderer:\n${output}`);
     browser = await chromium.launch({
       executablePath: chromiumPath,
       args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
              '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     });
-    const page = await browser.newPage({ viewport: { width: 1300, height: 950 } });
-    await page.goto(`http://127.0.0.1:${port}/`);
-    await page.waitForFunction(() => window.hrisimViewer && window.hrisimViewer.framesReceived > 5,
-                               null, { timeout: 20000 });
-    await sleep(1500);  // settle
+    // Run 1: the defaults (4 samples), JPEG quality 100.
+    demo = await startDemo(['--jpeg-quality', '100']);
+    let page = await openPage(browser);
+    const s0 = await state();
+    const W = (await page.evaluate(() => window.hrisimViewer.lastFrame.width));
+    const H = (await page.evaluate(() => window.hrisimViewer.lastFrame.height));
+    console.log(`picture ${W}x${H}, asked for by the page's ${await page.evaluate(() => window.hrisimViewer.viewport.join('x'))} view box`);
+    await page.screenshot({ path: path.join(outDir, 'demo_view.png') });
+    await checkShadow(page, s0, W, H);
+    const box = armBox(s0, W, H);
+    const aa4 = await edgeBlendFraction(page, box);
+
+    // The drag: the elbow's pixel, dragged up for 2 s, then released.
     const before = await state();
     const elbow = before.link_positions[3];
-    const [px, py] = project(elbow);
-    const box = await page.locator('#overlay').boundingBox();
-    const sx = box.x + (px / 640) * box.width, sy = box.y + (py / 480) * box.height;
+    const [px, py] = project(elbow, before.camera, W, H);
+    const ob = await page.locator('#overlay').boundingBox();
+    const pr = await page.evaluate(() => {
+      const o = document.getElementById('overlay').getBoundingClientRect();
+      const v = document.getElementById('view');
+      const aspect = v.width / v.height;
+      let w = o.width, h = o.height;
+      if (w / h > aspect) w = h * aspect; else h = w / aspect;
+      return { x0: (o.width - w) / 2, y0: (o.height - h) / 2, w, h };
+    });
+    const sx = ob.x + pr.x0 + (px / W) * pr.w, sy = ob.y + pr.y0 + (py / H) * pr.h;
     console.log(`elbow at (${elbow.map((v) => v.toFixed(3))}) -> pixel (${px.toFixed(0)}, ` +
                 `${py.toFixed(0)}) -> page (${sx.toFixed(0)}, ${sy.toFixed(0)})`);
     await page.mouse.move(sx, sy);
@@ -80,17 +219,43 @@ function project(p) {
     }
     await page.screenshot({ path: path.join(outDir, 'demo_drag.png') });
     await page.mouse.up();
+    let afterPos = 0, afterOri = 0, fading = 0;
+    for (let k = 0; k < 20; ++k) {  // the second after the release, every 50 ms
+      const s = await state();
+      afterPos = Math.max(afterPos, s.position_error);
+      afterOri = Math.max(afterOri, s.orientation_error);
+      if (k < 3 && s.active_pushes > 0) ++fading;
+      await sleep(50);
+    }
     const after = await state();
     console.log(`link_4 moved by up to ${(1e3 * largest).toFixed(1)} mm; largest planar tool error ` +
                 `${(1e3 * worstTool).toFixed(3)} mm; pushes accepted ${before.push_counters.accepted} -> ` +
-                `${after.push_counters.accepted}`);
+                `${after.push_counters.accepted}; after the release: tool error up to ${(1e3 * afterPos).toFixed(3)} mm, ` +
+                `${(afterOri * 180 / Math.PI).toFixed(3)} deg; the fading push seen in ${fading} of the first 3 states`);
     if (after.push_counters.accepted <= before.push_counters.accepted) fail('the drag pushed nothing');
     if (largest < 0.01) fail(`link_4 moved only ${largest} m`);
     // The drag is a push on the elbow while the tool holds its pose (x, y, orientation).
     if (worstTool > 0.005) fail(`tool error ${worstTool} m`);
+    if (afterPos > 0.002 || afterOri > Math.PI / 180) fail(`after the release: ${afterPos} m, ${afterOri} rad`);
+    if (after.active_pushes !== 0) fail('a push outlived the drag');
+    await page.close();
+    demo.kill('SIGTERM');
+    await new Promise((r) => demo.on('exit', r));
+
+    // Run 2: no anti-aliasing, the same pose and picture size.
+    demo = await startDemo(['--jpeg-quality', '100', '--msaa', '1']);
+    page = await openPage(browser);
+    const s1 = await state();
+    const aa1 = await edgeBlendFraction(page, armBox(s1, W, H));
+    await page.screenshot({ path: path.join(outDir, 'demo_view_msaa1.png') });
+    console.log(`silhouettes: ${aa4.blended} of ${aa4.steps} strong steps blended with 4 samples ` +
+                `(${(100 * aa4.fraction).toFixed(1)}%), ${aa1.blended} of ${aa1.steps} with 1 ` +
+                `(${(100 * aa1.fraction).toFixed(1)}%)`);
+    if (!(aa4.fraction > 0.25 && aa4.fraction > 3 * aa1.fraction)) fail('MSAA does not show at the edges');
+    console.log(`screenshots: ${path.join(outDir, 'demo_view.png')}, demo_drag.png, demo_view_msaa1.png`);
     console.log('demo drag e2e: passed');
   } finally {
     if (browser) await browser.close();
-    demo.kill('SIGTERM');
+    if (demo) demo.kill('SIGTERM');
   }
 })().catch((e) => { console.error(e); process.exit(1); });

@@ -1,6 +1,11 @@
-// End-to-end test of the viewer page in headless Chromium: the page loads, frames arrive, the
-// sim time shown increases, a push from the page's form reaches the arbiter, a drag on the
-// picture (the fake frame source picks link_4) bends link 4 while the tool stays on its path.
+// End-to-end test of the viewer page in headless Chromium: the page loads, frames arrive at the
+// size the page asks for, the sim time shown increases, a push from the page's form reaches the
+// arbiter, a drag on the picture (the fake frame source picks link_4) bends link 4 while the tool
+// stays on its path and fades out on release; messages expire, pause is one toggle with a banner,
+// a push while paused says it acts on resume, an invalid field is an error at the field; plots
+// have legends, hover readouts, minimum spans and shaded pushes; the camera pans, orbits slowly
+// and recentres; space and r; a late visitor gets the plot history; a short scenario finishes and
+// restarts (and holds with --no-loop); the layout fits 1280x720 and 1920x1080.
 'use strict';
 
 const { spawn } = require('child_process');
@@ -13,9 +18,9 @@ function fail(message) {
   throw new Error(message);
 }
 
-function startServer() {
+function startServer(extra = []) {
   return new Promise((resolve, reject) => {
-    const child = spawn(serverBin, [webRoot, '0'], { stdio: ['pipe', 'pipe', 'inherit'] });
+    const child = spawn(serverBin, [webRoot, '0', ...extra], { stdio: ['pipe', 'pipe', 'inherit'] });
     let buffer = '';
     const timer = setTimeout(() => reject(new Error('server did not start')), 15000);
     child.stdout.on('data', (data) => {
@@ -113,16 +118,17 @@ async function main() {
     if (!(d1.joint_error_norm > d0.joint_error_norm + 0.01)) fail('the drag did not move the arm');
     if (!(e4 > 0.005 || Math.abs(d1.joint_error[2]) > 0.005)) fail('link 4 did not move');
     if (!(d1.position_error < 0.01)) fail('the tool left its path');
+    // Released: one push fades out over 0.2 s, then none acts.
+    const d15 = await state(port);
+    if (d15.active_pushes > 1) fail(`${d15.active_pushes} pushes right after the release`);
     await sleep(400);
     const d2 = await state(port);
     if (d2.active_pushes !== 0) fail('drag pushes did not end on release');
+    await page.waitForFunction(() => /released link_4/.test(document.getElementById('message').textContent));
+    console.log('drag released: the fading push ended, the page says "released link_4"');
 
-    // Pause and resume through the buttons.
-    await page.click('#pause');
-    await page.waitForFunction(() => document.getElementById('mode').textContent === 'paused');
-    await page.click('#resume');
-    await page.waitForFunction(() => document.getElementById('mode').textContent !== 'paused');
-    console.log('pause and resume work');
+    await checkFeedback(page, port);
+    await checkCamera(page, port);
 
     // A reflex: the red banner names it, with value and limit; its Reset button resets the session.
     await page.selectOption('#scenario', 'reflex_test');
@@ -152,9 +158,244 @@ async function main() {
       null, { timeout: 10000 });
     console.log(`banner Reset: sim time ${held.sim_time.toFixed(2)} -> ${reset.sim_time.toFixed(2)} s; ` +
       'the banner leaves with the reflex');
+    await checkPlots(page, port);
+    await checkLateVisitor(browser, port);
+    await checkLayout(page);
+    await checkLoop(page, port);
     if (errors.length) fail(`page errors: ${errors.join('; ')}`);
     console.log(`screenshot: ${path.join(outDir, 'viewer.png')}`);
-    console.log('PASS');
+  } finally {
+    await browser.close();
+    child.stdin.end();
+    child.kill('SIGTERM');
+  }
+  await checkNoLoop();
+  console.log('PASS');
+}
+
+const text = (page, sel) => page.textContent(sel);
+const hidden = (page, id) => page.evaluate((i) => document.getElementById(i).hidden, id);
+
+// Pause toggle and banner, a push while paused, expiring messages, field errors.
+async function checkFeedback(page, port) {
+  await page.click('#pause');
+  await page.waitForFunction(() => document.getElementById('mode').textContent === 'paused');
+  if ((await text(page, '#pause')) !== 'Resume') fail('the pause button does not offer Resume');
+  if (await hidden(page, 'paused-banner')) fail('no banner while paused');
+  await page.fill('#fx', '0'); await page.fill('#fy', '5'); await page.fill('#fz', '0');
+  await page.fill('#duration', '0.3');
+  await page.click('#push');
+  await page.waitForFunction(() => /acts when you resume/.test(document.getElementById('message').textContent));
+  console.log(`paused: button "Resume", banner shown, push says "${await text(page, '#message')}"`);
+  await page.click('#pause');
+  await page.waitForFunction(() => document.getElementById('mode').textContent === 'running');
+  if ((await text(page, '#pause')) !== 'Pause') fail('the toggle does not offer Pause again');
+  if (!(await hidden(page, 'paused-banner'))) fail('the paused banner stayed');
+  // Messages expire (4 s).
+  const t0 = Date.now();
+  await page.waitForFunction(() => document.getElementById('message').textContent === '', null,
+    { timeout: 8000 });
+  console.log(`resumed; the message expired after ${((Date.now() - t0) / 1000).toFixed(1)} s more`);
+  // "abc" is an error at the field, and nothing is sent.
+  const before = await state(port);
+  await page.fill('#fx', 'abc');
+  await page.click('#push');
+  await sleep(300);
+  const after = await state(port);
+  if (after.push_counters.accepted !== before.push_counters.accepted) fail('"abc" was sent as a push');
+  const invalid = await page.evaluate(() => document.getElementById('fx').classList.contains('invalid'));
+  const fieldText = await text(page, '#force-error');
+  if (!invalid || !/force x: 'abc' is not a number/.test(fieldText)) fail(`field error "${fieldText}"`);
+  await page.fill('#fx', '0');
+  await page.fill('#duration', '9');
+  await page.click('#push');
+  const durationText = await text(page, '#duration-error');
+  if (!/outside \(0, 5\] s/.test(durationText)) fail(`duration error "${durationText}"`);
+  await page.fill('#duration', '1');
+  await sleep(200);
+  const last = await state(port);
+  if (last.push_counters.accepted !== before.push_counters.accepted) {
+    fail(`bad field sent: ${JSON.stringify(before.push_counters)} -> ${JSON.stringify(last.push_counters)}`);
+  }
+  console.log(`field errors: "${fieldText}", "${durationText}"; no push sent`);
+  // Keys: space pauses and resumes, r resets.
+  await page.locator('#view-box').click({ position: { x: 5, y: 5 }, button: 'right' });
+  await page.keyboard.press('Space');
+  await page.waitForFunction(() => document.getElementById('mode').textContent === 'paused');
+  await page.keyboard.press('Space');
+  await page.waitForFunction(() => document.getElementById('mode').textContent === 'running');
+  const beforeReset = await state(port);
+  await page.keyboard.press('r');
+  let reset = beforeReset;
+  for (let i = 0; i < 50 && !(reset.sim_time < beforeReset.sim_time); ++i) {
+    await sleep(20);
+    reset = await state(port);
+  }
+  if (!(reset.sim_time < beforeReset.sim_time)) fail('r did not reset');
+  console.log(`keys: space paused and resumed; r reset ${beforeReset.sim_time.toFixed(2)} -> ${reset.sim_time.toFixed(2)} s`);
+}
+
+// Orbit speed, pan and double-click recentre.
+async function checkCamera(page, port) {
+  const box = await page.locator('#overlay').boundingBox();
+  const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
+  const c0 = (await state(port)).camera;
+  await page.mouse.move(cx, cy);
+  await page.mouse.down({ button: 'right' });
+  await page.mouse.move(cx + 200, cy, { steps: 10 });
+  await page.mouse.up({ button: 'right' });
+  await sleep(300);
+  const c1 = (await state(port)).camera;
+  const turned = Math.abs(c1.azimuth - c0.azimuth);
+  if (!(Math.abs(turned - 0.8) < 0.05)) fail(`200 px orbit turned ${turned} rad`);
+  await page.mouse.move(cx, cy);
+  await page.mouse.down({ button: 'middle' });
+  await page.mouse.move(cx + 100, cy + 50, { steps: 10 });
+  await page.mouse.up({ button: 'middle' });
+  await sleep(300);
+  const c2 = (await state(port)).camera;
+  const panned = Math.hypot(...c2.target.map((v, i) => v - c1.target[i]));
+  if (!(panned > 0.05)) fail(`middle-drag moved the target by ${panned} m`);
+  if (Math.abs(c2.azimuth - c1.azimuth) > 1e-9) fail('the pan turned the view');
+  await page.mouse.dblclick(cx, cy);
+  await sleep(400);
+  const c3 = (await state(port)).camera;
+  const s = await state(port);
+  const grabbed = s.link_positions[3]; // the fake source picks link_4, 0.1 m from its origin
+  const off = Math.hypot(...c3.target.map((v, i) => v - grabbed[i]));
+  if (!(off < 0.2)) fail(`double-click centred on (${c3.target}), link_4 at (${grabbed})`);
+  await page.mouse.up();
+  await sleep(500);
+  console.log(`camera: 200 px orbit ${turned.toFixed(3)} rad; middle-drag 112 px moved the target ` +
+    `${(1000 * panned).toFixed(0)} mm; double-click centred the view ${(1000 * off).toFixed(0)} mm from link_4`);
+  await page.evaluate(() => window.hrisimViewer.ws.send(JSON.stringify({ cmd: 'camera', reset: true })));
+}
+
+// Legends, hover readouts, minimum spans and a shaded push interval.
+async function checkPlots(page, port) {
+  await page.fill('#fx', '0'); await page.fill('#fy', '10'); await page.fill('#fz', '0');
+  await page.fill('#duration', '0.5');
+  await page.click('#push');
+  await sleep(1200);
+  const info = await page.evaluate(() => window.hrisimViewer.plotInfo);
+  const legend = await text(page, '#plot-legend');
+  for (let j = 1; j <= 7; ++j) if (!legend.includes(`joint ${j}`)) fail(`legend lacks joint ${j}`);
+  if (!legend.includes('a push acts')) fail('legend lacks the push shading');
+  const spans = { 'plot-pos': 0.5, 'plot-ori': 0.2, 'plot-joint': 0.005, 'plot-gamma': 0.5 };
+  for (const [id, min] of Object.entries(spans)) {
+    const p = info[id];
+    if (!p || !(p.hi - p.lo >= min - 1e-12)) fail(`${id} spans ${p && p.hi - p.lo}, less than ${min}`);
+    if (!(p.shaded >= 1)) fail(`${id} shows no push interval`);
+  }
+  const box = await page.locator('#plot-pos').boundingBox();
+  await page.mouse.move(box.x + box.width * 0.8, box.y + box.height / 2);
+  await page.waitForFunction(() => {
+    const r = document.querySelector('#plot-pos').parentElement.querySelector('.readout');
+    return !r.hidden && /t = \d+\.\d\d s/.test(r.textContent) && /mm/.test(r.textContent);
+  });
+  const readout = await page.evaluate(() =>
+    document.querySelector('#plot-pos').parentElement.querySelector('.readout').textContent);
+  await page.mouse.move(1, 1);
+  console.log(`plots: ranges ${Object.entries(info).map(([k, p]) => `${k} [${p.lo}, ${p.hi}]`).join(', ')}; ` +
+    `push shaded; hover "${readout.replace(/\n/g, ' | ')}"`);
+}
+
+// A page opened late shows the run so far at once (the server's history).
+async function checkLateVisitor(browser, port) {
+  const s = await state(port);
+  if (s.sim_time < 3) await sleep(1000 * (3 - s.sim_time));
+  const late = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+  await late.goto(`http://127.0.0.1:${port}/`);
+  await late.waitForFunction(() => window.hrisimViewer.historyLoaded, null, { timeout: 5000 });
+  const covered = await late.evaluate(() => {
+    const x = window.hrisimViewer.samples;
+    return [x[0].t, x[x.length - 1].t, x.length];
+  });
+  const now = (await state(port)).sim_time;
+  if (!(covered[0] < now - 2.5)) fail(`a late visitor's plots start at ${covered[0]} s (now ${now} s)`);
+  console.log(`late visitor: plots from ${covered[0].toFixed(2)} to ${covered[1].toFixed(2)} s ` +
+    `(${covered[2]} samples) right after loading, at sim time ${now.toFixed(2)} s`);
+  await late.close();
+}
+
+// The layout at 1280x720 and 1920x1080: picture, status, push form and all four plots in view,
+// no horizontal scrolling, and the picture drawn at the size the page shows it.
+async function checkLayout(page) {
+  for (const [w, h] of [[1280, 720], [1920, 1080]]) {
+    await page.setViewportSize({ width: w, height: h });
+    await sleep(1200);
+    const layout = await page.evaluate(() => {
+      const r = (id) => document.getElementById(id).getBoundingClientRect();
+      return {
+        ids: ['view-box', 'plot-pos', 'plot-ori', 'plot-joint', 'plot-gamma', 'push', 'sim-time']
+          .map((id) => [id, r(id).top, r(id).bottom, r(id).left, r(id).right, r(id).width, r(id).height]),
+        scrollWidth: document.documentElement.scrollWidth,
+        scrollHeight: document.documentElement.scrollHeight,
+        viewport: window.hrisimViewer.viewport,
+        frame: window.hrisimViewer.lastFrame && [window.hrisimViewer.lastFrame.width, window.hrisimViewer.lastFrame.height],
+      };
+    });
+    for (const [id, top, bottom, left, right, width, height] of layout.ids) {
+      if (top < 0 || bottom > h + 0.5 || left < 0 || right > w + 0.5 || width < 10 || height < 10) {
+        fail(`${w}x${h}: #${id} at [${left}, ${right}] x [${top}, ${bottom}]`);
+      }
+    }
+    if (layout.scrollWidth > w || layout.scrollHeight > h) {
+      fail(`${w}x${h}: the page scrolls (${layout.scrollWidth} x ${layout.scrollHeight})`);
+    }
+    const view = layout.ids[0];
+    if (view[5] < 0.5 * w) fail(`${w}x${h}: the picture is only ${view[5]} px wide`);
+    const [vw, vh] = layout.viewport;
+    if (Math.abs(vw - Math.round(view[5])) > 2 || Math.abs(vh - Math.round(view[6])) > 2) {
+      fail(`${w}x${h}: asked for ${vw}x${vh}, the box is ${view[5]}x${view[6]}`);
+    }
+    if (!layout.frame || layout.frame[0] !== vw || layout.frame[1] !== vh) {
+      fail(`${w}x${h}: frames are ${layout.frame}, asked for ${vw}x${vh}`);
+    }
+    await page.screenshot({ path: path.join(outDir, `viewer_${w}x${h}.png`) });
+    console.log(`layout ${w}x${h}: picture box ${view[5].toFixed(0)}x${view[6].toFixed(0)}, frames ` +
+      `${layout.frame[0]}x${layout.frame[1]}, plots and form in view, no scrolling`);
+  }
+  await page.setViewportSize({ width: 1280, height: 900 });
+}
+
+// A 2 s scenario finishes, the page says so, and it restarts 1 s later.
+async function checkLoop(page, port) {
+  await page.selectOption('#scenario', 'loop_test');
+  await page.waitForFunction(() => window.hrisimViewer.lastState && window.hrisimViewer.lastState.scenario === 'loop_test'
+    && !window.hrisimViewer.lastState.finished, null, { timeout: 10000 });
+  await page.waitForFunction(() => !document.getElementById('finished-banner').hidden, null, { timeout: 10000 });
+  const banner = await text(page, '#finished-text');
+  const badge = await text(page, '#run-state');
+  if (!/Finished loop_test/.test(banner) || !/Restarting/.test(banner) || badge !== 'finished, restarting') {
+    fail(`finished: banner "${banner}", badge "${badge}"`);
+  }
+  await page.waitForFunction(() => /restarting loop_test/.test(document.getElementById('message').textContent),
+    null, { timeout: 5000 });
+  const s = await state(port);
+  if (!(s.restarts >= 1 && s.sim_time < 2.0)) fail(`after the restart: ${s.restarts} restarts, t = ${s.sim_time}`);
+  await page.waitForFunction(() => document.getElementById('finished-banner').hidden);
+  console.log(`loop: "${banner}" (badge "${badge}"), then "restarting"; restarts ${s.restarts}, t = ${s.sim_time.toFixed(2)} s`);
+}
+
+// With --no-loop a finished scenario holds and the page says "finished".
+async function checkNoLoop() {
+  const { child, port } = await startServer(['loop_test', '--no-loop']);
+  const browser = await chromium.launch({
+    executablePath: chromiumPath,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run'],
+  });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.waitForFunction(() => !document.getElementById('finished-banner').hidden, null, { timeout: 10000 });
+    await sleep(2000);
+    const s = await state(port);
+    const banner = await text(page, '#finished-text');
+    if (s.restarts !== 0 || !s.finished || s.sim_time < 3.5) fail(`--no-loop: ${JSON.stringify([s.restarts, s.finished, s.sim_time])}`);
+    if (!/holds its last pose/.test(banner) || (await text(page, '#run-state')) !== 'finished') fail(`--no-loop banner "${banner}"`);
+    await page.screenshot({ path: path.join(outDir, 'viewer_finished.png') });
+    console.log(`no loop: "${banner}" at t = ${s.sim_time.toFixed(2)} s, no restart`);
   } finally {
     await browser.close();
     child.stdin.end();

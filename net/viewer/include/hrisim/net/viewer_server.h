@@ -80,10 +80,11 @@ struct ViewerOptions {
   std::function<std::optional<hri::Scenario>(const std::string&)> load_scenario;
   double drag_stiffness = 300.0;    ///< N/m of the spring between the dragged point and the pointer
   double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
-  double drag_release = 0.2;        ///< s over which a released drag's force fades to zero
-  double history_seconds = 60.0;    ///< s of plot history kept for a new visitor (GET /api/history)
-  double frame_rate = 30.0;         ///< most frames per second to each WebSocket/MJPEG client
-  double state_rate = 20.0;         ///< most state messages per second to each WebSocket client
+  double drag_release =
+      0.4;  ///< s over which a released drag's force fades to zero (raised cosine)
+  double history_seconds = 60.0;  ///< s of plot history kept for a new visitor (GET /api/history)
+  double frame_rate = 30.0;       ///< most frames per second to each WebSocket/MJPEG client
+  double state_rate = 20.0;       ///< most state messages per second to each WebSocket client
 };
 
 /// HTTP + WebSocket server on a small thread pool (2 threads); nothing it does blocks the session.
