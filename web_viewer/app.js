@@ -5,6 +5,11 @@
 
 (() => {
   const $ = (id) => document.getElementById(id);
+  // Sets an element's text only when it changes (no layout or repaint for the same text).
+  const setText = (id, text) => {
+    const el = $(id);
+    if (el.textContent !== text) el.textContent = text;
+  };
   const PLOT_SECONDS = 60; // longest span the plots show
   const PLOT_MIN_SPAN = 10; // s: a young run is drawn on at least this span
   const MESSAGE_SECONDS = 4; // a message disappears after this long
@@ -28,7 +33,7 @@
     samples: [], // {t, pos, ori, joint, gamma[7], tau[7], pushing}
     historyLoaded: false,
     frameTimes: [], // performance.now() of the frames drawn in the last second
-    drawLog: [], // performance.now() of the last 3000 frames drawn (frame pacing measurements)
+    drawLog: [], // [performance.now(), capture time] of the last 3000 frames drawn (frame pacing)
     frameAges: [], // s, capture to arrival of the last frames
     viewport: null, // [width, height] last asked of the server
     restarts: null,
@@ -135,7 +140,7 @@
       viewer.lastFrame = frame;
       const now = performance.now();
       viewer.frameTimes.push(now);
-      viewer.drawLog.push(now);
+      viewer.drawLog.push([now, frame.captureTime]);
       if (viewer.drawLog.length > 3000) viewer.drawLog.shift();
       while (viewer.frameTimes.length && now - viewer.frameTimes[0] > 1000) viewer.frameTimes.shift();
       fallback.hidden = true;
@@ -223,28 +228,28 @@
     if (!viewer.camera && s.camera) viewer.camera = { ...s.camera };
     if (s.camera_limits) viewer.cameraLimits = s.camera_limits;
     fillScenarios(s);
-    $('sim-time').textContent = `${fmt(s.sim_time, 2)} s`;
-    $('rtf').textContent = fmt(s.realtime_factor, 2);
-    $('mode').textContent = s.mode || '–';
+    setText('sim-time', String(`${fmt(s.sim_time, 2)} s`));
+    setText('rtf', String(fmt(s.realtime_factor, 2)));
+    setText('mode', String(s.mode || '–'));
     showReflex(s.reflex);
     showRunState(s);
-    $('pos-err').textContent = `${fmt(1000 * s.position_error, 3)} mm`;
-    $('ori-err').textContent = `${fmt((180 / Math.PI) * s.orientation_error, 3)}°`;
-    $('joint-err').textContent = `${fmt(s.joint_error_norm, 4)} rad`;
+    setText('pos-err', String(`${fmt(1000 * s.position_error, 3)} mm`));
+    setText('ori-err', String(`${fmt((180 / Math.PI) * s.orientation_error, 3)}°`));
+    setText('joint-err', String(`${fmt(s.joint_error_norm, 4)} rad`));
     const c = s.push_counters || {};
-    $('active').textContent = s.active_pushes ?? '–';
-    $('accepted').textContent = `${c.accepted ?? '–'} / ${c.applied ?? '–'}`;
-    $('clamped').textContent = c.force_clamped ?? '–';
-    $('rejected').textContent = c.rejected_total ?? '–';
+    setText('active', String(s.active_pushes ?? '–'));
+    setText('accepted', String(`${c.accepted ?? '–'} / ${c.applied ?? '–'}`));
+    setText('clamped', String(c.force_clamped ?? '–'));
+    setText('rejected', String(c.rejected_total ?? '–'));
     if (c.rejected) {
       $('rejected').title = Object.entries(c.rejected).filter(([, n]) => n > 0)
         .map(([k, n]) => `${k}: ${n}`).join('\n') || 'none';
     }
-    $('renderer').textContent = s.renderer_status || '–';
+    setText('renderer', String(s.renderer_status || '–'));
     showFrameInfo();
     const noPicture = !(s.frame && s.frame.available);
     $('no-picture').hidden = !noPicture;
-    $('no-picture-why').textContent = s.renderer_status || 'renderer off';
+    setText('no-picture-why', String(s.renderer_status || 'renderer off'));
     addSample(s);
   }
 
@@ -255,8 +260,8 @@
     const age = ages.length ? 1000 * ages[Math.floor(ages.length / 2)] : NaN;
     const size = viewer.lastFrame ? `${viewer.lastFrame.width}×${viewer.lastFrame.height}` : '';
     const text = viewer.lastFrame ? `${fps} fps · age ${fmt(age, 0)} ms · ${size}` : 'no frames yet';
-    $('frame-info').textContent = text;
-    $('fps').textContent = viewer.lastFrame ? `${fps} fps, age ${fmt(age, 0)} ms` : '–';
+    setText('frame-info', String(text));
+    setText('fps', String(viewer.lastFrame ? `${fps} fps, age ${fmt(age, 0)} ms` : '–'));
   }
 
   function sampleOf(s) {
@@ -425,16 +430,35 @@
       ctx.beginPath(); ctx.moveTo(x, top); ctx.lineTo(x, h - bottom); ctx.stroke();
       ctx.fillText(`${t} s`, x, h - bottom + 3);
     }
+    // Each series drawn through at most two points per pixel column (its extremes there), so a
+    // long history costs no more to draw than the plot is wide.
+    const columns = Math.max(1, Math.round(w - left - right));
+    const perColumn = samples.length / columns;
     for (const s of series) {
       ctx.strokeStyle = s.colour;
       ctx.lineWidth = 1.5;
       ctx.setLineDash(s.dash ? [4, 3] : []);
       ctx.beginPath();
       let started = false;
-      for (const x of samples) {
+      const point = (x) => {
         const v = valueOf(x, s);
-        if (!isFinite(v)) continue;
+        if (!isFinite(v)) return;
         if (started) ctx.lineTo(X(x.t), Y(v)); else { ctx.moveTo(X(x.t), Y(v)); started = true; }
+      };
+      if (perColumn <= 2) {
+        for (const x of samples) point(x);
+      } else {
+        for (let c = 0; c < columns; ++c) {
+          const i0 = Math.floor(c * perColumn), i1 = Math.min(samples.length, Math.floor((c + 1) * perColumn));
+          let lo = i0, hi = i0;
+          for (let i = i0; i < i1; ++i) {
+            const v = valueOf(samples[i], s);
+            if (v < valueOf(samples[lo], s)) lo = i;
+            if (v > valueOf(samples[hi], s)) hi = i;
+          }
+          point(samples[Math.min(lo, hi)]);
+          if (hi !== lo) point(samples[Math.max(lo, hi)]);
+        }
       }
       ctx.stroke();
     }
@@ -457,15 +481,20 @@
     readout.hidden = false;
   }
 
+  // The plots are redrawn at most 10 times a second (the state comes at 20 Hz): the page's CPU goes
+  // to the picture first.
+  const PLOT_PERIOD_MS = 100;
   const hover = {}; // plot id -> sim time under the pointer
-  let plotPending = false;
+  let plotPending = false, lastPlot = 0;
   function drawPlots() {
     if (plotPending) return;
     plotPending = true;
-    requestAnimationFrame(() => {
+    const wait = Math.max(0, lastPlot + PLOT_PERIOD_MS - performance.now());
+    setTimeout(() => requestAnimationFrame(() => {
       plotPending = false;
+      lastPlot = performance.now();
       for (const spec of PLOTS) plot(spec, hover[spec.id]);
-    });
+    }), wait);
   }
   for (const spec of PLOTS) {
     const canvas = $(spec.id);

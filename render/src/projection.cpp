@@ -108,9 +108,10 @@ std::chrono::steady_clock::time_point NextFrameDue(std::chrono::steady_clock::ti
                                                    std::chrono::steady_clock::time_point now,
                                                    std::chrono::steady_clock::duration period) {
   if (period <= std::chrono::steady_clock::duration::zero()) return now;
-  std::chrono::steady_clock::time_point next = due + period;
-  if (next < now) next += ((now - next) / period + 1) * period;
-  return next;
+  // Late past the next slot: draw at once and keep the period from there (waiting for the slot
+  // after would leave a gap of two periods; catching up would bunch frames).
+  const std::chrono::steady_clock::time_point next = due + period;
+  return next < now ? now : next;
 }
 
 }  // namespace hrisim::render::detail

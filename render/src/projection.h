@@ -35,8 +35,8 @@ Eigen::Matrix4d Orthographic(double left, double right, double bottom, double to
 Eigen::Matrix4d FitShadowViewProjection(const Eigen::Vector3d& light_direction,
                                         const Eigen::AlignedBox3d& casters,
                                         const Eigen::AlignedBox3d& receivers, int map_size);
-/// When the frame after one due at `due` is due: one `period` later, or the first slot of that
-/// steady grid after `now` when drawing ran late (a missed slot is skipped, never caught up).
+/// When the frame after one due at `due` is due: one `period` later, or `now` when drawing ran
+/// past that (the grid restarts there: a late frame is never followed by catch-up frames).
 std::chrono::steady_clock::time_point NextFrameDue(std::chrono::steady_clock::time_point due,
                                                    std::chrono::steady_clock::time_point now,
                                                    std::chrono::steady_clock::duration period);

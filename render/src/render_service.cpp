@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "hrisim/hri/realtime/realtime.h"
 #include "projection.h"
 
 namespace hrisim::render {
@@ -108,6 +109,8 @@ RenderService::RenderService(hri::LiveSession& session, const RenderServiceOptio
   State* state = state_.get();
   state->thread = std::thread([state, promise = std::move(started)]() mutable {
     std::string error;
+    // Before the context exists: llvmpipe's rasteriser threads start from this one and inherit it.
+    hri::TryThreadNice(hri::kRenderThreadNice);
     std::unique_ptr<Renderer> renderer = Renderer::Create(state->options.render, &error);
     promise.set_value(renderer ? "ok" : error);
     if (renderer) state->Loop(*renderer);

@@ -121,8 +121,12 @@ TEST(FramePacing, FramesStayOnTheSteadyClockAndLateSlotsAreSkipped) {
   // On time: one period after the previous due time, whenever the previous frame finished.
   EXPECT_EQ(NextFrameDue(t0, t0 + std::chrono::milliseconds(5), period), t0 + period);
   EXPECT_EQ(NextFrameDue(t0, t0 + period - std::chrono::microseconds(1), period), t0 + period);
-  // Late by 2.5 periods: the next slot on the same grid, not a burst of catch-up frames.
-  EXPECT_EQ(NextFrameDue(t0, t0 + 5 * period / 2, period), t0 + 3 * period);
+  // Late by 2.5 periods: the next frame at once (a gap of one frame's work, not two periods), and
+  // the grid starts again from there: no burst of catch-up frames.
+  EXPECT_EQ(NextFrameDue(t0, t0 + 5 * period / 2, period), t0 + 5 * period / 2);
+  EXPECT_EQ(
+      NextFrameDue(t0 + 5 * period / 2, t0 + 5 * period / 2 + std::chrono::milliseconds(5), period),
+      t0 + 7 * period / 2);
   // A run of frames each finishing 20 ms after its due time keeps even gaps.
   Clock::time_point due = t0;
   for (int k = 1; k <= 100; ++k) {

@@ -4,7 +4,8 @@
 // (gaps longer than 1.5 periods), frames per second, frame ages, the picture size and the
 // session's tick lateness, and writes them to OUT_DIR/frame_gaps.json. A measurement, not a test:
 // it exits 0 whatever the figures. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM
-// [SECONDS] (default 20 s per size).
+// [SECONDS] (default 20 s per size); HRISIM_FRAME_GAP_SIZES=1280x720,... picks the window sizes,
+// HRISIM_DEMO_ARGS adds arguments to `hrisim demo` (e.g. "--msaa 1").
 'use strict';
 
 const { spawn } = require('child_process');
@@ -19,7 +20,8 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
 
 (async () => {
-  const demo = spawn(hrisim, ['demo', '--port', String(port), '--domain', '95'],
+  const extra = (process.env.HRISIM_DEMO_ARGS || '').split(' ').filter((a) => a);
+  const demo = spawn(hrisim, ['demo', '--port', String(port), '--domain', '95', ...extra],
                      { stdio: ['ignore', 'pipe', 'inherit'] });
   let output = '';
   demo.stdout.on('data', (d) => { output += d.toString(); });
@@ -33,7 +35,9 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
       args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
              '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     });
-    for (const [w, h] of [[1280, 720], [1920, 1080]]) {
+    const sizes = (process.env.HRISIM_FRAME_GAP_SIZES || '1280x720,1920x1080').split(',')
+      .map((t) => t.split('x').map(Number));
+    for (const [w, h] of sizes) {
       const page = await browser.newPage({ viewport: { width: w, height: h } });
       await page.goto(`http://127.0.0.1:${port}/`);
       await page.waitForFunction(() => window.hrisimViewer && window.hrisimViewer.framesReceived > 30,
@@ -52,10 +56,13 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
       }));
       const status1 = await (await fetch(`http://127.0.0.1:${port}/api/status`)).json();
       await page.close();
-      const gaps = m.drawn.slice(1).map((t, i) => t - m.drawn[i]).sort((a, b) => a - b);
+      const gaps = m.drawn.slice(1).map(([t], i) => t - m.drawn[i][0]).sort((a, b) => a - b);
+      // The same frames' capture times: the gaps the renderer made, before the network and page.
+      const made = m.drawn.slice(1).map(([, c], i) => 1000 * (c - m.drawn[i][1])).sort((a, b) => a - b);
       const ages = m.ages.map((a) => 1000 * a).sort((a, b) => a - b);
       const period = 1000 / 30;
       const r = {
+        demo_args: extra.join(' '),
         window: `${w}x${h}`,
         picture: `${m.frame[0]}x${m.frame[1]}`,
         seconds,
@@ -64,6 +71,9 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
         gap_p50_ms: quantile(gaps, 0.5),
         gap_p99_ms: quantile(gaps, 0.99),
         gap_max_ms: gaps[gaps.length - 1],
+        capture_gap_p50_ms: quantile(made, 0.5),
+        capture_gap_p99_ms: quantile(made, 0.99),
+        capture_gap_max_ms: made[made.length - 1],
         skipped: gaps.reduce((n, g) => n + (g > 1.5 * period ? Math.round(g / period) - 1 : 0), 0),
         age_p50_ms: quantile(ages, 0.5),
         age_p99_ms: quantile(ages, 0.99),
@@ -75,7 +85,8 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
       results.push(r);
       console.log(`${r.window} (picture ${r.picture}): ${r.frames} frames in ${seconds} s (${r.fps.toFixed(1)} fps); ` +
         `gap p50 ${r.gap_p50_ms.toFixed(1)} ms, p99 ${r.gap_p99_ms.toFixed(1)} ms, max ${r.gap_max_ms.toFixed(1)} ms; ` +
-        `${r.skipped} frames skipped; age p50 ${r.age_p50_ms.toFixed(1)} ms, p99 ${r.age_p99_ms.toFixed(1)} ms; ` +
+        `${r.skipped} frames skipped; at capture p50 ${r.capture_gap_p50_ms.toFixed(1)}, p99 ${r.capture_gap_p99_ms.toFixed(1)}, ` +
+        `max ${r.capture_gap_max_ms.toFixed(1)} ms; age p50 ${r.age_p50_ms.toFixed(1)} ms, p99 ${r.age_p99_ms.toFixed(1)} ms; ` +
         `real-time factor ${r.realtime_factor.toFixed(3)}, tick lateness p99 ${r.tick_lateness_p99_ms.toFixed(3)} ms`);
     }
     fs.mkdirSync(outDir, { recursive: true });
