@@ -27,6 +27,7 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
   demo.stdout.on('data', (d) => { output += d.toString(); });
   let browser;
   const results = [];
+  fs.mkdirSync(outDir, { recursive: true });
   try {
     for (let i = 0; i < 150 && !/Ctrl-C stops it/.test(output); ++i) await sleep(100);
     if (!/renderer: EGL headless/.test(output)) throw new Error(`demo has no renderer:\n${output}`);
@@ -55,6 +56,7 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
         frame: [window.hrisimViewer.lastFrame.width, window.hrisimViewer.lastFrame.height],
       }));
       const status1 = await (await fetch(`http://127.0.0.1:${port}/api/status`)).json();
+      await page.screenshot({ path: path.join(outDir, `frame_gaps_${w}x${h}.png`) });
       await page.close();
       const gaps = m.drawn.slice(1).map(([t], i) => t - m.drawn[i][0]).sort((a, b) => a - b);
       // The same frames' capture times: the gaps the renderer made, before the network and page.
@@ -89,7 +91,6 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
         `max ${r.capture_gap_max_ms.toFixed(1)} ms; age p50 ${r.age_p50_ms.toFixed(1)} ms, p99 ${r.age_p99_ms.toFixed(1)} ms; ` +
         `real-time factor ${r.realtime_factor.toFixed(3)}, tick lateness p99 ${r.tick_lateness_p99_ms.toFixed(3)} ms`);
     }
-    fs.mkdirSync(outDir, { recursive: true });
     fs.writeFileSync(path.join(outDir, 'frame_gaps.json'), JSON.stringify(results, null, 1));
   } finally {
     if (browser) await browser.close();
