@@ -8,6 +8,7 @@ add_library(hrisim_control
   src/task_analysis.cpp
   src/task_rows.cpp
   src/joint_trajectory.cpp
+  src/online_reference.cpp
 )
 target_include_directories(hrisim_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hrisim_control PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2)

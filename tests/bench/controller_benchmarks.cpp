@@ -5,6 +5,7 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/joint_trajectory.h"
+#include "hrisim/control/online_reference.h"
 #include "hrisim/control/robot_model.h"
 
 namespace {
@@ -55,6 +56,29 @@ void BM_ControllerStep(benchmark::State& state) {
   if (controller.reflex()) state.SkipWithError("a reflex tripped: the stop was measured");
 }
 BENCHMARK(BM_ControllerStep);
+
+// One step of the online reference generator while it moves towards a target that jumps between
+// the corners of a 0.2 m square every 0.3 s, turning the tool by 45 degrees and back.
+void BM_OnlineReferenceStep(benchmark::State& state) {
+  hrisim::control::PoseReference start;
+  start.position = Eigen::Vector3d(0.5, -0.1, 0.3);
+  hrisim::control::OnlineReference reference(start);
+  const Eigen::Vector3d corners[4] = {{0.2, 0, 0}, {0.2, 0.2, 0}, {0, 0.2, 0}, {0, 0, 0}};
+  const Eigen::Quaterniond turns[2] = {
+      Eigen::Quaterniond::Identity(),
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.785, Eigen::Vector3d::UnitZ()))};
+  long k = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    if (k % 150 == 0) {
+      reference.SetTarget(start.position + corners[(k / 150) % 4], turns[(k / 150) % 2]);
+    }
+    t += 0.002;
+    benchmark::DoNotOptimize(reference.Step(t, 0.002));
+    ++k;
+  }
+}
+BENCHMARK(BM_OnlineReferenceStep);
 
 // One RK4 substep of the ideal plant (four forward-dynamics evaluations).
 void BM_IdealPlantSubstep(benchmark::State& state) {
