@@ -204,4 +204,22 @@ std::vector<Vector7> JointTrajectory::Sample(double spacing) const {
   return samples;
 }
 
+OnlineClik::OnlineClik(const RobotModel& model, const Vector7& q0, const ClikOptions& options)
+    : model_(model), options_(options), q_(q0) {
+  full_pose_.position = {true, true, true};
+  full_pose_.orientation = true;
+  rows_ = full_pose_.row_indices();
+}
+
+void OnlineClik::Step(const PoseReference& reference, double dt) {
+  if (!(dt > 0.0)) return;
+  // Explicit Euler on the CLIK law: the gain K_c = 50 1/s against a 2 ms step is well inside its
+  // stability bound (K_c dt = 0.1 < 2), and the error it leaves is corrected the next tick.
+  const Vector7 dq =
+      ClikVelocity(model_, data_, full_pose_, rows_, q_, reference, options_, &residual_);
+  q_ += dt * dq;
+  ddq_ = (dq - dq_) / dt;
+  dq_ = dq;
+}
+
 }  // namespace hrisim::control

@@ -80,6 +80,45 @@ void BM_OnlineReferenceStep(benchmark::State& state) {
 }
 BENCHMARK(BM_OnlineReferenceStep);
 
+// A teleoperation tick's control work: the online reference step, the online CLIK step for q_d
+// and the controller (full 6-D task, the free joint 3) along a square of targets, the state on
+// the reference.
+void BM_TeleopControllerStep(benchmark::State& state) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  ModelData data;
+  const Vector7 q0 = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
+  ForwardKinematics(model, data, q0);
+  PoseReference start;
+  start.position = data.tip_pose_world.translation();
+  start.rotation = data.tip_pose_world.linear();
+  OnlineReference reference(start);
+  OnlineClik clik(model, q0);
+  ControllerOptions options;
+  options.task.position = {true, true, true};
+  options.free_joints = {2};
+  options.gains.kgamma = 100.0;
+  Controller controller(model, options);
+  controller.Reset(q0, Vector7::Zero());
+  const Eigen::Vector3d corners[4] = {
+      {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}, {-0.1, -0.1, 0}};
+  const Eigen::Quaterniond q(start.rotation);
+  long k = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    if (k % 1250 == 0) reference.SetTarget(start.position + corners[(k / 1250) % 4], q);
+    t += 0.002;
+    Reference r;
+    r.pose = reference.Step(t, 0.002);
+    clik.Step(r.pose, 0.002);
+    r.q = clik.q();
+    r.dq = clik.dq();
+    r.ddq = clik.ddq();
+    benchmark::DoNotOptimize(controller.Update(clik.q(), clik.dq(), r));
+    ++k;
+  }
+}
+BENCHMARK(BM_TeleopControllerStep);
+
 // One RK4 substep of the ideal plant (four forward-dynamics evaluations).
 void BM_IdealPlantSubstep(benchmark::State& state) {
   const RobotModel model = RobotModel::FromUrdfFile(kUrdf);

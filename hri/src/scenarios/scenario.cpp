@@ -452,6 +452,80 @@ void ParseTrajectory(const YAML::Node& node, double scenario_duration, Trajector
   }
 }
 
+Eigen::Quaterniond UnitQuaternion(const YAML::Node& node, const std::string& path) {
+  const std::vector<double> q = Numbers(node, path, 4);
+  Eigen::Quaterniond out(q[0], q[1], q[2], q[3]);
+  if (std::abs(out.norm() - 1.0) > 1e-3) {
+    Fail(path, "norm " + Fmt(out.norm()) +
+                   " is not within 1e-3 of 1 (expected a unit quaternion w, x, y, z)");
+  }
+  return out.normalized();
+}
+
+void ParseTeleop(const YAML::Node& node, double scenario_duration, std::optional<Teleop>& out) {
+  if (!node.IsDefined()) return;  // `teleop:` alone: teleoperation with the defaults
+  const Fields f(node, "teleop", {"limits", "workspace", "commands"});
+  Teleop teleop;
+  if (f.Has("limits")) {
+    const Fields l(f.Get("limits"), f.PathOf("limits"),
+                   {"linear_velocity", "linear_acceleration", "linear_jerk", "angular_velocity",
+                    "angular_acceleration", "angular_jerk"});
+    const auto limit = [&l](const char* key, const char* unit, double& value) {
+      if (l.Has(key)) value = Positive(l.Get(key), l.PathOf(key), unit);
+    };
+    limit("linear_velocity", "m/s", teleop.limits.linear_velocity);
+    limit("linear_acceleration", "m/s^2", teleop.limits.linear_acceleration);
+    limit("linear_jerk", "m/s^3", teleop.limits.linear_jerk);
+    limit("angular_velocity", "rad/s", teleop.limits.angular_velocity);
+    limit("angular_acceleration", "rad/s^2", teleop.limits.angular_acceleration);
+    limit("angular_jerk", "rad/s^3", teleop.limits.angular_jerk);
+  }
+  if (f.Has("workspace")) {
+    const Fields w(f.Get("workspace"), f.PathOf("workspace"), {"min", "max"});
+    const Eigen::Vector3d lo = Vector3(w.Require("min"), w.PathOf("min"));
+    const Eigen::Vector3d hi = Vector3(w.Require("max"), w.PathOf("max"));
+    if (!(lo.array() < hi.array()).all()) Fail(w.PathOf("max"), "must exceed min on every axis");
+    teleop.box = Eigen::AlignedBox3d(lo, hi);
+  }
+  const YAML::Node list = f.Get("commands");
+  if (list.IsDefined() && !list.IsNull()) {
+    if (!list.IsSequence()) Fail(f.PathOf("commands"), "expected a list, got " + Describe(list));
+    double last = 0.0;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string path = Index(f.PathOf("commands"), i);
+      const Fields c(list[i], path, {"t", "position", "orientation", "twist"});
+      TeleopCommand command;
+      command.t = NonNegative(c.Require("t"), c.PathOf("t"), "s");
+      CheckStartsInTime(command.t, c.PathOf("t"), scenario_duration);
+      if (command.t < last) Fail(c.PathOf("t"), "commands must be in time order");
+      last = command.t;
+      if (c.Has("twist") == c.Has("position")) {
+        Fail(path, "give either 'position' (a target, m) or 'twist', not both or neither");
+      }
+      if (c.Has("twist")) {
+        if (c.Has("orientation")) Fail(c.PathOf("orientation"), "a twist has no orientation");
+        const Fields tw(c.Get("twist"), c.PathOf("twist"), {"linear", "angular", "frame", "hold"});
+        command.twist = true;
+        if (tw.Has("linear")) command.linear = Vector3(tw.Get("linear"), tw.PathOf("linear"));
+        if (tw.Has("angular")) command.angular = Vector3(tw.Get("angular"), tw.PathOf("angular"));
+        if (tw.Has("frame"))
+          command.tool_frame = Enum(tw.Get("frame"), tw.PathOf("frame"), {"world", "tool"}) == 1;
+        if (tw.Has("hold")) {
+          command.hold = InRange(Number(tw.Get("hold"), tw.PathOf("hold")), tw.PathOf("hold"), 0.0,
+                                 true, 5.0, false, "s");
+        }
+      } else {
+        command.position = Vector3(c.Get("position"), c.PathOf("position"));
+        if (c.Has("orientation")) {
+          command.orientation = UnitQuaternion(c.Get("orientation"), c.PathOf("orientation"));
+        }
+      }
+      teleop.commands.push_back(command);
+    }
+  }
+  out = teleop;
+}
+
 physics::ObstacleDesc ParseObstacle(const YAML::Node& node, const std::string& path,
                                     std::size_t index) {
   // The shape decides which keys belong; read it first.
@@ -676,9 +750,10 @@ std::size_t CountDocuments(const std::string& yaml_text) {
 
 Scenario ParseDocument(const YAML::Node& root) {
   if (!root.IsDefined() || root.IsNull()) Fail(kTopLevel, "the scenario is empty");
-  const Fields f(root, "",
-                 {"name", "description", "duration", "control_period", "physics_substeps", "plant",
-                  "robot", "task", "controller", "trajectory", "scene", "pushes", "expect"});
+  const Fields f(
+      root, "",
+      {"name", "description", "duration", "control_period", "physics_substeps", "plant", "robot",
+       "task", "controller", "trajectory", "teleop", "scene", "pushes", "expect"});
   Scenario s;
   s.name = String(f.Require("name"), "name");
   if (!ValidName(s.name)) {
@@ -701,6 +776,10 @@ Scenario ParseDocument(const YAML::Node& root) {
   ParseTask(f.Get("task"), s.task);
   ParseController(f.Get("controller"), s.task, s.controller);
   ParseTrajectory(f.Get("trajectory"), s.duration, s.trajectory);
+  ParseTeleop(f.Get("teleop"), s.duration, s.teleop);
+  if (s.teleop && (s.trajectory.position || s.trajectory.orientation)) {
+    Fail("teleop", "give either 'trajectory' or 'teleop', not both");
+  }
   ParseScene(f.Get("scene"), s.scene);
   ParsePushes(f.Get("pushes"), model, s.duration, s.pushes);
   ParseExpect(f.Get("expect"), s.expect);

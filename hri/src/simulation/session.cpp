@@ -40,20 +40,43 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
       throw ScenarioError(std::string("trajectory.orientation: ") + e.what());
     }
   }
-  // q_d follows the whole planned pose (6-D CLIK), so that the free rows (z in the paper's task)
-  // also have a reference: after a push, K_q brings the tool back to its planned height.
-  control::TaskSelection full_pose;
-  full_pose.position = {true, true, true};
-  full_pose.orientation = true;
-  try {
-    joints_ = std::make_unique<control::JointTrajectory>(control::JointTrajectory::Generate(
-        *plant_model_, full_pose, *trajectory_, q0, scenario.duration));
-  } catch (const control::PlannerError& e) {
-    throw ScenarioError(std::string("trajectory: ") + e.what());
+  std::vector<control::Vector7> q_samples{q0};
+  if (scenario.teleop) {
+    // q_d from the online CLIK, one step a tick, towards the online reference.
+    control::PoseReference start;
+    start.position = p0;
+    start.rotation = data_.tip_pose_world.linear();
+    control::Workspace workspace;
+    workspace.box = scenario.teleop->box;
+    control::ModelData stretched;
+    control::ForwardKinematics(*plant_model_, stretched, control::Vector7::Zero());
+    workspace.reach_centre = stretched.link_pose_world[1].translation();  // the shoulder
+    workspace.reach_radius =
+        (stretched.tip_pose_world.translation() - workspace.reach_centre).norm();
+    try {
+      online_ =
+          std::make_unique<control::OnlineReference>(start, scenario.teleop->limits, workspace);
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(std::string("teleop: ") + e.what());
+    }
+    clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q0);
+  } else {
+    // q_d follows the whole planned pose (6-D CLIK), so that the free rows (z in the paper's task)
+    // also have a reference: after a push, K_q brings the tool back to its planned height.
+    control::TaskSelection full_pose;
+    full_pose.position = {true, true, true};
+    full_pose.orientation = true;
+    try {
+      joints_ = std::make_unique<control::JointTrajectory>(control::JointTrajectory::Generate(
+          *plant_model_, full_pose, *trajectory_, q0, scenario.duration));
+    } catch (const control::PlannerError& e) {
+      throw ScenarioError(std::string("trajectory: ") + e.what());
+    }
+    q_samples = joints_->Sample(0.1);
   }
 
   const control::ControllerOptions options =
-      ControllerOptionsOf(scenario, *controller_model_, joints_->Sample(0.1));
+      ControllerOptionsOf(scenario, *controller_model_, q_samples);
   try {
     controller_ = std::make_unique<control::Controller>(*controller_model_, options);
   } catch (const std::invalid_argument& e) {
@@ -99,7 +122,11 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
   last_.q = plant_->q();
   last_.dq = plant_->dq();
   control::Vector7 dq_d, ddq_d;
-  joints_->Evaluate(0.0, last_.q_d, dq_d, ddq_d);
+  if (joints_) {
+    joints_->Evaluate(0.0, last_.q_d, dq_d, ddq_d);
+  } else {
+    last_.q_d = q0;
+  }
   last_.joint_error = last_.q_d - last_.q;
   last_.position = p0;
   const control::PoseReference start = trajectory_->Evaluate(0.0);
@@ -122,8 +149,35 @@ void Session::Tick() {
   const double dt = scenario_.control_period;
   const double t = time();
   control::Reference reference;
-  reference.pose = trajectory_->Evaluate(t);
-  joints_->Evaluate(t, reference.q, reference.dq, reference.ddq);
+  if (online_) {
+    // The scripted commands due by now, then one step of the reference and of q_d.
+    const std::vector<TeleopCommand>& commands = scenario_.teleop->commands;
+    for (; next_command_ < commands.size() && commands[next_command_].t <= t + 1e-9;
+         ++next_command_) {
+      const TeleopCommand& c = commands[next_command_];
+      if (c.twist) {
+        const Eigen::Matrix3d to_world =
+            c.tool_frame ? online_->reference().rotation : Eigen::Matrix3d::Identity();
+        online_->SetTwist(to_world * c.linear, to_world * c.angular, t + c.hold);
+      } else {
+        const Eigen::Quaterniond keep(online_->reference().rotation);
+        online_->SetTarget(c.position,
+                           c.orientation.value_or(last_target_orientation_.value_or(keep)));
+        if (c.orientation) last_target_orientation_ = c.orientation;
+      }
+    }
+    if (tick_ > 0) {
+      online_->Step(t, dt);
+      clik_->Step(online_->reference(), dt);
+    }
+    reference.pose = online_->reference();
+    reference.q = clik_->q();
+    reference.dq = clik_->dq();
+    reference.ddq = clik_->ddq();
+  } else {
+    reference.pose = trajectory_->Evaluate(t);
+    joints_->Evaluate(t, reference.q, reference.dq, reference.ddq);
+  }
   TickRecord& r = last_;
   r.t = t;
   r.q = plant_->q();

@@ -44,6 +44,33 @@ class JointTrajectory {
   std::vector<Vector7> q_, dq_, ddq_;
 };
 
+/// Online closed-loop inverse kinematics: q_d follows a pose reference that arrives one tick at a
+/// time (teleoperation), one explicit step per tick of the same law as the offline table (full
+/// 6-D pose, damped near singularities, joint-limit avoidance in the null space). Holds a
+/// reference to `model`, which must outlive it.
+class OnlineClik {
+ public:
+  /// Starts at rest at q0 (rad).
+  OnlineClik(const RobotModel& model, const Vector7& q0, const ClikOptions& options = {});
+  /// Advances q_d by `dt` s towards `reference` (world frame); dq_d is the CLIK velocity at the
+  /// new reference and ddq_d its change over the step.
+  void Step(const PoseReference& reference, double dt);
+  const Vector7& q() const { return q_; }      ///< q_d, rad
+  const Vector7& dq() const { return dq_; }    ///< dq_d, rad/s
+  const Vector7& ddq() const { return ddq_; }  ///< ddq_d, rad/s^2
+  /// Task residual of the last step (m and rad, max norm): how far q_d is from the reference.
+  double residual() const { return residual_; }
+
+ private:
+  const RobotModel& model_;
+  ModelData data_;
+  ClikOptions options_;
+  TaskSelection full_pose_;
+  std::vector<int> rows_;
+  Vector7 q_, dq_ = Vector7::Zero(), ddq_ = Vector7::Zero();
+  double residual_ = 0.0;
+};
+
 /// Task error e_t = [S_p (p_d - p); eps of R_d R^T] of configuration q against a pose reference.
 TaskVector TaskError(const RobotModel& model, ModelData& data, const TaskSelection& task,
                      const Vector7& q, const PoseReference& reference);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hrisim/control/controller.h"
+#include "hrisim/control/online_reference.h"
 #include "hrisim/physics/scene.h"
 
 namespace hrisim::hri {
@@ -54,6 +55,27 @@ struct OrientationMotion {
 struct Trajectory {
   std::optional<PositionMotion> position;        ///< absent: hold the initial position
   std::optional<OrientationMotion> orientation;  ///< absent: hold the initial orientation
+};
+
+/// One scripted teleoperation command at sim time `t`: a pose target, or a twist that holds for
+/// `hold` seconds (as a streamed sample does).
+struct TeleopCommand {
+  double t = 0.0;  ///< s
+  bool twist = false;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< target, m, world
+  std::optional<Eigen::Quaterniond> orientation;       ///< target, world; absent: keep the last
+  Eigen::Vector3d linear = Eigen::Vector3d::Zero();    ///< twist, m/s
+  Eigen::Vector3d angular = Eigen::Vector3d::Zero();   ///< twist, rad/s
+  bool tool_frame = false;                             ///< the twist is in the tool frame
+  double hold = 0.1;                                   ///< s a twist holds
+};
+
+/// Teleoperation in place of a planned trajectory: the online reference generator's limits and
+/// workspace box, and a timed list of commands (in time order).
+struct Teleop {
+  control::MotionLimits limits;
+  Eigen::AlignedBox3d box{Eigen::Vector3d(-1.0, -1.0, 0.0), Eigen::Vector3d(1.0, 1.0, 1.5)};  ///< m
+  std::vector<TeleopCommand> commands;
 };
 
 /// The table (physics::TableSize) and static obstacles standing on it, world frame.
@@ -112,6 +134,7 @@ struct Scenario {
   control::TaskSelection task;  ///< default: x, y and the orientation rows
   ControllerSettings controller;
   Trajectory trajectory;
+  std::optional<Teleop> teleop;  ///< present: the tool follows teleoperation, not `trajectory`
   Scene scene;
   std::vector<ScriptedPush> pushes;
   Expectations expect;

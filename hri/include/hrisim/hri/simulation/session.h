@@ -9,6 +9,7 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/joint_trajectory.h"
+#include "hrisim/control/online_reference.h"
 #include "hrisim/control/planner.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
@@ -69,6 +70,8 @@ class Session {
   const control::RobotModel& model() const { return *plant_model_; }
   /// The same model, shared: it outlives this session for whoever holds it.
   std::shared_ptr<const control::RobotModel> shared_model() const { return plant_model_; }
+  /// The online reference generator of a teleoperation scenario (nullptr otherwise).
+  control::OnlineReference* online_reference() { return online_.get(); }
   /// The push wrenches of the last tick's first substep.
   const std::vector<ActiveWrench>& active_wrenches() const { return tick_wrenches_; }
   /// The reflex that stopped the arm, if any (latched until the session is rebuilt).
@@ -84,6 +87,11 @@ class Session {
   std::unique_ptr<control::RobotModel> controller_model_;
   std::unique_ptr<control::PoseTrajectory> trajectory_;
   std::unique_ptr<control::JointTrajectory> joints_;
+  // Teleoperation (scenario.teleop): the online reference and q_d, and the next scripted command.
+  std::unique_ptr<control::OnlineReference> online_;
+  std::unique_ptr<control::OnlineClik> clik_;
+  std::size_t next_command_ = 0;
+  std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last scripted target
   std::unique_ptr<control::Controller> controller_;
   std::unique_ptr<PushArbiter> arbiter_;
   std::unique_ptr<Plant> plant_;
