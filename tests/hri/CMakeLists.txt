@@ -13,7 +13,8 @@ hrisim_add_test(teleop_test teleop_test.cpp)
 target_link_libraries(teleop_test PRIVATE hrisim_hri)
 
 # Every shipped scenario through the command line: exit 0 means all of its checks passed.
-foreach(scenario ideal_tracking ideal_push_kq5 ideal_push_kq0 ideal_long case1 case2 case3)
+foreach(scenario ideal_tracking ideal_push_kq5 ideal_push_kq0 ideal_long case1 case2 case3
+                 teleop_square)
   add_test(NAME run_${scenario}
            COMMAND hrisim run ${HRISIM_ASSETS_DIR}/scenarios/${scenario}.yaml
                    --out ${CMAKE_BINARY_DIR}/test-outputs/${scenario})
