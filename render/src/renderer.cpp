@@ -78,7 +78,6 @@ struct Part {
   bool tool = false;  // drawn again as the ghost
 };
 
-// A static scene item (table, obstacle).
 // One opaque draw of the last picture, replayed by the pick pass.
 struct PickDraw {
   int mesh = 0;
@@ -86,6 +85,7 @@ struct PickDraw {
   unsigned id = kIdOverlay;
 };
 
+// A static scene item (table, obstacle).
 struct Item {
   int mesh = 0;
   Eigen::Matrix4d model = Eigen::Matrix4d::Identity();

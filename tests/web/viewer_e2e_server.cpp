@@ -2,6 +2,7 @@
 // link_4) and the server on an ephemeral port; prints "PORT <n>", runs until stdin closes.
 // Arguments: WEB_ROOT PORT [SCENARIO] [--no-loop]; a finished scenario restarts 1 s after its end
 // unless --no-loop.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -21,7 +22,12 @@ int main(int argc, char** argv) {
     if (name != "ideal_tracking" && name != "ideal_push_kq5" && name != "ideal_push_kq0") {
       return std::nullopt;
     }
-    return hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/" + name + ".yaml"));
+    hri::Scenario scenario =
+        hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/" + name + ".yaml"));
+    // Longer than the test, so that no restart comes between two of its readings (the loop is
+    // tested on loop_test).
+    scenario.duration = std::max(scenario.duration, 60.0);
+    return scenario;
   };
   const std::string first = argc > 3 ? argv[3] : "ideal_tracking";
   const bool loop = !(argc > 4 && std::string(argv[4]) == "--no-loop");

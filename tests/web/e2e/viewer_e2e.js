@@ -196,13 +196,22 @@ async function checkFeedback(page, port) {
   await page.waitForFunction(() => document.getElementById('message').textContent === '', null,
     { timeout: 8000 });
   console.log(`resumed; the message expired after ${((Date.now() - t0) / 1000).toFixed(1)} s more`);
-  // "abc" is an error at the field, and nothing is sent.
-  const before = await state(port);
+  // "abc" is an error at the field, and nothing is sent (every message the page sends is seen).
+  let pushesSent = 0;
+  const onSocket = (ws) => ws.on('framesent', (f) => {
+    if (typeof f.payload === 'string' && /"cmd":"push"/.test(f.payload)) ++pushesSent;
+  });
+  const onRequest = (r) => { if (r.url().endsWith('/api/push')) ++pushesSent; };  // the fallback
+  page.on('websocket', onSocket);
+  page.on('request', onRequest);
+  const oldSocket = await page.evaluateHandle(() => window.hrisimViewer.ws);
+  await page.evaluate(() => window.hrisimViewer.ws.close());  // reconnects: the listener sees it
+  await page.waitForFunction((old) => window.hrisimViewer.ws !== old && window.hrisimViewer.connected,
+    oldSocket, { timeout: 10000 });
   await page.fill('#fx', 'abc');
   await page.click('#push');
   await sleep(300);
-  const after = await state(port);
-  if (after.push_counters.accepted !== before.push_counters.accepted) fail('"abc" was sent as a push');
+  if (pushesSent !== 0) fail('"abc" was sent as a push');
   const invalid = await page.evaluate(() => document.getElementById('fx').classList.contains('invalid'));
   const fieldText = await text(page, '#force-error');
   if (!invalid || !/force x: 'abc' is not a number/.test(fieldText)) fail(`field error "${fieldText}"`);
@@ -213,10 +222,13 @@ async function checkFeedback(page, port) {
   if (!/outside \(0, 5\] s/.test(durationText)) fail(`duration error "${durationText}"`);
   await page.fill('#duration', '1');
   await sleep(200);
-  const last = await state(port);
-  if (last.push_counters.accepted !== before.push_counters.accepted) {
-    fail(`bad field sent: ${JSON.stringify(before.push_counters)} -> ${JSON.stringify(last.push_counters)}`);
-  }
+  if (pushesSent !== 0) fail(`${pushesSent} pushes sent with bad fields`);
+  await page.fill('#fy', '1');
+  await page.click('#push');  // valid now: exactly one push goes out (the observer sees sends)
+  await page.waitForFunction(() => /accepted/.test(document.getElementById('message').textContent));
+  if (pushesSent !== 1) fail(`${pushesSent} pushes sent for one valid click`);
+  page.off('websocket', onSocket);
+  page.off('request', onRequest);
   console.log(`field errors: "${fieldText}", "${durationText}"; no push sent`);
   // Keys: space pauses and resumes, r resets.
   await page.locator('#view-box').click({ position: { x: 5, y: 5 }, button: 'right' });
@@ -227,8 +239,8 @@ async function checkFeedback(page, port) {
   const beforeReset = await state(port);
   await page.keyboard.press('r');
   let reset = beforeReset;
-  for (let i = 0; i < 50 && !(reset.sim_time < beforeReset.sim_time); ++i) {
-    await sleep(20);
+  for (let i = 0; i < 100 && !(reset.sim_time < beforeReset.sim_time); ++i) {  // a new session
+    await sleep(50);
     reset = await state(port);
   }
   if (!(reset.sim_time < beforeReset.sim_time)) fail('r did not reset');
