@@ -15,6 +15,7 @@
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
+#include "hrisim/render/camera.h"
 
 namespace hrisim::app {
 namespace {
@@ -39,7 +40,8 @@ bool ParsePictureSize(const std::string& text, int& width, int& height) {
   if (x > 4 || text.size() - x - 1 > 4) return false;
   width = std::stoi(text.substr(0, x));
   height = std::stoi(text.substr(x + 1));
-  return width >= 160 && width <= 1920 && height >= 120 && height <= 1080;
+  return width >= render::kMinPictureWidth && width <= render::kMaxPictureWidth &&
+         height >= render::kMinPictureHeight && height <= render::kMaxPictureHeight;
 }
 
 CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {

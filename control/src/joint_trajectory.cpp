@@ -77,10 +77,9 @@ std::string FormatPoint(const Eigen::Vector3d& p) {
 // stretched at q = 0), in plain words; "" when every target is within reach.
 std::string BeyondReach(const RobotModel& model, const PoseTrajectory& trajectory, double duration,
                         double step) {
-  ModelData data;
-  ForwardKinematics(model, data, Vector7::Zero());
-  const Eigen::Vector3d shoulder = data.link_pose_world[1].translation();
-  const double reach = (data.tip_pose_world.translation() - shoulder).norm();
+  const ArmReach arm = ComputeArmReach(model);
+  const Eigen::Vector3d& shoulder = arm.shoulder;
+  const double reach = arm.radius;
   double farthest = 0.0, when = 0.0;
   Eigen::Vector3d where = Eigen::Vector3d::Zero();
   const int steps = static_cast<int>(std::ceil(duration / step - 1e-9));
@@ -202,6 +201,15 @@ std::vector<Vector7> JointTrajectory::Sample(double spacing) const {
   for (std::size_t k = 0; k < q_.size(); k += stride) samples.push_back(q_[k]);
   if (!q_.empty()) samples.push_back(q_.back());
   return samples;
+}
+
+ArmReach ComputeArmReach(const RobotModel& model) {
+  ModelData data;
+  ForwardKinematics(model, data, Vector7::Zero());
+  ArmReach arm;
+  arm.shoulder = data.link_pose_world[1].translation();
+  arm.radius = (data.tip_pose_world.translation() - arm.shoulder).norm();
+  return arm;
 }
 
 OnlineClik::OnlineClik(const RobotModel& model, const Vector7& q0, const ClikOptions& options)

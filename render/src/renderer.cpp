@@ -1002,8 +1002,8 @@ struct Renderer::Impl {
 };
 
 std::pair<int, int> ClampRenderSize(int width, int height) {
-  return {std::clamp(width, kMinRenderWidth, kMaxRenderWidth),
-          std::clamp(height, kMinRenderHeight, kMaxRenderHeight)};
+  return {std::clamp(width, kMinPictureWidth, kMaxPictureWidth),
+          std::clamp(height, kMinPictureHeight, kMaxPictureHeight)};
 }
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

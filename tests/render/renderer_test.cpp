@@ -663,10 +663,10 @@ TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {
   EXPECT_FALSE(renderer->Pick(1023, 575).hit || renderer->Pick(1024, 10).hit);
   // Out-of-range sizes are clamped.
   renderer->Resize(10, 5000);
-  EXPECT_EQ(renderer->width(), kMinRenderWidth);
-  EXPECT_EQ(renderer->height(), kMaxRenderHeight);
+  EXPECT_EQ(renderer->width(), kMinPictureWidth);
+  EXPECT_EQ(renderer->height(), kMaxPictureHeight);
   renderer->Draw(snapshot_, camera);
-  EXPECT_EQ(renderer->EncodeJpeg().width, kMinRenderWidth);
+  EXPECT_EQ(renderer->EncodeJpeg().width, kMinPictureWidth);
 }
 
 // The desired pose's ghost is seen but never picked: picks through it give what lies behind, as

@@ -333,17 +333,7 @@ TEST_F(ViewerServerTest, WebSocketCommands) {
   const int port = StartServer(Options());
   WsClient ws(port);
   ASSERT_TRUE(ws.ok());
-  auto command = [&ws](const std::string& text) {
-    EXPECT_TRUE(ws.SendText(text));
-    for (int i = 0; i < 2000; ++i) {
-      auto m = ws.Read();
-      if (!m) return json();
-      if (m->opcode != 1) continue;
-      json j = json::parse(m->payload);
-      if (j["type"] == "result" || j["type"] == "error") return j;
-    }
-    return json();
-  };
+  auto command = [&ws](const std::string& text) { return WsCommand(ws, text); };
   EXPECT_EQ(command("{oops")["type"], "error");
   EXPECT_EQ(command("[1,2]")["type"], "error");
   json r = command(R"({"cmd":"dance"})");

@@ -110,16 +110,20 @@ void LiveSession::KeepLooping() {
 }
 
 void LiveSession::Restart() {
+  try {
+    Rebuild(/*restart=*/true);
+  } catch (const std::exception&) {
+    // built once already; on failure the finished session keeps holding its last reference
+  }
+}
+
+void LiveSession::Rebuild(bool restart) {
   std::shared_ptr<const Scenario> current;
   {
     std::lock_guard<std::mutex> lock(callers_mutex_);
     current = scenario_;
   }
-  try {
-    Hand(std::make_unique<Session>(*current), current, /*restart=*/true);
-  } catch (const std::exception&) {
-    // built once already; on failure the finished session keeps holding its last reference
-  }
+  Hand(std::make_unique<Session>(*current), current, restart);
 }
 
 SubmitResult LiveSession::SubmitPush(const Push& push) {
@@ -169,13 +173,8 @@ void LiveSession::SetPaused(bool paused) {
 }
 
 void LiveSession::Reset() {
-  std::shared_ptr<const Scenario> current;
-  {
-    std::lock_guard<std::mutex> lock(callers_mutex_);
-    current = scenario_;
-  }
   try {
-    Hand(std::make_unique<Session>(*current), current, /*restart=*/false);
+    Rebuild(/*restart=*/false);
   } catch (const ScenarioError&) {
     // it was built once already; keep the running session if it fails anyway
   }

@@ -48,11 +48,9 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     start.rotation = data_.tip_pose_world.linear();
     control::Workspace workspace;
     workspace.box = scenario.teleop->box;
-    control::ModelData stretched;
-    control::ForwardKinematics(*plant_model_, stretched, control::Vector7::Zero());
-    workspace.reach_centre = stretched.link_pose_world[1].translation();  // the shoulder
-    workspace.reach_radius =
-        (stretched.tip_pose_world.translation() - workspace.reach_centre).norm();
+    const control::ArmReach arm = control::ComputeArmReach(*plant_model_);
+    workspace.reach_centre = arm.shoulder;
+    workspace.reach_radius = arm.radius;
     try {
       online_ =
           std::make_unique<control::OnlineReference>(start, scenario.teleop->limits, workspace);

@@ -12,13 +12,14 @@ namespace hrisim::net::detail {
 inline constexpr double kCameraMaxElevation = 1.5;  ///< rad above and below the xy plane
 inline constexpr double kCameraMinDistance = 0.3;   ///< m from the target
 inline constexpr double kCameraMaxDistance = 8.0;   ///< m from the target
-inline constexpr int kMinPictureWidth = 160;        ///< pixels a page may ask the pictures to have
-inline constexpr int kMinPictureHeight = 120;       ///< pixels
-inline constexpr int kMaxPictureWidth = 1920;       ///< pixels
-inline constexpr int kMaxPictureHeight = 1080;      ///< pixels
-inline constexpr double kCameraTargetReach = 2.0;   ///< m: the target stays within |x|, |y| <= 2
-inline constexpr double kCameraTargetMinZ = -0.5;   ///< m
-inline constexpr double kCameraTargetMaxZ = 2.0;    ///< m
+// The picture sizes a page may ask for: render/camera.h (kMinPictureWidth ... kMaxPictureHeight).
+using render::kMaxPictureHeight;
+using render::kMaxPictureWidth;
+using render::kMinPictureHeight;
+using render::kMinPictureWidth;
+inline constexpr double kCameraTargetReach = 2.0;  ///< m: the target stays within |x|, |y| <= 2
+inline constexpr double kCameraTargetMinZ = -0.5;  ///< m
+inline constexpr double kCameraTargetMaxZ = 2.0;   ///< m
 
 /// `pose` with the azimuth wrapped to [-pi, pi] and the elevation, distance and target clamped to
 /// the limits above; the values must be finite.

@@ -95,6 +95,15 @@ std::string ReadString(const json& j, const char* key, std::string& out, bool re
   return "";
 }
 
+// Reads the image coordinates "u", "v" (required, finite; "" when fine).
+std::string ReadPixel(const json& j, double& u, double& v) {
+  std::string error;
+  if (!(error = ReadNumber(j, "u", u, true)).empty()) return error;
+  if (!(error = ReadNumber(j, "v", v, true)).empty()) return error;
+  if (!std::isfinite(u) || !std::isfinite(v)) return "u, v: must be finite";
+  return "";
+}
+
 std::string CheckKeys(const json& j, const std::set<std::string>& allowed) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!allowed.count(it.key())) return it.key() + ": unknown field";
@@ -521,9 +530,7 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
     return call.Ok({{"phase", phase}});
   }
   double u = 0.0, v = 0.0;
-  if (!(error = ReadNumber(j, "u", u, true)).empty()) return call.Fail(error);
-  if (!(error = ReadNumber(j, "v", v, true)).empty()) return call.Fail(error);
-  if (!std::isfinite(u) || !std::isfinite(v)) return call.Fail("u, v: must be finite");
+  if (!(error = ReadPixel(j, u, v)).empty()) return call.Fail(error);
   if (phase == "start") {
     ClientState::Drag drag;
     drag.u = u;
@@ -603,9 +610,7 @@ Reply ViewerCore::OnPick(const CommandCall& call) {
   std::string error;
   if (!(error = CheckKeys(call.j, {"cmd", "u", "v"})).empty()) return call.Fail(error);
   double u = 0.0, v = 0.0;
-  if (!(error = ReadNumber(call.j, "u", u, true)).empty()) return call.Fail(error);
-  if (!(error = ReadNumber(call.j, "v", v, true)).empty()) return call.Fail(error);
-  if (!std::isfinite(u) || !std::isfinite(v)) return call.Fail("u, v: must be finite");
+  if (!(error = ReadPixel(call.j, u, v)).empty()) return call.Fail(error);
   const std::optional<PickedPoint> picked = frames_ ? frames_->Pick(u, v) : std::nullopt;
   if (!picked) return call.Ok({{"hit", false}});
   return call.Ok(

@@ -44,6 +44,15 @@ class JointTrajectory {
   std::vector<Vector7> q_, dq_, ddq_;
 };
 
+/// Where the arm reaches: the shoulder (joint 2's frame origin, m, world) and the distance from it
+/// to the tool tip with the arm stretched at q = 0 (m).
+struct ArmReach {
+  Eigen::Vector3d shoulder = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+/// The shoulder and reach of `model`.
+ArmReach ComputeArmReach(const RobotModel& model);
+
 /// Online closed-loop inverse kinematics: q_d follows a pose reference that arrives one tick at a
 /// time (teleoperation), one explicit step per tick of the same law as the offline table (full
 /// 6-D pose, damped near singularities, joint-limit avoidance in the null space). Holds a

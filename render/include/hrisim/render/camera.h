@@ -9,6 +9,11 @@
 
 namespace hrisim::render {
 
+/// The sizes a picture may have, pixels: the renderer clamps to them, the viewer and the command
+/// line refuse others.
+inline constexpr int kMinPictureWidth = 160, kMaxPictureWidth = 1920;
+inline constexpr int kMinPictureHeight = 120, kMaxPictureHeight = 1080;
+
 /// An orbit camera around `target`, world z up: eye = target + distance * (cos el cos az,
 /// cos el sin az, sin el); azimuth from +x towards +y, elevation above the x-y plane.
 struct Camera {

@@ -25,12 +25,8 @@
 
 namespace hrisim::render {
 
-/// Sizes Renderer::Resize accepts, pixels; others are clamped into them.
-inline constexpr int kMinRenderWidth = 160, kMaxRenderWidth = 1920;
-inline constexpr int kMinRenderHeight = 120, kMaxRenderHeight = 1080;
-
-/// `width` x `height` (pixels) clamped to kMinRenderWidth..kMaxRenderWidth x
-/// kMinRenderHeight..kMaxRenderHeight.
+/// `width` x `height` (pixels) clamped to the picture sizes of camera.h (kMinPictureWidth..
+/// kMaxPictureWidth x kMinPictureHeight..kMaxPictureHeight): the sizes Renderer::Resize accepts.
 std::pair<int, int> ClampRenderSize(int width, int height);
 
 /// What Create sets up; fixed for the renderer's life, except the size (Renderer::Resize).

@@ -109,6 +109,9 @@ class LiveSession {
   // The loop thread: hands a fresh session over once the current one has finished and held.
   void KeepLooping();
   void Restart();
+  // Builds the newest scenario afresh on the caller's thread and hands it over (throws
+  // ScenarioError, or std::runtime_error when the input queue stays full).
+  void Rebuild(bool restart);
   void DrainInputs();
   void PublishSnapshot(double realtime_factor);
   void RecordLateness(double late, double period);
