@@ -118,12 +118,16 @@ async function main() {
     if (!(d1.joint_error_norm > d0.joint_error_norm + 0.01)) fail('the drag did not move the arm');
     if (!(e4 > 0.005 || Math.abs(d1.joint_error[2]) > 0.005)) fail('link 4 did not move');
     if (!(d1.position_error < 0.01)) fail('the tool left its path');
-    // Released: one push fades out over 0.2 s, then none acts.
+    // Released: one push fades out over 0.4 s (ViewerOptions::drag_release), then none acts.
+    const released = Date.now();
     const d15 = await state(port);
     if (d15.active_pushes > 1) fail(`${d15.active_pushes} pushes right after the release`);
-    await sleep(400);
-    const d2 = await state(port);
-    if (d2.active_pushes !== 0) fail('drag pushes did not end on release');
+    let d2 = d15;
+    while (d2.active_pushes !== 0 && Date.now() - released < 1500) {
+      await sleep(50);
+      d2 = await state(port);
+    }
+    if (d2.active_pushes !== 0) fail('drag pushes did not end within 1.5 s of the release');
     await page.waitForFunction(() => /released link_4/.test(document.getElementById('message').textContent));
     console.log('drag released: the fading push ended, the page says "released link_4"');
 
