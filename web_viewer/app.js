@@ -37,6 +37,7 @@
     frameAges: [], // s, capture to arrival of the last frames
     viewport: null, // [width, height] last asked of the server
     restarts: null,
+    sampleSequence: 0, // snapshot sequence of the newest plotted sample (states older are stale)
     lastResult: null,
     message: { text: '', kind: '', until: 0 },
     plotInfo: {}, // per plot: {lo, hi, span, shaded}: the drawn value range and push intervals
@@ -89,6 +90,7 @@
       viewer.connected = true;
       setBadge(true);
       viewer.viewport = null;
+      viewer.sampleSequence = 0;  // a restarted server counts its snapshots from 1 again
       requestViewport();
       loadHistory();
     };
@@ -278,6 +280,12 @@
 
   let runKey = null; // scenario and restart count of the samples held
   function addSample(s) {
+    // A state composed before the history the page loaded is older than its samples: skip it
+    // (sequence numbers grow across resets and scenario changes; going back in time is a new run).
+    if (typeof s.sequence === 'number') {
+      if (s.sequence <= viewer.sampleSequence) return;
+      viewer.sampleSequence = s.sequence;
+    }
     const samples = viewer.samples;
     const key = `${s.scenario}/${s.restarts ?? 0}`;
     if (key !== runKey || (samples.length && s.sim_time < samples[samples.length - 1].t)) {
@@ -309,6 +317,7 @@
       const first = viewer.samples.length ? viewer.samples[0].t : Infinity;
       viewer.samples = old.filter((x) => x.t < first).concat(viewer.samples);
       runKey = key;
+      viewer.sampleSequence = Math.max(viewer.sampleSequence, h.sequence || 0);
       viewer.historyLoaded = true;
       drawPlots();
     } catch (e) { /* the live samples keep coming */ }

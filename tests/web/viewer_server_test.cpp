@@ -451,6 +451,8 @@ TEST_F(ViewerServerTest, ANewVisitorGetsThePlotHistoryOfTheRun) {
   const json h = json::parse(r.body);
   EXPECT_EQ(h["scenario"], "ideal_tracking");
   EXPECT_EQ(h["seconds"].get<double>(), 60.0);
+  EXPECT_LE(h["sequence"].get<std::uint64_t>(), State(port)["sequence"].get<std::uint64_t>());
+  EXPECT_GT(h["sequence"].get<std::uint64_t>(), 0u);
   const json& t = h["t"];
   // Sampled at the state rate (20 Hz) from the server's start: about 24 samples by 1.2 s.
   ASSERT_GE(t.size(), 12u) << r.body.substr(0, 400);

@@ -668,11 +668,12 @@ std::string ViewerCore::HistoryJson() const {
   json t = json::array(), pos = json::array(), ori = json::array(), joint = json::array(),
        gamma = json::array(), tau = json::array(), pushing = json::array();
   std::string scenario;
-  std::uint64_t restarts = 0;
+  std::uint64_t restarts = 0, sequence = 0;
   {
     std::lock_guard<std::mutex> lock(history_mutex_);
     scenario = history_scenario_;
     restarts = history_restarts_;
+    sequence = history_sequence_;
     for (const HistorySample& h : history_) {
       t.push_back(h.t);
       pos.push_back(h.position_error);
@@ -685,6 +686,7 @@ std::string ViewerCore::HistoryJson() const {
   }
   return json{{"scenario", scenario},
               {"restarts", restarts},
+              {"sequence", sequence},
               {"seconds", options_.history_seconds},
               {"t", t},
               {"position_error", pos},

@@ -328,7 +328,11 @@ async function checkLateVisitor(browser, port) {
     return [x[0].t, x[x.length - 1].t, x.length];
   });
   const now = (await state(port)).sim_time;
-  if (!(covered[0] < now - 2.5)) fail(`a late visitor's plots start at ${covered[0]} s (now ${now} s)`);
+  if (!(covered[0] < now - 2.5)) {
+    const h = await (await fetch(`http://127.0.0.1:${port}/api/history`)).json();
+    fail(`a late visitor's plots start at ${covered[0]} s (now ${now} s); the server's history ` +
+         `holds ${h.t.length} samples from ${h.t[0]} s of ${h.scenario}/${h.restarts}`);
+  }
   console.log(`late visitor: plots from ${covered[0].toFixed(2)} to ${covered[1].toFixed(2)} s ` +
     `(${covered[2]} samples) right after loading, at sim time ${now.toFixed(2)} s`);
   await late.close();
