@@ -83,6 +83,17 @@ const Matrix6x7& ComputeTipJacobian(const RobotModel& model, ModelData& data, co
   return data.tip_jacobian;
 }
 
+Vector6 TipWrenchFromJointTorque(const RobotModel& model, ModelData& data, const Vector7& q,
+                                 const Vector7& tau_ext) {
+  const Matrix6x7& j = ComputeTipJacobian(model, data, q);
+  // w = (J J^T + lambda^2 I)^-1 J tau: exact away from singularities (lambda^2 = 1e-6 m^2 against
+  // J J^T eigenvalues of 1e-2 and more in the workspace), bounded near them.
+  constexpr double kDamping = 1e-6;
+  const Eigen::Matrix<double, 6, 6> jjt =
+      j * j.transpose() + kDamping * Eigen::Matrix<double, 6, 6>::Identity();
+  return jjt.ldlt().solve(j * tau_ext);
+}
+
 namespace {
 
 // Fills the tip Jacobian and its time derivative; needs ForwardKinematicsVelocity first.

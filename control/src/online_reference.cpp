@@ -64,8 +64,7 @@ OnlineReference::OnlineReference(const PoseReference& start, const MotionLimits&
   angular_.max_jerk = limits.angular_jerk;
 }
 
-Eigen::Vector3d OnlineReference::ClipToWorkspace(const Eigen::Vector3d& p, std::string& why) const {
-  const Workspace& w = workspace_;
+Eigen::Vector3d ClipToWorkspace(const Workspace& w, const Eigen::Vector3d& p, std::string& why) {
   Eigen::Vector3d q = p;
   for (int pass = 0; pass < 3; ++pass) {  // the box and the sphere, until both hold
     q = q.cwiseMax(w.box.min()).cwiseMin(w.box.max());
@@ -96,7 +95,7 @@ std::optional<TargetResult> OnlineReference::SetTarget(const Eigen::Vector3d& po
     return std::nullopt;
   }
   TargetResult result;
-  result.position = ClipToWorkspace(position, result.message);
+  result.position = ClipToWorkspace(workspace_, position, result.message);
   result.clipped = !result.message.empty();
   target_position_ = result.position;
   target_orientation_ = orientation.normalized();
@@ -119,6 +118,25 @@ void OnlineReference::Stop() {
   target_position_.reset();
   target_orientation_.reset();
   twist_until_ = -1.0;
+}
+
+void OnlineReference::Continue(const PoseReference& moving) {
+  if (!moving.position.allFinite() || !moving.rotation.allFinite()) return;
+  const auto finite = [](const Eigen::Vector3d& v) {
+    return v.allFinite() ? v : Eigen::Vector3d::Zero();
+  };
+  Stop();
+  reference_.position = moving.position;
+  reference_.rotation = Eigen::Quaterniond(moving.rotation).normalized().toRotationMatrix();
+  linear_.velocity = ClampNorm(finite(moving.velocity), limits_.linear_velocity);
+  linear_.acceleration = ClampNorm(finite(moving.acceleration), limits_.linear_acceleration);
+  angular_.velocity = ClampNorm(finite(moving.angular_velocity), limits_.angular_velocity);
+  angular_.acceleration =
+      ClampNorm(finite(moving.angular_acceleration), limits_.angular_acceleration);
+  reference_.velocity = linear_.velocity;
+  reference_.acceleration = linear_.acceleration;
+  reference_.angular_velocity = angular_.velocity;
+  reference_.angular_acceleration = angular_.acceleration;
 }
 
 bool OnlineReference::at_rest() const {

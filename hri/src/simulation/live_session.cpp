@@ -35,8 +35,14 @@ struct LiveSession::Handover {
 
 // One input for the sim thread: plain data (the queue copies it without constructors).
 struct InputCommand {
-  enum class Kind : std::uint8_t { kPush, kEndClient, kSwap, kPause };
+  enum class Kind : std::uint8_t { kPush, kEndClient, kSwap, kPause, kTeleop, kTeleopStop };
   Kind kind = Kind::kPush;
+  // kTeleop: the sample (plain data), its id and hold
+  TeleopSample::Kind teleop = TeleopSample::Kind::kTarget;
+  double values[10] = {};  // target: position, quaternion w x y z; twist: linear, angular
+  bool tool_frame = false;
+  std::uint64_t teleop_id = 0;
+  double hold = 0.1;
   AdmittedPush push;         // kPush
   std::uint64_t client = 0;  // kEndClient
   void* handover = nullptr;  // kSwap: a LiveSession::Handover, owned by the queue
@@ -65,6 +71,7 @@ LiveSession::LiveSession(const Scenario& scenario)
   for (std::size_t i = 0; i < kHistogramBins; ++i) lateness_histogram_[i].store(0);
   model_ = current_->session->shared_model();
   scenario_ = current_->scenario;
+  teleop_workspace_ = TeleopWorkspace(*scenario_, *model_);
   admission_ = std::make_unique<PushAdmission>(*model_, PushLimits{}, kLiveIds);
   inputs_->overflow.reserve(kRetiredCapacity);
   PublishSnapshot(0.0);
@@ -160,6 +167,66 @@ void LiveSession::EndClient(const std::string& client_id) {
   }
 }
 
+TeleopResult LiveSession::SubmitTeleop(const TeleopSample& sample) {
+  TeleopResult result;
+  const std::shared_ptr<const Snapshot> now = Latest();
+  std::lock_guard<std::mutex> lock(callers_mutex_);
+  if (now && now->mode == SessionMode::kReflex) {
+    result.verdict = TeleopVerdict::kReflex;
+    result.message = "a reflex has stopped the arm: reset the session first";
+  } else {
+    result = teleop_admission_.Admit(sample, SteadySeconds());
+  }
+  if (result.verdict == TeleopVerdict::kAccepted && sample.kind == TeleopSample::Kind::kTarget) {
+    result.position = control::ClipToWorkspace(teleop_workspace_, sample.position, result.message);
+    result.clipped = !result.message.empty();
+  }
+  if (result.verdict == TeleopVerdict::kAccepted) {
+    InputCommand command;
+    command.kind = InputCommand::Kind::kTeleop;
+    command.teleop = sample.kind;
+    command.teleop_id = result.id;
+    command.tool_frame = sample.tool_frame;
+    command.hold = teleop_admission_.limits().twist_hold;
+    if (sample.kind == TeleopSample::Kind::kTarget) {
+      for (int i = 0; i < 3; ++i) command.values[i] = sample.position[i];
+      for (int i = 0; i < 4; ++i) command.values[3 + i] = sample.orientation[i];
+    } else {
+      for (int i = 0; i < 3; ++i) command.values[i] = sample.linear[i];
+      for (int i = 0; i < 3; ++i) command.values[3 + i] = sample.angular[i];
+    }
+    if (!inputs_->commands.bounded_push(command)) {
+      result = TeleopResult{};
+      result.verdict = TeleopVerdict::kQueueFull;
+      result.message = "the simulation is busy: " + std::to_string(kInputCapacity) +
+                       " inputs wait for the next tick";
+    }
+  }
+  ++teleop_verdicts_[static_cast<int>(result.verdict)];
+  return result;
+}
+
+void LiveSession::EndTeleopClient(const std::string& client_id) {
+  std::lock_guard<std::mutex> lock(callers_mutex_);
+  if (!teleop_admission_.End(client_id)) return;
+  InputCommand command;
+  command.kind = InputCommand::Kind::kTeleopStop;
+  while (!inputs_->commands.bounded_push(command)) {  // never dropped, as the end of a client
+    if (!running_) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+TeleopOwnership LiveSession::teleop_ownership() const {
+  std::lock_guard<std::mutex> lock(callers_mutex_);
+  TeleopOwnership o;
+  o.owner = teleop_admission_.Owner(SteadySeconds());
+  o.source = teleop_admission_.OwnerSource();
+  o.counters = teleop_admission_.counters();
+  o.by_verdict = teleop_verdicts_;
+  return o;
+}
+
 void LiveSession::SetPaused(bool paused) {
   InputCommand command;
   command.kind = InputCommand::Kind::kPause;
@@ -202,6 +269,7 @@ void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scen
   }
   model_ = handover->session->shared_model();
   scenario_ = std::move(scenario);
+  teleop_workspace_ = TeleopWorkspace(*scenario_, *model_);
   // A fresh admission for the new session: its rate buckets and client cap start over, and its
   // ids and client keys continue the old one's (pushes queued before the swap keep their keys).
   admission_ = std::make_unique<PushAdmission>(*model_, PushLimits{}, admission_->last_id());
@@ -303,6 +371,30 @@ void LiveSession::DrainInputs() {
       case InputCommand::Kind::kPause:
         paused_ = command.paused;
         break;
+      case InputCommand::Kind::kTeleop: {
+        const double* v = command.values;
+        switch (command.teleop) {
+          case TeleopSample::Kind::kTakeControl:
+            session.TakeControl();
+            break;
+          case TeleopSample::Kind::kTarget: {
+            std::optional<Eigen::Quaterniond> orientation;
+            if (v[3] != 0.0 || v[4] != 0.0 || v[5] != 0.0 || v[6] != 0.0) {
+              orientation = Eigen::Quaterniond(v[3], v[4], v[5], v[6]);
+            }
+            session.ApplyTarget(Eigen::Vector3d(v[0], v[1], v[2]), orientation, command.teleop_id);
+            break;
+          }
+          case TeleopSample::Kind::kTwist:
+            session.ApplyTwist(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]),
+                               command.tool_frame, command.hold, command.teleop_id);
+            break;
+        }
+        break;
+      }
+      case InputCommand::Kind::kTeleopStop:
+        session.StopTeleop();
+        break;
       case InputCommand::Kind::kSwap: {
         Handover* next = static_cast<Handover*>(command.handover);
         next->session->arbiter().ContinueIds(session.arbiter());
@@ -334,7 +426,7 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   snapshot->reflex = s.reflex();
   snapshot->sim_time = s.ticks() == 0 ? 0.0 : r.t;
   snapshot->duration = s.scenario().duration;
-  snapshot->finished = s.done();
+  snapshot->finished = s.done() && !s.teleop().live;
   snapshot->loop = loop_;
   snapshot->restarts = restarts_;
   snapshot->realtime_factor = realtime_factor;
@@ -344,8 +436,11 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   snapshot->tau = r.tau;
   snapshot->gamma = r.gamma;
   snapshot->tau_ext = r.tau_ext;
-  control::ModelData pose_data;
-  control::ForwardKinematics(s.model(), pose_data, snapshot->q);
+  control::ModelData pose_data;  // the forward kinematics come with the tip wrench
+  const control::Vector6 wrench =
+      control::TipWrenchFromJointTorque(s.model(), pose_data, snapshot->q, r.gamma);
+  snapshot->tool_force = wrench.head<3>();
+  snapshot->tool_torque = wrench.tail<3>();
   snapshot->link_poses = pose_data.link_pose_world;
   snapshot->tool_pose = pose_data.tip_pose_world;
   snapshot->desired_position = r.desired_position;
@@ -366,6 +461,20 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   snapshot->push_counters = s.arbiter().counters();
   for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
     snapshot->push_counters.rejected[v] += rejected_[v].load(std::memory_order_relaxed);
+  }
+  const TeleopStatus& teleop = s.teleop();
+  TeleopView& view = snapshot->teleop;
+  view.live = teleop.live;
+  view.last_id = teleop.last_id;
+  view.applied = teleop.applied;
+  view.clipped = teleop.clipped;
+  view.message = teleop.message;
+  view.target = teleop.target;
+  view.target_orientation = teleop.target_orientation;
+  if (const control::OnlineReference* online = s.online_reference()) {
+    view.active = true;
+    view.at_rest = online->at_rest();
+    view.limits = online->limits();
   }
   snapshot->contact = r.contact;
   snapshot->scene = current_->scenario;

@@ -46,11 +46,7 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     control::PoseReference start;
     start.position = p0;
     start.rotation = data_.tip_pose_world.linear();
-    control::Workspace workspace;
-    workspace.box = scenario.teleop->box;
-    const control::ArmReach arm = control::ComputeArmReach(*plant_model_);
-    workspace.reach_centre = arm.shoulder;
-    workspace.reach_radius = arm.radius;
+    const control::Workspace workspace = TeleopWorkspace(scenario, *plant_model_);
     try {
       online_ =
           std::make_unique<control::OnlineReference>(start, scenario.teleop->limits, workspace);
@@ -148,20 +144,18 @@ void Session::Tick() {
   const double t = time();
   control::Reference reference;
   if (online_) {
-    // The scripted commands due by now, then one step of the reference and of q_d.
-    const std::vector<TeleopCommand>& commands = scenario_.teleop->commands;
+    // The scripted commands due by now (none once an operator took control), then one step of
+    // the reference and of q_d.
+    static const std::vector<TeleopCommand> kNone;
+    const std::vector<TeleopCommand>& commands =
+        scenario_.teleop && !teleop_.live ? scenario_.teleop->commands : kNone;
     for (; next_command_ < commands.size() && commands[next_command_].t <= t + 1e-9;
          ++next_command_) {
       const TeleopCommand& c = commands[next_command_];
       if (c.twist) {
-        const Eigen::Matrix3d to_world =
-            c.tool_frame ? online_->reference().rotation : Eigen::Matrix3d::Identity();
-        online_->SetTwist(to_world * c.linear, to_world * c.angular, t + c.hold);
+        ApplyTwist(c.linear, c.angular, c.tool_frame, c.hold, 0);
       } else {
-        const Eigen::Quaterniond keep(online_->reference().rotation);
-        online_->SetTarget(c.position,
-                           c.orientation.value_or(last_target_orientation_.value_or(keep)));
-        if (c.orientation) last_target_orientation_ = c.orientation;
+        ApplyTarget(c.position, c.orientation, 0);
       }
     }
     if (tick_ > 0) {
@@ -231,6 +225,76 @@ void Session::Tick() {
     }
   }
   ++tick_;
+}
+
+void Session::TakeControl() {
+  if (teleop_.live) return;
+  teleop_.live = true;
+  if (online_) return;  // a teleoperation scenario: its commands end (Tick reads teleop_.live)
+  // The reference of the last tick, which the next tick's Step advances from.
+  const double t = tick_ > 0 ? last_.t : 0.0;
+  const control::PoseReference moving = trajectory_->Evaluate(t);
+  control::Vector7 q_d, dq_d, ddq_d;
+  joints_->Evaluate(t, q_d, dq_d, ddq_d);
+  online_ = std::make_unique<control::OnlineReference>(moving, control::MotionLimits{},
+                                                       TeleopWorkspace(scenario_, *plant_model_));
+  online_->Continue(moving);
+  clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q_d);
+  clik_->Continue(q_d, dq_d);
+}
+
+void Session::ApplyTarget(const Eigen::Vector3d& position,
+                          const std::optional<Eigen::Quaterniond>& orientation, std::uint64_t id) {
+  if (id != 0) TakeControl();
+  if (!online_) return;
+  const Eigen::Quaterniond keep(online_->reference().rotation);
+  const Eigen::Quaterniond wanted =
+      orientation ? orientation->normalized() : last_target_orientation_.value_or(keep);
+  const std::optional<control::TargetResult> result = online_->SetTarget(position, wanted);
+  if (!result) return;
+  if (orientation) last_target_orientation_ = wanted;
+  teleop_.target = result->position;
+  teleop_.target_orientation = wanted;
+  if (result->clipped) {
+    ++teleop_.clipped;
+    teleop_.message = result->message;
+  }
+  if (id != 0) {
+    teleop_.last_id = id;
+    ++teleop_.applied;
+  }
+}
+
+void Session::ApplyTwist(const Eigen::Vector3d& linear, const Eigen::Vector3d& angular,
+                         bool tool_frame, double hold, std::uint64_t id) {
+  if (id != 0) TakeControl();
+  if (!online_) return;
+  const Eigen::Matrix3d to_world =
+      tool_frame ? online_->reference().rotation : Eigen::Matrix3d::Identity();
+  if (!online_->SetTwist(to_world * linear, to_world * angular, time() + hold)) return;
+  teleop_.target.reset();
+  teleop_.target_orientation.reset();
+  if (angular.squaredNorm() > 0.0) last_target_orientation_.reset();  // turned: keep the new one
+  if (id != 0) {
+    teleop_.last_id = id;
+    ++teleop_.applied;
+  }
+}
+
+void Session::StopTeleop() {
+  if (!online_ || !teleop_.live) return;
+  online_->Stop();
+  teleop_.target.reset();
+  teleop_.target_orientation.reset();
+}
+
+control::Workspace TeleopWorkspace(const Scenario& scenario, const control::RobotModel& model) {
+  control::Workspace workspace;
+  workspace.box = scenario.teleop ? scenario.teleop->box : Teleop{}.box;
+  const control::ArmReach arm = control::ComputeArmReach(model);
+  workspace.reach_centre = arm.shoulder;
+  workspace.reach_radius = arm.radius;
+  return workspace;
 }
 
 std::string DescribeController(const control::Controller& controller) {

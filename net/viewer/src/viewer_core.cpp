@@ -149,6 +149,73 @@ Reply ErrorReply(int status, const std::string& message) {
   return {status, json{{"error", message}}.dump()};
 }
 
+// Reads a pose target: "position" [x, y, z] m (required) and either "orientation" [w, x, y, z]
+// or "rpy" [roll, pitch, yaw] rad (R = Rz(yaw) Ry(pitch) Rx(roll)); neither keeps the current
+// orientation. "" when it reads; the admission checks ranges and finiteness.
+std::string ReadTarget(const json& j, hri::TeleopSample& sample) {
+  sample.kind = hri::TeleopSample::Kind::kTarget;
+  std::string error;
+  if (!(error = ReadVec3(j, "position", sample.position, true)).empty()) return error;
+  if (j.contains("orientation") && j.contains("rpy")) {
+    return "orientation, rpy: give one of them, not both";
+  }
+  sample.orientation.setZero();
+  if (const auto it = j.find("orientation"); it != j.end()) {
+    if (!it->is_array() || it->size() != 4) return "orientation: expected 4 numbers w, x, y, z";
+    for (int i = 0; i < 4; ++i) {
+      if (!(*it)[i].is_number()) return "orientation: expected 4 numbers w, x, y, z";
+      sample.orientation[i] = (*it)[i].get<double>();
+    }
+    if (sample.orientation.allFinite() && sample.orientation.norm() == 0.0) {
+      return "orientation: (0, 0, 0, 0) is not a rotation";
+    }
+  }
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  if (j.contains("rpy")) {
+    if (!(error = ReadVec3(j, "rpy", rpy, true)).empty()) return error;
+    if (!rpy.allFinite()) return "rpy: values must be finite";
+    const Eigen::Quaterniond q = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
+    sample.orientation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+  }
+  return "";
+}
+
+// Reads a twist: "linear" [m/s] (required), "angular" [rad/s] and "frame" "world" or "tool".
+std::string ReadTwist(const json& j, hri::TeleopSample& sample) {
+  sample.kind = hri::TeleopSample::Kind::kTwist;
+  std::string error, frame = "world";
+  if (!(error = ReadVec3(j, "linear", sample.linear, true)).empty()) return error;
+  if (!(error = ReadVec3(j, "angular", sample.angular, false)).empty()) return error;
+  if (!(error = ReadString(j, "frame", frame, false)).empty()) return error;
+  if (frame != "world" && frame != "tool") return "frame: expected world or tool";
+  sample.tool_frame = frame == "tool";
+  return "";
+}
+
+// The HTTP status of a refused teleoperation sample.
+int TeleopStatusCode(hri::TeleopVerdict verdict) {
+  switch (verdict) {
+    case hri::TeleopVerdict::kBusy:
+    case hri::TeleopVerdict::kReflex:
+      return 409;
+    case hri::TeleopVerdict::kQueueFull:
+      return 503;
+    default:
+      return 400;
+  }
+}
+
+json TeleopAnswer(const hri::TeleopResult& r) {
+  json j = {{"id", r.id}, {"took_control", r.took_ownership}, {"clipped", r.clipped}};
+  if (r.clipped) {
+    j["position"] = Vec(r.position);
+    j["message"] = r.message;
+  }
+  return j;
+}
+
 }  // namespace
 
 std::string_view TargetPath(std::string_view target) {
@@ -209,7 +276,40 @@ CameraPose ViewerCore::camera() const {
   return camera_;
 }
 
-std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
+namespace {
+
+// The state's "teleop" object: the session's view and the ownership.
+json TeleopJson(const hri::Snapshot& s, const hri::TeleopOwnership& o) {
+  const hri::TeleopView& t = s.teleop;
+  json j = {{"active", t.live},
+            {"online", t.active},
+            {"owner", o.owner},
+            {"owner_source", o.owner.empty() ? "" : hri::PushSourceName(o.source)},
+            {"busy", o.counters.busy},
+            {"dropped", o.counters.dropped},
+            {"accepted", o.counters.accepted},
+            {"takeovers", o.counters.takeovers},
+            {"applied", t.applied},
+            {"clipped", t.clipped},
+            {"message", t.message},
+            {"at_rest", t.at_rest},
+            {"target", t.target ? Vec(*t.target) : json(nullptr)},
+            {"limits",
+             {{"linear_velocity", t.limits.linear_velocity},
+              {"angular_velocity", t.limits.angular_velocity}}}};
+  if (t.target_orientation) {
+    const Eigen::Quaterniond& q = *t.target_orientation;
+    j["target_orientation"] = json::array({q.w(), q.x(), q.y(), q.z()});
+  } else {
+    j["target_orientation"] = nullptr;
+  }
+  return j;
+}
+
+}  // namespace
+
+std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
+                                  const std::string& client_id) {
   const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
   const std::shared_ptr<const EncodedFrame> frame = frames_ ? frames_->Latest() : nullptr;
   const std::uint64_t frame_sequence = frame ? frame->sequence : 0;
@@ -286,6 +386,12 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
                             {"torque_clamped", c.torque_clamped},
                             {"rejected_total", c.rejected_total()},
                             {"rejected", rejected}};
+      j["teleop"] = TeleopJson(*s, session_.teleop_ownership());
+      const Eigen::Matrix3d to_tool = s->tool_pose.linear().transpose();
+      j["tool_wrench"] = {{"force", Vec(s->tool_force)},
+                          {"torque", Vec(s->tool_torque)},
+                          {"force_tool", Vec(to_tool * s->tool_force)},
+                          {"torque_tool", Vec(to_tool * s->tool_torque)}};
     }
     body = j.dump();
     std::lock_guard<std::mutex> lock(mutex_);
@@ -295,7 +401,11 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients) {
     cached_state_ = body;
   }
   if (!websocket) return body;
-  return "{\"type\":\"state\"," + body.substr(1);
+  // Per connection: whether it owns the teleoperation target.
+  bool own = false;
+  if (!client_id.empty()) own = session_.teleop_ownership().owner == client_id;
+  return std::string("{\"type\":\"state\",\"you_own\":") + (own ? "true" : "false") + "," +
+         body.substr(1);
 }
 
 std::string ViewerCore::StatusJson(std::size_t clients) {
@@ -374,6 +484,7 @@ std::string ViewerCore::HandleText(std::string_view text, ClientState& client) {
 }
 
 void ViewerCore::EndClient(const ClientState& client) {
+  session_.EndTeleopClient(client.id);
   session_.EndClient(client.id);
   session_.EndClient(client.id + "/drag");
 }
@@ -401,7 +512,9 @@ Reply ViewerCore::Command(std::string_view text, ClientState& client) {
       {"reset", &ViewerCore::OnReset},         {"scenario", &ViewerCore::OnScenario},
       {"camera", &ViewerCore::OnCamera},       {"push", &ViewerCore::OnPush},
       {"drag", &ViewerCore::OnDrag},           {"pick", &ViewerCore::OnPick},
-      {"viewport", &ViewerCore::OnViewport}};
+      {"viewport", &ViewerCore::OnViewport},   {"take_control", &ViewerCore::OnTeleop},
+      {"target", &ViewerCore::OnTeleop},       {"twist", &ViewerCore::OnTeleop},
+      {"release", &ViewerCore::OnRelease}};
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) return ErrorReply(400, "bad JSON");
   if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
@@ -636,6 +749,57 @@ Reply ViewerCore::OnViewport(const CommandCall& call) {
   }
   if (frames_) frames_->SetViewport(size[0], size[1]);
   return call.Ok({{"width", size[0]}, {"height", size[1]}});
+}
+
+Reply ViewerCore::OnTeleop(const CommandCall& call) {
+  const json& j = call.j;
+  hri::TeleopSample sample;
+  sample.source = hri::PushSource::kBrowser;
+  sample.client_id = call.client.id;
+  std::string error;
+  if (call.cmd == "take_control") {
+    sample.kind = hri::TeleopSample::Kind::kTakeControl;
+    error = CheckKeys(j, {"cmd"});
+  } else if (call.cmd == "target") {
+    error = CheckKeys(j, {"cmd", "position", "orientation", "rpy"});
+    if (error.empty()) error = ReadTarget(j, sample);
+  } else {
+    error = CheckKeys(j, {"cmd", "linear", "angular", "frame"});
+    if (error.empty()) error = ReadTwist(j, sample);
+  }
+  if (!error.empty()) return call.Fail(error);
+  const hri::TeleopResult r = session_.SubmitTeleop(sample);
+  if (r.verdict != hri::TeleopVerdict::kAccepted) return call.Fail(r.message);
+  return call.Ok(TeleopAnswer(r));
+}
+
+Reply ViewerCore::OnRelease(const CommandCall& call) {
+  if (const std::string error = CheckKeys(call.j, {"cmd"}); !error.empty()) return call.Fail(error);
+  session_.EndTeleopClient(call.client.id);
+  return call.Ok();
+}
+
+Reply ViewerCore::PostTarget(std::string_view body, const std::string& default_client) {
+  const json j = json::parse(body, nullptr, false);
+  if (j.is_discarded()) return ErrorReply(400, "bad JSON");
+  if (!j.is_object()) return ErrorReply(400, "expected a JSON object");
+  hri::TeleopSample sample;
+  sample.source = hri::PushSource::kHttp;
+  std::string client = default_client;
+  std::string error = CheckKeys(j, {"position", "orientation", "rpy", "client_id"});
+  if (error.empty()) error = ReadTarget(j, sample);
+  if (error.empty()) error = ReadString(j, "client_id", client, false);
+  if (!error.empty()) return ErrorReply(400, error);
+  sample.client_id = client.rfind("http/", 0) == 0 ? client : "http/" + client;
+  const hri::TeleopResult r = session_.SubmitTeleop(sample);
+  if (r.verdict != hri::TeleopVerdict::kAccepted) {
+    return Reply{TeleopStatusCode(r.verdict),
+                 json{{"error", r.message}, {"reason", hri::TeleopVerdictName(r.verdict)}}.dump()};
+  }
+  json answer = TeleopAnswer(r);
+  answer["ok"] = true;
+  answer["owner"] = sample.client_id;
+  return Reply{202, answer.dump()};
 }
 
 void ViewerCore::SampleHistory() {

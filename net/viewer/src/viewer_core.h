@@ -65,12 +65,15 @@ class ViewerCore {
   ViewerCore(hri::LiveSession& session, FrameSource* frames, const ViewerOptions& options);
 
   /// The status JSON (GET /api/state; with "type": "state" for the WebSocket).
-  std::string StateJson(bool websocket, std::size_t clients);
+  std::string StateJson(bool websocket, std::size_t clients, const std::string& client_id = "");
   /// GET /api/status: the session's health (sim time, real-time factor, tick lateness
   /// quantiles, renderer status, newest frame, clients); small, not cached.
   std::string StatusJson(std::size_t clients);
   /// POST /api/push: 202 with the id, or 400 with the reason.
   Reply PostPush(std::string_view body, const std::string& default_client);
+  /// POST /api/target: a pose target (position, orientation or rpy, client_id): 202 with the id
+  /// and any clip, 400 for bad input, 409 when another source owns the target or a reflex holds.
+  Reply PostTarget(std::string_view body, const std::string& default_client);
   /// POST /api/command: one page command (pause, resume, reset, scenario, camera, push).
   Reply PostCommand(std::string_view body);
   /// One text message from the page; returns the JSON reply ("type": "result" or "error").
@@ -98,6 +101,8 @@ class ViewerCore {
   Reply OnDrag(const CommandCall& call);
   Reply OnPick(const CommandCall& call);
   Reply OnViewport(const CommandCall& call);
+  Reply OnTeleop(const CommandCall& call);  // take_control, target, twist
+  Reply OnRelease(const CommandCall& call);
   // Ends a drag: its force fades to zero over drag_release instead of stopping at once.
   void ReleaseDrag(ClientState& client);
   int LinkIndex(const std::string& link) const;

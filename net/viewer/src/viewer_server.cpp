@@ -265,7 +265,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (!sent_state_ || Seconds(now - last_state_) >= 0.95 * state_period) {
       last_state_ = now;
       sent_state_ = true;
-      text_ = impl_->core->StateJson(true, impl_->clients.load());
+      text_ = impl_->core->StateJson(true, impl_->clients.load(), client_.id);
       return WriteText();
     }
     if (!impl_->frames) return;
@@ -432,6 +432,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (path == "/api/status") {
       if (!get) return Error(405, "use GET", version, keep);
       return Json(200, impl_->core->StatusJson(impl_->clients.load()), version, keep);
+    }
+    if (path == "/api/target") {
+      if (req.method() != http::verb::post) return Error(405, "use POST", version, keep);
+      const detail::Reply reply = impl_->core->PostTarget(req.body(), "api");
+      return Json(reply.status, reply.body, version, keep);
     }
     if (path == "/api/push" || path == "/api/command") {
       if (req.method() != http::verb::post) return Error(405, "use POST", version, keep);

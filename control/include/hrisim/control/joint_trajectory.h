@@ -64,6 +64,13 @@ class OnlineClik {
   /// Advances q_d by `dt` s towards `reference` (world frame); dq_d is the CLIK velocity at the
   /// new reference and ddq_d its change over the step.
   void Step(const PoseReference& reference, double dt);
+  /// Takes over a moving joint reference (q_d in rad, dq_d in rad/s): the next step's ddq_d is
+  /// the change from dq, not from rest.
+  void Continue(const Vector7& q, const Vector7& dq) {
+    q_ = q;
+    dq_ = dq;
+    ddq_.setZero();
+  }
   const Vector7& q() const { return q_; }      ///< q_d, rad
   const Vector7& dq() const { return dq_; }    ///< dq_d, rad/s
   const Vector7& ddq() const { return ddq_; }  ///< ddq_d, rad/s^2

@@ -45,6 +45,11 @@ struct TargetResult {
   std::string message;       ///< why it was clipped, in words ("" when not)
 };
 
+/// The nearest point of `workspace` to p (m, world); `why` says in words how and why it was
+/// moved, "" when p lies inside.
+Eigen::Vector3d ClipToWorkspace(const Workspace& workspace, const Eigen::Vector3d& p,
+                                std::string& why);
+
 class OnlineReference {
  public:
   /// Starts at rest at `start` (its velocity and acceleration are ignored); throws
@@ -62,6 +67,10 @@ class OnlineReference {
   bool SetTwist(const Eigen::Vector3d& linear, const Eigen::Vector3d& angular, double until);
   /// Stops: the reference comes to rest within the limits, wherever that is.
   void Stop();
+  /// Takes over a moving reference (a planned trajectory handed to an operator): its pose,
+  /// velocity and acceleration (clamped to the limits) become the current state, with no target
+  /// and no twist, so it comes to rest within the limits from there.
+  void Continue(const PoseReference& moving);
 
   /// Advances the reference by `dt` s to sim time `t` (the time of the tick that uses it) and
   /// returns it.
@@ -71,6 +80,7 @@ class OnlineReference {
   /// True when the reference is at rest (speeds below 1e-6) with no twist acting.
   bool at_rest() const;
   const MotionLimits& limits() const { return limits_; }
+  const Workspace& workspace() const { return workspace_; }
 
  private:
   // One 3-D channel (translation, or rotation as a rotation vector).
@@ -82,7 +92,6 @@ class OnlineReference {
     Eigen::Vector3d Jerk(const Eigen::Vector3d& error, const Eigen::Vector3d& feed, double dt,
                          double approach_time) const;
   };
-  Eigen::Vector3d ClipToWorkspace(const Eigen::Vector3d& p, std::string& why) const;
 
   MotionLimits limits_;
   Workspace workspace_;

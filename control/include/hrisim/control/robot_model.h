@@ -142,6 +142,11 @@ void ForwardKinematicsVelocity(const RobotModel& model, ModelData& data, const V
                                const Vector7& dq);
 /// Geometric Jacobian of the tip at q into data.tip_jacobian (linear rows first, world axes).
 const Matrix6x7& ComputeTipJacobian(const RobotModel& model, ModelData& data, const Vector7& q);
+/// The wrench at the tip [force, N; torque about the tip, N m], world axes, that best explains
+/// the joint torques `tau_ext` (N m) at q: the damped least-squares solution of J^T w = tau_ext
+/// (what a haptic device renders from the observer's estimate).
+Vector6 TipWrenchFromJointTorque(const RobotModel& model, ModelData& data, const Vector7& q,
+                                 const Vector7& tau_ext);
 /// Time derivative of the tip Jacobian at (q, dq) into data.tip_jacobian_dot (also fills the
 /// Jacobian).
 const Matrix6x7& ComputeTipJacobianDot(const RobotModel& model, ModelData& data, const Vector7& q,

@@ -35,6 +35,7 @@
 #include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/snapshot.h"
+#include "hrisim/hri/simulation/teleop_input.h"
 
 namespace hrisim::hri {
 
@@ -47,6 +48,14 @@ struct LatenessStats {
   /// lateness beyond 50 ms counts as the maximum).
   double run_p99 = 0.0, run_p999 = 0.0;
   std::uint64_t late_over_period = 0;  ///< ticks late by more than one control period
+};
+
+/// Who owns the teleoperation target, and the admission's counters.
+struct TeleopOwnership {
+  std::string owner;  ///< "" when none
+  PushSource source = PushSource::kLocal;
+  TeleopCounters counters;
+  std::array<std::uint64_t, static_cast<int>(TeleopVerdict::kCount)> by_verdict{};
 };
 
 /// Called on the sim thread right after each tick (keep it short, take no lock).
@@ -71,6 +80,15 @@ class LiveSession {
   SubmitResult SubmitPush(const Push& push);
   /// Ends every push of a client at the next tick (any thread).
   void EndClient(const std::string& client_id);
+  /// Admits a teleoperation sample (target, twist or take-control) on the caller's thread and
+  /// queues it for the next tick (any thread): validation, one owner at a time, no input while a
+  /// reflex holds the arm. The first accepted sample switches the scenario to teleoperation.
+  TeleopResult SubmitTeleop(const TeleopSample& sample);
+  /// Ends the ownership of `client_id` (any thread); when it owned the target, the reference
+  /// comes to rest where it is.
+  void EndTeleopClient(const std::string& client_id);
+  /// The owner and the counters (any thread).
+  TeleopOwnership teleop_ownership() const;
   /// Pauses or resumes the simulation at the next tick (any thread; queued like a push).
   void SetPaused(bool paused);
   /// Restarts the current scenario from its initial state (any thread): the new session is built
@@ -129,6 +147,9 @@ class LiveSession {
   // Callers, under callers_mutex_.
   mutable std::mutex callers_mutex_;
   std::unique_ptr<PushAdmission> admission_;
+  TeleopAdmission teleop_admission_;
+  control::Workspace teleop_workspace_;  // of scenario_, for the clip a target's answer reports
+  std::array<std::uint64_t, static_cast<int>(TeleopVerdict::kCount)> teleop_verdicts_{};
   std::shared_ptr<const control::RobotModel> model_;  // the model admission_ names links by
   std::shared_ptr<const Scenario> scenario_;          // the newest scenario handed over
   std::string renderer_status_ = "off";

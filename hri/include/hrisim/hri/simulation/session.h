@@ -43,6 +43,17 @@ struct TickRecord {
   std::optional<control::Reflex> new_reflex;
 };
 
+/// Teleoperation state of a session (world frame, SI units).
+struct TeleopStatus {
+  bool live = false;           ///< an operator took control: the script's motion has ended
+  std::uint64_t last_id = 0;   ///< id of the newest live sample applied (0 before the first)
+  std::uint64_t applied = 0;   ///< live samples applied
+  std::uint64_t clipped = 0;   ///< targets moved into the workspace
+  std::string message;         ///< why the newest clipped target was moved ("" when none was)
+  std::optional<Eigen::Vector3d> target;  ///< the target used, m (none while twisting or at rest)
+  std::optional<Eigen::Quaterniond> target_orientation;
+};
+
 /// One run of a scenario.
 class Session {
  public:
@@ -70,8 +81,25 @@ class Session {
   const control::RobotModel& model() const { return *plant_model_; }
   /// The same model, shared: it outlives this session for whoever holds it.
   std::shared_ptr<const control::RobotModel> shared_model() const { return plant_model_; }
-  /// The online reference generator of a teleoperation scenario (nullptr otherwise).
+  /// The online reference generator of a teleoperation scenario or of a session an operator took
+  /// control of (nullptr otherwise).
   control::OnlineReference* online_reference() { return online_.get(); }
+  const control::OnlineReference* online_reference() const { return online_.get(); }
+  /// Hands the tool to an operator: from the current reference (pose, velocity, acceleration and
+  /// q_d), the online reference and CLIK take over and the script's motion or commands end; the
+  /// scripted pushes stay. Idempotent.
+  void TakeControl();
+  /// A live pose target (world frame, m; no orientation keeps the last target's or the current
+  /// one), applied from the next tick; takes control first. `id` numbers it (0: a scripted one).
+  void ApplyTarget(const Eigen::Vector3d& position,
+                   const std::optional<Eigen::Quaterniond>& orientation, std::uint64_t id);
+  /// A live twist (m/s, rad/s; in the tool frame or the world's) holding for `hold` s of sim
+  /// time; takes control first.
+  void ApplyTwist(const Eigen::Vector3d& linear, const Eigen::Vector3d& angular, bool tool_frame,
+                  double hold, std::uint64_t id);
+  /// The operator is gone: the reference comes to rest within the limits where it is.
+  void StopTeleop();
+  const TeleopStatus& teleop() const { return teleop_; }
   /// The push wrenches of the last tick's first substep.
   const std::vector<ActiveWrench>& active_wrenches() const { return tick_wrenches_; }
   /// The reflex that stopped the arm, if any (latched until the session is rebuilt).
@@ -91,7 +119,8 @@ class Session {
   std::unique_ptr<control::OnlineReference> online_;
   std::unique_ptr<control::OnlineClik> clik_;
   std::size_t next_command_ = 0;
-  std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last scripted target
+  std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last target
+  TeleopStatus teleop_;
   std::unique_ptr<control::Controller> controller_;
   std::unique_ptr<PushArbiter> arbiter_;
   std::unique_ptr<Plant> plant_;
@@ -102,6 +131,10 @@ class Session {
   long tick_ = 0;
   long total_ticks_ = 0;
 };
+
+/// Where a scenario's teleoperation targets may lie: its teleop box (or the default one) within
+/// the arm's reach from the shoulder (world frame, m).
+control::Workspace TeleopWorkspace(const Scenario& scenario, const control::RobotModel& model);
 
 /// Controller settings the session derives from a scenario (free joints, K_gamma) for the summary.
 std::string DescribeController(const control::Controller& controller);

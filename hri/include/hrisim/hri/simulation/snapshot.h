@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hrisim/control/controller.h"
+#include "hrisim/control/online_reference.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/push.h"
@@ -42,13 +43,25 @@ inline const char* SessionModeName(SessionMode mode) {
   return "unknown";
 }
 
+/// Teleoperation as the session sees it (world frame).
+struct TeleopView {
+  bool live = false;     ///< an operator took control
+  bool active = false;   ///< the reference is online (teleoperation scenario or live)
+  bool at_rest = true;   ///< the online reference is at rest
+  std::uint64_t last_id = 0, applied = 0, clipped = 0;
+  std::string message;  ///< why the newest clipped target was moved
+  std::optional<Eigen::Vector3d> target;  ///< m
+  std::optional<Eigen::Quaterniond> target_orientation;
+  control::MotionLimits limits;
+};
+
 struct Snapshot {
   std::uint64_t sequence = 0;                ///< increases with every published snapshot
   std::string scenario;                      ///< scenario name
   SessionMode mode = SessionMode::kRunning;  ///< kReflex: stopped until a reset
   double sim_time = 0.0;                     ///< s
   double duration = 0.0;                     ///< s, the scenario's
-  bool finished = false;         ///< the duration has been simulated; the last reference holds
+  bool finished = false;  ///< the duration has been simulated (never under live teleoperation)
   bool loop = false;             ///< a finished scenario restarts by itself (LiveSession::SetLoop)
   std::uint64_t restarts = 0;    ///< times it restarted by itself since the live session began
   double realtime_factor = 0.0;  ///< sim time over wall time, last second
@@ -64,6 +77,10 @@ struct Snapshot {
   double joint_error_norm = 0.0;   ///< |q_d - q|, rad
   std::vector<PushView> pushes;
   PushCounters push_counters;
+  TeleopView teleop;
+  /// The observer's external torque estimate (gamma) as a wrench at the tool tip, world axes:
+  /// force (N) and torque about the tip (N m).
+  Eigen::Vector3d tool_force = Eigen::Vector3d::Zero(), tool_torque = Eigen::Vector3d::Zero();
   bool contact = false;
   std::optional<control::Reflex> reflex;  ///< the reflex that stopped the arm, until a reset
   std::shared_ptr<const Scenario> scene;  ///< static scene (table, obstacles) of this scenario
