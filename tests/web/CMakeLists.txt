@@ -38,3 +38,11 @@ add_test(NAME demo_drag_e2e_test
                  ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
 set_tests_properties(demo_drag_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS timing
                      ENVIRONMENT "HRISIM_E2E_SCRIPT=demo_drag_e2e.js")
+
+# Teleoperation from the page: Take control, ArrowUp held moves the tool in +x through 20 Hz twists,
+# the tool comes to rest, the wrench is shown.
+add_test(NAME teleop_e2e_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:viewer_e2e_server>
+                 ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
+set_tests_properties(teleop_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS timing
+                     ENVIRONMENT "HRISIM_E2E_SCRIPT=teleop_e2e.js")
