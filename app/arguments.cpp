@@ -11,6 +11,31 @@
 
 namespace hrisim::app {
 
+double ParseNumber(const std::string& name, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE ||
+      !std::isfinite(value)) {
+    throw ArgumentError(name + ": '" + text + "' is not a finite number");
+  }
+  return value;
+}
+
+std::vector<double> ParseNumbers(const std::string& name, const std::vector<std::string>& items,
+                                 std::size_t count) {
+  std::vector<double> v(count, 0.0);
+  if (items.empty()) return v;
+  if (items.size() != count) {
+    throw ArgumentError(name + ": expected " + std::to_string(count) + " numbers, got " +
+                        std::to_string(items.size()));
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    v[i] = ParseNumber(name + "[" + std::to_string(i + 1) + "]", items[i]);
+  }
+  return v;
+}
+
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
                                     std::size_t expected_count) {
   std::vector<double> values;

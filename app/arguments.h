@@ -18,6 +18,14 @@ class ArgumentError : public std::runtime_error {
 std::vector<double> ParseNumberList(const std::string& name, const std::string& text,
                                     std::size_t expected_count);
 
+/// Parses one finite number for the argument `name`; throws ArgumentError otherwise.
+double ParseNumber(const std::string& name, const std::string& text);
+
+/// Parses `count` finite numbers given as separate words (an empty list gives zeros); throws
+/// ArgumentError naming `name[i]` on a bad one or on a wrong count.
+std::vector<double> ParseNumbers(const std::string& name, const std::vector<std::string>& items,
+                                 std::size_t count);
+
 /// A scenario path as typed: an existing file, else assets/scenarios/NAME or NAME.yaml; unchanged
 /// when none exists (loading then reports it missing).
 std::string FindScenarioFile(const std::string& name);

@@ -80,6 +80,10 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->type_name("HZ");
   cmd->add_option("--status-rate", options.status_rate_hz, "rt/hrisim/status rate, Hz (default 20)")
       ->type_name("HZ");
+  cmd->add_option("--twist-topic", options.twist_topic,
+                  "also drive the tool from unstamped geometry_msgs/Twist on this ROS 2 topic "
+                  "(world frame), e.g. /spacenav/twist or /cmd_vel")
+      ->type_name("NAME");
   return cmd;
 }
 
@@ -124,6 +128,7 @@ int RunDemoCommand(const DemoOptions& options) {
   dds.domain = options.domain >= 0 ? options.domain : net::DefaultDomain();
   dds.joint_state_rate_hz = options.joint_state_rate_hz;
   dds.status_rate_hz = options.status_rate_hz;
+  dds.twist_topic = options.twist_topic;
   std::unique_ptr<net::DdsBridge> bridge;
   std::vector<std::unique_ptr<DemoService>> services;
   try {
@@ -151,7 +156,11 @@ int RunDemoCommand(const DemoOptions& options) {
             << (options.no_loop ? "holds at its end" : "restarts 2 s after its end") << "\n"
             << "  DDS domain " << dds.domain << ": pushes on rt/hrisim/push and rt/hrisim/wrench; "
             << "rt/hrisim/joint_states at " << dds.joint_state_rate_hz
-            << " Hz, rt/hrisim/status at " << dds.status_rate_hz << " Hz\n";
+            << " Hz, rt/hrisim/status at " << dds.status_rate_hz << " Hz\n"
+            << "  teleoperation: targets on rt/hrisim/target, twists on rt/hrisim/target_twist"
+            << (dds.twist_topic.empty() ? std::string()
+                                        : " and " + net::TwistTopicDdsName(dds.twist_topic))
+            << "; the tool wrench on rt/hrisim/tool_wrench\n";
   for (const auto& service : services) std::cout << "  " << service->Describe() << "\n";
   if (idle_poller) std::cout << "  " << idle_poller->status() << "\n";
   if (services.empty()) {

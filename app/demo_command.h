@@ -1,5 +1,5 @@
 // `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]
-// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q]`: a live, real-time session
+// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q] [--twist-topic NAME]`: a live, real-time session
 // with the DDS bridge; the renderer and the viewer plug in through StartDemoServices (see below).
 // Ctrl-C or SIGTERM stops it cleanly.
 #pragma once
@@ -29,6 +29,7 @@ struct DemoOptions {
   bool no_loop = false;            ///< hold at the end of the scenario instead of restarting
   double joint_state_rate_hz = 100.0;
   double status_rate_hz = 20.0;
+  std::string twist_topic;  ///< ROS 2 topic of unstamped twists ("" for none)
 };
 
 /// Something that runs beside the live session during a demo (the renderer, the viewer server).

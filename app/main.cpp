@@ -10,6 +10,7 @@
 #include "hrisim/hri/scenarios/spelling.h"
 #include "model_command.h"
 #include "push_command.h"
+#include "target_command.h"
 #include "run_command.h"
 
 namespace {
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   CLI::App* demo = hrisim::app::AddDemoCommand(app, demo_options);
   hrisim::app::PushOptions push_options;
   CLI::App* push = hrisim::app::AddPushCommand(app, push_options);
+  hrisim::app::TargetOptions target_options;
+  CLI::App* target = hrisim::app::AddTargetCommand(app, target_options);
   // A bare `hrisim` prints the usage; an unknown command is named, with the nearest one.
   if (argc < 2) {
     std::cout << app.help();
@@ -81,5 +84,6 @@ int main(int argc, char** argv) {
   if (run->parsed()) return hrisim::app::RunRunCommand(run_options);
   if (demo->parsed()) return hrisim::app::RunDemoCommand(demo_options);
   if (push->parsed()) return hrisim::app::RunPushCommand(push_options);
+  if (target->parsed()) return hrisim::app::RunTargetCommand(target_options);
   return 2;
 }

@@ -39,27 +39,9 @@ std::string FormatNumber(double value) {
   return out.str();
 }
 
-double ParseNumber(const std::string& name, const std::string& text) {
-  char* end = nullptr;
-  errno = 0;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE ||
-      !std::isfinite(value)) {
-    throw ArgumentError(name + ": '" + text + "' is not a finite number");
-  }
-  return value;
-}
-
 std::array<double, 3> ParseVector(const std::string& name, const std::vector<std::string>& items) {
-  std::array<double, 3> v{};
-  if (items.empty()) return v;
-  if (items.size() != 3) {
-    throw ArgumentError(name + ": expected 3 numbers, got " + std::to_string(items.size()));
-  }
-  for (int i = 0; i < 3; ++i) {
-    v[i] = ParseNumber(name + "[" + std::to_string(i + 1) + "]", items[i]);
-  }
-  return v;
+  const std::vector<double> v = ParseNumbers(name, items, 3);
+  return {v[0], v[1], v[2]};
 }
 
 double Norm(const std::array<double, 3>& v) {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cctype>
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
@@ -34,26 +35,32 @@ constexpr std::size_t kTickMarks = 4096;  // ~8 s of ticks at 2 ms
 constexpr int kTakeBatch = 64;
 
 // One mark per control tick, written by the sim thread (single producer), read by the publisher:
-// how many pushes the arbiter had accepted before the tick, and when the tick ended.
+// how many pushes the arbiter had accepted before the tick, the newest teleoperation sample the
+// tick applied, and when the tick ended.
 class TickMarks {
  public:
-  void Record(std::uint64_t accepted, std::int64_t wall_ns, double sim_time) {
+  void Record(std::uint64_t accepted, std::uint64_t teleop, std::int64_t wall_ns,
+              double sim_time) {
     const std::uint64_t i = written_.load(std::memory_order_relaxed);
     Mark& m = marks_[i % kTickMarks];
     m.accepted.store(accepted, std::memory_order_relaxed);
+    m.teleop.store(teleop, std::memory_order_relaxed);
     m.wall_ns.store(wall_ns, std::memory_order_relaxed);
     m.sim_time.store(sim_time, std::memory_order_relaxed);
     written_.store(i + 1, std::memory_order_release);
   }
   std::uint64_t written() const { return written_.load(std::memory_order_acquire); }
-  /// The first mark at or after `from` with accepted >= id: its index, or `written()` if none.
+  /// The first mark at or after `from` with accepted (or, for `teleop`, the teleoperation id)
+  /// >= id: its index, or `written()` if none.
   std::uint64_t FindApplying(std::uint64_t from, std::uint64_t id, std::int64_t& wall_ns,
-                             double& sim_time) const {
+                             double& sim_time, bool teleop = false) const {
     const std::uint64_t end = written();
     std::uint64_t i = std::max(from, end > kTickMarks - 64 ? end - (kTickMarks - 64) : 0);
     for (; i < end; ++i) {
       const Mark& m = marks_[i % kTickMarks];
-      if (m.accepted.load(std::memory_order_relaxed) >= id) {
+      const std::uint64_t value =
+          (teleop ? m.teleop : m.accepted).load(std::memory_order_relaxed);
+      if (value >= id) {
         wall_ns = m.wall_ns.load(std::memory_order_relaxed);
         sim_time = m.sim_time.load(std::memory_order_relaxed);
         return i;
@@ -65,6 +72,7 @@ class TickMarks {
  private:
   struct Mark {
     std::atomic<std::uint64_t> accepted{0};
+    std::atomic<std::uint64_t> teleop{0};
     std::atomic<std::int64_t> wall_ns{0};
     std::atomic<double> sim_time{0.0};
   };
@@ -77,6 +85,27 @@ double SteadySeconds() {
 }
 
 }  // namespace
+
+std::string CheckTwistTopic(const std::string& name) {
+  if (name.empty() || name.size() > 200) return "expected a ROS 2 topic name of 1 to 200 characters";
+  if (name.back() == '/' || name.find("//") != std::string::npos) {
+    return "'" + name + "' has an empty part between slashes";
+  }
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || (c == '/');
+    if (!ok) return "'" + name + "' holds '" + std::string(1, c) + "' (letters, digits, _ and /)";
+  }
+  const std::size_t first = name[0] == '/' ? 1 : 0;
+  if (first >= name.size() || std::isdigit(static_cast<unsigned char>(name[first]))) {
+    return "'" + name + "' must start with a letter or _ after its leading /";
+  }
+  return "";
+}
+
+std::string TwistTopicDdsName(const std::string& name) {
+  return name[0] == '/' ? "rt" + name : "rt/" + name;
+}
 
 int DefaultDomain() {
   const char* env = std::getenv("ROS_DOMAIN_ID");
@@ -116,7 +145,9 @@ struct DdsBridge::Impl {
 
   dds_entity_t participant = 0;
   dds_entity_t push_reader = 0, wrench_reader = 0;
+  dds_entity_t target_reader = 0, target_twist_reader = 0, twist_reader = 0;
   dds_entity_t joint_writer = 0, status_writer = 0;
+  dds_entity_t tool_wrench_writer = 0, tool_wrench_tool_writer = 0;
 
   mutable std::mutex mutex;  // guards everything below (listener threads and the publisher)
   std::map<dds_instance_handle_t, std::string> instance_clients;  // push instance -> client id
@@ -126,6 +157,16 @@ struct DdsBridge::Impl {
   std::deque<Pending> pending;
   std::deque<Ack> acks;
   std::vector<double> latencies;
+  // Teleoperation: writer -> client id ("dds/<guid>"), and accepted samples waiting for the tick
+  // that moves the reference (id, marks before it, header.stamp, received).
+  std::map<dds_instance_handle_t, std::string> teleop_writers;
+  struct TeleopPending {
+    std::uint64_t id, mark_from;
+    std::int64_t stamp_ns;
+    double received;
+  };
+  std::deque<TeleopPending> teleop_pending;
+  std::vector<double> teleop_latencies;
   BridgeStats stats;
 
   std::mutex stop_mutex;
@@ -138,6 +179,21 @@ struct DdsBridge::Impl {
   }
   static void OnWrenchData(dds_entity_t reader, void* arg) {
     static_cast<Impl*>(arg)->TakeWrenches(reader);
+  }
+  static void OnTargetData(dds_entity_t reader, void* arg) {
+    static_cast<Impl*>(arg)->TakeTeleop(reader, TeleopTopic::kTarget);
+  }
+  static void OnTargetTwistData(dds_entity_t reader, void* arg) {
+    static_cast<Impl*>(arg)->TakeTeleop(reader, TeleopTopic::kTwistStamped);
+  }
+  static void OnTwistData(dds_entity_t reader, void* arg) {
+    static_cast<Impl*>(arg)->TakeTeleop(reader, TeleopTopic::kTwist);
+  }
+  static void OnTeleopLiveliness(dds_entity_t, const dds_liveliness_changed_status_t status,
+                                 void* arg) {
+    if (status.alive_count_change < 0 || status.not_alive_count_change > 0) {
+      static_cast<Impl*>(arg)->EndTeleopWriter(status.last_publication_handle);
+    }
   }
   static void OnLiveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
     if (status.alive_count_change < 0 || status.not_alive_count_change > 0) {
@@ -164,6 +220,89 @@ struct DdsBridge::Impl {
       writer_clients.erase(it);
     }
     if (wrench_last.erase(writer) > 0) EndClientLocked(WrenchClient(writer));
+  }
+
+  enum class TeleopTopic { kTarget, kTwistStamped, kTwist };
+
+  // The client id of a teleoperation writer (mutex held).
+  const std::string& TeleopClientLocked(dds_entity_t reader, dds_instance_handle_t writer) {
+    auto it = teleop_writers.find(writer);
+    if (it != teleop_writers.end()) return it->second;
+    std::string id = "dds/" + std::to_string(writer);
+    if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer)) {
+      id = detail::TeleopClientId(e->key);
+      dds_builtintopic_free_endpoint(e);
+    }
+    return teleop_writers.emplace(writer, std::move(id)).first->second;
+  }
+
+  // A teleoperation writer's liveliness is lost, or it is gone: it owns the target no more.
+  void EndTeleopWriter(dds_instance_handle_t writer) {
+    std::string client;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      auto it = teleop_writers.find(writer);
+      if (it == teleop_writers.end()) return;
+      client = it->second;
+      teleop_writers.erase(it);
+      ++stats.teleop_writers_ended;
+    }
+    session.EndTeleopClient(client);
+  }
+
+  void TakeTeleop(dds_entity_t reader, TeleopTopic topic) {
+    void* samples[kTakeBatch] = {};
+    dds_sample_info_t infos[kTakeBatch];
+    for (;;) {
+      const dds_return_t n = dds_take(reader, samples, infos, kTakeBatch, kTakeBatch);
+      if (n <= 0) break;
+      std::vector<dds_instance_handle_t> gone;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (int i = 0; i < n; ++i) {
+          const dds_sample_info_t& info = infos[i];
+          if (!info.valid_data) {
+            if (info.instance_state != DDS_IST_ALIVE) gone.push_back(info.publication_handle);
+            continue;
+          }
+          const std::string& client = TeleopClientLocked(reader, info.publication_handle);
+          hri::TeleopSample sample;
+          std::string why;
+          std::int64_t stamp_ns = 0;
+          if (topic == TeleopTopic::kTarget) {
+            const auto* m = static_cast<const geometry_msgs_msg_dds__PoseStamped_*>(samples[i]);
+            why = detail::TeleopFromPose(*m, client, sample);
+            stamp_ns = FromStamp(m->header.stamp);
+            ++stats.target_samples;
+          } else if (topic == TeleopTopic::kTwistStamped) {
+            const auto* m = static_cast<const geometry_msgs_msg_dds__TwistStamped_*>(samples[i]);
+            why = detail::TeleopFromTwist(m->twist, m->header.frame_id, client, sample);
+            stamp_ns = FromStamp(m->header.stamp);
+            ++stats.twist_samples;
+          } else {
+            const auto* m = static_cast<const geometry_msgs_msg_dds__Twist_*>(samples[i]);
+            why = detail::TeleopFromTwist(*m, "", client, sample);
+            ++stats.twist_samples;
+          }
+          if (!why.empty()) {
+            ++stats.teleop_bad_frame;
+            continue;
+          }
+          const std::uint64_t mark_from = marks->written();
+          const hri::TeleopResult r = session.SubmitTeleop(sample);
+          if (r.verdict == hri::TeleopVerdict::kAccepted) {
+            if (stamp_ns > 0) {
+              teleop_pending.push_back(TeleopPending{r.id, mark_from, stamp_ns, SteadySeconds()});
+            }
+          } else {
+            ++stats.teleop_refused;
+          }
+        }
+      }
+      dds_return_loan(reader, samples, n);
+      for (const dds_instance_handle_t writer : gone) EndTeleopWriter(writer);
+      if (n < kTakeBatch) break;
+    }
   }
 
   // Submits one push and books its ack (mutex held).
@@ -287,7 +426,22 @@ struct DdsBridge::Impl {
         ++it;
       }
     }
-    if (latencies.size() > 1000000) latencies.erase(latencies.begin(), latencies.begin() + 500000);
+    for (auto it = teleop_pending.begin(); it != teleop_pending.end();) {
+      std::int64_t wall_ns = 0;
+      double sim_time = 0.0;
+      if (marks->FindApplying(it->mark_from, it->id, wall_ns, sim_time, /*teleop=*/true) <
+          marks->written()) {
+        teleop_latencies.push_back(1e-9 * static_cast<double>(wall_ns - it->stamp_ns));
+        it = teleop_pending.erase(it);
+      } else if (now - it->received > kPendingKeep) {
+        it = teleop_pending.erase(it);  // superseded in the same tick's batch, or a reset
+      } else {
+        ++it;
+      }
+    }
+    for (std::vector<double>* v : {&latencies, &teleop_latencies}) {
+      if (v->size() > 1000000) v->erase(v->begin(), v->begin() + 500000);
+    }
     while (!acks.empty() && (now - acks.front().shown_since > kAckKeep || acks.size() > kMaxAcks)) {
       acks.pop_front();
     }
@@ -319,6 +473,29 @@ struct DdsBridge::Impl {
     if (dds_write(joint_writer, &msg) == DDS_RETCODE_OK) {
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.joint_states_published;
+    }
+  }
+
+  // The observer's estimate as a wrench at the tool tip, in the world frame and the tool frame.
+  void PublishToolWrench(const hri::Snapshot& snap) {
+    const Eigen::Matrix3d to_tool = snap.tool_pose.linear().transpose();
+    const std::int64_t now = WallClockNs();
+    bool ok = true;
+    for (const bool tool : {false, true}) {
+      const Eigen::Vector3d f = tool ? Eigen::Vector3d(to_tool * snap.tool_force) : snap.tool_force;
+      const Eigen::Vector3d t =
+          tool ? Eigen::Vector3d(to_tool * snap.tool_torque) : snap.tool_torque;
+      geometry_msgs_msg_dds__WrenchStamped_ msg{};
+      msg.header.stamp = ToStamp(now);
+      msg.header.frame_id = const_cast<char*>(tool ? "tool" : "world");
+      msg.wrench.force = {f.x(), f.y(), f.z()};
+      msg.wrench.torque = {t.x(), t.y(), t.z()};
+      ok = dds_write(tool ? tool_wrench_tool_writer : tool_wrench_writer, &msg) == DDS_RETCODE_OK &&
+           ok;
+    }
+    if (ok) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.tool_wrench_published;
     }
   }
 
@@ -364,6 +541,21 @@ struct DdsBridge::Impl {
     msg.force_clamped = c.force_clamped;
     msg.torque_clamped = c.torque_clamped;
     msg.realtime_factor = snap.realtime_factor;
+    const hri::TeleopOwnership owner = session.teleop_ownership();
+    msg.teleop_live = snap.teleop.live;
+    msg.teleop_owner = const_cast<char*>(owner.owner.c_str());
+    msg.teleop_busy = owner.counters.busy;
+    msg.teleop_dropped = owner.counters.dropped;
+    msg.teleop_clipped = snap.teleop.clipped;
+    msg.teleop_message = const_cast<char*>(snap.teleop.message.c_str());
+    msg.teleop_has_target = snap.teleop.target.has_value();
+    if (snap.teleop.target) {
+      const Eigen::Vector3d& t = *snap.teleop.target;
+      const Eigen::Quaterniond q = snap.teleop.target_orientation.value_or(qd);
+      msg.teleop_target.position = {t.x(), t.y(), t.z()};
+      msg.teleop_target.orientation = {q.x(), q.y(), q.z(), q.w()};
+    }
+    msg.teleop_at_rest = snap.teleop.at_rest;
     std::vector<hrisim_msgs_msg_dds__PushAck_> acks_out;
     std::deque<Ack> acks_copy;
     {
@@ -410,6 +602,7 @@ struct DdsBridge::Impl {
       const auto now = Clock::now();
       if (snap && now >= next_joint) {
         PublishJointState(*snap);
+        PublishToolWrench(*snap);
         next_joint += joint_period;
         if (now - next_joint > 10 * joint_period) next_joint = now + joint_period;  // resync
       }
@@ -440,6 +633,11 @@ DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
     throw std::invalid_argument("status_rate_hz: must be in (0, " + std::to_string(control_rate) +
                                 "] (the control rate)");
   }
+  if (!options.twist_topic.empty()) {
+    if (const std::string why = CheckTwistTopic(options.twist_topic); !why.empty()) {
+      throw std::invalid_argument("twist_topic: " + why);
+    }
+  }
   for (const control::Joint& joint : session.model()->joints())
     d.link_names.push_back(joint.link_name);
 
@@ -464,8 +662,46 @@ DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
                                detail::kStatusTopic, nullptr, nullptr),
               "dds_create_topic rt/hrisim/status");
 
+    const dds_entity_t target_topic =
+        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__PoseStamped__desc,
+                               detail::kTargetTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/target");
+    const dds_entity_t target_twist_topic =
+        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__TwistStamped__desc,
+                               detail::kTargetTwistTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/target_twist");
+    const dds_entity_t tool_wrench_topic =
+        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc,
+                               detail::kToolWrenchTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/tool_wrench");
+    const dds_entity_t tool_wrench_tool_topic =
+        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc,
+                               detail::kToolWrenchToolTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/tool_wrench_tool");
+
     detail::Qos reader_qos;
     detail::SetPermissiveReaderQos(reader_qos.get(), 64);
+    // Teleoperation in: best effort matches every writer (ROS 2 publishers, `hrisim target`).
+    const auto teleop_reader = [&](dds_entity_t topic, dds_on_data_available_fn on_data,
+                                   const std::string& name) {
+      dds_listener_t* listener = dds_create_listener(&d);
+      dds_lset_data_available(listener, on_data);
+      dds_lset_liveliness_changed(listener, &Impl::OnTeleopLiveliness);
+      const dds_entity_t reader = dds_create_reader(d.participant, topic, reader_qos.get(), listener);
+      dds_delete_listener(listener);
+      return Check(reader, ("dds_create_reader " + name).c_str());
+    };
+    d.target_reader = teleop_reader(target_topic, &Impl::OnTargetData, detail::kTargetTopic);
+    d.target_twist_reader =
+        teleop_reader(target_twist_topic, &Impl::OnTargetTwistData, detail::kTargetTwistTopic);
+    if (!options.twist_topic.empty()) {
+      const std::string name = TwistTopicDdsName(options.twist_topic);
+      const dds_entity_t twist_topic =
+          Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__Twist__desc, name.c_str(),
+                                 nullptr, nullptr),
+                ("dds_create_topic " + name).c_str());
+      d.twist_reader = teleop_reader(twist_topic, &Impl::OnTwistData, name);
+    }
     dds_listener_t* push_listener = dds_create_listener(&d);
     dds_lset_data_available(push_listener, &Impl::OnPushData);
     dds_lset_liveliness_changed(push_listener, &Impl::OnLiveliness);
@@ -491,6 +727,12 @@ DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
     d.status_writer =
         Check(dds_create_writer(d.participant, status_topic, writer_qos.get(), nullptr),
               "dds_create_writer rt/hrisim/status");
+    d.tool_wrench_writer =
+        Check(dds_create_writer(d.participant, tool_wrench_topic, writer_qos.get(), nullptr),
+              "dds_create_writer rt/hrisim/tool_wrench");
+    d.tool_wrench_tool_writer =
+        Check(dds_create_writer(d.participant, tool_wrench_tool_topic, writer_qos.get(), nullptr),
+              "dds_create_writer rt/hrisim/tool_wrench_tool");
   } catch (...) {
     dds_delete(d.participant);
     throw;
@@ -498,7 +740,7 @@ DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
 
   // The sim thread's only work for the bridge: one tick mark.
   session.AddTickObserver([marks = d.marks](const hri::Session& s) {
-    marks->Record(s.arbiter().last_inserted_id(), WallClockNs(), s.last().t);
+    marks->Record(s.arbiter().last_inserted_id(), s.teleop().last_id, WallClockNs(), s.last().t);
   });
   d.publisher = std::thread([&d] { d.PublishLoop(); });
 }
@@ -516,6 +758,13 @@ DdsBridge::~DdsBridge() {
 BridgeStats DdsBridge::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->stats;
+}
+
+std::vector<double> DdsBridge::TakeTeleopLatencies() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::vector<double> out;
+  out.swap(impl_->teleop_latencies);
+  return out;
 }
 
 std::vector<double> DdsBridge::TakeLatencies() {

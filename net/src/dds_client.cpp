@@ -94,61 +94,183 @@ std::uint32_t PushClient::Send(const PushRequest& request, std::uint32_t resend_
 
 void PushClient::AssertLiveliness() { dds_assert_liveliness(impl_->writer); }
 
-std::optional<StatusView> PushClient::TakeStatus() {
+namespace {
+
+StatusView ToStatusView(const hrisim_msgs_msg_dds__Status_& status) {
+  const hrisim_msgs_msg_dds__Status_* s = &status;
+  StatusView v;
+  v.scenario = s->scenario ? s->scenario : "";
+  v.mode = s->mode ? s->mode : "";
+  v.reflex = s->reflex ? s->reflex : "";
+  v.reflex_time = s->reflex_time;
+  v.reflex_joint = s->reflex_joint;
+  v.reflex_value = s->reflex_value;
+  v.reflex_limit = s->reflex_limit;
+  v.sim_time = s->sim_time;
+  v.tool_position = {s->tool_pose.position.x, s->tool_pose.position.y, s->tool_pose.position.z};
+  v.tool_orientation = {s->tool_pose.orientation.w, s->tool_pose.orientation.x,
+                        s->tool_pose.orientation.y, s->tool_pose.orientation.z};
+  v.desired_position = {s->desired_pose.position.x, s->desired_pose.position.y,
+                        s->desired_pose.position.z};
+  v.desired_orientation = {s->desired_pose.orientation.w, s->desired_pose.orientation.x,
+                           s->desired_pose.orientation.y, s->desired_pose.orientation.z};
+  v.position_error = s->position_error;
+  v.orientation_error = s->orientation_error;
+  v.joint_error_norm = s->joint_error_norm;
+  for (int j = 0; j < 7; ++j) v.gamma[j] = s->gamma[j];
+  v.active_pushes = s->active_pushes;
+  v.pushes_accepted = s->pushes_accepted;
+  v.pushes_applied = s->pushes_applied;
+  v.pushes_rejected = s->pushes_rejected;
+  v.rejected_by = {s->rejected_non_finite,       s->rejected_unknown_link,
+                   s->rejected_point_too_far,    s->rejected_bad_duration,
+                   s->rejected_oversized_string, s->rejected_too_many_clients,
+                   s->rejected_rate_limited};
+  v.force_clamped = s->force_clamped;
+  v.torque_clamped = s->torque_clamped;
+  v.realtime_factor = s->realtime_factor;
+  for (uint32_t k = 0; k < s->recent_acks._length; ++k) {
+    const hrisim_msgs_msg_dds__PushAck_& a = s->recent_acks._buffer[k];
+    v.acks.push_back(PushAckView{a.client_id ? a.client_id : "", a.seq,
+                                 a.verdict ? a.verdict : "", a.applied, a.applied_sim_time,
+                                 FromStamp(a.applied_stamp)});
+  }
+  v.teleop_live = s->teleop_live;
+  v.teleop_owner = s->teleop_owner ? s->teleop_owner : "";
+  v.teleop_busy = s->teleop_busy;
+  v.teleop_dropped = s->teleop_dropped;
+  v.teleop_clipped = s->teleop_clipped;
+  v.teleop_message = s->teleop_message ? s->teleop_message : "";
+  if (s->teleop_has_target) {
+    const auto& t = s->teleop_target;
+    v.teleop_target = std::array<double, 3>{t.position.x, t.position.y, t.position.z};
+    v.teleop_target_orientation = {t.orientation.w, t.orientation.x, t.orientation.y,
+                                   t.orientation.z};
+  }
+  v.teleop_at_rest = s->teleop_at_rest;
+  return v;
+}
+
+// The newest valid status in `reader` (taken), if any.
+std::optional<StatusView> TakeNewestStatus(dds_entity_t reader) {
   std::optional<StatusView> newest;
   void* samples[8] = {};
   dds_sample_info_t infos[8];
   for (;;) {
-    const dds_return_t n = dds_take(impl_->status_reader, samples, infos, 8, 8);
+    const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
-      const auto* s = static_cast<const hrisim_msgs_msg_dds__Status_*>(samples[i]);
-      StatusView v;
-      v.scenario = s->scenario ? s->scenario : "";
-      v.mode = s->mode ? s->mode : "";
-      v.reflex = s->reflex ? s->reflex : "";
-      v.reflex_time = s->reflex_time;
-      v.reflex_joint = s->reflex_joint;
-      v.reflex_value = s->reflex_value;
-      v.reflex_limit = s->reflex_limit;
-      v.sim_time = s->sim_time;
-      v.tool_position = {s->tool_pose.position.x, s->tool_pose.position.y, s->tool_pose.position.z};
-      v.tool_orientation = {s->tool_pose.orientation.w, s->tool_pose.orientation.x,
-                            s->tool_pose.orientation.y, s->tool_pose.orientation.z};
-      v.desired_position = {s->desired_pose.position.x, s->desired_pose.position.y,
-                            s->desired_pose.position.z};
-      v.desired_orientation = {s->desired_pose.orientation.w, s->desired_pose.orientation.x,
-                               s->desired_pose.orientation.y, s->desired_pose.orientation.z};
-      v.position_error = s->position_error;
-      v.orientation_error = s->orientation_error;
-      v.joint_error_norm = s->joint_error_norm;
-      for (int j = 0; j < 7; ++j) v.gamma[j] = s->gamma[j];
-      v.active_pushes = s->active_pushes;
-      v.pushes_accepted = s->pushes_accepted;
-      v.pushes_applied = s->pushes_applied;
-      v.pushes_rejected = s->pushes_rejected;
-      v.rejected_by = {s->rejected_non_finite,       s->rejected_unknown_link,
-                       s->rejected_point_too_far,    s->rejected_bad_duration,
-                       s->rejected_oversized_string, s->rejected_too_many_clients,
-                       s->rejected_rate_limited};
-      v.force_clamped = s->force_clamped;
-      v.torque_clamped = s->torque_clamped;
-      v.realtime_factor = s->realtime_factor;
-      for (uint32_t k = 0; k < s->recent_acks._length; ++k) {
-        const hrisim_msgs_msg_dds__PushAck_& a = s->recent_acks._buffer[k];
-        v.acks.push_back(PushAckView{a.client_id ? a.client_id : "", a.seq,
-                                     a.verdict ? a.verdict : "", a.applied, a.applied_sim_time,
-                                     FromStamp(a.applied_stamp)});
-      }
-      newest = std::move(v);
+      newest = ToStatusView(*static_cast<const hrisim_msgs_msg_dds__Status_*>(samples[i]));
     }
-    dds_return_loan(impl_->status_reader, samples, n);
+    dds_return_loan(reader, samples, n);
     if (n < 8) break;
   }
   return newest;
 }
 
+}  // namespace
+
+std::optional<StatusView> PushClient::TakeStatus() {
+  return TakeNewestStatus(impl_->status_reader);
+}
+
 const std::string& PushClient::client_id() const { return impl_->client_id; }
+
+struct TeleopClient::Impl {
+  dds_entity_t participant = 0, target_writer = 0, twist_writer = 0, status_reader = 0;
+  std::string client_id;
+};
+
+TeleopClient::TeleopClient(int domain, double liveliness_lease)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->participant =
+      Check(dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr),
+            "dds_create_participant");
+  try {
+    const dds_entity_t target_topic =
+        Check(dds_create_topic(impl_->participant, &geometry_msgs_msg_dds__PoseStamped__desc,
+                               detail::kTargetTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/target");
+    const dds_entity_t twist_topic =
+        Check(dds_create_topic(impl_->participant, &geometry_msgs_msg_dds__TwistStamped__desc,
+                               detail::kTargetTwistTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/target_twist");
+    const dds_entity_t status_topic =
+        Check(dds_create_topic(impl_->participant, &hrisim_msgs_msg_dds__Status__desc,
+                               detail::kStatusTopic, nullptr, nullptr),
+              "dds_create_topic rt/hrisim/status");
+    detail::Qos wq;
+    dds_qset_reliability(wq.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(10));
+    dds_qset_history(wq.get(), DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_durability(wq.get(), DDS_DURABILITY_VOLATILE);
+    dds_qset_liveliness(wq.get(), DDS_LIVELINESS_AUTOMATIC,
+                        static_cast<dds_duration_t>(liveliness_lease * 1e9));
+    impl_->target_writer = Check(
+        dds_create_writer(impl_->participant, target_topic, wq.get(), nullptr),
+        "dds_create_writer rt/hrisim/target");
+    impl_->twist_writer = Check(
+        dds_create_writer(impl_->participant, twist_topic, wq.get(), nullptr),
+        "dds_create_writer rt/hrisim/target_twist");
+    detail::Qos rq;
+    detail::SetPermissiveReaderQos(rq.get(), 8);
+    impl_->status_reader =
+        Check(dds_create_reader(impl_->participant, status_topic, rq.get(), nullptr),
+              "dds_create_reader rt/hrisim/status");
+    dds_guid_t guid{};
+    Check(dds_get_guid(impl_->target_writer, &guid), "dds_get_guid");
+    impl_->client_id = detail::TeleopClientId(guid);
+  } catch (...) {
+    dds_delete(impl_->participant);
+    throw;
+  }
+}
+
+TeleopClient::~TeleopClient() { dds_delete(impl_->participant); }
+
+bool TeleopClient::WaitForSimulator(double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    dds_publication_matched_status_t target{}, twist{};
+    dds_subscription_matched_status_t status{};
+    dds_get_publication_matched_status(impl_->target_writer, &target);
+    dds_get_publication_matched_status(impl_->twist_writer, &twist);
+    dds_get_subscription_matched_status(impl_->status_reader, &status);
+    if (target.current_count > 0 && twist.current_count > 0 && status.current_count > 0) {
+      return true;
+    }
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void TeleopClient::SendTarget(const std::array<double, 3>& position,
+                              const std::array<double, 4>& orientation, std::int64_t stamp_ns) {
+  geometry_msgs_msg_dds__PoseStamped_ msg{};
+  msg.header.stamp = ToStamp(stamp_ns != 0 ? stamp_ns : WallClockNs());
+  msg.header.frame_id = const_cast<char*>("world");
+  msg.pose.position = {position[0], position[1], position[2]};
+  msg.pose.orientation = {orientation[1], orientation[2], orientation[3], orientation[0]};
+  const dds_return_t rc = dds_write(impl_->target_writer, &msg);
+  if (rc != DDS_RETCODE_OK) throw DdsError(std::string("dds_write: ") + dds_strretcode(rc));
+}
+
+void TeleopClient::SendTwist(const std::array<double, 3>& linear,
+                             const std::array<double, 3>& angular, const std::string& frame,
+                             std::int64_t stamp_ns) {
+  geometry_msgs_msg_dds__TwistStamped_ msg{};
+  msg.header.stamp = ToStamp(stamp_ns != 0 ? stamp_ns : WallClockNs());
+  msg.header.frame_id = const_cast<char*>(frame.c_str());
+  msg.twist.linear = {linear[0], linear[1], linear[2]};
+  msg.twist.angular = {angular[0], angular[1], angular[2]};
+  const dds_return_t rc = dds_write(impl_->twist_writer, &msg);
+  if (rc != DDS_RETCODE_OK) throw DdsError(std::string("dds_write: ") + dds_strretcode(rc));
+}
+
+std::optional<StatusView> TeleopClient::TakeStatus() {
+  return TakeNewestStatus(impl_->status_reader);
+}
+
+const std::string& TeleopClient::client_id() const { return impl_->client_id; }
 
 }  // namespace hrisim::net

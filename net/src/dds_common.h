@@ -17,6 +17,24 @@ inline constexpr const char* kPushTopic = "rt/hrisim/push";
 inline constexpr const char* kWrenchTopic = "rt/hrisim/wrench";
 inline constexpr const char* kJointStatesTopic = "rt/hrisim/joint_states";
 inline constexpr const char* kStatusTopic = "rt/hrisim/status";
+inline constexpr const char* kTargetTopic = "rt/hrisim/target";
+inline constexpr const char* kTargetTwistTopic = "rt/hrisim/target_twist";
+inline constexpr const char* kToolWrenchTopic = "rt/hrisim/tool_wrench";
+inline constexpr const char* kToolWrenchToolTopic = "rt/hrisim/tool_wrench_tool";
+
+/// The teleoperation client id of a DDS writer: "dds/" and its participant's GUID prefix in hex
+/// (the same in every process, so a client finds itself as the owner in the status; the writers
+/// of one participant are one operator).
+inline std::string TeleopClientId(const dds_guid_t& guid) {
+  static const char* kHex = "0123456789abcdef";
+  std::string id = "dds/";
+  for (int i = 0; i < 12; ++i) {
+    const unsigned char b = guid.v[i];
+    id += kHex[b >> 4];
+    id += kHex[b & 15];
+  }
+  return id;
+}
 
 /// Throws DdsError when a DDS call returned an error.
 inline dds_entity_t Check(dds_entity_t entity, const char* what) {

@@ -47,4 +47,36 @@ hri::Push PushFromWrench(const geometry_msgs_msg_dds__WrenchStamped_& s,
   return push;
 }
 
+std::string TeleopFromPose(const geometry_msgs_msg_dds__PoseStamped_& s,
+                           const std::string& client_id, hri::TeleopSample& out) {
+  const std::string frame = s.header.frame_id != nullptr ? s.header.frame_id : "";
+  if (!frame.empty() && frame != "world") {
+    return "header.frame_id: '" + frame.substr(0, 64) + "' (targets are in the world frame)";
+  }
+  out = hri::TeleopSample{};
+  out.kind = hri::TeleopSample::Kind::kTarget;
+  out.position = {s.pose.position.x, s.pose.position.y, s.pose.position.z};
+  const auto& q = s.pose.orientation;
+  out.orientation = {q.w, q.x, q.y, q.z};
+  out.source = hri::PushSource::kDds;
+  out.client_id = client_id;
+  return "";
+}
+
+std::string TeleopFromTwist(const geometry_msgs_msg_dds__Twist_& t, const char* frame_id,
+                            const std::string& client_id, hri::TeleopSample& out) {
+  const std::string frame = frame_id != nullptr ? frame_id : "";
+  if (!frame.empty() && frame != "world" && frame != "tool") {
+    return "header.frame_id: '" + frame.substr(0, 64) + "' (expected world or tool)";
+  }
+  out = hri::TeleopSample{};
+  out.kind = hri::TeleopSample::Kind::kTwist;
+  out.linear = {t.linear.x, t.linear.y, t.linear.z};
+  out.angular = {t.angular.x, t.angular.y, t.angular.z};
+  out.tool_frame = frame == "tool";
+  out.source = hri::PushSource::kDds;
+  out.client_id = client_id;
+  return "";
+}
+
 }  // namespace hrisim::net::detail

@@ -9,6 +9,7 @@
 #include "HrisimMsgs.h"
 #include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/snapshot.h"
+#include "hrisim/hri/simulation/teleop_input.h"
 
 namespace hrisim::net::detail {
 
@@ -29,5 +30,13 @@ hri::Push PushFromSample(const hrisim_msgs_msg_dds__Push_& sample);
 hri::Push PushFromWrench(const geometry_msgs_msg_dds__WrenchStamped_& sample,
                          const std::string& client_id, const std::vector<std::string>& link_names,
                          const hri::Snapshot* snapshot);
+
+/// An rt/hrisim/target sample as a teleoperation target (world frame; header.frame_id must be
+/// "world" or empty). Returns "" or why it is refused; the admission checks the values.
+std::string TeleopFromPose(const geometry_msgs_msg_dds__PoseStamped_& sample,
+                           const std::string& client_id, hri::TeleopSample& out);
+/// A twist sample (frame "world", "tool", or "" for world) as a teleoperation twist.
+std::string TeleopFromTwist(const geometry_msgs_msg_dds__Twist_& twist, const char* frame_id,
+                            const std::string& client_id, hri::TeleopSample& out);
 
 }  // namespace hrisim::net::detail

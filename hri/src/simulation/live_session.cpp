@@ -449,7 +449,7 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
                          r.desired_quaternion[3]);
   double e = 0.0;
   for (int i = 0; i < 3; ++i) {
-    if (s.scenario().task.position[i]) e += r.position_error[i] * r.position_error[i];
+    if (s.controller().options().task.position[i]) e += r.position_error[i] * r.position_error[i];
   }
   snapshot->position_error = std::sqrt(e);
   snapshot->orientation_error = r.orientation_error;

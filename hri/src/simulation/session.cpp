@@ -77,6 +77,19 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     throw ScenarioError(std::string("controller: ") + e.what());
   }
   controller_->Reset(q0, control::Vector7::Zero());
+  if (!scenario.teleop && scenario.task.rows() < 6) {
+    // An operator drives all six axes (r = 1: the elbow stays compliant in the null space).
+    Scenario full = scenario;
+    full.task.position = {true, true, true};
+    full.task.orientation = true;
+    full.controller.gains.dv = control::TaskVector();  // 20 per position row, 10 per angular
+    try {
+      teleop_controller_ = std::make_unique<control::Controller>(
+          *controller_model_, ControllerOptionsOf(full, *controller_model_, q_samples));
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(std::string("controller (teleoperation): ") + e.what());
+    }
+  }
 
   arbiter_ = std::make_unique<PushArbiter>(*plant_model_);
   // In start order, whatever the file's order: the arbiter's rate limit reads submission times.
@@ -231,16 +244,37 @@ void Session::TakeControl() {
   if (teleop_.live) return;
   teleop_.live = true;
   if (online_) return;  // a teleoperation scenario: its commands end (Tick reads teleop_.live)
-  // The reference of the last tick, which the next tick's Step advances from.
+  // The reference of the last tick, which the next tick's Step advances from; on the axes the
+  // scenario's task leaves free the tool's measured pose and velocity stand in for it (the plan
+  // says nothing there, and the operator's 6-D task must not start with an error on them).
   const double t = tick_ > 0 ? last_.t : 0.0;
-  const control::PoseReference moving = trajectory_->Evaluate(t);
-  control::Vector7 q_d, dq_d, ddq_d;
-  joints_->Evaluate(t, q_d, dq_d, ddq_d);
+  control::PoseReference moving = trajectory_->Evaluate(t);
+  const control::Vector7 q = plant_->q(), dq = plant_->dq();
+  control::ForwardKinematicsVelocity(*plant_model_, data_, q, dq);
+  const control::TaskSelection& task = controller_->options().task;
+  for (int i = 0; i < 3; ++i) {
+    if (task.position[i]) continue;
+    moving.position[i] = data_.tip_pose_world.translation()[i];
+    moving.velocity[i] = data_.tip_twist[i];
+    moving.acceleration[i] = 0.0;
+  }
+  if (!task.orientation) {
+    moving.rotation = data_.tip_pose_world.linear();
+    moving.angular_velocity = data_.tip_twist.tail<3>();
+    moving.angular_acceleration.setZero();
+  }
   online_ = std::make_unique<control::OnlineReference>(moving, control::MotionLimits{},
                                                        TeleopWorkspace(scenario_, *plant_model_));
   online_->Continue(moving);
-  clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q_d);
-  clik_->Continue(q_d, dq_d);
+  // q_d continues from the measured joints: no joint error appears at the hand-over (a pushed
+  // elbow stays where it is), and the CLIK steers q_d to the reference from there.
+  clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q);
+  clik_->Continue(q, dq);
+  if (teleop_controller_ && !controller_->reflex()) {
+    // Its observer starts from the measured momentum; its integrators from zero.
+    teleop_controller_->Reset(plant_->q(), plant_->dq());
+    controller_ = std::move(teleop_controller_);
+  }
 }
 
 void Session::ApplyTarget(const Eigen::Vector3d& position,

@@ -44,6 +44,15 @@ struct StatusView {
   double reflex_time = 0.0;
   std::uint32_t reflex_joint = 0;
   double reflex_value = 0.0, reflex_limit = 0.0;
+  /// Teleoperation: an operator took control; who owns the target ("" when none); samples
+  /// refused as busy, dropped; targets clipped (the newest one's reason); the target in use.
+  bool teleop_live = false;
+  std::string teleop_owner;
+  std::uint64_t teleop_busy = 0, teleop_dropped = 0, teleop_clipped = 0;
+  std::string teleop_message;
+  std::optional<std::array<double, 3>> teleop_target;
+  std::array<double, 4> teleop_target_orientation{1, 0, 0, 0};  ///< w, x, y, z
+  bool teleop_at_rest = true;
 };
 
 /// A push as a client sends it: point in the link frame (m), force (N) and torque (N m) in the
@@ -71,6 +80,35 @@ class PushClient {
   void AssertLiveliness();
   /// The newest status received since the last call.
   std::optional<StatusView> TakeStatus();
+  const std::string& client_id() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A teleoperation client: rt/hrisim/target and rt/hrisim/target_twist writers (best effort is
+/// enough for a stream; `hrisim target` resends) with automatic liveliness of a given lease, and
+/// a status reader. Throws DdsError on failure.
+class TeleopClient {
+ public:
+  /// `liveliness_lease` (s): how soon the simulator notices this process is gone.
+  TeleopClient(int domain, double liveliness_lease = 0.5);
+  ~TeleopClient();
+  TeleopClient(const TeleopClient&) = delete;
+  TeleopClient& operator=(const TeleopClient&) = delete;
+
+  /// Waits until a simulator's target reader and status writer are matched; false on timeout.
+  bool WaitForSimulator(double timeout_s);
+  /// Writes a pose target (world frame: m, quaternion w, x, y, z), stamped `stamp_ns` (0: now).
+  void SendTarget(const std::array<double, 3>& position, const std::array<double, 4>& orientation,
+                  std::int64_t stamp_ns = 0);
+  /// Writes a twist (m/s, rad/s) in `frame` ("world" or "tool"), stamped `stamp_ns` (0: now).
+  void SendTwist(const std::array<double, 3>& linear, const std::array<double, 3>& angular,
+                 const std::string& frame = "world", std::int64_t stamp_ns = 0);
+  /// The newest status received since the last call.
+  std::optional<StatusView> TakeStatus();
+  /// How the simulator names this client as the target's owner ("dds/<GUID prefix>").
   const std::string& client_id() const;
 
  private:

@@ -122,6 +122,9 @@ class Session {
   std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last target
   TeleopStatus teleop_;
   std::unique_ptr<control::Controller> controller_;
+  // The full 6-D task controller an operator gets when the scenario's task leaves axes free
+  // (built with the session, swapped in by TakeControl; nullptr when the task is full already).
+  std::unique_ptr<control::Controller> teleop_controller_;
   std::unique_ptr<PushArbiter> arbiter_;
   std::unique_ptr<Plant> plant_;
   control::ModelData data_;
