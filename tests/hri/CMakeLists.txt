@@ -45,3 +45,7 @@ target_link_libraries(live_session_test PRIVATE hrisim_hri)
 # under ThreadSanitizer by scripts/run_tsan_tests.sh).
 hrisim_add_test(live_session_stress_test live_session_stress_test.cpp)
 target_link_libraries(live_session_stress_test PRIVATE hrisim_hri)
+
+# Live teleoperation: the admission, taking control, an owner that goes, the tool wrench.
+hrisim_add_test(live_teleop_test live_teleop_test.cpp)
+target_link_libraries(live_teleop_test PRIVATE hrisim_hri)
