@@ -6,13 +6,19 @@ target_link_libraries(dds_push_client PRIVATE hrisim_net_dds)
 target_compile_options(dds_push_client PRIVATE ${HRISIM_WARNINGS})
 set_target_properties(dds_push_client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+add_executable(dds_teleop_client teleop_client_helper.cpp)
+target_link_libraries(dds_teleop_client PRIVATE hrisim_net_dds)
+target_compile_options(dds_teleop_client PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(dds_teleop_client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
 function(hrisim_add_net_test name domain)
   hrisim_add_test(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE hrisim_net_dds hrisim_msgs_types)
   target_compile_definitions(${name} PRIVATE HRISIM_NET_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                              HRISIM_NET_DOMAIN=${domain}
-                             HRISIM_PUSH_CLIENT="$<TARGET_FILE:dds_push_client>")
-  add_dependencies(${name} hrisim dds_push_client)
+                             HRISIM_PUSH_CLIENT="$<TARGET_FILE:dds_push_client>"
+                             HRISIM_TELEOP_CLIENT="$<TARGET_FILE:dds_teleop_client>")
+  add_dependencies(${name} hrisim dds_push_client dds_teleop_client)
   # Timing checks (lateness, latency): run them one at a time; label `timing` (the sanitizer run,
   # scripts/run_sanitizer_tests.sh, leaves them out: its slowdown is not the code's).
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${HRISIM_NET_TEST_ENV}"
@@ -22,6 +28,7 @@ endfunction()
 hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)
 hrisim_add_net_test(dds_process_test 62 dds_process_test.cpp)
 hrisim_add_net_test(dds_two_hosts_test 63 dds_two_hosts_test.cpp)
+hrisim_add_net_test(dds_teleop_test 64 dds_teleop_test.cpp)
 
 # Not registered with ctest: a 60 s soak of rt/hrisim/joint_states (run by hand, see README).
 add_executable(joint_states_soak joint_states_soak.cpp)

@@ -33,9 +33,9 @@ struct Live {
 
 TEST(DdsBridgeTest, RejectsBadOptions) {
   hri::LiveSession session(TestScenario());
-  EXPECT_THROW(DdsBridge(session, DdsOptions{kDomain, 1000.0, 20.0}), std::invalid_argument);
-  EXPECT_THROW(DdsBridge(session, DdsOptions{kDomain, 100.0, 0.0}), std::invalid_argument);
-  EXPECT_THROW(DdsBridge(session, DdsOptions{-3, 100.0, 20.0}), std::invalid_argument);
+  EXPECT_THROW(DdsBridge(session, DdsOptions{kDomain, 1000.0, 20.0, ""}), std::invalid_argument);
+  EXPECT_THROW(DdsBridge(session, DdsOptions{kDomain, 100.0, 0.0, ""}), std::invalid_argument);
+  EXPECT_THROW(DdsBridge(session, DdsOptions{-3, 100.0, 20.0, ""}), std::invalid_argument);
 }
 
 TEST(DdsBridgeTest, WrenchStreamMovesTheElbowWithinBounds) {

@@ -17,7 +17,7 @@ struct Live {
   std::unique_ptr<DdsBridge> bridge;
   Live() {
     watch.Attach(session, scenario);
-    bridge = std::make_unique<DdsBridge>(session, DdsOptions{kDomain, 100.0, 20.0});
+    bridge = std::make_unique<DdsBridge>(session, DdsOptions{kDomain, 100.0, 20.0, ""});
     session.Start(true);
   }
   ~Live() {
