@@ -24,7 +24,7 @@ void BM_PushLatency(benchmark::State& state) {
   const hrisim::hri::Scenario scenario = hrisim::hri::LoadScenarioFile(
       std::string(HRISIM_ASSETS_DIR) + "/scenarios/ideal_tracking.yaml");
   hrisim::hri::LiveSession session(scenario);
-  hrisim::net::DdsBridge bridge(session, {domain, 100.0, 20.0});
+  hrisim::net::DdsBridge bridge(session, {domain, 100.0, 20.0, ""});
   session.Start(true);
   hrisim::net::PushClient client(domain, "bench");
   if (!client.WaitForSimulator(10.0)) {

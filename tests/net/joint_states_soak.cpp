@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   const hrisim::hri::Scenario scenario =
       hrisim::hri::LoadScenarioFile(std::string(HRISIM_NET_TEST_DIR) + "/push_test.yaml");
   hrisim::hri::LiveSession session(scenario);
-  hrisim::net::DdsBridge bridge(session, {domain, rate, 20.0});
+  hrisim::net::DdsBridge bridge(session, {domain, rate, 20.0, ""});
   session.Start(true);
 
   Receiver receiver;
