@@ -46,3 +46,12 @@ target_compile_definitions(dds_flood PRIVATE HRISIM_NET_TEST_DIR="${CMAKE_CURREN
                            HRISIM_CYCLONEDDS_LOOPBACK="${HRISIM_CYCLONEDDS_LOOPBACK}")
 target_compile_options(dds_flood PRIVATE ${HRISIM_WARNINGS})
 set_target_properties(dds_flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+# Not registered with ctest: teleoperation latency, circle tracking and tick lateness under a
+# target stream (scripts/teleop_stream.sh, docs/PERFORMANCE.md).
+add_executable(teleop_stream teleop_stream.cpp)
+target_link_libraries(teleop_stream PRIVATE hrisim_net_dds hrisim_msgs_types GTest::gtest)
+target_compile_definitions(teleop_stream PRIVATE HRISIM_NET_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_options(teleop_stream PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(teleop_stream PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+

@@ -488,10 +488,12 @@ void LiveSession::Loop(bool realtime) {
   double sim_start = current_->session->time();
   std::deque<std::pair<double, double>> history;  // (wall, sim) over the last second
   double realtime_factor = 0.0;
+  bool swapped_late = false;  // the drain after the wait swapped a session in
   while (running_) {
     const Session* before = current_->session.get();
     DrainInputs();
-    const bool swapped = current_->session.get() != before;
+    const bool swapped = swapped_late || current_->session.get() != before;
+    swapped_late = false;
     if (swapped) period = current_->scenario->control_period;
     if (swapped || paused_) {
       if (paused_) {
@@ -510,6 +512,13 @@ void LiveSession::Loop(bool realtime) {
     if (realtime) {
       std::this_thread::sleep_until(due);
       RecordLateness(std::chrono::duration<double>(Clock::now() - due).count(), period);
+      // What came in during the wait acts on this tick: an input waits at most one period.
+      DrainInputs();
+      if (current_->session.get() != &session) {
+        swapped_late = true;  // the next round restarts the clocks on the new session
+        continue;
+      }
+      if (paused_) continue;
     }
     session.Tick();
     for (const TickObserver& observer : observers_) observer(session);
