@@ -209,6 +209,10 @@ ArmReach ComputeArmReach(const RobotModel& model) {
   ArmReach arm;
   arm.shoulder = data.link_pose_world[1].translation();
   arm.radius = (data.tip_pose_world.translation() - arm.shoulder).norm();
+  const Eigen::Vector3d wrist = data.link_pose_world[5].translation();
+  arm.wrist_radius = (wrist - arm.shoulder).norm();
+  arm.wrist_in_tool =
+      data.tip_pose_world.linear().transpose() * (wrist - data.tip_pose_world.translation());
   return arm;
 }
 

@@ -64,21 +64,34 @@ OnlineReference::OnlineReference(const PoseReference& start, const MotionLimits&
   angular_.max_jerk = limits.angular_jerk;
 }
 
-Eigen::Vector3d ClipToWorkspace(const Workspace& w, const Eigen::Vector3d& p, std::string& why) {
+Eigen::Vector3d ClipToWorkspace(const Workspace& w, const Eigen::Vector3d& p,
+                                const Eigen::Matrix3d& rotation, std::string& why) {
+  const Eigen::Vector3d to_wrist = rotation * w.wrist_in_tool;
   Eigen::Vector3d q = p;
-  for (int pass = 0; pass < 3; ++pass) {  // the box and the sphere, until both hold
+  for (int pass = 0; pass < 4; ++pass) {  // the box and the spheres, until all hold
     q = q.cwiseMax(w.box.min()).cwiseMin(w.box.max());
     const Eigen::Vector3d r = q - w.reach_centre;
     if (r.norm() > w.reach_radius) q = w.reach_centre + r * (w.reach_radius / r.norm());
+    if (w.wrist_radius > 0.0) {
+      const Eigen::Vector3d rw = q + to_wrist - w.reach_centre;
+      if (rw.norm() > w.wrist_radius) {
+        q = w.reach_centre + rw * (w.wrist_radius / rw.norm()) - to_wrist;
+      }
+    }
   }
   why.clear();
   if ((q - p).norm() < 1e-9) return p;
   const double from_shoulder = (p - w.reach_centre).norm();
+  const double wrist_from_shoulder = (p + to_wrist - w.reach_centre).norm();
   std::ostringstream out;
   out.precision(3);
   if (from_shoulder > w.reach_radius) {
     out << "the target " << Format(p) << " is " << from_shoulder
         << " m from the shoulder; the arm reaches " << w.reach_radius << " m";
+  } else if (w.wrist_radius > 0.0 && wrist_from_shoulder > w.wrist_radius + 1e-9) {
+    out << "at the target " << Format(p) << " the wrist would be " << wrist_from_shoulder
+        << " m from the shoulder; it stays within " << w.wrist_radius
+        << " m, clear of the stretched arm";
   } else {
     out << "the target " << Format(p) << " is outside the workspace box " << Format(w.box.min())
         << " to " << Format(w.box.max());
@@ -95,7 +108,8 @@ std::optional<TargetResult> OnlineReference::SetTarget(const Eigen::Vector3d& po
     return std::nullopt;
   }
   TargetResult result;
-  result.position = ClipToWorkspace(workspace_, position, result.message);
+  result.position = ClipToWorkspace(workspace_, position,
+                                    orientation.normalized().toRotationMatrix(), result.message);
   result.clipped = !result.message.empty();
   target_position_ = result.position;
   target_orientation_ = orientation.normalized();
@@ -189,11 +203,17 @@ const PoseReference& OnlineReference::Step(double t, double dt) {
       feed_linear[i] =
           std::copysign(std::min(std::abs(feed_linear[i]), allowed(room)), feed_linear[i]);
     }
-    const Eigen::Vector3d radial = p - workspace_.reach_centre;
-    if (radial.norm() > 1e-9) {
+    // The same for the tip's reach sphere and the wrist's (the wrist moves with the tip at a
+    // fixed offset while the twist turns slowly against it).
+    const Eigen::Vector3d to_wrist = reference_.rotation * workspace_.wrist_in_tool;
+    const std::pair<Eigen::Vector3d, double> spheres[2] = {
+        {p - workspace_.reach_centre, workspace_.reach_radius},
+        {p + to_wrist - workspace_.reach_centre, workspace_.wrist_radius}};
+    for (const auto& [radial, radius] : spheres) {
+      if (radius <= 0.0 || radial.norm() < 1e-9) continue;
       const Eigen::Vector3d out = radial.normalized();
       const double outward = feed_linear.dot(out);
-      const double limit = allowed(workspace_.reach_radius - radial.norm());
+      const double limit = allowed(radius - radial.norm());
       if (outward > limit) feed_linear -= (outward - limit) * out;
     }
   }

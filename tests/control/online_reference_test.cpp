@@ -5,6 +5,10 @@
 // moved into it with a message.
 #include "hrisim/control/online_reference.h"
 
+#include <random>
+
+#include "hrisim/control/joint_trajectory.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -143,6 +147,58 @@ TEST(OnlineReference, ATwistStreamThatStopsComesToRest) {
   EXPECT_TRUE(g.at_rest());
   RecordProperty("rest_after_last_sample_s", std::to_string(rest_time));
   std::cout << "at rest " << rest_time << " s after the last twist sample\n";
+}
+
+// The wrist centre (joint 6's origin, where the last three axes meet) is fixed in the tool frame:
+// ComputeArmReach's offset, taken at q = 0, holds at any configuration (checked against the
+// forward kinematics at 50 random ones).
+TEST(OnlineReference, TheWristCentreIsFixedInTheToolFrame) {
+  const RobotModel model = RobotModel::FromUrdfFile(std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf");
+  const ArmReach arm = ComputeArmReach(model);
+  EXPECT_GT(arm.wrist_radius, 0.7);
+  EXPECT_LT(arm.wrist_radius, arm.radius);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> angle(-2.0, 2.0);
+  ModelData data;
+  double worst = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    Vector7 q;
+    for (int i = 0; i < 7; ++i) q[i] = angle(random);
+    ForwardKinematics(model, data, q);
+    const Eigen::Vector3d predicted =
+        data.tip_pose_world.translation() + data.tip_pose_world.linear() * arm.wrist_in_tool;
+    worst = std::max(worst, (predicted - data.link_pose_world[5].translation()).norm());
+    // ... and its distance from the shoulder never exceeds the stretched arm's.
+    EXPECT_LE((data.link_pose_world[5].translation() - arm.shoulder).norm(),
+              arm.wrist_radius + 1e-9);
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+// A target whose wrist would lie beyond the wrist sphere (the tool pointing down, the arm near
+// full stretch) is moved so that the wrist lies on the sphere, and the message says why.
+TEST(OnlineReference, ATargetThatStretchesTheArmIsMovedBack) {
+  Workspace w;
+  w.reach_centre = Eigen::Vector3d(0.0, 0.0, 0.31);
+  w.reach_radius = 1.0;
+  w.wrist_in_tool = Eigen::Vector3d(0.0, 0.0, -0.2);  // 0.2 m behind the tip along the tool axis
+  w.wrist_radius = 0.7;
+  const Eigen::Matrix3d down = Start().rotation;     // tool z along world -z
+  const Eigen::Vector3d target(0.75, 0.0, 0.2);       // wrist at (0.75, 0, 0.4): 0.755 m
+  std::string why;
+  const Eigen::Vector3d moved = ClipToWorkspace(w, target, down, why);
+  const Eigen::Vector3d wrist = moved + down * w.wrist_in_tool;
+  EXPECT_NEAR((wrist - w.reach_centre).norm(), 0.7, 1e-9);
+  EXPECT_LT((target - w.reach_centre).norm(), w.reach_radius);  // the tip alone was in reach
+  EXPECT_NE(why.find("the wrist would be 0.755 m from the shoulder; it stays within 0.7 m"),
+            std::string::npos)
+      << why;
+  // With the tool pointing away from the shoulder the wrist is nearer: the same target stays.
+  const Eigen::Matrix3d outward =
+      Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_LT(((target + outward * w.wrist_in_tool) - w.reach_centre).norm(), 0.7);
+  EXPECT_LT((ClipToWorkspace(w, target, outward, why) - target).norm(), 1e-12);
+  EXPECT_TRUE(why.empty()) << why;
 }
 
 TEST(OnlineReference, TargetsOutsideTheWorkspaceAreMovedIntoItAndSaySo) {

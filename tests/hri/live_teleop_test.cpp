@@ -258,6 +258,35 @@ TEST(LiveTeleop, AnUnreachableTargetIsClippedAndReported) {
   live.Stop();
 }
 
+// A twist at the full 0.25 m/s straight out from the shoulder runs into the workspace's wrist
+// sphere and stops there, before the stretched arm's joint speeds trip a reflex.
+TEST(LiveTeleop, AFullSpeedTwistOutwardStopsBeforeTheArmIsStretched) {
+  LiveSession live(IdealTracking());
+  live.Start(true);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->sim_time > 0.2; }, 5.0));
+  TeleopSample twist;
+  twist.kind = TeleopSample::Kind::kTwist;
+  twist.linear = Eigen::Vector3d(0.25, 0.0, 0.0);
+  twist.client_id = "stick";
+  const auto end = std::chrono::steady_clock::now() + 3s;  // 0.75 m: far beyond the reach
+  while (std::chrono::steady_clock::now() < end) {
+    ASSERT_EQ(live.SubmitTeleop(twist).verdict, TeleopVerdict::kAccepted);
+    std::this_thread::sleep_for(50ms);
+  }
+  const std::shared_ptr<const Snapshot> s = live.Latest();
+  ASSERT_TRUE(s->teleop.live);
+  EXPECT_FALSE(s->reflex.has_value()) << s->reflex->name;
+  const Eigen::Vector3d shoulder = s->link_poses[1].translation();
+  const double wrist = (s->link_poses[5].translation() - shoulder).norm();
+  const double stretched = control::ComputeArmReach(*live.model()).wrist_radius;
+  std::cout << "the wrist stopped " << wrist << " m from the shoulder (" << 100.0 * wrist / stretched
+            << " % of the stretched arm), the tool at x = " << s->tool_pose.translation().x()
+            << " m; the fastest joint " << s->dq.cwiseAbs().maxCoeff() << " rad/s at the end\n";
+  EXPECT_LT(wrist / stretched, 0.951);
+  EXPECT_GT(wrist / stretched, 0.9);  // it did go out to the edge
+  live.Stop();
+}
+
 // The tool wrench is the observer's estimate mapped to the tip: with a known push on the tool of
 // the ideal plant (an exact model), it reads the push force once the observer has converged.
 TEST(LiveTeleop, TheToolWrenchEstimateMatchesAPushAtTheTool) {

@@ -8,16 +8,19 @@
 // circle's path, and from the circle's point at the same time, which is the lag), the tool's
 // distance from the reference, and the tick lateness over the run. Not a ctest test:
 // scripts/teleop_stream.sh runs it at 100 Hz and 1 kHz (docs/PERFORMANCE.md).
-// Usage: teleop_stream [RATE=100] [SECONDS=10] [DOMAIN=66]
+// Usage: teleop_stream [RATE=100] [SECONDS=10] [DOMAIN=66] [--idle-poll]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
+#include <string>
 #include <random>
 #include <thread>
 #include <vector>
 
+#include "hrisim/hri/realtime/idle_poller.h"
 #include "net_test_util.h"
 
 namespace hrisim::net::test {
@@ -34,7 +37,9 @@ struct TickSample {
   Eigen::Vector3d desired = Eigen::Vector3d::Zero(), tool = Eigen::Vector3d::Zero();
 };
 
-int Run(double rate, double seconds, int domain) {
+int Run(double rate, double seconds, int domain, bool idle_poll) {
+  std::optional<hri::IdlePoller> poller;
+  if (idle_poll) poller.emplace();
   const hri::Scenario scenario = TestScenario();
   hri::LiveSession session(scenario);
   std::vector<TickSample> ticks(static_cast<std::size_t>((seconds + 10.0) / 0.002));
@@ -99,10 +104,10 @@ int Run(double rate, double seconds, int domain) {
     tool = std::max(tool, (ticks[i].tool - ticks[i].desired).norm());
   }
   std::printf(
-      "teleop_stream %.0f Hz for %.0f s: sent %u received %llu latencies %zu p50_ms %.3f "
+      "teleop_stream%s %.0f Hz for %.0f s: sent %u received %llu latencies %zu p50_ms %.3f "
       "p99_ms %.3f max_ms %.3f; circle path_mm %.3f lag_mm %.2f tool_mm %.4f; ticks %llu "
       "lateness_ms p50 %.3f p99 %.3f p999 %.3f max %.3f late_over_period %llu\n",
-      rate, seconds, sent, static_cast<unsigned long long>(stats.target_samples),
+      idle_poll ? " (idle poll)" : "", rate, seconds, sent, static_cast<unsigned long long>(stats.target_samples),
       latencies.size(), Quantile(latencies, 0.5) * 1e3, Quantile(latencies, 0.99) * 1e3,
       Quantile(latencies, 1.0) * 1e3, path * 1e3, lag * 1e3, tool * 1e3,
       static_cast<unsigned long long>(lateness.ticks), lateness.p50 * 1e3,
@@ -118,11 +123,12 @@ int main(int argc, char** argv) {
   const double rate = argc > 1 ? std::atof(argv[1]) : 100.0;
   const double seconds = argc > 2 ? std::atof(argv[2]) : 10.0;
   const int domain = argc > 3 ? std::atoi(argv[3]) : 66;
+  const bool idle_poll = argc > 4 && std::string(argv[4]) == "--idle-poll";
   if (!(rate > 0.0 && rate <= 5000.0) || !(seconds > 0.0 && seconds <= 600.0) || domain < 0 ||
       domain > 232) {
     std::fprintf(stderr, "usage: teleop_stream [RATE in (0, 5000] Hz] [SECONDS in (0, 600]] "
                          "[DOMAIN in [0, 232]]\n");
     return 2;
   }
-  return hrisim::net::test::Run(rate, seconds, domain);
+  return hrisim::net::test::Run(rate, seconds, domain, idle_poll);
 }

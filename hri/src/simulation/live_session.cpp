@@ -178,7 +178,15 @@ TeleopResult LiveSession::SubmitTeleop(const TeleopSample& sample) {
     result = teleop_admission_.Admit(sample, SteadySeconds());
   }
   if (result.verdict == TeleopVerdict::kAccepted && sample.kind == TeleopSample::Kind::kTarget) {
-    result.position = control::ClipToWorkspace(teleop_workspace_, sample.position, result.message);
+    // The orientation the target will have: its own, else the current reference's.
+    Eigen::Matrix3d rotation = now ? now->desired_orientation.toRotationMatrix()
+                                   : Eigen::Matrix3d::Identity();
+    if (sample.orientation.squaredNorm() > 0.0) {
+      const Eigen::Vector4d& o = sample.orientation;
+      rotation = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
+    }
+    result.position =
+        control::ClipToWorkspace(teleop_workspace_, sample.position, rotation, result.message);
     result.clipped = !result.message.empty();
   }
   if (result.verdict == TeleopVerdict::kAccepted) {

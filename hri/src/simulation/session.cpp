@@ -322,12 +322,21 @@ void Session::StopTeleop() {
   teleop_.target_orientation.reset();
 }
 
+namespace {
+// The wrist centre stays within this fraction of its full stretch from the shoulder: the elbow
+// keeps a bend of at least 36 degrees (the reference brakes to a stop at the edge; a 0.25 m/s
+// twist that ran into a stretch of 97 % tripped the joint speed reflex on joint 4).
+constexpr double kTeleopWristReach = 0.95;
+}  // namespace
+
 control::Workspace TeleopWorkspace(const Scenario& scenario, const control::RobotModel& model) {
   control::Workspace workspace;
   workspace.box = scenario.teleop ? scenario.teleop->box : Teleop{}.box;
   const control::ArmReach arm = control::ComputeArmReach(model);
   workspace.reach_centre = arm.shoulder;
   workspace.reach_radius = arm.radius;
+  workspace.wrist_in_tool = arm.wrist_in_tool;
+  workspace.wrist_radius = kTeleopWristReach * arm.wrist_radius;
   return workspace;
 }
 

@@ -47,10 +47,12 @@ class JointTrajectory {
 /// Where the arm reaches: the shoulder (joint 2's frame origin, m, world) and the distance from it
 /// to the tool tip with the arm stretched at q = 0 (m).
 struct ArmReach {
-  Eigen::Vector3d shoulder = Eigen::Vector3d::Zero();
-  double radius = 0.0;
+  Eigen::Vector3d shoulder = Eigen::Vector3d::Zero();  ///< joint 2's origin, world, m
+  double radius = 0.0;        ///< of the tool tip from the shoulder, the arm stretched, m
+  double wrist_radius = 0.0;  ///< of the wrist centre (joint 6's origin) likewise, m
+  Eigen::Vector3d wrist_in_tool = Eigen::Vector3d::Zero();  ///< the wrist centre, tool frame, m
 };
-/// The shoulder and reach of `model`.
+/// The shoulder, the reach and the wrist of `model`.
 ArmReach ComputeArmReach(const RobotModel& model);
 
 /// Online closed-loop inverse kinematics: q_d follows a pose reference that arrives one tick at a

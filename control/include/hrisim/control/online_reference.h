@@ -30,12 +30,16 @@ struct MotionLimits {
   double approach_time = 0.25;        ///< s: the time constant of the last part of an approach
 };
 
-/// Where targets may lie: an axis-aligned box (world frame) and a reach sphere (the shoulder and
-/// the arm's reach); a target outside is moved to the nearest point inside both.
+/// Where targets may lie: an axis-aligned box (world frame) and a reach sphere about the shoulder
+/// for the tool tip, and optionally one for the wrist centre (which the tool's orientation places:
+/// it keeps the stretched, singular arm out of reach); a target outside is moved to the nearest
+/// point inside all of them.
 struct Workspace {
   Eigen::AlignedBox3d box{Eigen::Vector3d(-1.0, -1.0, 0.0), Eigen::Vector3d(1.0, 1.0, 1.5)};  ///< m
   Eigen::Vector3d reach_centre = Eigen::Vector3d(0.0, 0.0, 0.31);                             ///< m
-  double reach_radius = 0.95;                                                                 ///< m
+  double reach_radius = 0.95;  ///< m, of the tool tip
+  double wrist_radius = 0.0;   ///< m, of the wrist centre from reach_centre (0: no wrist sphere)
+  Eigen::Vector3d wrist_in_tool = Eigen::Vector3d::Zero();  ///< the wrist centre, tool frame, m
 };
 
 /// What became of a target.
@@ -45,10 +49,11 @@ struct TargetResult {
   std::string message;       ///< why it was clipped, in words ("" when not)
 };
 
-/// The nearest point of `workspace` to p (m, world); `why` says in words how and why it was
-/// moved, "" when p lies inside.
+/// The nearest point of `workspace` to the tool tip position p (m, world) for a tool of
+/// orientation `rotation` (world); `why` says in words how and why it was moved, "" when p lies
+/// inside.
 Eigen::Vector3d ClipToWorkspace(const Workspace& workspace, const Eigen::Vector3d& p,
-                                std::string& why);
+                                const Eigen::Matrix3d& rotation, std::string& why);
 
 class OnlineReference {
  public:
