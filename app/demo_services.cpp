@@ -45,8 +45,16 @@ class RenderFrames final : public DemoService, public net::FrameSource {
   void SetViewport(int width, int height) override { service_.SetSize(width, height); }
   std::optional<net::PickedPoint> Pick(double u, double v) const override {
     const std::optional<render::PickResult> hit = service_.Pick(u, v);
-    if (!hit || !hit->hit || hit->link_index < 0) return std::nullopt;
+    if (!hit || !hit->hit) return std::nullopt;
     net::PickedPoint point;
+    if (hit->gizmo >= 0) {  // a handle of the target gizmo
+      static const char* kHandles[] = {"move_x", "move_y", "move_z", "turn_x", "turn_y", "turn_z"};
+      point.link = std::string(net::kGizmoPrefix) + kHandles[hit->gizmo];
+      point.point_world = hit->point_world;
+      point.point_link = hit->point_world;
+      return point;
+    }
+    if (hit->link_index < 0) return std::nullopt;
     point.link = session_.model()->joints()[hit->link_index].link_name;
     point.point_link = hit->point_link;
     point.point_world = hit->point_world;

@@ -608,9 +608,10 @@
     const d = viewer.drag;
     if (!d) return;
     d.active = true;
-    d.link = result.link;
+    // A grabbed gizmo handle moves or turns the target (the server took control for this page).
+    d.link = result.gizmo ? `the target (${result.gizmo.replace('_', ' ')})` : result.link;
     overlay.classList.add('dragging');
-    message(`dragging ${result.link}`, 'info', 0);
+    message(result.gizmo ? `moving ${d.link}` : `dragging ${result.link}`, 'info', 0);
     const renew = () => send({ cmd: 'drag', phase: 'move', u: d.u, v: d.v });
     renew();
     d.timer = setInterval(renew, 100); // each drag push lasts 0.2 s: renew while dragging

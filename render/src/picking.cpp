@@ -9,7 +9,10 @@ PickResult ClassifyPick(unsigned id, const Eigen::Vector3d& point_world,
   result.hit = true;
   result.point_world = point_world;
   result.point_link = point_world;
-  if (id == kIdBase) {
+  if (id >= kIdGizmo0 && id < kIdGizmo0 + kGizmoHandles) {
+    result.link_index = -2;
+    result.gizmo = static_cast<int>(id - kIdGizmo0);
+  } else if (id == kIdBase) {
     result.link_index = -1;
   } else if (id >= kIdLink0 && id < kIdLink0 + control::kDof) {
     result.link_index = static_cast<int>(id - kIdLink0);

@@ -15,10 +15,13 @@ inline constexpr unsigned kIdOverlay = 1;  ///< arrows and the trace: not pickab
 inline constexpr unsigned kIdBase = 2;
 inline constexpr unsigned kIdLink0 = 3;   ///< link index i has kIdLink0 + i
 inline constexpr unsigned kIdTable = 10;  ///< the table; obstacle k has kIdTable + 1 + k
+inline constexpr unsigned kIdGizmo0 = 1000;  ///< gizmo handle h (0..5) has kIdGizmo0 + h
+inline constexpr int kGizmoHandles = 6;
 
 /// What the object `id` seen at `point_world` (m) is: no hit for the background and overlays,
 /// the link index and the point in that link's frame (poses of the drawn snapshot) for a link,
-/// -1 and the world point for the base, -2 for the table and obstacles.
+/// -1 and the world point for the base, -2 for the table and obstacles, and the handle (link -2)
+/// for the gizmo.
 PickResult ClassifyPick(unsigned id, const Eigen::Vector3d& point_world,
                         const std::array<Eigen::Isometry3d, control::kDof>& link_poses);
 

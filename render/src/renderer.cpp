@@ -10,6 +10,7 @@
 #include <array>
 #include <deque>
 #include <map>
+#include <numbers>
 
 #include "egl_context.h"
 #include "hrisim/hri/scenarios/scenario.h"
@@ -755,6 +756,50 @@ struct Renderer::Impl {
     gl.Uniform1f(u_lit, 1.0f);
   }
 
+  // The target gizmo under teleoperation, at the target (else the reference): arrows along world
+  // x, y, z to move it and rings about them to turn it, opaque and pickable (IDs detail::kIdGizmo0 + h).
+  void DrawGizmo(const hri::Snapshot& snapshot) {
+    if (!snapshot.teleop.live) return;
+    const Eigen::Vector3d centre = snapshot.teleop.target.value_or(snapshot.desired_position);
+    if (!centre.allFinite()) return;
+    constexpr double kArrowStart = 0.035, kArrowLength = 0.10, kRing = 0.075;
+    constexpr int kRingSegments = 24;
+    gl.Uniform1f(u_lit, 0.7f);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = Eigen::Vector3d::Unit(k);
+      const Eigen::Vector3f colour = kAxisColours[static_cast<size_t>(k)];
+      const unsigned move_id = detail::kIdGizmo0 + static_cast<unsigned>(k);
+      const double head = 0.03;
+      const Eigen::Vector3d from = centre + kArrowStart * a;
+      const Eigen::Matrix3d r =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a).toRotationMatrix();
+      Eigen::Affine3d rod = Eigen::Affine3d::Identity();
+      rod.translate(from).rotate(r).scale(Eigen::Vector3d(0.008, 0.008, kArrowLength - head));
+      DrawMesh(shaft, rod.matrix(), colour, move_id);
+      Eigen::Affine3d tip = Eigen::Affine3d::Identity();
+      tip.translate(from + (kArrowLength - head) * a).rotate(r).scale(
+          Eigen::Vector3d(0.02, 0.02, head));
+      DrawMesh(cone, tip.matrix(), colour, move_id);
+      // The ring about axis k: short rods along a circle in the plane normal to it.
+      const Eigen::Vector3d e1 = Eigen::Vector3d::Unit((k + 1) % 3);
+      const Eigen::Vector3d e2 = Eigen::Vector3d::Unit((k + 2) % 3);
+      const Eigen::Vector3f ring_colour = 0.75f * colour + Eigen::Vector3f::Constant(0.2f);
+      for (int i = 0; i < kRingSegments; ++i) {
+        const double t0 = 2.0 * std::numbers::pi * i / kRingSegments;
+        const double t1 = 2.0 * std::numbers::pi * (i + 1) / kRingSegments;
+        const Eigen::Vector3d p0 = centre + kRing * (std::cos(t0) * e1 + std::sin(t0) * e2);
+        const Eigen::Vector3d p1 = centre + kRing * (std::cos(t1) * e1 + std::sin(t1) * e2);
+        const Eigen::Vector3d d = (p1 - p0).normalized();
+        const Eigen::Matrix3d rr =
+            Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
+        Eigen::Affine3d seg = Eigen::Affine3d::Identity();
+        seg.translate(p0).rotate(rr).scale(Eigen::Vector3d(0.004, 0.004, (p1 - p0).norm()));
+        DrawMesh(shaft, seg.matrix(), ring_colour, detail::kIdGizmo0 + 3 + static_cast<unsigned>(k));
+      }
+    }
+    gl.Uniform1f(u_lit, 1.0f);
+  }
+
   void UpdateTrace(const hri::Snapshot& snapshot) {
     if (options.trace_length <= 0) return;
     if (snapshot.sim_time < last_sim_time - 1e-9) trace.clear();  // a new session
@@ -911,6 +956,7 @@ struct Renderer::Impl {
     gl.Uniform1f(u_shine, 0.18f);
     for (const hri::PushView& push : snapshot.pushes) DrawArrow(push);
     DrawTrace();
+    if (options.gizmo) DrawGizmo(snapshot);
     record_picks = false;
 
     // Decorations: seen where nothing stands in front of them, but they neither hide what lies

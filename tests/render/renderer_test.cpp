@@ -703,6 +703,48 @@ TEST_F(RendererTest, GhostIsDrawnButNotPickable) {
   WritePng(kOutputDir + "/ghost.png", rgb, 640, 480);
 }
 
+// Under teleoperation the target gizmo is drawn at the target: its arrows pick as the move handles
+// along world x, y, z and its rings as the turn handles; without teleoperation nothing is there.
+TEST_F(RendererTest, TheTargetGizmoIsDrawnAndItsHandlesPick) {
+  Camera camera = FrontLeft();
+  const Eigen::Vector3d target = snapshot_.tool_pose.translation() + Eigen::Vector3d(0, -0.2, 0.1);
+  snapshot_.desired_position = target;
+  snapshot_.desired_orientation = Eigen::Quaterniond(snapshot_.tool_pose.linear());
+  snapshot_.teleop.live = true;
+  snapshot_.teleop.target = target;
+  renderer_->Draw(snapshot_, camera);
+  int found = 0;
+  for (int k = 0; k < 3; ++k) {
+    // The arrow's shaft (0.035 m to 0.105 m from the centre), inside the rings' 0.075 m.
+    const auto [x, y] = PixelOf(target + 0.05 * Eigen::Vector3d::Unit(k), camera);
+    const PickResult pick = renderer_->Pick(x, y);
+    EXPECT_EQ(pick.gizmo, k) << "move handle " << k << " at " << x << "," << y;
+    found += pick.gizmo == k;
+    // A ring point: 0.075 m from the centre in the plane normal to axis k, away from the other
+    // rings (which cross this one on the axes).
+    const Eigen::Vector3d on_ring =
+        target + 0.075 * std::sqrt(0.5) *
+                     (Eigen::Vector3d::Unit((k + 1) % 3) + Eigen::Vector3d::Unit((k + 2) % 3));
+    const auto [rx, ry] = PixelOf(on_ring, camera);
+    int ring = -1;  // the ring is 8 mm thick: look one pixel around the projection too
+    for (int dx = -1; dx <= 1 && ring < 0; ++dx) {
+      for (int dy = -1; dy <= 1 && ring < 0; ++dy) {
+        const PickResult r = renderer_->Pick(rx + dx, ry + dy);
+        if (r.gizmo >= 3) ring = r.gizmo;
+      }
+    }
+    EXPECT_EQ(ring, 3 + k) << "turn handle " << k;
+  }
+  std::vector<unsigned char> rgb;
+  renderer_->ReadRgb(rgb);
+  WritePng(kOutputDir + "/gizmo.png", rgb, 640, 480);
+  snapshot_.teleop.live = false;
+  renderer_->Draw(snapshot_, camera);
+  const auto [x, y] = PixelOf(target + 0.05 * Eigen::Vector3d::UnitX(), camera);
+  EXPECT_EQ(renderer_->Pick(x, y).gizmo, -1);
+  EXPECT_EQ(found, 3);
+}
+
 TEST_F(RendererTest, ProjectMatchesTheCameraGeometry) {
   const Camera camera;
   const Eigen::Vector2d centre = renderer_->Project(camera.target, camera);

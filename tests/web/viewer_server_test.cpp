@@ -443,6 +443,71 @@ TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
   RecordProperty("joint4_error", std::to_string(e4));
 }
 
+// A drag that grabs the gizmo's y arrow takes control and moves the target along world y only; a
+// drag on the z ring turns it about world z only; neither pushes the arm.
+TEST_F(ViewerServerTest, DraggingTheGizmoMovesAndTurnsTheTarget) {
+  const int port = StartServer(Options());
+  WsClient ws(port);
+  ASSERT_TRUE(ws.ok());
+  ASSERT_TRUE(WaitFor([&] { return session_->Latest()->sim_time > 0.2; }));
+  const Eigen::Vector3d centre = session_->Latest()->desired_position;
+  PickedPoint pick;
+  pick.link = std::string(kGizmoPrefix) + "move_y";
+  pick.point_world = centre + Eigen::Vector3d(0.0, 0.06, 0.0);
+  pick.point_link = pick.point_world;
+  frames_->SetPickAnswer(pick);
+  json r = WsCommand(ws, R"({"cmd":"drag","phase":"start","u":0.5,"v":0.5,"aspect":1.333})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+  EXPECT_EQ(r["gizmo"], "move_y");
+  r = WsCommand(ws, R"({"cmd":"drag","phase":"move","u":0.4,"v":0.45})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+  const Eigen::Vector3d moved(r["target"][0], r["target"][1], r["target"][2]);
+  std::cout << "gizmo move_y: the target moved by " << (moved - centre).transpose() << " m\n";
+  EXPECT_NEAR(moved.x(), centre.x(), 1e-9);
+  EXPECT_NEAR(moved.z(), centre.z(), 1e-9);
+  EXPECT_GT(std::abs(moved.y() - centre.y()), 0.01);
+  ASSERT_TRUE(WaitFor([&] {
+    const auto s = session_->Latest();
+    return s->teleop.live && s->teleop.target && (*s->teleop.target - moved).norm() < 1e-9;
+  }));
+  EXPECT_EQ(State(port)["active_pushes"], 0);
+  r = WsCommand(ws, R"({"cmd":"drag","phase":"end"})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+
+  // The z ring, grabbed on +x: dragging the pointer turns the target about world z.
+  const Eigen::Quaterniond q0 = *session_->Latest()->teleop.target_orientation;
+  pick.link = std::string(kGizmoPrefix) + "turn_z";
+  pick.point_world = moved + Eigen::Vector3d(0.075, 0.0, 0.0);
+  frames_->SetPickAnswer(pick);
+  r = WsCommand(ws, R"({"cmd":"drag","phase":"start","u":0.5,"v":0.5,"aspect":1.333})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+  r = WsCommand(ws, R"({"cmd":"drag","phase":"move","u":0.45,"v":0.5})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+  const Eigen::Quaterniond q1(r["target_orientation"][0], r["target_orientation"][1],
+                              r["target_orientation"][2], r["target_orientation"][3]);
+  const Eigen::AngleAxisd turn(q1 * q0.conjugate());
+  std::cout << "gizmo turn_z: the target turned " << turn.angle() << " rad about "
+            << turn.axis().transpose() << "\n";
+  EXPECT_GT(turn.angle(), 0.05);
+  EXPECT_GT(std::abs(turn.axis().z()), 1.0 - 1e-9);
+  const Eigen::Vector3d still(r["target"][0], r["target"][1], r["target"][2]);
+  EXPECT_LT((still - moved).norm(), 1e-9);  // turning does not move it
+  WsCommand(ws, R"({"cmd":"drag","phase":"end"})");
+
+  // Another source owns the target: grabbing the gizmo is refused, naming it.
+  r = WsCommand(ws, R"({"cmd":"release"})");
+  ASSERT_EQ(r["type"], "result") << r.dump();
+  hri::TeleopSample other;
+  other.kind = hri::TeleopSample::Kind::kTwist;
+  other.client_id = "dds/other";
+  ASSERT_EQ(session_->SubmitTeleop(other).verdict, hri::TeleopVerdict::kAccepted);
+  r = WsCommand(ws, R"({"cmd":"drag","phase":"start","u":0.5,"v":0.5,"aspect":1.333})");
+  EXPECT_EQ(r["type"], "error");
+  EXPECT_NE(r["message"].get<std::string>().find("busy: dds/other owns the target"),
+            std::string::npos)
+      << r.dump();
+}
+
 TEST_F(ViewerServerTest, ANewVisitorGetsThePlotHistoryOfTheRun) {
   const int port = StartServer(Options());
   ASSERT_TRUE(WaitFor([&] { return session_->Latest()->sim_time > 1.2; }, 10.0));

@@ -654,6 +654,7 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
     }
     const std::optional<PickedPoint> picked = frames_ ? frames_->Pick(u, v) : std::nullopt;
     if (!picked) return call.Fail("nothing to drag at that pixel");
+    if (picked->link.rfind(kGizmoPrefix, 0) == 0) return StartGizmoDrag(call, drag, *picked);
     drag.link = picked->link;
     drag.link_index = LinkIndex(picked->link);
     if (drag.link_index < 0) return call.Fail("link: '" + picked->link + "' is not pushable");
@@ -666,6 +667,7 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
   if (phase != "move") return call.Fail("phase: expected start, move or end");
   if (!client.drag) return call.Fail("drag: move without start");
   const ClientState::Drag& d = *client.drag;
+  if (d.gizmo >= 0) return MoveGizmo(call, d, u, v);
   const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
   if (!s) return call.Fail("no state yet");
   // The spring pulls the grabbed point (where it is now) towards the pointer.
@@ -699,6 +701,7 @@ void ViewerCore::ReleaseDrag(ClientState& client) {
   if (!client.drag) return;
   const ClientState::Drag d = *client.drag;
   client.drag.reset();
+  if (d.gizmo >= 0) return;  // the target stays where the gizmo left it
   // The last move's push still acts (it lasts drag_push_duration): it is replaced by one that
   // fades from the same force to zero, so the arm is not let go of all at once.
   const double since =
@@ -717,6 +720,76 @@ void ViewerCore::ReleaseDrag(ClientState& client) {
   push.source = hri::PushSource::kBrowser;
   push.client_id = drag_client;
   session_.SubmitPush(push);  // a refusal (rate limit) leaves the drag ended at once
+}
+
+namespace {
+constexpr const char* kGizmoHandles[] = {"move_x", "move_y", "move_z",
+                                         "turn_x", "turn_y", "turn_z"};
+}  // namespace
+
+Reply ViewerCore::StartGizmoDrag(const CommandCall& call, ClientState::Drag drag,
+                                 const PickedPoint& picked) {
+  const std::string handle = picked.link.substr(std::string(kGizmoPrefix).size());
+  drag.gizmo = -1;
+  for (int h = 0; h < 6; ++h) {
+    if (handle == kGizmoHandles[h]) drag.gizmo = h;
+  }
+  if (drag.gizmo < 0) return call.Fail("gizmo: unknown handle '" + handle + "'");
+  const std::shared_ptr<const hri::Snapshot> s = session_.Latest();
+  if (!s) return call.Fail("no state yet");
+  // Grabbing the gizmo is taking control (refused while another source owns the target).
+  hri::TeleopSample take;
+  take.kind = hri::TeleopSample::Kind::kTakeControl;
+  take.source = hri::PushSource::kBrowser;
+  take.client_id = call.client.id;
+  const hri::TeleopResult r = session_.SubmitTeleop(take);
+  if (r.verdict != hri::TeleopVerdict::kAccepted) return call.Fail(r.message);
+  drag.link = picked.link;
+  drag.point_world = picked.point_world;
+  drag.gizmo_centre = s->teleop.target.value_or(s->desired_position);
+  drag.gizmo_orientation = s->teleop.target_orientation.value_or(s->desired_orientation);
+  drag.camera = camera();
+  call.client.drag = drag;
+  return call.Ok({{"phase", "start"}, {"gizmo", handle}, {"point_world", Vec(picked.point_world)}});
+}
+
+Reply ViewerCore::MoveGizmo(const CommandCall& call, const ClientState::Drag& d, double u,
+                            double v) {
+  // The pointer in the world (the grabbed point moved in the image plane), then the part of its
+  // motion the handle takes: along the arrow's axis, or the turn about the ring's axis.
+  const double fov = frames_ ? frames_->VerticalFov() : CameraPose{}.FovY();
+  const Eigen::Vector3d pointer =
+      DragTarget(d.camera, fov, d.aspect, d.point_world, d.u, d.v, u, v);
+  const Eigen::Vector3d axis = Eigen::Vector3d::Unit(d.gizmo % 3);
+  Eigen::Vector3d position = d.gizmo_centre;
+  Eigen::Quaterniond orientation = d.gizmo_orientation;
+  if (d.gizmo < 3) {
+    position += axis * axis.dot(pointer - d.point_world);
+  } else {
+    const Eigen::Vector3d from = d.point_world - d.gizmo_centre;
+    const Eigen::Vector3d to = pointer - d.gizmo_centre;
+    const Eigen::Vector3d a = from - axis * axis.dot(from), b = to - axis * axis.dot(to);
+    if (a.norm() > 1e-6 && b.norm() > 1e-6) {
+      const double angle = std::atan2(axis.dot(a.cross(b)), a.dot(b));
+      orientation = (Eigen::AngleAxisd(angle, axis) * d.gizmo_orientation).normalized();
+    }
+  }
+  hri::TeleopSample target;
+  target.kind = hri::TeleopSample::Kind::kTarget;
+  target.position = position;
+  target.orientation =
+      Eigen::Vector4d(orientation.w(), orientation.x(), orientation.y(), orientation.z());
+  target.source = hri::PushSource::kBrowser;
+  target.client_id = call.client.id;
+  const hri::TeleopResult r = session_.SubmitTeleop(target);
+  if (r.verdict != hri::TeleopVerdict::kAccepted) return call.Fail(r.message);
+  json extra = TeleopAnswer(r);
+  extra["phase"] = "move";
+  extra["gizmo"] = kGizmoHandles[d.gizmo];
+  extra["target"] = Vec(position);
+  extra["target_orientation"] =
+      json::array({orientation.w(), orientation.x(), orientation.y(), orientation.z()});
+  return call.Ok(extra);
 }
 
 Reply ViewerCore::OnPick(const CommandCall& call) {

@@ -55,6 +55,11 @@ struct ClientState {
     CameraPose camera;
     Eigen::Vector3d last_force = Eigen::Vector3d::Zero();  ///< N, world, of the last move
     std::chrono::steady_clock::time_point last_move{};     ///< when that push was sent
+    /// A drag of the target gizmo instead of a link: the handle (0..2 move along world x, y, z,
+    /// 3..5 turn about them, -1 for a link) and the target pose when it was grabbed.
+    int gizmo = -1;
+    Eigen::Vector3d gizmo_centre = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond gizmo_orientation = Eigen::Quaterniond::Identity();
   };
   std::optional<Drag> drag;
 };
@@ -103,6 +108,9 @@ class ViewerCore {
   Reply OnViewport(const CommandCall& call);
   Reply OnTeleop(const CommandCall& call);  // take_control, target, twist
   Reply OnRelease(const CommandCall& call);
+  // A drag that grabbed the target gizmo: takes control, then each move sets the target.
+  Reply StartGizmoDrag(const CommandCall& call, ClientState::Drag drag, const PickedPoint& picked);
+  Reply MoveGizmo(const CommandCall& call, const ClientState::Drag& d, double u, double v);
   // Ends a drag: its force fades to zero over drag_release instead of stopping at once.
   void ReleaseDrag(ClientState& client);
   int LinkIndex(const std::string& link) const;

@@ -118,6 +118,66 @@ function armBox(s, W, H) {
           Math.min(W, Math.max(...xs) + 40), Math.min(H, Math.max(...ys) + 40)];
 }
 
+// Page coordinates of a picture pixel (the picture is letterboxed in #overlay).
+async function pageOf(page, px, py, W, H) {
+  const ob = await page.locator('#overlay').boundingBox();
+  const pr = await page.evaluate(() => {
+    const o = document.getElementById('overlay').getBoundingClientRect();
+    const v = document.getElementById('view');
+    const aspect = v.width / v.height;
+    let w = o.width, h = o.height;
+    if (w / h > aspect) w = h * aspect; else h = w / aspect;
+    return { x0: (o.width - w) / 2, y0: (o.height - h) / 2, w, h };
+  });
+  return [ob.x + pr.x0 + (px / W) * pr.w, ob.y + pr.y0 + (py / H) * pr.h];
+}
+
+// The gizmo: Take control, grab the y arrow drawn by the renderer at the target and drag it along
+// its picture direction; the target moves along world y only and the tool follows it.
+async function checkGizmo(page, W, H) {
+  await page.click('#take-control');
+  for (let i = 0; i < 50 && !(await state()).teleop.active; ++i) await sleep(100);
+  await sleep(500);  // a frame with the gizmo
+  const s = await state();
+  if (!s.teleop.active) fail('Take control did not start teleoperation');
+  const centre = s.teleop.target ?? s.desired_position;
+  const grab = [centre[0], centre[1] + 0.11, centre[2]];  // the y arrow's head (0.105 to 0.135 m)
+  const [gx, gy] = project(grab, s.camera, W, H);
+  const [ex, ey] = project([centre[0], centre[1] + 0.15, centre[2]], s.camera, W, H);
+  // Through POST /api/command: a pick on the page's socket would recentre its view.
+  const hit = await (await fetch(`http://127.0.0.1:${port}/api/command`, {
+    method: 'POST', body: JSON.stringify({ cmd: 'pick', u: gx / W, v: gy / H }),
+  })).json();
+  console.log(`gizmo: the y arrow at pixel (${gx.toFixed(0)}, ${gy.toFixed(0)}) picks ${JSON.stringify(hit.link)}`);
+  if (hit.link !== 'gizmo:move_y') fail(`the y arrow's pixel picks ${JSON.stringify(hit)}`);
+  const [sx, sy] = await pageOf(page, gx, gy, W, H);
+  const dir = [ex - gx, ey - gy], len = Math.hypot(...dir);
+  await page.mouse.move(sx, sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; ++k) {  // 40 px along the arrow's direction in the picture
+    await page.mouse.move(sx + (4 * k * dir[0]) / len, sy + (4 * k * dir[1]) / len);
+    await sleep(50);
+  }
+  await sleep(200);
+  await page.screenshot({ path: path.join(outDir, 'demo_gizmo.png') });
+  const during = await page.textContent('#message');
+  await page.mouse.up();
+  await sleep(1500);
+  const after = await state();
+  console.log(`gizmo: the page said "${during}" while dragging`);
+  if (after.push_counters.accepted !== s.push_counters.accepted) fail('the gizmo drag pushed the arm');
+  const target = after.teleop.target;
+  if (!target) fail(`no target after the gizmo drag: ${JSON.stringify(after.teleop)}`);
+  const moved = target.map((v, i) => v - centre[i]);
+  const toolOff = Math.hypot(...after.tool_position.map((v, i) => v - target[i]));
+  console.log(`gizmo drag: the target moved by (${moved.map((v) => (1e3 * v).toFixed(1))}) mm; ` +
+              `the tool is ${(1e3 * toolOff).toFixed(2)} mm from it 1.5 s later; owner ${after.teleop.owner}`);
+  if (!(moved[1] > 0.01)) fail(`the target moved ${moved[1]} m along y`);
+  if (Math.abs(moved[0]) > 1e-6 || Math.abs(moved[2]) > 1e-6) fail('the y arrow moved the target off its axis');
+  if (toolOff > 0.005) fail(`the tool is ${toolOff} m from the target`);
+  if (after.reflex) fail(`reflex ${JSON.stringify(after.reflex)}`);
+}
+
 async function pick(page, u, v) {
   return page.evaluate(([uu, vv]) => new Promise((resolve) => {
     const ws = window.hrisimViewer.ws;
@@ -248,6 +308,7 @@ async function checkShadow(page, s, W, H) {
     const s1 = await state();
     const aa1 = await edgeBlendFraction(page, armBox(s1, W, H));
     await page.screenshot({ path: path.join(outDir, 'demo_view_msaa1.png') });
+    await checkGizmo(page, W, H);
     console.log(`silhouettes: ${aa4.blended} of ${aa4.steps} strong steps blended with 4 samples ` +
                 `(${(100 * aa4.fraction).toFixed(1)}%), ${aa1.blended} of ${aa1.steps} with 1 ` +
                 `(${(100 * aa1.fraction).toFixed(1)}%)`);

@@ -42,6 +42,8 @@ struct RenderOptions {
   bool grid = true;        ///< 0.1 m grid on the table top (z = 0, or the floor without a table)
   bool frames = true;      ///< xyz = RGB triads: world frame (0.15 m), tool frame (0.08 m)
   bool ghost = true;       ///< the tool at the desired pose, translucent, with a small triad
+  bool gizmo = true;  ///< under teleoperation: the target's move handles (arrows along world x, y,
+                      ///< z) and turn handles (rings about them), pickable
   std::string urdf_path;   ///< robot whose visual meshes are drawn; "" = lwr4
   int jpeg_quality = 80;   ///< 1..100, 4:2:0 subsampling
   int trace_length = 600;  ///< tool positions kept for the trace (0: no trace)
@@ -65,6 +67,8 @@ struct PickResult {
   int link_index = -2;  ///< 0..6 for link_1..link_7 (the tool counts as 6), -1 base, -2 other
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m, on the surface seen
   Eigen::Vector3d point_link = Eigen::Vector3d::Zero();   ///< m, in the link frame (base: world)
+  /// A handle of the target gizmo: 0..2 move along world x, y, z, 3..5 turn about them (-1: none).
+  int gizmo = -1;
 };
 
 class Renderer {

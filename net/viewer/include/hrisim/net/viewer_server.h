@@ -40,8 +40,12 @@ struct EncodedFrame {
 };
 
 /// A point of the robot under a pixel.
+/// The link name of a picked gizmo handle starts with this, then move_x, move_y, move_z,
+/// turn_x, turn_y or turn_z (point_link is then the world point too).
+inline constexpr const char* kGizmoPrefix = "gizmo:";
+
 struct PickedPoint {
-  std::string link;                                       ///< link_1..link_7 (or tool)
+  std::string link;  ///< link_1..link_7 (or tool), or a gizmo handle (kGizmoPrefix)
   Eigen::Vector3d point_link = Eigen::Vector3d::Zero();   ///< m, link frame
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  ///< m, world frame
 };
