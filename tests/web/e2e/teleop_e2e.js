@@ -78,6 +78,12 @@ async function main() {
       try { m = JSON.parse(f.payload); } catch (e) { return; }
       if (['take_control', 'twist', 'target', 'release'].includes(m.cmd)) sent.push({ at: Date.now(), m });
     }));
+    // A gamepad the test moves (the Gamepad API returns it; the page polls it once told of it).
+    await page.addInitScript(() => {
+      window.fakePad = { id: 'test pad (fake)', index: 0, connected: true, axes: [0, 0, 0, 0],
+                         buttons: [], mapping: 'standard', timestamp: 0 };
+      navigator.getGamepads = () => [window.fakePad];
+    });
     await page.goto(`http://127.0.0.1:${port}/`);
     if ((await page.title()) !== 'hrisim viewer') fail('wrong page title');
     await page.waitForFunction(() => window.hrisimViewer && window.hrisimViewer.connected &&
@@ -158,6 +164,23 @@ async function main() {
     const firstTwist = sent.findIndex((x) => x.m.cmd === 'twist');
     if (firstTake < 0 || firstTake > firstTwist) fail('a twist went before take_control');
     console.log(`sent: ${sent.length} teleoperation commands, all finite; take_control first`);
+
+    // The gamepad: the left stick pulled back 60 % for 1 s drives the tool along -x (inwards, away
+    // from the workspace's edge the keys drove it to).
+    await page.evaluate(() => window.dispatchEvent(new Event('gamepadconnected')));
+    await page.waitForFunction(() => /test pad/.test(document.getElementById('gamepad').textContent));
+    const g0 = (await state(port)).tool_position;
+    await page.evaluate(() => { window.fakePad.axes = [0, 0.6, 0, 0]; });
+    await sleep(1000);
+    await page.evaluate(() => { window.fakePad.axes = [0, 0, 0, 0]; });
+    await sleep(800);
+    const g1 = (await state(port)).tool_position;
+    const gd = sub(g1, g0);
+    console.log(`gamepad: "${await page.textContent('#gamepad')}"; the left stick 60 % back for 1 s ` +
+      `moved the tool dx ${mm(gd[0])} mm, dy ${mm(gd[1])} mm, dz ${mm(gd[2])} mm`);
+    // (0.6 - 0.15) / 0.85 of 0.25 m/s is 0.13 m/s: about 0.13 m, less the ramps.
+    if (!(gd[0] < -0.08 && gd[0] > -0.16)) fail(`the gamepad moved the tool ${mm(gd[0])} mm in x`);
+    if (!(Math.abs(gd[1]) < 0.01 && Math.abs(gd[2]) < 0.01)) fail('the gamepad moved the tool off -x');
 
     // The tool wrench is shown as a number (N) beside its arrow.
     const wrench = await page.textContent('#wrench-force');
