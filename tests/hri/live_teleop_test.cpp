@@ -287,6 +287,28 @@ TEST(LiveTeleop, AFullSpeedTwistOutwardStopsBeforeTheArmIsStretched) {
   live.Stop();
 }
 
+// While a reflex holds the arm no teleoperation sample is taken (a reset clears it).
+TEST(LiveTeleop, NoTeleoperationWhileAReflexHoldsTheArm) {
+  Scenario scenario = IdealTracking();
+  // 0.3 m in 0.3 s asks joint 1 for more than its speed limit: the joint_velocity reflex trips.
+  PositionMotion fast;
+  fast.delta = Eigen::Vector3d(0.0, 0.3, 0.0);
+  fast.start = 0.2;
+  fast.acceleration = 20.0;
+  fast.duration = 0.3;
+  scenario.trajectory.position = fast;
+  LiveSession live(scenario);
+  live.Start(true);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->reflex.has_value(); }, 5.0));
+  const TeleopResult r = live.SubmitTeleop(TakeControl("late"));
+  EXPECT_EQ(r.verdict, TeleopVerdict::kReflex);
+  EXPECT_NE(r.message.find("reflex"), std::string::npos) << r.message;
+  std::this_thread::sleep_for(100ms);
+  EXPECT_FALSE(live.Latest()->teleop.live);
+  EXPECT_EQ(live.teleop_ownership().owner, "");
+  live.Stop();
+}
+
 // The tool wrench is the observer's estimate mapped to the tip: with a known push on the tool of
 // the ideal plant (an exact model), it reads the push force once the observer has converged.
 TEST(LiveTeleop, TheToolWrenchEstimateMatchesAPushAtTheTool) {
