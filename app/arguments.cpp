@@ -1,5 +1,7 @@
 #include "arguments.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -10,6 +12,22 @@
 #include "hrisim/hri/scenarios/spelling.h"
 
 namespace hrisim::app {
+
+sigset_t BlockStopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return set;
+}
+
+bool WaitStopSignal(const sigset_t& set, double seconds) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(seconds);
+  ts.tv_nsec = static_cast<long>((seconds - static_cast<double>(ts.tv_sec)) * 1e9);
+  return sigtimedwait(&set, nullptr, &ts) > 0;
+}
 
 double ParseNumber(const std::string& name, const std::string& text) {
   char* end = nullptr;

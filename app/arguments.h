@@ -1,6 +1,8 @@
 // Parsing and validation of command-line values shared by the hrisim subcommands.
 #pragma once
 
+#include <signal.h>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,6 +27,13 @@ double ParseNumber(const std::string& name, const std::string& text);
 /// ArgumentError naming `name[i]` on a bad one or on a wrong count.
 std::vector<double> ParseNumbers(const std::string& name, const std::vector<std::string>& items,
                                  std::size_t count);
+
+/// Blocks SIGINT and SIGTERM in the calling thread (call before any thread starts: they inherit
+/// the mask) and returns the set, for WaitStopSignal.
+sigset_t BlockStopSignals();
+
+/// Waits up to `seconds` for a signal of `set` (blocked); true when one came.
+bool WaitStopSignal(const sigset_t& set, double seconds);
 
 /// A scenario path as typed: an existing file, else assets/scenarios/NAME or NAME.yaml; unchanged
 /// when none exists (loading then reports it missing).

@@ -97,11 +97,7 @@ int RunDemoCommand(const DemoOptions& options) {
 #endif
   // Block the stop signals before any thread starts (threads inherit the mask); the main
   // thread takes them with sigwait: no work in a signal handler.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const sigset_t signals = BlockStopSignals();
 
   int width = 0, height = 0;
   if (!ParsePictureSize(options.size, width, height)) {

@@ -1,7 +1,7 @@
 // `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]
-// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q] [--twist-topic NAME]`: a live, real-time session
-// with the DDS bridge; the renderer and the viewer plug in through StartDemoServices (see below).
-// Ctrl-C or SIGTERM stops it cleanly.
+// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q] [--twist-topic NAME]`: a
+// live, real-time session with the DDS bridge; the renderer and the viewer plug in through
+// StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
 #pragma once
 
 #include <CLI/CLI.hpp>

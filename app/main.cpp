@@ -10,8 +10,8 @@
 #include "hrisim/hri/scenarios/spelling.h"
 #include "model_command.h"
 #include "push_command.h"
-#include "target_command.h"
 #include "run_command.h"
+#include "target_command.h"
 
 namespace {
 

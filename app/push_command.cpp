@@ -48,14 +48,6 @@ double Norm(const std::array<double, 3>& v) {
   return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-// Waits up to `seconds` for SIGINT or SIGTERM (blocked in this thread); true when one came.
-bool WaitSignal(const sigset_t& set, double seconds) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(seconds);
-  ts.tv_nsec = static_cast<long>((seconds - static_cast<double>(ts.tv_sec)) * 1e9);
-  return sigtimedwait(&set, nullptr, &ts) > 0;
-}
-
 }  // namespace
 
 CLI::App* AddPushCommand(CLI::App& app, PushOptions& options) {
@@ -131,11 +123,7 @@ int RunPushCommand(const PushOptions& options) {
 
   // Ctrl-C or SIGTERM ends the push (the writer is deleted, its instance disposed): block them
   // before DDS starts its threads and wait for them with sigtimedwait.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const sigset_t signals = BlockStopSignals();
 
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
@@ -175,7 +163,7 @@ int RunPushCommand(const PushOptions& options) {
                   << " s\n";
         return 1;
       }
-      if (WaitSignal(signals, std::min(0.01, std::max(left(), 1e-3)))) {
+      if (WaitStopSignal(signals, std::min(0.01, std::max(left(), 1e-3)))) {
         std::cerr << "hrisim push: interrupted; push ended\n";
         return 1;
       }
@@ -204,7 +192,7 @@ int RunPushCommand(const PushOptions& options) {
     const auto hold_end = Clock::now() + std::chrono::duration<double>(request.duration);
     while (Clock::now() < hold_end) {
       client.AssertLiveliness();
-      if (WaitSignal(signals, 0.1)) {
+      if (WaitStopSignal(signals, 0.1)) {
         std::cerr << "hrisim push: interrupted; push ended early\n";
         return 1;
       }

@@ -33,19 +33,11 @@ double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) 
                    (a[2] - b[2]) * (a[2] - b[2]));
 }
 
-// Waits up to `seconds` for SIGINT or SIGTERM (blocked in this thread); true when one came.
-bool WaitSignal(const sigset_t& set, double seconds) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(seconds);
-  ts.tv_nsec = static_cast<long>((seconds - static_cast<double>(ts.tv_sec)) * 1e9);
-  return sigtimedwait(&set, nullptr, &ts) > 0;
-}
-
 }  // namespace
 
 CLI::App* AddTargetCommand(CLI::App& app, TargetOptions& options) {
-  CLI::App* cmd =
-      app.add_subcommand("target", "Send the tool a pose target over DDS and wait until it is there");
+  CLI::App* cmd = app.add_subcommand(
+      "target", "Send the tool a pose target over DDS and wait until it is there");
   cmd->add_option("--position", options.position, "tool tip position, m, world frame")
       ->required()
       ->expected(3)
@@ -62,8 +54,7 @@ CLI::App* AddTargetCommand(CLI::App& app, TargetOptions& options) {
   rpy->excludes(quat);
   cmd->add_option("--timeout", options.timeout, "s to wait for the tool, (0, 3600] (default 10)")
       ->type_name("S");
-  cmd->add_option("--tolerance", options.tolerance,
-                  "position tolerance, m, (0, 1] (default 0.005)")
+  cmd->add_option("--tolerance", options.tolerance, "position tolerance, m, (0, 1] (default 0.005)")
       ->type_name("M");
   cmd->add_option("--angle-tolerance", options.angle_tolerance,
                   "orientation tolerance, rad, (0, pi] (default 0.035)")
@@ -84,7 +75,8 @@ int RunTargetCommand(const TargetOptions& options) {
     position = {p[0], p[1], p[2]};
     const double reach = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
     if (reach > limits.max_target_distance) {
-      throw ArgumentError("--position: " + std::to_string(reach) + " m from the origin; targets lie within " +
+      throw ArgumentError("--position: " + std::to_string(reach) +
+                          " m from the origin; targets lie within " +
                           std::to_string(limits.max_target_distance) + " m");
     }
     if (!options.quat.empty()) {
@@ -126,11 +118,7 @@ int RunTargetCommand(const TargetOptions& options) {
     return 2;
   }
 
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const sigset_t signals = BlockStopSignals();
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -193,7 +181,7 @@ int RunTargetCommand(const TargetOptions& options) {
         std::cerr << "\n";
         return 1;
       }
-      if (WaitSignal(signals, 0.01)) {
+      if (WaitStopSignal(signals, 0.01)) {
         std::cerr << "hrisim target: interrupted\n";
         return 1;
       }

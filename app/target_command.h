@@ -12,10 +12,10 @@ namespace hrisim::app {
 /// Options of `hrisim target` (numbers as given, validated by RunTargetCommand).
 struct TargetOptions {
   std::vector<std::string> position, quat, rpy;
-  std::string timeout = "10";           ///< s, (0, 3600]
-  std::string tolerance = "0.005";      ///< m, (0, 1]
+  std::string timeout = "10";             ///< s, (0, 3600]
+  std::string tolerance = "0.005";        ///< m, (0, 1]
   std::string angle_tolerance = "0.035";  ///< rad, (0, pi]
-  int domain = -1;                      ///< -1: ROS_DOMAIN_ID when set, else 0
+  int domain = -1;                        ///< -1: ROS_DOMAIN_ID when set, else 0
 };
 
 /// Adds the `target` subcommand to `app`.

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
-#include <cctype>
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
@@ -39,8 +39,7 @@ constexpr int kTakeBatch = 64;
 // tick applied, and when the tick ended.
 class TickMarks {
  public:
-  void Record(std::uint64_t accepted, std::uint64_t teleop, std::int64_t wall_ns,
-              double sim_time) {
+  void Record(std::uint64_t accepted, std::uint64_t teleop, std::int64_t wall_ns, double sim_time) {
     const std::uint64_t i = written_.load(std::memory_order_relaxed);
     Mark& m = marks_[i % kTickMarks];
     m.accepted.store(accepted, std::memory_order_relaxed);
@@ -58,8 +57,7 @@ class TickMarks {
     std::uint64_t i = std::max(from, end > kTickMarks - 64 ? end - (kTickMarks - 64) : 0);
     for (; i < end; ++i) {
       const Mark& m = marks_[i % kTickMarks];
-      const std::uint64_t value =
-          (teleop ? m.teleop : m.accepted).load(std::memory_order_relaxed);
+      const std::uint64_t value = (teleop ? m.teleop : m.accepted).load(std::memory_order_relaxed);
       if (value >= id) {
         wall_ns = m.wall_ns.load(std::memory_order_relaxed);
         sim_time = m.sim_time.load(std::memory_order_relaxed);
@@ -87,7 +85,8 @@ double SteadySeconds() {
 }  // namespace
 
 std::string CheckTwistTopic(const std::string& name) {
-  if (name.empty() || name.size() > 200) return "expected a ROS 2 topic name of 1 to 200 characters";
+  if (name.empty() || name.size() > 200)
+    return "expected a ROS 2 topic name of 1 to 200 characters";
   if (name.back() == '/' || name.find("//") != std::string::npos) {
     return "'" + name + "' has an empty part between slashes";
   }
@@ -646,75 +645,52 @@ DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
             "dds_create_participant");
   try {
     const dds_entity_t push_topic =
-        Check(dds_create_topic(d.participant, &hrisim_msgs_msg_dds__Push__desc, detail::kPushTopic,
-                               nullptr, nullptr),
-              "dds_create_topic rt/hrisim/push");
-    const dds_entity_t wrench_topic =
-        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc,
-                               detail::kWrenchTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/wrench");
-    const dds_entity_t joint_topic =
-        Check(dds_create_topic(d.participant, &sensor_msgs_msg_dds__JointState__desc,
-                               detail::kJointStatesTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/joint_states");
-    const dds_entity_t status_topic =
-        Check(dds_create_topic(d.participant, &hrisim_msgs_msg_dds__Status__desc,
-                               detail::kStatusTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/status");
+        detail::CreateTopic(d.participant, &hrisim_msgs_msg_dds__Push__desc, detail::kPushTopic);
+    const dds_entity_t wrench_topic = detail::CreateTopic(
+        d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc, detail::kWrenchTopic);
+    const dds_entity_t joint_topic = detail::CreateTopic(
+        d.participant, &sensor_msgs_msg_dds__JointState__desc, detail::kJointStatesTopic);
+    const dds_entity_t status_topic = detail::CreateTopic(
+        d.participant, &hrisim_msgs_msg_dds__Status__desc, detail::kStatusTopic);
 
-    const dds_entity_t target_topic =
-        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__PoseStamped__desc,
-                               detail::kTargetTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/target");
-    const dds_entity_t target_twist_topic =
-        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__TwistStamped__desc,
-                               detail::kTargetTwistTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/target_twist");
-    const dds_entity_t tool_wrench_topic =
-        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc,
-                               detail::kToolWrenchTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/tool_wrench");
-    const dds_entity_t tool_wrench_tool_topic =
-        Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc,
-                               detail::kToolWrenchToolTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/tool_wrench_tool");
+    const dds_entity_t target_topic = detail::CreateTopic(
+        d.participant, &geometry_msgs_msg_dds__PoseStamped__desc, detail::kTargetTopic);
+    const dds_entity_t target_twist_topic = detail::CreateTopic(
+        d.participant, &geometry_msgs_msg_dds__TwistStamped__desc, detail::kTargetTwistTopic);
+    const dds_entity_t tool_wrench_topic = detail::CreateTopic(
+        d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc, detail::kToolWrenchTopic);
+    const dds_entity_t tool_wrench_tool_topic = detail::CreateTopic(
+        d.participant, &geometry_msgs_msg_dds__WrenchStamped__desc, detail::kToolWrenchToolTopic);
 
     detail::Qos reader_qos;
     detail::SetPermissiveReaderQos(reader_qos.get(), 64);
-    // Teleoperation in: best effort matches every writer (ROS 2 publishers, `hrisim target`).
-    const auto teleop_reader = [&](dds_entity_t topic, dds_on_data_available_fn on_data,
-                                   const std::string& name) {
+    // Every reader is best effort (it matches every writer: ROS 2 publishers, `hrisim push`,
+    // `hrisim target`), with a listener for its data and its writers' liveliness.
+    const auto reader_on = [&](dds_entity_t topic, dds_on_data_available_fn on_data,
+                               dds_on_liveliness_changed_fn on_liveliness,
+                               const std::string& name) {
       dds_listener_t* listener = dds_create_listener(&d);
       dds_lset_data_available(listener, on_data);
-      dds_lset_liveliness_changed(listener, &Impl::OnTeleopLiveliness);
-      const dds_entity_t reader = dds_create_reader(d.participant, topic, reader_qos.get(), listener);
+      dds_lset_liveliness_changed(listener, on_liveliness);
+      const dds_entity_t reader =
+          dds_create_reader(d.participant, topic, reader_qos.get(), listener);
       dds_delete_listener(listener);
       return Check(reader, ("dds_create_reader " + name).c_str());
     };
-    d.target_reader = teleop_reader(target_topic, &Impl::OnTargetData, detail::kTargetTopic);
-    d.target_twist_reader =
-        teleop_reader(target_twist_topic, &Impl::OnTargetTwistData, detail::kTargetTwistTopic);
+    d.push_reader =
+        reader_on(push_topic, &Impl::OnPushData, &Impl::OnLiveliness, detail::kPushTopic);
+    d.wrench_reader =
+        reader_on(wrench_topic, &Impl::OnWrenchData, &Impl::OnLiveliness, detail::kWrenchTopic);
+    d.target_reader = reader_on(target_topic, &Impl::OnTargetData, &Impl::OnTeleopLiveliness,
+                                detail::kTargetTopic);
+    d.target_twist_reader = reader_on(target_twist_topic, &Impl::OnTargetTwistData,
+                                      &Impl::OnTeleopLiveliness, detail::kTargetTwistTopic);
     if (!options.twist_topic.empty()) {
       const std::string name = TwistTopicDdsName(options.twist_topic);
       const dds_entity_t twist_topic =
-          Check(dds_create_topic(d.participant, &geometry_msgs_msg_dds__Twist__desc, name.c_str(),
-                                 nullptr, nullptr),
-                ("dds_create_topic " + name).c_str());
-      d.twist_reader = teleop_reader(twist_topic, &Impl::OnTwistData, name);
+          detail::CreateTopic(d.participant, &geometry_msgs_msg_dds__Twist__desc, name.c_str());
+      d.twist_reader = reader_on(twist_topic, &Impl::OnTwistData, &Impl::OnTeleopLiveliness, name);
     }
-    dds_listener_t* push_listener = dds_create_listener(&d);
-    dds_lset_data_available(push_listener, &Impl::OnPushData);
-    dds_lset_liveliness_changed(push_listener, &Impl::OnLiveliness);
-    d.push_reader = dds_create_reader(d.participant, push_topic, reader_qos.get(), push_listener);
-    dds_delete_listener(push_listener);
-    Check(d.push_reader, "dds_create_reader rt/hrisim/push");
-    dds_listener_t* wrench_listener = dds_create_listener(&d);
-    dds_lset_data_available(wrench_listener, &Impl::OnWrenchData);
-    dds_lset_liveliness_changed(wrench_listener, &Impl::OnLiveliness);
-    d.wrench_reader =
-        dds_create_reader(d.participant, wrench_topic, reader_qos.get(), wrench_listener);
-    dds_delete_listener(wrench_listener);
-    Check(d.wrench_reader, "dds_create_reader rt/hrisim/wrench");
 
     // State out: reliable keep-last writers match both reliable and best-effort readers (a ROS 2
     // subscriber defaults to reliable) and never block on a slow reader.

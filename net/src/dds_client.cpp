@@ -31,14 +31,10 @@ PushClient::PushClient(int domain, std::string client_id) : impl_(std::make_uniq
       Check(dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr),
             "dds_create_participant");
   try {
-    const dds_entity_t push_topic =
-        Check(dds_create_topic(impl_->participant, &hrisim_msgs_msg_dds__Push__desc,
-                               detail::kPushTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/push");
-    const dds_entity_t status_topic =
-        Check(dds_create_topic(impl_->participant, &hrisim_msgs_msg_dds__Status__desc,
-                               detail::kStatusTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/status");
+    const dds_entity_t push_topic = detail::CreateTopic(
+        impl_->participant, &hrisim_msgs_msg_dds__Push__desc, detail::kPushTopic);
+    const dds_entity_t status_topic = detail::CreateTopic(
+        impl_->participant, &hrisim_msgs_msg_dds__Status__desc, detail::kStatusTopic);
     // The deadman writer: reliable, keep last 1, volatile, lifespan 300 ms, liveliness
     // MANUAL_BY_TOPIC with a 500 ms lease (README, "DDS and ROS 2").
     detail::Qos wq;
@@ -131,9 +127,8 @@ StatusView ToStatusView(const hrisim_msgs_msg_dds__Status_& status) {
   v.realtime_factor = s->realtime_factor;
   for (uint32_t k = 0; k < s->recent_acks._length; ++k) {
     const hrisim_msgs_msg_dds__PushAck_& a = s->recent_acks._buffer[k];
-    v.acks.push_back(PushAckView{a.client_id ? a.client_id : "", a.seq,
-                                 a.verdict ? a.verdict : "", a.applied, a.applied_sim_time,
-                                 FromStamp(a.applied_stamp)});
+    v.acks.push_back(PushAckView{a.client_id ? a.client_id : "", a.seq, a.verdict ? a.verdict : "",
+                                 a.applied, a.applied_sim_time, FromStamp(a.applied_stamp)});
   }
   v.teleop_live = s->teleop_live;
   v.teleop_owner = s->teleop_owner ? s->teleop_owner : "";
@@ -182,36 +177,29 @@ struct TeleopClient::Impl {
   std::string client_id;
 };
 
-TeleopClient::TeleopClient(int domain, double liveliness_lease)
-    : impl_(std::make_unique<Impl>()) {
+TeleopClient::TeleopClient(int domain, double liveliness_lease) : impl_(std::make_unique<Impl>()) {
   impl_->participant =
       Check(dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr),
             "dds_create_participant");
   try {
-    const dds_entity_t target_topic =
-        Check(dds_create_topic(impl_->participant, &geometry_msgs_msg_dds__PoseStamped__desc,
-                               detail::kTargetTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/target");
-    const dds_entity_t twist_topic =
-        Check(dds_create_topic(impl_->participant, &geometry_msgs_msg_dds__TwistStamped__desc,
-                               detail::kTargetTwistTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/target_twist");
-    const dds_entity_t status_topic =
-        Check(dds_create_topic(impl_->participant, &hrisim_msgs_msg_dds__Status__desc,
-                               detail::kStatusTopic, nullptr, nullptr),
-              "dds_create_topic rt/hrisim/status");
+    const dds_entity_t target_topic = detail::CreateTopic(
+        impl_->participant, &geometry_msgs_msg_dds__PoseStamped__desc, detail::kTargetTopic);
+    const dds_entity_t twist_topic = detail::CreateTopic(
+        impl_->participant, &geometry_msgs_msg_dds__TwistStamped__desc, detail::kTargetTwistTopic);
+    const dds_entity_t status_topic = detail::CreateTopic(
+        impl_->participant, &hrisim_msgs_msg_dds__Status__desc, detail::kStatusTopic);
     detail::Qos wq;
     dds_qset_reliability(wq.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(10));
     dds_qset_history(wq.get(), DDS_HISTORY_KEEP_LAST, 1);
     dds_qset_durability(wq.get(), DDS_DURABILITY_VOLATILE);
     dds_qset_liveliness(wq.get(), DDS_LIVELINESS_AUTOMATIC,
                         static_cast<dds_duration_t>(liveliness_lease * 1e9));
-    impl_->target_writer = Check(
-        dds_create_writer(impl_->participant, target_topic, wq.get(), nullptr),
-        "dds_create_writer rt/hrisim/target");
-    impl_->twist_writer = Check(
-        dds_create_writer(impl_->participant, twist_topic, wq.get(), nullptr),
-        "dds_create_writer rt/hrisim/target_twist");
+    impl_->target_writer =
+        Check(dds_create_writer(impl_->participant, target_topic, wq.get(), nullptr),
+              "dds_create_writer rt/hrisim/target");
+    impl_->twist_writer =
+        Check(dds_create_writer(impl_->participant, twist_topic, wq.get(), nullptr),
+              "dds_create_writer rt/hrisim/target_twist");
     detail::Qos rq;
     detail::SetPermissiveReaderQos(rq.get(), 8);
     impl_->status_reader =

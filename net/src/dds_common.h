@@ -44,6 +44,13 @@ inline dds_entity_t Check(dds_entity_t entity, const char* what) {
   return entity;
 }
 
+/// A topic of type `descriptor` named `name`; throws DdsError naming it.
+inline dds_entity_t CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor,
+                                const char* name) {
+  return Check(dds_create_topic(participant, descriptor, name, nullptr, nullptr),
+               (std::string("dds_create_topic ") + name).c_str());
+}
+
 /// A QoS object freed at scope end.
 class Qos {
  public:

@@ -757,7 +757,8 @@ struct Renderer::Impl {
   }
 
   // The target gizmo under teleoperation, at the target (else the reference): arrows along world
-  // x, y, z to move it and rings about them to turn it, opaque and pickable (IDs detail::kIdGizmo0 + h).
+  // x, y, z to move it and rings about them to turn it, opaque and pickable (IDs detail::kIdGizmo0
+  // + h).
   void DrawGizmo(const hri::Snapshot& snapshot) {
     if (!snapshot.teleop.live) return;
     const Eigen::Vector3d centre = snapshot.teleop.target.value_or(snapshot.desired_position);
@@ -777,8 +778,9 @@ struct Renderer::Impl {
       rod.translate(from).rotate(r).scale(Eigen::Vector3d(0.008, 0.008, kArrowLength - head));
       DrawMesh(shaft, rod.matrix(), colour, move_id);
       Eigen::Affine3d tip = Eigen::Affine3d::Identity();
-      tip.translate(from + (kArrowLength - head) * a).rotate(r).scale(
-          Eigen::Vector3d(0.02, 0.02, head));
+      tip.translate(from + (kArrowLength - head) * a)
+          .rotate(r)
+          .scale(Eigen::Vector3d(0.02, 0.02, head));
       DrawMesh(cone, tip.matrix(), colour, move_id);
       // The ring about axis k: short rods along a circle in the plane normal to it.
       const Eigen::Vector3d e1 = Eigen::Vector3d::Unit((k + 1) % 3);
@@ -794,7 +796,8 @@ struct Renderer::Impl {
             Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
         Eigen::Affine3d seg = Eigen::Affine3d::Identity();
         seg.translate(p0).rotate(rr).scale(Eigen::Vector3d(0.004, 0.004, (p1 - p0).norm()));
-        DrawMesh(shaft, seg.matrix(), ring_colour, detail::kIdGizmo0 + 3 + static_cast<unsigned>(k));
+        DrawMesh(shaft, seg.matrix(), ring_colour,
+                 detail::kIdGizmo0 + 3 + static_cast<unsigned>(k));
       }
     }
     gl.Uniform1f(u_lit, 1.0f);

@@ -11,8 +11,8 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
 #include "hrisim/net/dds_client.h"
 

@@ -5,16 +5,15 @@
 // moved into it with a message.
 #include "hrisim/control/online_reference.h"
 
-#include <random>
-
-#include "hrisim/control/joint_trajectory.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 #include <iostream>
 #include <numbers>
+#include <random>
+
+#include "hrisim/control/joint_trajectory.h"
 
 namespace hrisim::control {
 namespace {
@@ -153,7 +152,8 @@ TEST(OnlineReference, ATwistStreamThatStopsComesToRest) {
 // ComputeArmReach's offset, taken at q = 0, holds at any configuration (checked against the
 // forward kinematics at 50 random ones).
 TEST(OnlineReference, TheWristCentreIsFixedInTheToolFrame) {
-  const RobotModel model = RobotModel::FromUrdfFile(std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf");
+  const RobotModel model =
+      RobotModel::FromUrdfFile(std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf");
   const ArmReach arm = ComputeArmReach(model);
   EXPECT_GT(arm.wrist_radius, 0.7);
   EXPECT_LT(arm.wrist_radius, arm.radius);
@@ -183,8 +183,8 @@ TEST(OnlineReference, ATargetThatStretchesTheArmIsMovedBack) {
   w.reach_radius = 1.0;
   w.wrist_in_tool = Eigen::Vector3d(0.0, 0.0, -0.2);  // 0.2 m behind the tip along the tool axis
   w.wrist_radius = 0.7;
-  const Eigen::Matrix3d down = Start().rotation;     // tool z along world -z
-  const Eigen::Vector3d target(0.75, 0.0, 0.2);       // wrist at (0.75, 0, 0.4): 0.755 m
+  const Eigen::Matrix3d down = Start().rotation;  // tool z along world -z
+  const Eigen::Vector3d target(0.75, 0.0, 0.2);   // wrist at (0.75, 0, 0.4): 0.755 m
   std::string why;
   const Eigen::Vector3d moved = ClipToWorkspace(w, target, down, why);
   const Eigen::Vector3d wrist = moved + down * w.wrist_in_tool;

@@ -156,7 +156,8 @@ TEST(LiveTeleop, TakingControlMidMotionContinuesTheReferenceWithoutAJump) {
   ASSERT_GT(handover, 2u);
   // Velocity before the hand-over, and the largest acceleration of the reference around it.
   const double dt = scenario.control_period;
-  const double speed_before = (trace.desired[handover - 1] - trace.desired[handover - 2]).norm() / dt;
+  const double speed_before =
+      (trace.desired[handover - 1] - trace.desired[handover - 2]).norm() / dt;
   // On the constrained rows (x, y) the online reference starts from the plan's state; on the
   // free row (z) from the measured tool, a few micrometres off the plan on the ideal plant.
   double max_accel = 0.0, stop_time = -1.0;
@@ -178,20 +179,20 @@ TEST(LiveTeleop, TakingControlMidMotionContinuesTheReferenceWithoutAJump) {
   std::cout << "hand-over at t = " << trace.t[handover] << " s at " << speed_before * 1e3
             << " mm/s; largest reference acceleration after it " << max_accel
             << " m/s^2 (limit 1); at rest " << stop_time << " s later; tool within "
-            << max_error * 1e3 << " mm of the reference; the free z row stepped "
-            << z_step * 1e6 << " um onto the measured tool\n";
+            << max_error * 1e3 << " mm of the reference; the free z row stepped " << z_step * 1e6
+            << " um onto the measured tool\n";
   EXPECT_GT(speed_before, 0.02);  // it was moving: the line cruises at about 32 mm/s
   // The online reference is jerk-limited from the plan's state: no jump, the acceleration within
   // the generator's limit (1 m/s^2; 5 % for the finite difference of a 2 ms sampled curve).
   EXPECT_LT(max_accel, 1.05);
   EXPECT_LT(z_step, 1e-4);  // no visible jump: well under 0.1 mm
   EXPECT_GT(stop_time, 0.0);
-  EXPECT_LT(stop_time, 0.5);  // 32 mm/s brakes at 1 m/s^2 in 32 ms plus the jerk ramps
+  EXPECT_LT(stop_time, 0.5);   // 32 mm/s brakes at 1 m/s^2 in 32 ms plus the jerk ramps
   EXPECT_LT(max_error, 1e-3);  // the ideal plant follows the reference within 1 mm
 
   live.Reset();
-  ASSERT_TRUE(WaitFor([&] { return live.Latest()->sim_time < 0.5 && !live.Latest()->teleop.live; },
-                      5.0));
+  ASSERT_TRUE(
+      WaitFor([&] { return live.Latest()->sim_time < 0.5 && !live.Latest()->teleop.live; }, 5.0));
   EXPECT_FALSE(live.Latest()->teleop.active);  // the script's trajectory again
   live.Stop();
 }
@@ -213,8 +214,7 @@ TEST(LiveTeleop, TheOwnerGoesAndTheReferenceComesToRestWithoutAJump) {
   EXPECT_EQ(live.teleop_ownership().owner, "owner");
   EXPECT_EQ(live.teleop_ownership().counters.busy, 1u);
   // Let it cruise, then the owner goes.
-  ASSERT_TRUE(WaitFor(
-      [&] { return (live.Latest()->desired_position - start).z() > 0.08; }, 3.0));
+  ASSERT_TRUE(WaitFor([&] { return (live.Latest()->desired_position - start).z() > 0.08; }, 3.0));
   live.EndTeleopClient("owner");
   EXPECT_EQ(live.teleop_ownership().owner, "");
   ASSERT_TRUE(WaitFor([&] { return live.Latest()->teleop.at_rest; }, 3.0));
@@ -279,7 +279,8 @@ TEST(LiveTeleop, AFullSpeedTwistOutwardStopsBeforeTheArmIsStretched) {
   const Eigen::Vector3d shoulder = s->link_poses[1].translation();
   const double wrist = (s->link_poses[5].translation() - shoulder).norm();
   const double stretched = control::ComputeArmReach(*live.model()).wrist_radius;
-  std::cout << "the wrist stopped " << wrist << " m from the shoulder (" << 100.0 * wrist / stretched
+  std::cout << "the wrist stopped " << wrist << " m from the shoulder ("
+            << 100.0 * wrist / stretched
             << " % of the stretched arm), the tool at x = " << s->tool_pose.translation().x()
             << " m; the fastest joint " << s->dq.cwiseAbs().maxCoeff() << " rad/s at the end\n";
   EXPECT_LT(wrist / stretched, 0.951);

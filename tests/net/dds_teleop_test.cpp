@@ -91,8 +91,8 @@ TEST(DdsTeleopTest, ATargetStreamedAt100HzAlongACircle) {
   constexpr double kRadius = 0.05, kOmega = 1.0;
   const Eigen::Vector3d centre = p0 - Eigen::Vector3d(kRadius, 0.0, 0.0);
   const auto circle = [&](double s) {
-    return Eigen::Vector3d(centre + kRadius * Eigen::Vector3d(std::cos(kOmega * s),
-                                                              std::sin(kOmega * s), 0.0));
+    return Eigen::Vector3d(
+        centre + kRadius * Eigen::Vector3d(std::cos(kOmega * s), std::sin(kOmega * s), 0.0));
   };
   const auto start = std::chrono::steady_clock::now();
   const double duration = 2.0 * M_PI / kOmega;  // one turn
@@ -100,7 +100,8 @@ TEST(DdsTeleopTest, ATargetStreamedAt100HzAlongACircle) {
   std::size_t first_tick = 0;
   for (auto next = start;; next += std::chrono::milliseconds(10)) {
     std::this_thread::sleep_until(next);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (s > duration) break;
     if (sent == 0) first_tick = live.trace.size();
     const Eigen::Vector3d p = circle(s);
@@ -119,12 +120,13 @@ TEST(DdsTeleopTest, ATargetStreamedAt100HzAlongACircle) {
   }
   const std::vector<double> latencies = live.bridge->TakeTeleopLatencies();
   const BridgeStats stats = live.bridge->stats();
-  std::printf("circle: %zu targets sent at 100 Hz, %llu received, %zu latencies: p50 %.2f ms, "
-              "p99 %.2f ms, max %.2f ms; reference within %.2f mm of the circle, tool within "
-              "%.3f mm of the reference\n",
-              sent, static_cast<unsigned long long>(stats.target_samples), latencies.size(),
-              Quantile(latencies, 0.5) * 1e3, Quantile(latencies, 0.99) * 1e3,
-              Quantile(latencies, 1.0) * 1e3, path_error * 1e3, tool_error * 1e3);
+  std::printf(
+      "circle: %zu targets sent at 100 Hz, %llu received, %zu latencies: p50 %.2f ms, "
+      "p99 %.2f ms, max %.2f ms; reference within %.2f mm of the circle, tool within "
+      "%.3f mm of the reference\n",
+      sent, static_cast<unsigned long long>(stats.target_samples), latencies.size(),
+      Quantile(latencies, 0.5) * 1e3, Quantile(latencies, 0.99) * 1e3,
+      Quantile(latencies, 1.0) * 1e3, path_error * 1e3, tool_error * 1e3);
   EXPECT_GE(stats.target_samples, sent * 9 / 10);  // best effort on loopback: hardly any lost
   EXPECT_GE(latencies.size(), sent * 8 / 10);
   for (const double l : latencies) {
@@ -170,9 +172,10 @@ TEST(DdsTeleopTest, ATwistStreamThatStopsBringsTheToolToRest) {
     }
   }
   const Eigen::Vector3d moved = live.tool() - p0;
-  std::printf("twist at 50 Hz for 1 s: moved %.1f mm in y (%.2f mm off the axis); at rest %.3f s "
-              "after the last sample\n",
-              moved.y() * 1e3, std::hypot(moved.x(), moved.z()) * 1e3, rest);
+  std::printf(
+      "twist at 50 Hz for 1 s: moved %.1f mm in y (%.2f mm off the axis); at rest %.3f s "
+      "after the last sample\n",
+      moved.y() * 1e3, std::hypot(moved.x(), moved.z()) * 1e3, rest);
   EXPECT_GT(moved.y(), 0.04);  // about 1.1 s at 50 mm/s, less the ramps
   EXPECT_LT(moved.y(), 0.06);
   EXPECT_LT(std::hypot(moved.x(), moved.z()), 2e-3);
@@ -262,13 +265,13 @@ TEST(DdsTeleopTest, AKilledOwnerLetsGoAndASecondSourceTakesOver) {
       3.0);
   const double took_after =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
-  std::printf("kill -9 of the owner: it let go %.0f ms later, the reference was at rest %.0f ms "
-              "later (largest acceleration %.2f m/s^2); %llu samples of the second source were "
-              "refused while it owned the target; the second source took over %.0f ms after "
-              "asking\n",
-              let_go * 1e3, rest * 1e3, max_accel,
-              static_cast<unsigned long long>(during.counters.busy - busy_before),
-              took_after * 1e3);
+  std::printf(
+      "kill -9 of the owner: it let go %.0f ms later, the reference was at rest %.0f ms "
+      "later (largest acceleration %.2f m/s^2); %llu samples of the second source were "
+      "refused while it owned the target; the second source took over %.0f ms after "
+      "asking\n",
+      let_go * 1e3, rest * 1e3, max_accel,
+      static_cast<unsigned long long>(during.counters.busy - busy_before), took_after * 1e3);
   EXPECT_LT(let_go, 1.0);  // 0.5 s lease or timeout, plus Cyclone's lease check
   EXPECT_LT(max_accel, 1.05);
   EXPECT_TRUE(took);
@@ -280,8 +283,8 @@ TEST(DdsTeleopTest, TheToolWrenchTopicsCarryTheEstimate) {
   Live live;
   Participant p(kDomain);
   const auto reader_on = [&](const char* name) {
-    const dds_entity_t topic = dds_create_topic(p.get(), &geometry_msgs_msg_dds__WrenchStamped__desc,
-                                                name, nullptr, nullptr);
+    const dds_entity_t topic = dds_create_topic(
+        p.get(), &geometry_msgs_msg_dds__WrenchStamped__desc, name, nullptr, nullptr);
     detail_qos::History qos;
     return dds_create_reader(p.get(), topic, qos.get(), nullptr);
   };
@@ -322,9 +325,10 @@ TEST(DdsTeleopTest, TheToolWrenchTopicsCarryTheEstimate) {
   const Eigen::Vector3d fw = newest(world, world_frame, world_count);
   const Eigen::Vector3d ft = newest(tool, tool_frame, tool_count);
   const Eigen::Matrix3d r = live.session.Latest()->tool_pose.linear();
-  std::printf("tool_wrench: %d samples, force (%.3f, %.3f, %.3f) N in %s for a 10 N push along x; "
-              "tool frame |F| %.3f N\n",
-              world_count, fw.x(), fw.y(), fw.z(), world_frame.c_str(), ft.norm());
+  std::printf(
+      "tool_wrench: %d samples, force (%.3f, %.3f, %.3f) N in %s for a 10 N push along x; "
+      "tool frame |F| %.3f N\n",
+      world_count, fw.x(), fw.y(), fw.z(), world_frame.c_str(), ft.norm());
   EXPECT_GT(world_count, 5);
   EXPECT_GT(tool_count, 5);
   EXPECT_EQ(world_frame, "world");
@@ -335,16 +339,14 @@ TEST(DdsTeleopTest, TheToolWrenchTopicsCarryTheEstimate) {
 
 // `hrisim target`: 0 once the tool is there, 1 on timeout or refusal, 2 for bad arguments.
 TEST(DdsTeleopTest, HrisimTargetExitCodes) {
-  for (const std::vector<std::string>& bad :
-       std::vector<std::vector<std::string>>{{"--position", "0.5", "0"},
-                                             {"--position", "0.5", "0", "abc"},
-                                             {"--position", "4", "0", "0"},
-                                             {"--position", "0.5", "0", "0.4", "--quat", "2", "0",
-                                              "0", "0"},
-                                             {"--position", "0.5", "0", "0.4", "--quat", "1", "0",
-                                              "0", "0", "--rpy", "0", "0", "0"},
-                                             {"--position", "0.5", "0", "0.4", "--timeout", "0"},
-                                             {"--position", "0.5", "0", "0.4", "--domain", "300"}}) {
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"--position", "0.5", "0"},
+           {"--position", "0.5", "0", "abc"},
+           {"--position", "4", "0", "0"},
+           {"--position", "0.5", "0", "0.4", "--quat", "2", "0", "0", "0"},
+           {"--position", "0.5", "0", "0.4", "--quat", "1", "0", "0", "0", "--rpy", "0", "0", "0"},
+           {"--position", "0.5", "0", "0.4", "--timeout", "0"},
+           {"--position", "0.5", "0", "0.4", "--domain", "300"}}) {
     std::vector<std::string> argv = {HRISIM_BINARY, "target"};
     argv.insert(argv.end(), bad.begin(), bad.end());
     Child child(argv);
@@ -362,16 +364,15 @@ TEST(DdsTeleopTest, HrisimTargetExitCodes) {
   const auto arg = [](double x) { return std::to_string(x); };
   {  // reached
     const Eigen::Vector3d goal = p0 + Eigen::Vector3d(0.0, 0.05, 0.05);
-    Child child({HRISIM_BINARY, "target", "--position", arg(goal.x()), arg(goal.y()),
-                 arg(goal.z()), "--domain", std::to_string(kDomain), "--timeout", "15",
-                 "--tolerance", "0.002"});
+    Child child({HRISIM_BINARY, "target", "--position", arg(goal.x()), arg(goal.y()), arg(goal.z()),
+                 "--domain", std::to_string(kDomain), "--timeout", "15", "--tolerance", "0.002"});
     EXPECT_EQ(child.Wait(30.0), 0) << child.Output();
     EXPECT_LT((live.tool() - goal).norm(), 0.002);
   }
   {  // timeout: 0.25 m at 0.25 m/s takes more than 1 s, and the 1.2 s include discovery
     const Eigen::Vector3d goal = live.tool() + Eigen::Vector3d(0.0, 0.25, 0.0);
-    Child child({HRISIM_BINARY, "target", "--position", arg(goal.x()), arg(goal.y()),
-                 arg(goal.z()), "--domain", std::to_string(kDomain), "--timeout", "1.2"});
+    Child child({HRISIM_BINARY, "target", "--position", arg(goal.x()), arg(goal.y()), arg(goal.z()),
+                 "--domain", std::to_string(kDomain), "--timeout", "1.2"});
     EXPECT_EQ(child.Wait(30.0), 1) << child.Output();
     EXPECT_NE(child.Output().find("timeout"), std::string::npos) << child.Output();
   }
@@ -388,8 +389,8 @@ TEST(DdsTeleopTest, HrisimTargetExitCodes) {
       }
     });
     const Eigen::Vector3d goal = live.tool() + Eigen::Vector3d(0.0, 0.02, 0.0);
-    Child child({HRISIM_BINARY, "target", "--position", arg(goal.x()), arg(goal.y()),
-                 arg(goal.z()), "--domain", std::to_string(kDomain), "--timeout", "10"});
+    Child child({HRISIM_BINARY, "target", "--position", arg(goal.x()), arg(goal.y()), arg(goal.z()),
+                 "--domain", std::to_string(kDomain), "--timeout", "10"});
     const int code = child.Wait(30.0);
     stop = true;
     other.join();

@@ -15,8 +15,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
-#include <string>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -67,8 +67,8 @@ int Run(double rate, double seconds, int domain, bool idle_poll) {
   constexpr double kRadius = 0.05, kOmega = 1.0;
   const Eigen::Vector3d centre = p0 - Eigen::Vector3d(kRadius, 0.0, 0.0);
   const auto circle = [&](double s) {
-    return Eigen::Vector3d(centre + kRadius * Eigen::Vector3d(std::cos(kOmega * s),
-                                                              std::sin(kOmega * s), 0.0));
+    return Eigen::Vector3d(
+        centre + kRadius * Eigen::Vector3d(std::cos(kOmega * s), std::sin(kOmega * s), 0.0));
   };
   std::mt19937 random(12345);
   std::uniform_real_distribution<double> jitter(0.8, 1.2);
@@ -107,11 +107,12 @@ int Run(double rate, double seconds, int domain, bool idle_poll) {
       "teleop_stream%s %.0f Hz for %.0f s: sent %u received %llu latencies %zu p50_ms %.3f "
       "p99_ms %.3f max_ms %.3f; circle path_mm %.3f lag_mm %.2f tool_mm %.4f; ticks %llu "
       "lateness_ms p50 %.3f p99 %.3f p999 %.3f max %.3f late_over_period %llu\n",
-      idle_poll ? " (idle poll)" : "", rate, seconds, sent, static_cast<unsigned long long>(stats.target_samples),
-      latencies.size(), Quantile(latencies, 0.5) * 1e3, Quantile(latencies, 0.99) * 1e3,
+      idle_poll ? " (idle poll)" : "", rate, seconds, sent,
+      static_cast<unsigned long long>(stats.target_samples), latencies.size(),
+      Quantile(latencies, 0.5) * 1e3, Quantile(latencies, 0.99) * 1e3,
       Quantile(latencies, 1.0) * 1e3, path * 1e3, lag * 1e3, tool * 1e3,
-      static_cast<unsigned long long>(lateness.ticks), lateness.p50 * 1e3,
-      lateness.run_p99 * 1e3, lateness.run_p999 * 1e3, lateness.max * 1e3,
+      static_cast<unsigned long long>(lateness.ticks), lateness.p50 * 1e3, lateness.run_p99 * 1e3,
+      lateness.run_p999 * 1e3, lateness.max * 1e3,
       static_cast<unsigned long long>(lateness.late_over_period));
   return 0;
 }
@@ -126,8 +127,9 @@ int main(int argc, char** argv) {
   const bool idle_poll = argc > 4 && std::string(argv[4]) == "--idle-poll";
   if (!(rate > 0.0 && rate <= 5000.0) || !(seconds > 0.0 && seconds <= 600.0) || domain < 0 ||
       domain > 232) {
-    std::fprintf(stderr, "usage: teleop_stream [RATE in (0, 5000] Hz] [SECONDS in (0, 600]] "
-                         "[DOMAIN in [0, 232]]\n");
+    std::fprintf(stderr,
+                 "usage: teleop_stream [RATE in (0, 5000] Hz] [SECONDS in (0, 600]] "
+                 "[DOMAIN in [0, 232]]\n");
     return 2;
   }
   return hrisim::net::test::Run(rate, seconds, domain, idle_poll);

@@ -179,8 +179,8 @@ TeleopResult LiveSession::SubmitTeleop(const TeleopSample& sample) {
   }
   if (result.verdict == TeleopVerdict::kAccepted && sample.kind == TeleopSample::Kind::kTarget) {
     // The orientation the target will have: its own, else the current reference's.
-    Eigen::Matrix3d rotation = now ? now->desired_orientation.toRotationMatrix()
-                                   : Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d rotation =
+        now ? now->desired_orientation.toRotationMatrix() : Eigen::Matrix3d::Identity();
     if (sample.orientation.squaredNorm() > 0.0) {
       const Eigen::Vector4d& o = sample.orientation;
       rotation = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();

@@ -254,16 +254,7 @@ async function checkShadow(page, s, W, H) {
     const before = await state();
     const elbow = before.link_positions[3];
     const [px, py] = project(elbow, before.camera, W, H);
-    const ob = await page.locator('#overlay').boundingBox();
-    const pr = await page.evaluate(() => {
-      const o = document.getElementById('overlay').getBoundingClientRect();
-      const v = document.getElementById('view');
-      const aspect = v.width / v.height;
-      let w = o.width, h = o.height;
-      if (w / h > aspect) w = h * aspect; else h = w / aspect;
-      return { x0: (o.width - w) / 2, y0: (o.height - h) / 2, w, h };
-    });
-    const sx = ob.x + pr.x0 + (px / W) * pr.w, sy = ob.y + pr.y0 + (py / H) * pr.h;
+    const [sx, sy] = await pageOf(page, px, py, W, H);
     console.log(`elbow at (${elbow.map((v) => v.toFixed(3))}) -> pixel (${px.toFixed(0)}, ` +
                 `${py.toFixed(0)}) -> page (${sx.toFixed(0)}, ${sy.toFixed(0)})`);
     await page.mouse.move(sx, sy);

@@ -8,40 +8,16 @@
 // restarts (and holds with --no-loop); the layout fits 1280x720 and 1920x1080.
 'use strict';
 
-const { spawn } = require('child_process');
 const path = require('path');
 const { chromium } = require('playwright-core');
 
 const [serverBin, webRoot, outDir, chromiumPath] = process.argv.slice(2);
 
-function fail(message) {
-  throw new Error(message);
-}
+const support = require('./e2e_support');
 
-function startServer(extra = []) {
-  return new Promise((resolve, reject) => {
-    const child = spawn(serverBin, [webRoot, '0', ...extra], { stdio: ['pipe', 'pipe', 'inherit'] });
-    let buffer = '';
-    const timer = setTimeout(() => reject(new Error('server did not start')), 15000);
-    child.stdout.on('data', (data) => {
-      buffer += data.toString();
-      const m = buffer.match(/PORT (\d+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ child, port: Number(m[1]) });
-      }
-    });
-    child.on('exit', (code) => reject(new Error(`server exited with ${code}`)));
-  });
-}
+const { fail, state, sleep } = support;
+const startServer = (extra = []) => support.startServer(serverBin, webRoot, extra);
 
-async function state(port) {
-  const r = await fetch(`http://127.0.0.1:${port}/api/state`);
-  if (!r.ok) fail(`/api/state gave ${r.status}`);
-  return r.json();
-}
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 async function main() {
   const { child, port } = await startServer();

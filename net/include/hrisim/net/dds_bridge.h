@@ -46,10 +46,10 @@ struct BridgeStats {
   std::uint64_t clients_ended = 0;   ///< EndClient calls (liveliness lost, disposed, unregistered)
   std::uint64_t joint_states_published = 0;
   std::uint64_t status_published = 0;
-  std::uint64_t target_samples = 0;  ///< rt/hrisim/target samples received
-  std::uint64_t twist_samples = 0;   ///< twist samples received (stamped and unstamped)
-  std::uint64_t teleop_refused = 0;  ///< refused by the admission (busy, dropped, reflex)
-  std::uint64_t teleop_bad_frame = 0;  ///< header.frame_id neither world nor tool (nor empty)
+  std::uint64_t target_samples = 0;        ///< rt/hrisim/target samples received
+  std::uint64_t twist_samples = 0;         ///< twist samples received (stamped and unstamped)
+  std::uint64_t teleop_refused = 0;        ///< refused by the admission (busy, dropped, reflex)
+  std::uint64_t teleop_bad_frame = 0;      ///< header.frame_id neither world nor tool (nor empty)
   std::uint64_t teleop_writers_ended = 0;  ///< teleoperation writers lost or gone
   std::uint64_t tool_wrench_published = 0;
 };

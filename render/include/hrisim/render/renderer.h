@@ -39,14 +39,14 @@ struct RenderOptions {
   /// +y), elevation 55 degrees, i.e. (0.520, 0.242, 0.819): high on the default camera's right,
   /// so the arm's shadow falls on the table to the left of the base, in that camera's view.
   Eigen::Vector3d light_direction{0.520, 0.242, 0.819};
-  bool grid = true;        ///< 0.1 m grid on the table top (z = 0, or the floor without a table)
-  bool frames = true;      ///< xyz = RGB triads: world frame (0.15 m), tool frame (0.08 m)
-  bool ghost = true;       ///< the tool at the desired pose, translucent, with a small triad
-  bool gizmo = true;  ///< under teleoperation: the target's move handles (arrows along world x, y,
-                      ///< z) and turn handles (rings about them), pickable
-  std::string urdf_path;   ///< robot whose visual meshes are drawn; "" = lwr4
-  int jpeg_quality = 80;   ///< 1..100, 4:2:0 subsampling
-  int trace_length = 600;  ///< tool positions kept for the trace (0: no trace)
+  bool grid = true;    ///< 0.1 m grid on the table top (z = 0, or the floor without a table)
+  bool frames = true;  ///< xyz = RGB triads: world frame (0.15 m), tool frame (0.08 m)
+  bool ghost = true;   ///< the tool at the desired pose, translucent, with a small triad
+  bool gizmo = true;   ///< under teleoperation: the target's move handles (arrows along world x, y,
+                       ///< z) and turn handles (rings about them), pickable
+  std::string urdf_path;                  ///< robot whose visual meshes are drawn; "" = lwr4
+  int jpeg_quality = 80;                  ///< 1..100, 4:2:0 subsampling
+  int trace_length = 600;                 ///< tool positions kept for the trace (0: no trace)
   double arrow_metres_per_newton = 0.01;  ///< push arrow length per newton of force, m/N
   double arrow_max_length = 0.4;          ///< m; longer arrows are capped
 };

@@ -45,11 +45,11 @@ struct TickRecord {
 
 /// Teleoperation state of a session (world frame, SI units).
 struct TeleopStatus {
-  bool live = false;           ///< an operator took control: the script's motion has ended
-  std::uint64_t last_id = 0;   ///< id of the newest live sample applied (0 before the first)
-  std::uint64_t applied = 0;   ///< live samples applied
-  std::uint64_t clipped = 0;   ///< targets moved into the workspace
-  std::string message;         ///< why the newest clipped target was moved ("" when none was)
+  bool live = false;          ///< an operator took control: the script's motion has ended
+  std::uint64_t last_id = 0;  ///< id of the newest live sample applied (0 before the first)
+  std::uint64_t applied = 0;  ///< live samples applied
+  std::uint64_t clipped = 0;  ///< targets moved into the workspace
+  std::string message;        ///< why the newest clipped target was moved ("" when none was)
   std::optional<Eigen::Vector3d> target;  ///< the target used, m (none while twisting or at rest)
   std::optional<Eigen::Quaterniond> target_orientation;
 };

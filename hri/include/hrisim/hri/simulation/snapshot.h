@@ -45,11 +45,11 @@ inline const char* SessionModeName(SessionMode mode) {
 
 /// Teleoperation as the session sees it (world frame).
 struct TeleopView {
-  bool live = false;     ///< an operator took control
-  bool active = false;   ///< the reference is online (teleoperation scenario or live)
-  bool at_rest = true;   ///< the online reference is at rest
+  bool live = false;    ///< an operator took control
+  bool active = false;  ///< the reference is online (teleoperation scenario or live)
+  bool at_rest = true;  ///< the online reference is at rest
   std::uint64_t last_id = 0, applied = 0, clipped = 0;
-  std::string message;  ///< why the newest clipped target was moved
+  std::string message;                    ///< why the newest clipped target was moved
   std::optional<Eigen::Vector3d> target;  ///< m
   std::optional<Eigen::Quaterniond> target_orientation;
   control::MotionLimits limits;
@@ -61,9 +61,9 @@ struct Snapshot {
   SessionMode mode = SessionMode::kRunning;  ///< kReflex: stopped until a reset
   double sim_time = 0.0;                     ///< s
   double duration = 0.0;                     ///< s, the scenario's
-  bool finished = false;  ///< the duration has been simulated (never under live teleoperation)
-  bool loop = false;             ///< a finished scenario restarts by itself (LiveSession::SetLoop)
-  std::uint64_t restarts = 0;    ///< times it restarted by itself since the live session began
+  bool finished = false;       ///< the duration has been simulated (never under live teleoperation)
+  bool loop = false;           ///< a finished scenario restarts by itself (LiveSession::SetLoop)
+  std::uint64_t restarts = 0;  ///< times it restarted by itself since the live session began
   double realtime_factor = 0.0;  ///< sim time over wall time, last second
   control::Vector7 q = control::Vector7::Zero(), dq = control::Vector7::Zero();
   control::Vector7 q_d = control::Vector7::Zero(), tau = control::Vector7::Zero();

@@ -55,7 +55,7 @@ struct TeleopResult {
   TeleopVerdict verdict = TeleopVerdict::kAccepted;
   std::uint64_t id = 0;  ///< n-th accepted sample, when accepted
   bool took_ownership = false;
-  std::string message;  ///< why it was refused, or how an accepted target was clipped, in words
+  std::string message;   ///< why it was refused, or how an accepted target was clipped, in words
   bool clipped = false;  ///< an accepted target was moved into the workspace
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< the target used (m), when clipped
 };
