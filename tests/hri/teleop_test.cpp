@@ -174,6 +174,10 @@ robot: {initial_q: [0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0]}
   EXPECT_TRUE(s.teleop->commands[1].tool_frame);
   EXPECT_EQ(s.teleop->commands[1].hold, 0.2);
   EXPECT_TRUE(ParseScenario(head + "teleop:\n").teleop.has_value());  // the defaults
+  // Without a task key teleoperation drives the whole pose; a task key still decides.
+  EXPECT_EQ(s.task.rows(), 6);
+  EXPECT_EQ(ParseScenario(head + "task: {axes: [x, y, rx, ry, rz]}\nteleop:\n").task.rows(), 5);
+  EXPECT_EQ(ParseScenario(head + "trajectory: {}\n").task.rows(), 5);  // the planned default
 
   const auto error = [&head](const std::string& teleop) {
     try {

@@ -773,6 +773,11 @@ Scenario ParseDocument(const YAML::Node& root) {
     s.plant = static_cast<PlantKind>(Enum(f.Get("plant"), "plant", {"ideal", "bullet"}));
   }
   const RobotModel model = ParseRobot(f.Require("robot"), s.robot);
+  if (f.Has("teleop") && !f.Has("task")) {
+    // Teleoperation drives the whole pose by default (r = 1: the elbow stays compliant).
+    s.task.position = {true, true, true};
+    s.task.orientation = true;
+  }
   ParseTask(f.Get("task"), s.task);
   ParseController(f.Get("controller"), s.task, s.controller);
   ParseTrajectory(f.Get("trajectory"), s.duration, s.trajectory);
