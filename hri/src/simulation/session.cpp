@@ -324,8 +324,8 @@ void Session::StopTeleop() {
 
 namespace {
 // The wrist centre stays within this fraction of its full stretch from the shoulder: the elbow
-// keeps a bend of at least 36 degrees (the reference brakes to a stop at the edge; a 0.25 m/s
-// twist that ran into a stretch of 97 % tripped the joint speed reflex on joint 4).
+// keeps a bend of at least 36 degrees (the reference brakes to a stop at the edge; at 97 % a
+// 0.25 m/s twist outwards asks joint 4 for more than its speed limit).
 constexpr double kTeleopWristReach = 0.95;
 }  // namespace
 
