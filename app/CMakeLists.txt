@@ -16,7 +16,8 @@ target_link_libraries(hrisim_app_commands PUBLIC hrisim_control hrisim_hri CLI11
                       PRIVATE nlohmann_json::nlohmann_json hrisim_net_dds hrisim_net_viewer
                               hrisim_render)
 target_compile_definitions(hrisim_app_commands PRIVATE
-                           HRISIM_WEB_ROOT="${PROJECT_SOURCE_DIR}/web_viewer")
+                           HRISIM_WEB_ROOT="${PROJECT_SOURCE_DIR}/web_viewer"
+                           HRISIM_VERSION="${PROJECT_VERSION}")
 target_compile_options(hrisim_app_commands PRIVATE ${HRISIM_WARNINGS})
 
 add_executable(hrisim main.cpp)

@@ -1,5 +1,9 @@
 #include "run_command.h"
 
+#include <fstream>
+#include <iterator>
+#include <optional>
+
 #include <unistd.h>
 
 #include <chrono>
@@ -11,6 +15,7 @@
 
 #include "arguments.h"
 #include "hrisim/hri/reports/figures.h"
+#include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/reports/recorder.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/session.h"
@@ -44,6 +49,10 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
   cmd->add_option("--out", options.out, "output folder (default runs/<name>-<timestamp>)")
       ->type_name("DIR");
   cmd->add_flag("--no-figures", options.no_figures, "skip the PNG figures");
+  cmd->add_option("--record", options.record,
+                  "also record the run as a ROS 2 bag (rosbag2, SQLite3) in this folder")
+      ->type_name("DIR");
+  cmd->add_flag("--force", options.force, "replace the bag in an existing --record folder");
   return cmd;
 }
 
@@ -64,6 +73,18 @@ int RunRunCommand(const RunOptions& options) {
     return 2;
   }
   const std::string out_dir = options.out.empty() ? DefaultOutDir(scenario.name) : options.out;
+  std::optional<hri::RunBag> bag;
+  if (!options.record.empty()) {
+    try {
+      std::ifstream text(path);
+      const std::string scenario_text((std::istreambuf_iterator<char>(text)),
+                                      std::istreambuf_iterator<char>());
+      bag.emplace(options.record, options.force, HRISIM_VERSION, scenario_text);
+    } catch (const hri::BagError& e) {
+      std::cerr << "hrisim run: --record: " << e.what() << "\n";
+      return 2;
+    }
+  }
   try {
     hri::Recorder recorder(scenario, out_dir);
     const bool progress = isatty(STDERR_FILENO) != 0;
@@ -75,6 +96,7 @@ int RunRunCommand(const RunOptions& options) {
     while (!session->done()) {
       session->Tick();
       recorder.Record(session->last());
+      if (bag) bag->Record(session->last());
       if (progress && session->ticks() % 500 == 0) {
         DrawProgress(static_cast<double>(session->ticks()) / (total + 1),
                      session->last().t / std::max(elapsed(), 1e-9));
@@ -87,6 +109,14 @@ int RunRunCommand(const RunOptions& options) {
     }
     // summary.json comes last: a folder that cannot take the log or the figures gets none.
     recorder.CloseLog();
+    if (bag) {
+      try {
+        bag->Close();
+      } catch (const hri::BagError& e) {
+        std::cerr << "hrisim run: --record: " << e.what() << "\n";
+        return 2;
+      }
+    }
     if (!options.no_figures) {
       hri::FigureOptions figure_options;
       for (int i = 0; i < 3; ++i) figure_options.position_rows[i] = scenario.task.position[i];

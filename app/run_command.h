@@ -12,6 +12,8 @@ struct RunOptions {
   std::string scenario;  ///< file path (or relative to assets/scenarios)
   std::string out;       ///< default runs/<name>-<timestamp>
   bool no_figures = false;
+  std::string record;  ///< a ROS 2 bag folder to record into ("" for none)
+  bool force = false;  ///< replace an existing bag folder
 };
 
 /// Adds the `run` subcommand to `app`.

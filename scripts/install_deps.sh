@@ -10,8 +10,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # control/: robot model
   libeigen3-dev liburdfdom-dev libtinyxml2-dev
-  # hri/ and app/: scenarios, command line, logs, figures
-  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox
+  # hri/ and app/: scenarios, command line, logs, figures, ROS 2 bags (SQLite3)
+  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox libsqlite3-dev
   # physics/: Bullet (double precision) and meshes
   libbullet-dev libbullet-extras-dev libassimp-dev
   # net/: Cyclone DDS (C API, idlc), HTTP/WebSocket (Boost.Beast)

@@ -1,0 +1,109 @@
+// A ROS 2 bag written by `hrisim run --record`, read by code hrisim did not write: sql.js (SQLite
+// compiled to WebAssembly) for rosbag2's tables and @foxglove/cdr for the payloads. Every message
+// decodes, the topics carry their ROS 2 names and types, the joint states equal log.csv of the
+// same run (to the log's 9 significant digits), the session message holds the version and the
+// scenario, metadata.yaml counts the messages, and an existing folder is refused without --force.
+// Arguments as run_e2e.sh passes them: HRISIM WEB_ROOT OUT_DIR CHROMIUM (the last two unused here
+// but the output folder).
+'use strict';
+
+const fs = require('fs');
+const path = require('path');
+const { spawnSync } = require('child_process');
+const initSqlJs = require('sql.js');
+const { CdrReader } = require('@foxglove/cdr');
+
+const [hrisim, , outDir] = process.argv.slice(2);
+
+function fail(message) {
+  throw new Error(message);
+}
+
+function run(args) {
+  return spawnSync(hrisim, args, { encoding: 'utf8' });
+}
+
+(async () => {
+  const runDir = path.join(outDir, 'bag_run');
+  const bagDir = path.join(outDir, 'bag_run_bag');
+  let r = run(['run', 'ideal_tracking', '--out', runDir, '--no-figures', '--record', bagDir, '--force']);
+  if (r.status !== 0) fail(`hrisim run --record exited ${r.status}: ${r.stderr}`);
+  r = run(['run', 'ideal_tracking', '--out', runDir, '--no-figures', '--record', bagDir]);
+  if (r.status !== 2 || !/exists already/.test(r.stderr)) {
+    fail(`an existing bag folder without --force: exit ${r.status}, "${r.stderr.trim()}"`);
+  }
+
+  const SQL = await initSqlJs();
+  const files = fs.readdirSync(bagDir);
+  const dbFile = files.find((f) => f.endsWith('.db3'));
+  if (!dbFile || !files.includes('metadata.yaml')) fail(`bag folder holds ${files}`);
+  const db = new SQL.Database(fs.readFileSync(path.join(bagDir, dbFile)));
+  const topics = {};
+  for (const row of db.exec('SELECT id, name, type, serialization_format FROM topics')[0].values) {
+    topics[row[0]] = { name: row[1], type: row[2], format: row[3] };
+  }
+  const names = Object.values(topics).map((t) => `${t.name} ${t.type} ${t.format}`).sort();
+  const expected = ['/hrisim/joint_states sensor_msgs/msg/JointState cdr', '/hrisim/session std_msgs/msg/String cdr'];
+  if (JSON.stringify(names) !== JSON.stringify(expected)) fail(`topics ${JSON.stringify(names)}`);
+
+  // The log: t and q1..q7, dq1..dq7, tau1..tau7 by time.
+  const lines = fs.readFileSync(path.join(runDir, 'log.csv'), 'utf8').trim().split('\n');
+  const header = lines[0].split(',');
+  const column = (name) => header.indexOf(name);
+  const log = new Map();
+  for (const line of lines.slice(1)) {
+    const v = line.split(',').map(Number);
+    log.set(Math.round(v[0] * 1000), v);  // ms
+  }
+
+  const rows = db.exec('SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp')[0].values;
+  let jointStates = 0, compared = 0, worst = 0, session = null;
+  for (const [topicId, timestamp, data] of rows) {
+    const reader = new CdrReader(data);
+    const topic = topics[topicId].name;
+    if (topic === '/hrisim/session') {
+      session = reader.string();
+      continue;
+    }
+    const sec = reader.int32(), nanosec = reader.uint32();
+    reader.string();  // frame_id
+    const jointNames = reader.stringArray(reader.sequenceLength());
+    const position = reader.float64Array(reader.sequenceLength());
+    const velocity = reader.float64Array(reader.sequenceLength());
+    const effort = reader.float64Array(reader.sequenceLength());
+    if (!reader.isAtEnd()) fail(`a joint state at ${timestamp} has bytes left`);
+    if (BigInt(sec) * 1000000000n + BigInt(nanosec) !== BigInt(timestamp)) {
+      fail(`header.stamp ${sec}.${nanosec} against the bag's timestamp ${timestamp}`);
+    }
+    if (jointNames.join(',') !== 'joint_1,joint_2,joint_3,joint_4,joint_5,joint_6,joint_7') {
+      fail(`joint names ${jointNames}`);
+    }
+    ++jointStates;
+    const row = log.get(Math.round(Number(timestamp) / 1e6));
+    if (!row) fail(`no log row at ${timestamp} ns`);
+    for (let i = 0; i < 7; ++i) {
+      for (const [values, name] of [[position, 'q'], [velocity, 'dq'], [effort, 'tau']]) {
+        const logged = row[column(`${name}${i + 1}`)];
+        const error = Math.abs(values[i] - logged);
+        worst = Math.max(worst, error / (1e-12 + Math.abs(logged)));
+        if (error > 1e-20 + 1e-8 * Math.abs(logged)) {  // %.9g rounds within 5e-9
+          fail(`${name}${i + 1} at ${timestamp} ns: bag ${values[i]}, log ${logged}`);
+        }
+        ++compared;
+      }
+    }
+  }
+  if (!session || !/^hrisim \d+\.\d+\.\d+\n/.test(session) || !/name: ideal_tracking/.test(session)) {
+    fail(`the session message is ${JSON.stringify(session && session.slice(0, 80))}`);
+  }
+  const meta = fs.readFileSync(path.join(bagDir, 'metadata.yaml'), 'utf8');
+  const count = Number((meta.match(/^  message_count: (\d+)$/m) || [])[1]);
+  if (count !== rows.length) fail(`metadata.yaml counts ${count} messages, the database holds ${rows.length}`);
+  // 14 s at 100 Hz, from t = 0: 1401 joint states.
+  if (jointStates !== 1401) fail(`${jointStates} joint states for 14 s at 100 Hz`);
+  console.log(`bag: ${rows.length} messages (${jointStates} joint states, the session) decoded with ` +
+    `sql.js and @foxglove/cdr; ${compared} joint values equal log.csv within its 9 digits ` +
+    `(largest relative difference ${worst.toExponential(2)}); metadata.yaml counts ${count}; ` +
+    `an existing folder without --force is refused (exit 2)`);
+  console.log('bag reader: passed');
+})().catch((e) => { console.error(e); process.exit(1); });
