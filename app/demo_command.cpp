@@ -1,5 +1,8 @@
 #include "demo_command.h"
 
+#include <fstream>
+#include <iterator>
+
 #include <malloc.h>
 #include <signal.h>
 
@@ -11,6 +14,7 @@
 #include <string>
 
 #include "arguments.h"
+#include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/realtime/idle_poller.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/live_session.h"
@@ -80,6 +84,11 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->type_name("HZ");
   cmd->add_option("--status-rate", options.status_rate_hz, "rt/hrisim/status rate, Hz (default 20)")
       ->type_name("HZ");
+  cmd->add_option("--record", options.record,
+                  "record the session's joint states and tool wrench as a ROS 2 bag (rosbag2, "
+                  "SQLite3) in this folder")
+      ->type_name("BAG");
+  cmd->add_flag("--force", options.force, "replace the bag in an existing --record folder");
   cmd->add_option("--twist-topic", options.twist_topic,
                   "also drive the tool from unstamped geometry_msgs/Twist on this ROS 2 topic "
                   "(world frame), e.g. /spacenav/twist or /cmd_vel")
@@ -142,6 +151,19 @@ int RunDemoCommand(const DemoOptions& options) {
     std::cerr << "hrisim demo: " << e.what() << "\n";
     return 1;
   }
+  std::unique_ptr<hri::LiveBag> bag;
+  if (!options.record.empty()) {
+    try {
+      std::ifstream text(path);
+      const std::string scenario_text((std::istreambuf_iterator<char>(text)),
+                                      std::istreambuf_iterator<char>());
+      bag = std::make_unique<hri::LiveBag>(*session, options.record, options.force,
+                                           HRISIM_VERSION, scenario_text);
+    } catch (const hri::BagError& e) {
+      std::cerr << "hrisim demo: --record: " << e.what() << "\n";
+      return 2;
+    }
+  }
   // Before the sim thread starts, so that its first timer wake-up finds its CPU awake.
   std::unique_ptr<hri::IdlePoller> idle_poller;
   if (options.idle_poll) idle_poller = std::make_unique<hri::IdlePoller>();
@@ -158,6 +180,7 @@ int RunDemoCommand(const DemoOptions& options) {
                                         : " and " + net::TwistTopicDdsName(dds.twist_topic))
             << "; the tool wrench on rt/hrisim/tool_wrench\n";
   for (const auto& service : services) std::cout << "  " << service->Describe() << "\n";
+  if (bag) std::cout << "  recording: a ROS 2 bag in " << bag->dir() << "\n";
   if (idle_poller) std::cout << "  " << idle_poller->status() << "\n";
   if (services.empty()) {
     std::cout << "  viewer: not built yet (would serve http://" << options.bind << ":"
@@ -189,6 +212,13 @@ int RunDemoCommand(const DemoOptions& options) {
 
   session->Stop();
   idle_poller.reset();
+  if (bag) {
+    try {
+      bag->Stop();
+    } catch (const hri::BagError& e) {
+      std::cerr << "hrisim demo: --record: " << e.what() << "\n";
+    }
+  }
   const std::shared_ptr<const hri::Snapshot> last = session->Latest();
   const hri::LatenessStats lateness = session->lateness();
   // In reverse order of creation: the viewer stops before the renderer whose frames it reads.

@@ -1,5 +1,6 @@
 // `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]
-// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q] [--twist-topic NAME]`: a
+// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q] [--twist-topic NAME]
+// [--record BAG [--force]]`: a
 // live, real-time session with the DDS bridge; the renderer and the viewer plug in through
 // StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
 #pragma once
@@ -30,6 +31,8 @@ struct DemoOptions {
   double joint_state_rate_hz = 100.0;
   double status_rate_hz = 20.0;
   std::string twist_topic;  ///< ROS 2 topic of unstamped twists ("" for none)
+  std::string record;       ///< a ROS 2 bag folder to record the session into ("" for none)
+  bool force = false;       ///< replace an existing bag folder
 };
 
 /// Something that runs beside the live session during a demo (the renderer, the viewer server).

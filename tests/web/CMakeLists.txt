@@ -48,9 +48,10 @@ set_tests_properties(teleop_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 
                      ENVIRONMENT "HRISIM_E2E_SCRIPT=teleop_e2e.js")
 
 # A ROS 2 bag from `hrisim run --record`, read with sql.js and @foxglove/cdr (npm, pinned in
-# e2e/package-lock.json): every message decodes and the joint states equal log.csv.
+# e2e/package-lock.json): every message decodes and the joint states equal log.csv; and the bag of a
+# short `hrisim demo --record`.
 add_test(NAME bag_reader_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:hrisim>
                  ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
-set_tests_properties(bag_reader_test PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
-                     ENVIRONMENT "HRISIM_E2E_SCRIPT=bag_reader.js")
+set_tests_properties(bag_reader_test PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 ENVIRONMENT
+                     "HRISIM_E2E_SCRIPT=bag_reader.js;CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")

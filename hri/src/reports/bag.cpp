@@ -2,7 +2,10 @@
 
 #include <sqlite3.h>
 
+#include <time.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -67,6 +70,18 @@ std::vector<std::uint8_t> JointState(std::int64_t stamp_ns, const control::Vecto
 std::vector<std::uint8_t> String(const std::string& text) {
   Buffer b;
   b.PutString(text);
+  return b.Take();
+}
+
+std::vector<std::uint8_t> WrenchStamped(std::int64_t stamp_ns, const std::string& frame_id,
+                                        const Eigen::Vector3d& force,
+                                        const Eigen::Vector3d& torque) {
+  Buffer b;
+  b.PutStamp(stamp_ns);
+  b.PutString(frame_id);
+  for (const Eigen::Vector3d* v : {&force, &torque}) {
+    for (int i = 0; i < 3; ++i) b.Put<double>((*v)[i]);
+  }
   return b.Take();
 }
 
@@ -288,5 +303,61 @@ void RunBag::Record(const TickRecord& r) {
 }
 
 void RunBag::Close() { writer_.Close({{"hrisim_version", version_}}); }
+
+namespace {
+std::int64_t WallNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+}  // namespace
+
+LiveBag::LiveBag(const LiveSession& session, const std::string& dir, bool force,
+                 const std::string& version, const std::string& scenario_text)
+    : session_(session), writer_(dir, force), version_(version) {
+  joint_topic_ = writer_.AddTopic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
+  wrench_topic_ = writer_.AddTopic("/hrisim/tool_wrench", "geometry_msgs/msg/WrenchStamped");
+  const int session_topic = writer_.AddTopic("/hrisim/session", "std_msgs/msg/String");
+  writer_.Write(session_topic, WallNs(), cdr::String("hrisim " + version + "\n" + scenario_text));
+  thread_ = std::thread([this] { Loop(); });
+}
+
+LiveBag::~LiveBag() {
+  try {
+    Stop();
+  } catch (const BagError&) {
+  }
+}
+
+void LiveBag::Loop() {
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::milliseconds(10);
+  auto next = Clock::now();
+  std::uint64_t written = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    next += period;
+    if (stop_cv_.wait_until(lock, next, [this] { return stopping_; })) break;
+    if (Clock::now() - next > 10 * period) next = Clock::now();  // resync after a stall
+    const std::shared_ptr<const Snapshot> s = session_.Latest();
+    if (!s || s->sequence == written) continue;
+    written = s->sequence;
+    const std::int64_t now = WallNs();
+    writer_.Write(joint_topic_, now, cdr::JointState(now, s->q, s->dq, s->tau));
+    writer_.Write(wrench_topic_, now,
+                  cdr::WrenchStamped(now, "world", s->tool_force, s->tool_torque));
+  }
+}
+
+void LiveBag::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopped_) return;
+    stopped_ = stopping_ = true;
+  }
+  stop_cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  writer_.Close({{"hrisim_version", version_}});
+}
 
 }  // namespace hrisim::hri

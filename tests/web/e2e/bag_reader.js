@@ -3,13 +3,15 @@
 // decodes, the topics carry their ROS 2 names and types, the joint states equal log.csv of the
 // same run (to the log's 9 significant digits), the session message holds the version and the
 // scenario, metadata.yaml counts the messages, and an existing folder is refused without --force.
+// Then `hrisim demo --record` for about 3 s: joint states and the tool wrench at 100 Hz of wall
+// time, all decoded.
 // Arguments as run_e2e.sh passes them: HRISIM WEB_ROOT OUT_DIR CHROMIUM (the last two unused here
 // but the output folder).
 'use strict';
 
 const fs = require('fs');
 const path = require('path');
-const { spawnSync } = require('child_process');
+const { spawn, spawnSync } = require('child_process');
 const initSqlJs = require('sql.js');
 const { CdrReader } = require('@foxglove/cdr');
 
@@ -21,6 +23,58 @@ function fail(message) {
 
 function run(args) {
   return spawnSync(hrisim, args, { encoding: 'utf8' });
+}
+
+// `hrisim demo --record` for about 3 s of wall time, stopped with SIGTERM.
+async function checkDemo(SQL, bagDir) {
+  const port = String(20000 + Math.floor(Math.random() * 20000));
+  const demo = spawn(hrisim, ['demo', 'ideal_tracking', '--no-render', '--port', port, '--domain', '96',
+                              '--record', bagDir, '--force'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  let output = '';
+  demo.stdout.on('data', (d) => { output += d.toString(); });
+  for (let i = 0; i < 100 && !/Ctrl-C stops it/.test(output); ++i) await new Promise((r) => setTimeout(r, 100));
+  if (!/recording: a ROS 2 bag in/.test(output)) fail(`the demo does not say it records:\n${output}`);
+  const started = Date.now();
+  await new Promise((r) => setTimeout(r, 3000));
+  demo.kill('SIGTERM');
+  const code = await new Promise((r) => demo.on('exit', r));
+  const seconds = (Date.now() - started) / 1000;
+  if (code !== 0) fail(`hrisim demo --record exited ${code}:\n${output}`);
+  const dbFile = fs.readdirSync(bagDir).find((f) => f.endsWith('.db3'));
+  const db = new SQL.Database(fs.readFileSync(path.join(bagDir, dbFile)));
+  const topics = {};
+  for (const row of db.exec('SELECT id, name, type FROM topics')[0].values) topics[row[0]] = row[1];
+  const counts = {};
+  let largestForce = 0;
+  for (const [topicId, , data] of db.exec('SELECT topic_id, timestamp, data FROM messages')[0].values) {
+    const reader = new CdrReader(data);
+    const name = topics[topicId];
+    counts[name] = (counts[name] || 0) + 1;
+    if (name === '/hrisim/joint_states') {
+      reader.int32(); reader.uint32(); reader.string();
+      reader.stringArray(reader.sequenceLength());
+      for (let k = 0; k < 3; ++k) {
+        const v = reader.float64Array(reader.sequenceLength());
+        if (v.length !== 7 || !v.every(Number.isFinite)) fail('a joint state with bad values');
+      }
+    } else if (name === '/hrisim/tool_wrench') {
+      reader.int32(); reader.uint32();
+      if (reader.string() !== 'world') fail('the tool wrench is not in the world frame');
+      const w = [0, 1, 2, 3, 4, 5].map(() => reader.float64());
+      if (!w.every(Number.isFinite)) fail('a tool wrench with bad values');
+      largestForce = Math.max(largestForce, Math.hypot(w[0], w[1], w[2]));
+    } else {
+      reader.string();
+    }
+    if (!reader.isAtEnd()) fail(`a ${name} message has bytes left`);
+  }
+  const joint = counts['/hrisim/joint_states'] || 0;
+  console.log(`demo bag: ${JSON.stringify(counts)} in about ${seconds.toFixed(1)} s ` +
+    `(${(joint / seconds).toFixed(1)} joint states/s); largest tool force ${largestForce.toFixed(3)} N`);
+  // 100 Hz of wall time from the start of the demo (before "Ctrl-C stops it") to its stop.
+  if (!(joint > 80 * seconds && joint < 130 * (seconds + 1))) fail(`${joint} joint states in ${seconds} s`);
+  if (counts['/hrisim/tool_wrench'] !== joint) fail('not one tool wrench per joint state');
+  if (counts['/hrisim/session'] !== 1) fail('no session message');
 }
 
 (async () => {
@@ -105,5 +159,6 @@ function run(args) {
     `sql.js and @foxglove/cdr; ${compared} joint values equal log.csv within its 9 digits ` +
     `(largest relative difference ${worst.toExponential(2)}); metadata.yaml counts ${count}; ` +
     `an existing folder without --force is refused (exit 2)`);
+  await checkDemo(SQL, path.join(outDir, 'bag_demo'));
   console.log('bag reader: passed');
 })().catch((e) => { console.error(e); process.exit(1); });

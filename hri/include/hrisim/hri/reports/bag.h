@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
@@ -32,6 +33,10 @@ std::vector<std::uint8_t> JointState(std::int64_t stamp_ns, const control::Vecto
                                      const control::Vector7& effort);
 /// std_msgs/msg/String.
 std::vector<std::uint8_t> String(const std::string& text);
+/// geometry_msgs/msg/WrenchStamped: force (N) and torque (N m) in `frame_id`.
+std::vector<std::uint8_t> WrenchStamped(std::int64_t stamp_ns, const std::string& frame_id,
+                                        const Eigen::Vector3d& force,
+                                        const Eigen::Vector3d& torque);
 }  // namespace cdr
 
 /// Writes one bag: topics are added first, then messages in any order; a thread of its own does
@@ -80,6 +85,34 @@ class RunBag {
   int joint_topic_ = 0;
   double next_joint_state_ = 0.0;  // s
   std::uint64_t joint_states_ = 0;
+};
+
+/// Records a live session's outputs into a bag from a thread of its own (it reads snapshots, never
+/// the sim thread): joint states and the tool wrench (world frame) at 100 Hz of wall time, stamped
+/// with the wall clock (CLOCK_REALTIME, ns, as a live ROS 2 recording), and the session at the
+/// start.
+class LiveBag {
+ public:
+  /// Throws BagError; starts recording at once.
+  LiveBag(const LiveSession& session, const std::string& dir, bool force,
+          const std::string& version, const std::string& scenario_text);
+  ~LiveBag();  ///< stops, ignoring errors (call Stop to see them)
+  LiveBag(const LiveBag&) = delete;
+  LiveBag& operator=(const LiveBag&) = delete;
+  /// Stops the thread and finishes the bag; throws BagError.
+  void Stop();
+  const std::string& dir() const { return writer_.dir(); }
+
+ private:
+  void Loop();
+  const LiveSession& session_;
+  BagWriter writer_;
+  std::string version_;
+  int joint_topic_ = 0, wrench_topic_ = 0;
+  std::mutex mutex_;
+  std::condition_variable stop_cv_;
+  bool stopping_ = false, stopped_ = false;
+  std::thread thread_;
 };
 
 }  // namespace hrisim::hri
