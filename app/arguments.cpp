@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/scenarios/spelling.h"
@@ -27,6 +29,11 @@ bool WaitStopSignal(const sigset_t& set, double seconds) {
   ts.tv_sec = static_cast<time_t>(seconds);
   ts.tv_nsec = static_cast<long>((seconds - static_cast<double>(ts.tv_sec)) * 1e9);
   return sigtimedwait(&set, nullptr, &ts) > 0;
+}
+
+std::string ReadFileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 double ParseNumber(const std::string& name, const std::string& text) {

@@ -35,6 +35,9 @@ sigset_t BlockStopSignals();
 /// Waits up to `seconds` for a signal of `set` (blocked); true when one came.
 bool WaitStopSignal(const sigset_t& set, double seconds);
 
+/// The whole text of a file ("" when it cannot be read).
+std::string ReadFileText(const std::string& path);
+
 /// A scenario path as typed: an existing file, else assets/scenarios/NAME or NAME.yaml; unchanged
 /// when none exists (loading then reports it missing).
 std::string FindScenarioFile(const std::string& name);

@@ -1,8 +1,5 @@
 #include "demo_command.h"
 
-#include <fstream>
-#include <iterator>
-
 #include <malloc.h>
 #include <signal.h>
 
@@ -14,8 +11,8 @@
 #include <string>
 
 #include "arguments.h"
-#include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/realtime/idle_poller.h"
+#include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
@@ -154,11 +151,8 @@ int RunDemoCommand(const DemoOptions& options) {
   std::unique_ptr<hri::LiveBag> bag;
   if (!options.record.empty()) {
     try {
-      std::ifstream text(path);
-      const std::string scenario_text((std::istreambuf_iterator<char>(text)),
-                                      std::istreambuf_iterator<char>());
-      bag = std::make_unique<hri::LiveBag>(*session, options.record, options.force,
-                                           HRISIM_VERSION, scenario_text);
+      bag = std::make_unique<hri::LiveBag>(*session, options.record, options.force, HRISIM_VERSION,
+                                           ReadFileText(path));
     } catch (const hri::BagError& e) {
       std::cerr << "hrisim demo: --record: " << e.what() << "\n";
       return 2;

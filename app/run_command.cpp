@@ -1,9 +1,5 @@
 #include "run_command.h"
 
-#include <fstream>
-#include <iterator>
-#include <optional>
-
 #include <unistd.h>
 
 #include <chrono>
@@ -12,10 +8,11 @@
 #include <filesystem>
 #include <iostream>
 #include <numbers>
+#include <optional>
 
 #include "arguments.h"
-#include "hrisim/hri/reports/figures.h"
 #include "hrisim/hri/reports/bag.h"
+#include "hrisim/hri/reports/figures.h"
 #include "hrisim/hri/reports/recorder.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/session.h"
@@ -76,10 +73,7 @@ int RunRunCommand(const RunOptions& options) {
   std::optional<hri::RunBag> bag;
   if (!options.record.empty()) {
     try {
-      std::ifstream text(path);
-      const std::string scenario_text((std::istreambuf_iterator<char>(text)),
-                                      std::istreambuf_iterator<char>());
-      bag.emplace(options.record, options.force, HRISIM_VERSION, scenario_text);
+      bag.emplace(options.record, options.force, HRISIM_VERSION, ReadFileText(path));
     } catch (const hri::BagError& e) {
       std::cerr << "hrisim run: --record: " << e.what() << "\n";
       return 2;

@@ -478,12 +478,12 @@ struct DdsBridge::Impl {
   // The observer's estimate as a wrench at the tool tip, in the world frame and the tool frame.
   void PublishToolWrench(const hri::Snapshot& snap) {
     const Eigen::Matrix3d to_tool = snap.tool_pose.linear().transpose();
+    const hri::ToolWrench wrench = hri::EstimatedToolWrench(snap, *session.model());
     const std::int64_t now = WallClockNs();
     bool ok = true;
     for (const bool tool : {false, true}) {
-      const Eigen::Vector3d f = tool ? Eigen::Vector3d(to_tool * snap.tool_force) : snap.tool_force;
-      const Eigen::Vector3d t =
-          tool ? Eigen::Vector3d(to_tool * snap.tool_torque) : snap.tool_torque;
+      const Eigen::Vector3d f = tool ? Eigen::Vector3d(to_tool * wrench.force) : wrench.force;
+      const Eigen::Vector3d t = tool ? Eigen::Vector3d(to_tool * wrench.torque) : wrench.torque;
       geometry_msgs_msg_dds__WrenchStamped_ msg{};
       msg.header.stamp = ToStamp(now);
       msg.header.frame_id = const_cast<char*>(tool ? "tool" : "world");

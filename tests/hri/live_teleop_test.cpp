@@ -327,15 +327,16 @@ TEST(LiveTeleop, TheToolWrenchEstimateMatchesAPushAtTheTool) {
   // K_I = 10 1/s: after 1 s the observer is within e^-10 of the step.
   ASSERT_TRUE(WaitFor([&] { return live.Latest()->sim_time > t0 + 1.2; }, 5.0));
   const std::shared_ptr<const Snapshot> s = live.Latest();
-  std::cout << "tool force estimate " << s->tool_force.transpose() << " N for a push of "
-            << push.force.transpose() << " N; torque " << s->tool_torque.transpose() << " N m\n";
+  const ToolWrench w = EstimatedToolWrench(*s, *live.model());
+  std::cout << "tool force estimate " << w.force.transpose() << " N for a push of "
+            << push.force.transpose() << " N; torque " << w.torque.transpose() << " N m\n";
   // The push acts at link_7's origin ("tool" names link_7): its moment about the tool tip is
   // r x F with r from the tip to that origin.
   const Eigen::Vector3d r = s->link_poses[6].translation() - s->tool_pose.translation();
   const Eigen::Vector3d moment = r.cross(push.force);
   std::cout << "expected moment about the tip " << moment.transpose() << " N m\n";
-  EXPECT_LT((s->tool_force - push.force).norm(), 0.3);  // 2.2 % of 13.4 N
-  EXPECT_LT((s->tool_torque - moment).norm(), 0.05);
+  EXPECT_LT((w.force - push.force).norm(), 0.3);  // 2.2 % of 13.4 N
+  EXPECT_LT((w.torque - moment).norm(), 0.05);
   live.Stop();
 }
 

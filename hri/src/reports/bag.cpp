@@ -1,7 +1,6 @@
 #include "hrisim/hri/reports/bag.h"
 
 #include <sqlite3.h>
-
 #include <time.h>
 
 #include <algorithm>
@@ -139,7 +138,8 @@ struct BagWriter::Impl {
           sqlite3_bind_int64(insert, 2, m.timestamp);
           sqlite3_bind_blob(insert, 3, m.data.data(), static_cast<int>(m.data.size()),
                             SQLITE_STATIC);
-          if (sqlite3_step(insert) != SQLITE_DONE) throw BagError(db_name + ": " + sqlite3_errmsg(db));
+          if (sqlite3_step(insert) != SQLITE_DONE)
+            throw BagError(db_name + ": " + sqlite3_errmsg(db));
         }
         Exec("COMMIT");
       } catch (const BagError& e) {
@@ -151,7 +151,8 @@ struct BagWriter::Impl {
   }
 };
 
-BagWriter::BagWriter(const std::string& dir, bool force) : impl_(std::make_unique<Impl>()), dir_(dir) {
+BagWriter::BagWriter(const std::string& dir, bool force)
+    : impl_(std::make_unique<Impl>()), dir_(dir) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!force) {
@@ -344,8 +345,8 @@ void LiveBag::Loop() {
     written = s->sequence;
     const std::int64_t now = WallNs();
     writer_.Write(joint_topic_, now, cdr::JointState(now, s->q, s->dq, s->tau));
-    writer_.Write(wrench_topic_, now,
-                  cdr::WrenchStamped(now, "world", s->tool_force, s->tool_torque));
+    const ToolWrench w = EstimatedToolWrench(*s, *session_.model());
+    writer_.Write(wrench_topic_, now, cdr::WrenchStamped(now, "world", w.force, w.torque));
   }
 }
 

@@ -423,6 +423,13 @@ void LiveSession::DrainInputs() {
   }
 }
 
+ToolWrench EstimatedToolWrench(const Snapshot& snapshot, const control::RobotModel& model) {
+  control::ModelData data;
+  const control::Vector6 w =
+      control::TipWrenchFromJointTorque(model, data, snapshot.q, snapshot.gamma);
+  return ToolWrench{w.head<3>(), w.tail<3>()};
+}
+
 void LiveSession::PublishSnapshot(double realtime_factor) {
   auto snapshot = std::make_shared<Snapshot>();
   const Session& s = *current_->session;
@@ -444,11 +451,8 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   snapshot->tau = r.tau;
   snapshot->gamma = r.gamma;
   snapshot->tau_ext = r.tau_ext;
-  control::ModelData pose_data;  // the forward kinematics come with the tip wrench
-  const control::Vector6 wrench =
-      control::TipWrenchFromJointTorque(s.model(), pose_data, snapshot->q, r.gamma);
-  snapshot->tool_force = wrench.head<3>();
-  snapshot->tool_torque = wrench.tail<3>();
+  control::ModelData pose_data;
+  control::ForwardKinematics(s.model(), pose_data, snapshot->q);
   snapshot->link_poses = pose_data.link_pose_world;
   snapshot->tool_pose = pose_data.tip_pose_world;
   snapshot->desired_position = r.desired_position;

@@ -388,10 +388,11 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
                             {"rejected", rejected}};
       j["teleop"] = TeleopJson(*s, session_.teleop_ownership());
       const Eigen::Matrix3d to_tool = s->tool_pose.linear().transpose();
-      j["tool_wrench"] = {{"force", Vec(s->tool_force)},
-                          {"torque", Vec(s->tool_torque)},
-                          {"force_tool", Vec(to_tool * s->tool_force)},
-                          {"torque_tool", Vec(to_tool * s->tool_torque)}};
+      const hri::ToolWrench w = hri::EstimatedToolWrench(*s, *session_.model());
+      j["tool_wrench"] = {{"force", Vec(w.force)},
+                          {"torque", Vec(w.torque)},
+                          {"force_tool", Vec(to_tool * w.force)},
+                          {"torque_tool", Vec(to_tool * w.torque)}};
     }
     body = j.dump();
     std::lock_guard<std::mutex> lock(mutex_);

@@ -78,13 +78,19 @@ struct Snapshot {
   std::vector<PushView> pushes;
   PushCounters push_counters;
   TeleopView teleop;
-  /// The observer's external torque estimate (gamma) as a wrench at the tool tip, world axes:
-  /// force (N) and torque about the tip (N m).
-  Eigen::Vector3d tool_force = Eigen::Vector3d::Zero(), tool_torque = Eigen::Vector3d::Zero();
   bool contact = false;
   std::optional<control::Reflex> reflex;  ///< the reflex that stopped the arm, until a reset
   std::shared_ptr<const Scenario> scene;  ///< static scene (table, obstacles) of this scenario
 };
+
+/// A wrench at the tool tip: force (N) and torque about the tip (N m).
+struct ToolWrench {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+};
+
+/// The observer's external torque estimate (gamma) of `snapshot` as the wrench at the tool tip,
+/// world axes (computed by whoever publishes it, not on the sim thread).
+ToolWrench EstimatedToolWrench(const Snapshot& snapshot, const control::RobotModel& model);
 
 /// Holds the newest snapshot. Publish (one thread, the sim thread) never waits: it writes a slot
 /// that no reader holds and then publishes its index. Latest (any thread) marks the slot it reads
