@@ -5,6 +5,7 @@ find_package(nlohmann_json REQUIRED)
 add_library(hrisim_app_commands STATIC
   model_command.cpp
   run_command.cpp
+  replay_command.cpp
   arguments.cpp
   demo_command.cpp
   push_command.cpp

@@ -151,8 +151,11 @@ int RunDemoCommand(const DemoOptions& options) {
   std::unique_ptr<hri::LiveBag> bag;
   if (!options.record.empty()) {
     try {
+      hri::LiveBagOptions bag_options;
+      bag_options.joint_state_rate_hz = std::min(100.0, options.joint_state_rate_hz);
+      bag_options.status_rate_hz = options.status_rate_hz;
       bag = std::make_unique<hri::LiveBag>(*session, options.record, options.force, HRISIM_VERSION,
-                                           ReadFileText(path));
+                                           bag_options);
     } catch (const hri::BagError& e) {
       std::cerr << "hrisim demo: --record: " << e.what() << "\n";
       return 2;

@@ -10,6 +10,7 @@
 #include "hrisim/hri/scenarios/spelling.h"
 #include "model_command.h"
 #include "push_command.h"
+#include "replay_command.h"
 #include "run_command.h"
 #include "target_command.h"
 
@@ -46,6 +47,8 @@ int main(int argc, char** argv) {
   CLI::App* run = hrisim::app::AddRunCommand(app, run_options);
   hrisim::app::DemoOptions demo_options;
   CLI::App* demo = hrisim::app::AddDemoCommand(app, demo_options);
+  hrisim::app::ReplayOptions replay_options;
+  CLI::App* replay = hrisim::app::AddReplayCommand(app, replay_options);
   hrisim::app::PushOptions push_options;
   CLI::App* push = hrisim::app::AddPushCommand(app, push_options);
   hrisim::app::TargetOptions target_options;
@@ -83,6 +86,7 @@ int main(int argc, char** argv) {
   if (model->parsed()) return hrisim::app::RunModelCommand(model_options);
   if (run->parsed()) return hrisim::app::RunRunCommand(run_options);
   if (demo->parsed()) return hrisim::app::RunDemoCommand(demo_options);
+  if (replay->parsed()) return hrisim::app::RunReplayCommand(replay_options);
   if (push->parsed()) return hrisim::app::RunPushCommand(push_options);
   if (target->parsed()) return hrisim::app::RunTargetCommand(target_options);
   return 2;

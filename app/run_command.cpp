@@ -38,6 +38,25 @@ void DrawProgress(double fraction, double realtime_factor) {
 
 }  // namespace
 
+bool FinishRunOutputs(const hri::Scenario& scenario, hri::Recorder& recorder, double wall,
+                      const hri::Session& session, bool figures, const std::string& command) {
+  recorder.CloseLog();
+  if (figures) {
+    hri::FigureOptions figure_options;
+    for (int i = 0; i < 3; ++i) figure_options.position_rows[i] = scenario.task.position[i];
+    figure_options.title = scenario.name;
+    try {
+      hri::WriteFigures(recorder.out_dir(), figure_options);
+    } catch (const hri::OutputError&) {
+      throw;  // the folder cannot take the figures (disk full): no summary, exit 2
+    } catch (const std::runtime_error& e) {
+      std::cerr << command << ": figures not drawn: " << e.what() << "\n";
+    }
+  }
+  return recorder.Finish(wall, session.arbiter().counters(),
+                         hri::DescribeController(session.controller()));
+}
+
 CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
   CLI::App* cmd = app.add_subcommand("run", "Run a scenario as fast as possible and check it");
   cmd->add_option("scenario", options.scenario, "a scenario file or a name in assets/scenarios")
@@ -73,7 +92,7 @@ int RunRunCommand(const RunOptions& options) {
   std::optional<hri::RunBag> bag;
   if (!options.record.empty()) {
     try {
-      bag.emplace(options.record, options.force, HRISIM_VERSION, ReadFileText(path));
+      bag.emplace(options.record, options.force, HRISIM_VERSION, scenario);
     } catch (const hri::BagError& e) {
       std::cerr << "hrisim run: --record: " << e.what() << "\n";
       return 2;
@@ -105,26 +124,14 @@ int RunRunCommand(const RunOptions& options) {
     recorder.CloseLog();
     if (bag) {
       try {
-        bag->Close();
+        bag->Close(recorder.metrics().ticks, recorder.metrics().trajectory_hash_value());
       } catch (const hri::BagError& e) {
         std::cerr << "hrisim run: --record: " << e.what() << "\n";
         return 2;
       }
     }
-    if (!options.no_figures) {
-      hri::FigureOptions figure_options;
-      for (int i = 0; i < 3; ++i) figure_options.position_rows[i] = scenario.task.position[i];
-      figure_options.title = scenario.name;
-      try {
-        hri::WriteFigures(out_dir, figure_options);
-      } catch (const hri::OutputError&) {
-        throw;  // the folder cannot take the figures (disk full): no summary, exit 2
-      } catch (const std::runtime_error& e) {
-        std::cerr << "hrisim run: figures not drawn: " << e.what() << "\n";
-      }
-    }
-    const bool passed = recorder.Finish(wall, session->arbiter().counters(),
-                                        hri::DescribeController(session->controller()));
+    const bool passed = FinishRunOutputs(scenario, recorder, wall, *session, !options.no_figures,
+                                         "hrisim run");
     const hri::RunMetrics& m = recorder.metrics();
     std::printf(
         "%s: %s in %.2f s (%.0fx real time); max position error %.3g m, max orientation "

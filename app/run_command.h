@@ -5,6 +5,9 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "hrisim/hri/reports/recorder.h"
+#include "hrisim/hri/simulation/session.h"
+
 namespace hrisim::app {
 
 /// Options of `hrisim run`.
@@ -18,6 +21,11 @@ struct RunOptions {
 
 /// Adds the `run` subcommand to `app`.
 CLI::App* AddRunCommand(CLI::App& app, RunOptions& options);
+
+/// Closes a run's log, draws its figures (when `figures`) and writes summary.json last; returns
+/// whether every check passed. Throws hri::OutputError; `command` prefixes the warnings.
+bool FinishRunOutputs(const hri::Scenario& scenario, hri::Recorder& recorder, double wall,
+                      const hri::Session& session, bool figures, const std::string& command);
 
 /// Runs a scenario; exit 0 when every check passes, 1 when one fails, 2 for bad input or output.
 int RunRunCommand(const RunOptions& options);

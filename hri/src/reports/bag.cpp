@@ -8,83 +8,15 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
+
+#include <yaml-cpp/yaml.h>
 
 namespace hrisim::hri {
 namespace fs = std::filesystem;
 
-namespace cdr {
-namespace {
-
-// A CDR_LE buffer: the 4-byte encapsulation header, then the data, aligned relative to its start.
-class Buffer {
- public:
-  Buffer() : bytes_{0x00, 0x01, 0x00, 0x00} {}
-  void Align(std::size_t n) {
-    while ((bytes_.size() - 4) % n != 0) bytes_.push_back(0);
-  }
-  template <typename T>
-  void Put(T value) {
-    Align(sizeof(T));
-    std::uint8_t raw[sizeof(T)];
-    std::memcpy(raw, &value, sizeof(T));  // little endian (x86-64, aarch64)
-    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
-  }
-  void PutString(const std::string& s) {
-    Put<std::uint32_t>(static_cast<std::uint32_t>(s.size() + 1));
-    bytes_.insert(bytes_.end(), s.begin(), s.end());
-    bytes_.push_back(0);
-  }
-  void PutStamp(std::int64_t ns) {
-    Put<std::int32_t>(static_cast<std::int32_t>(ns / 1000000000));
-    Put<std::uint32_t>(static_cast<std::uint32_t>(ns % 1000000000));
-  }
-  void PutDoubles(const control::Vector7& v) {
-    Put<std::uint32_t>(static_cast<std::uint32_t>(v.size()));
-    for (int i = 0; i < v.size(); ++i) Put<double>(v[i]);
-  }
-  std::vector<std::uint8_t> Take() { return std::move(bytes_); }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-};
-
-}  // namespace
-
-std::vector<std::uint8_t> JointState(std::int64_t stamp_ns, const control::Vector7& position,
-                                     const control::Vector7& velocity,
-                                     const control::Vector7& effort) {
-  Buffer b;
-  b.PutStamp(stamp_ns);
-  b.PutString("");
-  b.Put<std::uint32_t>(7);
-  for (int i = 1; i <= 7; ++i) b.PutString("joint_" + std::to_string(i));
-  b.PutDoubles(position);
-  b.PutDoubles(velocity);
-  b.PutDoubles(effort);
-  return b.Take();
-}
-
-std::vector<std::uint8_t> String(const std::string& text) {
-  Buffer b;
-  b.PutString(text);
-  return b.Take();
-}
-
-std::vector<std::uint8_t> WrenchStamped(std::int64_t stamp_ns, const std::string& frame_id,
-                                        const Eigen::Vector3d& force,
-                                        const Eigen::Vector3d& torque) {
-  Buffer b;
-  b.PutStamp(stamp_ns);
-  b.PutString(frame_id);
-  for (const Eigen::Vector3d* v : {&force, &torque}) {
-    for (int i = 0; i < 3; ++i) b.Put<double>((*v)[i]);
-  }
-  return b.Take();
-}
-
-}  // namespace cdr
 
 struct BagWriter::Impl {
   struct Message {
@@ -149,6 +81,23 @@ struct BagWriter::Impl {
       if (!failed.empty() && error.empty()) error = failed;
     }
   }
+
+  // Where a recorded type's definition goes (the layout of rosbag2's newer SQLite3 storage).
+  void AddDefinition(const std::string& type) {
+    const std::string& definition = cdr::Definition(type);
+    if (definition.empty()) return;
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db,
+                       "INSERT INTO message_definitions (topic_type, encoding, "
+                       "encoded_message_definition, type_description_hash) VALUES (?, 'ros2msg', "
+                       "?, '')",
+                       -1, &stmt, nullptr);
+    sqlite3_bind_text(stmt, 1, type.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(stmt, 2, definition.c_str(), -1, SQLITE_TRANSIENT);
+    const int rc = sqlite3_step(stmt);
+    sqlite3_finalize(stmt);
+    if (rc != SQLITE_DONE) throw BagError(db_name + ": " + sqlite3_errmsg(db));
+  }
 };
 
 BagWriter::BagWriter(const std::string& dir, bool force)
@@ -177,8 +126,10 @@ BagWriter::BagWriter(const std::string& dir, bool force)
   }
   try {
     // rosbag2's SQLite3 storage: the topics and the messages (with its timestamp index).
-    impl_->Exec("PRAGMA journal_mode=WAL");
-    impl_->Exec("PRAGMA synchronous=NORMAL");
+    // A rollback journal, not a write-ahead log: every committed batch is in the .db3 file itself,
+    // so a bag cut short (a full disk, a killed process) is readable from that file alone.
+    impl_->Exec("PRAGMA journal_mode=TRUNCATE");
+    impl_->Exec("PRAGMA synchronous=OFF");
     impl_->Exec(
         "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
         "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL)");
@@ -186,6 +137,10 @@ BagWriter::BagWriter(const std::string& dir, bool force)
         "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp "
         "INTEGER NOT NULL, data BLOB NOT NULL)");
     impl_->Exec("CREATE INDEX timestamp_idx ON messages (timestamp ASC)");
+    impl_->Exec(
+        "CREATE TABLE message_definitions(id INTEGER PRIMARY KEY, topic_type TEXT NOT NULL, "
+        "encoding TEXT NOT NULL, encoded_message_definition TEXT NOT NULL, "
+        "type_description_hash TEXT NOT NULL)");
     if (sqlite3_prepare_v2(impl_->db,
                            "INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)", -1,
                            &impl_->insert, nullptr) != SQLITE_OK) {
@@ -220,12 +175,24 @@ int BagWriter::AddTopic(const std::string& name, const std::string& type) {
   const int rc = sqlite3_step(stmt);
   sqlite3_finalize(stmt);
   if (rc != SQLITE_DONE) throw BagError(impl_->db_name + ": " + sqlite3_errmsg(impl_->db));
+  bool known = false;
+  for (const Impl::Topic& t : impl_->topics) known = known || t.type == type;
+  if (!known) impl_->AddDefinition(type);
   impl_->topics.push_back({name, type, 0});
   return id;
 }
 
+std::string BagWriter::error() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->error;
+}
+
 void BagWriter::Write(int topic, std::int64_t timestamp_ns, std::vector<std::uint8_t> data) {
   if (topic < 1 || topic > static_cast<int>(impl_->topics.size())) return;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (!impl_->error.empty()) return;
+  }
   ++impl_->topics[static_cast<std::size_t>(topic - 1)].count;
   ++impl_->total;
   impl_->first = std::min(impl_->first, timestamp_ns);
@@ -251,8 +218,10 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
   impl_->insert = nullptr;
   const int rc = sqlite3_close(impl_->db);
   impl_->db = nullptr;
-  if (!impl_->error.empty()) throw BagError(impl_->error);
-  if (rc != SQLITE_OK) throw BagError(impl_->db_name + ": cannot close the database");
+  if (rc != SQLITE_OK && impl_->error.empty()) {
+    impl_->error = impl_->db_name + ": cannot close the database";
+  }
+  // metadata.yaml even after a failure: the messages of the complete transactions are readable.
   const std::int64_t start = impl_->total > 0 ? impl_->first : 0;
   const std::int64_t duration = impl_->total > 0 ? impl_->last - impl_->first : 0;
   const fs::path meta = fs::path(dir_) / "metadata.yaml";
@@ -281,18 +250,67 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
       << "      message_count: " << impl_->total << "\n";
   if (!custom.empty()) {
     out << "  custom_data:\n";
-    for (const auto& [key, value] : custom) out << "    " << key << ": \"" << value << "\"\n";
+    for (const auto& [key, value] : custom) {
+      std::string quoted;
+      for (char c : value) {
+        if (c == '"' || c == '\\') quoted += '\\';
+        quoted += c == '\n' ? ' ' : c;
+      }
+      out << "    " << key << ": \"" << quoted << "\"\n";
+    }
   }
   out.close();
+  if (!impl_->error.empty()) throw BagError(impl_->error);
   if (!out) throw BagError(meta.string() + ": cannot be written");
 }
 
+std::string FileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::uint64_t hash = TrajectoryHash::kOffset;
+  char buffer[4096];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      hash ^= static_cast<unsigned char>(buffer[i]);
+      hash *= 1099511628211ull;
+    }
+  }
+  return TrajectoryHash::Hex(hash);
+}
+
+namespace {
+
+std::int64_t WallNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+// The session topic's text: the version line, then the scenario's YAML.
+std::string SessionText(const std::string& version, const Scenario& scenario) {
+  return "hrisim " + version + "\n" + scenario.source_text;
+}
+
+// What every hrisim bag's metadata.yaml says of itself and its robot.
+std::vector<std::pair<std::string, std::string>> Identity(const std::string& version,
+                                                          const Scenario& scenario) {
+  return {{"hrisim_version", version},
+          {"hrisim_recording", std::to_string(kRecordingFormat)},
+          {"robot", fs::path(scenario.robot.urdf).filename().string()},
+          {"robot_urdf_hash", FileHash(scenario.robot.urdf)},
+          {"scenario", scenario.name}};
+}
+
+}  // namespace
+
 RunBag::RunBag(const std::string& dir, bool force, const std::string& version,
-               const std::string& scenario_text)
+               const Scenario& scenario)
     : writer_(dir, force), version_(version) {
   joint_topic_ = writer_.AddTopic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
   const int session = writer_.AddTopic("/hrisim/session", "std_msgs/msg/String");
-  writer_.Write(session, 0, cdr::String("hrisim " + version + "\n" + scenario_text));
+  input_topic_ = writer_.AddTopic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput");
+  writer_.Write(session, 0, cdr::String(SessionText(version, scenario)));
+  custom_ = Identity(version, scenario);
 }
 
 void RunBag::Record(const TickRecord& r) {
@@ -303,23 +321,36 @@ void RunBag::Record(const TickRecord& r) {
   ++joint_states_;
 }
 
-void RunBag::Close() { writer_.Close({{"hrisim_version", version_}}); }
-
-namespace {
-std::int64_t WallNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+void RunBag::Close(long ticks, std::uint64_t trajectory_hash) {
+  JournalEntry end;
+  end.tick = ticks;
+  end.input.kind = SessionInput::Kind::kEnd;
+  end.hash = trajectory_hash;
+  writer_.Write(input_topic_, static_cast<std::int64_t>(ticks), cdr::Input(end, ""));
+  std::vector<std::pair<std::string, std::string>> custom = custom_;
+  custom.insert(custom.end(), {{"trajectory_hash", TrajectoryHash::Hex(trajectory_hash)},
+                               {"ticks", std::to_string(ticks)},
+                               {"segments", "1"},
+                               {"exact", "true"}});
+  writer_.Close(custom);
 }
-}  // namespace
 
-LiveBag::LiveBag(const LiveSession& session, const std::string& dir, bool force,
-                 const std::string& version, const std::string& scenario_text)
-    : session_(session), writer_(dir, force), version_(version) {
+LiveBag::LiveBag(LiveSession& session, const std::string& dir, bool force,
+                 const std::string& version, const LiveBagOptions& options)
+    : session_(session), writer_(dir, force), version_(version), options_(options) {
+  if (!(options_.joint_state_rate_hz > 0.0) || !(options_.status_rate_hz > 0.0)) {
+    throw BagError("joint_state_rate_hz and status_rate_hz: must be > 0");
+  }
+  const std::shared_ptr<const Scenario> scenario = session.scenario();
   joint_topic_ = writer_.AddTopic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
   wrench_topic_ = writer_.AddTopic("/hrisim/tool_wrench", "geometry_msgs/msg/WrenchStamped");
+  status_topic_ = writer_.AddTopic("/hrisim/status", "hrisim_msgs/msg/Status");
+  input_topic_ = writer_.AddTopic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput");
   const int session_topic = writer_.AddTopic("/hrisim/session", "std_msgs/msg/String");
-  writer_.Write(session_topic, WallNs(), cdr::String("hrisim " + version + "\n" + scenario_text));
+  writer_.Write(session_topic, WallNs(), cdr::String(SessionText(version, *scenario)));
+  custom_ = Identity(version, *scenario);
+  session_.EnableJournal();
+  session_.SetRecordingStatus("recording " + dir);
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -330,23 +361,61 @@ LiveBag::~LiveBag() {
   }
 }
 
+void LiveBag::Fail(const std::string& why) {
+  failed_ = true;
+  session_.SetRecordingStatus("stopped: " + why);
+}
+
+void LiveBag::DrainJournal(std::int64_t now) {
+  JournalEntry entry;
+  while (session_.PopJournal(entry)) {
+    if (entry.input.kind == SessionInput::Kind::kEnd) {
+      ended_ = true;
+      end_hash_ = entry.hash;
+      end_tick_ = entry.tick;
+      end_segment_ = entry.segment;
+    }
+    if (failed_) continue;  // taken from the queue, so the sim thread never finds it full
+    ++inputs_;
+    writer_.Write(input_topic_, now,
+                  cdr::Input(entry, entry.scenario ? entry.scenario->source_text : ""));
+    entry.scenario.reset();  // here, not on the sim thread
+  }
+}
+
 void LiveBag::Loop() {
   using Clock = std::chrono::steady_clock;
-  const auto period = std::chrono::milliseconds(10);
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options_.joint_state_rate_hz));
+  const auto status_period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options_.status_rate_hz));
   auto next = Clock::now();
+  auto next_status = next;
   std::uint64_t written = 0;
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stopping_) {
     next += period;
     if (stop_cv_.wait_until(lock, next, [this] { return stopping_; })) break;
     if (Clock::now() - next > 10 * period) next = Clock::now();  // resync after a stall
+    const std::int64_t now = WallNs();
+    DrainJournal(now);
+    if (failed_) continue;
+    if (const std::string why = writer_.error(); !why.empty()) {
+      Fail(why);
+      continue;
+    }
     const std::shared_ptr<const Snapshot> s = session_.Latest();
     if (!s || s->sequence == written) continue;
     written = s->sequence;
-    const std::int64_t now = WallNs();
     writer_.Write(joint_topic_, now, cdr::JointState(now, s->q, s->dq, s->tau));
     const ToolWrench w = EstimatedToolWrench(*s, *session_.model());
     writer_.Write(wrench_topic_, now, cdr::WrenchStamped(now, "world", w.force, w.torque));
+    if (Clock::now() >= next_status) {
+      next_status += status_period;
+      if (Clock::now() - next_status > 10 * status_period) next_status = Clock::now();
+      writer_.Write(status_topic_, now,
+                    cdr::Status(now, *s, session_.teleop_ownership(), session_.recording_status()));
+    }
   }
 }
 
@@ -358,7 +427,114 @@ void LiveBag::Stop() {
   }
   stop_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-  writer_.Close({{"hrisim_version", version_}});
+  DrainJournal(WallNs());  // the end, once the session has stopped
+  std::vector<std::pair<std::string, std::string>> custom = custom_;
+  const std::uint64_t lost = session_.journal_lost();
+  custom.emplace_back("inputs", std::to_string(inputs_));
+  if (ended_) {
+    custom.insert(custom.end(), {{"trajectory_hash", TrajectoryHash::Hex(end_hash_)},
+                                 {"ticks", std::to_string(end_tick_)},
+                                 {"segments", std::to_string(end_segment_ + 1)}});
+  }
+  custom.emplace_back("exact", ended_ && lost == 0 && !failed_ ? "true" : "false");
+  if (!failed_) session_.SetRecordingStatus("off");
+  writer_.Close(custom);
+}
+
+struct BagReader::Db {
+  sqlite3* db = nullptr;
+  ~Db() { sqlite3_close(db); }
+};
+
+BagReader::BagReader(const std::string& dir) : db_(std::make_unique<Db>()), dir_(dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw BagError(dir + ": not a folder");
+  const fs::path meta = fs::path(dir) / "metadata.yaml";
+  if (!fs::exists(meta, ec)) throw BagError(meta.string() + ": missing (not a rosbag2 bag?)");
+  YAML::Node info;
+  std::string file;
+  try {
+    const YAML::Node root = YAML::LoadFile(meta.string());
+    info = root["rosbag2_bagfile_information"];
+    if (!info || !info.IsMap()) throw BagError(meta.string() + ": no rosbag2_bagfile_information");
+    if (!info["version"]) throw BagError(meta.string() + ": rosbag2_bagfile_information.version missing");
+    version_ = info["version"].as<int>();
+    if (info["storage_identifier"] && info["storage_identifier"].as<std::string>() != "sqlite3") {
+      throw BagError(meta.string() + ": storage_identifier '" +
+                     info["storage_identifier"].as<std::string>() +
+                     "' is not sqlite3 (the storage hrisim reads)");
+    }
+    const YAML::Node files = info["relative_file_paths"];
+    if (!files || !files.IsSequence() || files.size() != 1) {
+      throw BagError(meta.string() + ": relative_file_paths must name one database file");
+    }
+    file = files[0].as<std::string>();
+    if (const YAML::Node custom = info["custom_data"]; custom && custom.IsMap()) {
+      for (const auto& kv : custom) custom_[kv.first.as<std::string>()] = kv.second.as<std::string>();
+    }
+  } catch (const YAML::Exception& e) {
+    throw BagError(meta.string() + ": " + e.what());
+  }
+  if (file.find('/') != std::string::npos || file.find("..") != std::string::npos) {
+    throw BagError(meta.string() + ": relative_file_paths[0] '" + file + "' leaves the folder");
+  }
+  db_path_ = (fs::path(dir) / file).string();
+  if (!fs::is_regular_file(db_path_, ec)) throw BagError(db_path_ + ": missing");
+  if (sqlite3_open_v2(db_path_.c_str(), &db_->db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    throw BagError(db_path_ + ": " + sqlite3_errmsg(db_->db));
+  }
+  auto query = [this](const char* sql, const std::function<void(sqlite3_stmt*)>& row) {
+    sqlite3_stmt* stmt = nullptr;
+    if (sqlite3_prepare_v2(db_->db, sql, -1, &stmt, nullptr) != SQLITE_OK) {
+      const std::string why = sqlite3_errmsg(db_->db);
+      sqlite3_finalize(stmt);
+      throw BagError(db_path_ + ": " + why);
+    }
+    int rc = 0;
+    while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) row(stmt);
+    const std::string why = sqlite3_errmsg(db_->db);
+    sqlite3_finalize(stmt);
+    if (rc != SQLITE_DONE) throw BagError(db_path_ + ": " + why);
+  };
+  std::string check;
+  query("PRAGMA quick_check", [&check](sqlite3_stmt* s) {
+    const unsigned char* text = sqlite3_column_text(s, 0);
+    if (check.empty() && text) check = reinterpret_cast<const char*>(text);
+  });
+  if (check != "ok") throw BagError(db_path_ + ": corrupt (" + check + ")");
+  query("SELECT name, type FROM topics", [this](sqlite3_stmt* s) {
+    const unsigned char* name = sqlite3_column_text(s, 0);
+    const unsigned char* type = sqlite3_column_text(s, 1);
+    if (name && type) {
+      topics_[reinterpret_cast<const char*>(name)] = reinterpret_cast<const char*>(type);
+    }
+  });
+}
+
+BagReader::~BagReader() = default;
+
+std::vector<std::vector<std::uint8_t>> BagReader::Read(const std::string& topic) const {
+  std::vector<std::vector<std::uint8_t>> out;
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v2(db_->db,
+                         "SELECT m.data FROM messages m JOIN topics t ON m.topic_id = t.id "
+                         "WHERE t.name = ? ORDER BY m.id",
+                         -1, &stmt, nullptr) != SQLITE_OK) {
+    const std::string why = sqlite3_errmsg(db_->db);
+    sqlite3_finalize(stmt);
+    throw BagError(db_path_ + ": " + why);
+  }
+  sqlite3_bind_text(stmt, 1, topic.c_str(), -1, SQLITE_TRANSIENT);
+  int rc = 0;
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+    const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
+    const int size = sqlite3_column_bytes(stmt, 0);
+    out.emplace_back(data, data + size);
+  }
+  const std::string why = sqlite3_errmsg(db_->db);
+  sqlite3_finalize(stmt);
+  if (rc != SQLITE_DONE) throw BagError(db_path_ + ": " + why);
+  return out;
 }
 
 }  // namespace hrisim::hri

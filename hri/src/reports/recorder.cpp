@@ -69,15 +69,7 @@ void RunMetrics::Add(const TickRecord& r) {
   safe_mode_ticks += r.safe_mode;
   if (r.new_reflex) reflexes.push_back(*r.new_reflex);
   for (const std::string& pair : r.contact_pairs) ++contact_pair_ticks[pair];
-  auto mix = [this](const control::Vector7& v) {
-    const unsigned char* bytes = reinterpret_cast<const unsigned char*>(v.data());
-    for (std::size_t i = 0; i < sizeof(double) * 7; ++i) {
-      hash_ ^= bytes[i];
-      hash_ *= 1099511628211ull;
-    }
-  };
-  mix(r.q);
-  mix(r.dq);
+  hash_.Add(r.q, r.dq);
 }
 
 double RunMetrics::rms_position_error() const {
@@ -88,11 +80,7 @@ double RunMetrics::observer_error_rms() const {
   return ticks > 0 ? std::sqrt(sum_sq_observer_error / static_cast<double>(ticks)) : 0.0;
 }
 
-std::string RunMetrics::trajectory_hash() const {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash_));
-  return text;
-}
+std::string RunMetrics::trajectory_hash() const { return TrajectoryHash::Hex(hash_.value()); }
 
 std::vector<Check> RunMetrics::Checks() const {
   std::vector<Check> checks;

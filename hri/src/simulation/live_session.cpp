@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <boost/lockfree/queue.hpp>
+#include <boost/lockfree/spsc_queue.hpp>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -35,24 +36,16 @@ struct LiveSession::Handover {
 
 // One input for the sim thread: plain data (the queue copies it without constructors).
 struct InputCommand {
-  enum class Kind : std::uint8_t { kPush, kEndClient, kSwap, kPause, kTeleop, kTeleopStop };
-  Kind kind = Kind::kPush;
-  // kTeleop: the sample (plain data), its id and hold
-  TeleopSample::Kind teleop = TeleopSample::Kind::kTarget;
-  double values[10] = {};  // target: position, quaternion w x y z; twist: linear, angular
-  bool tool_frame = false;
-  std::uint64_t teleop_id = 0;
-  double hold = 0.1;
-  AdmittedPush push;         // kPush
-  std::uint64_t client = 0;  // kEndClient
+  SessionInput input;
   void* handover = nullptr;  // kSwap: a LiveSession::Handover, owned by the queue
-  bool paused = false;       // kPause: pause (true) or resume (false)
 };
 
 struct LiveSession::Inputs {
   boost::lockfree::queue<InputCommand, boost::lockfree::capacity<kInputCapacity>> commands;
   boost::lockfree::queue<Handover*, boost::lockfree::capacity<kRetiredCapacity>> retired;
   std::vector<Handover*> overflow;  // sim thread: retired sessions the queue had no room for
+  // The journal (EnableJournal): the sim thread writes, one reader takes.
+  std::unique_ptr<boost::lockfree::spsc_queue<JournalEntry>> journal;
 
   // Destroys what the sim thread handed back (caller side).
   void DestroyRetired() {
@@ -81,7 +74,7 @@ LiveSession::~LiveSession() {
   Stop();
   // Whatever is still queued: the sessions in swap commands and those handed back.
   inputs_->commands.consume_all([](const InputCommand& c) {
-    if (c.kind == InputCommand::Kind::kSwap) delete static_cast<Handover*>(c.handover);
+    if (c.input.kind == SessionInput::Kind::kSwap) delete static_cast<Handover*>(c.handover);
   });
   inputs_->DestroyRetired();
   for (Handover* h : inputs_->overflow) delete h;
@@ -140,7 +133,7 @@ SubmitResult LiveSession::SubmitPush(const Push& push) {
     // Admitted and queued under one lock, so that the queue holds the callers' inputs in the
     // order admission saw them (a push never lands behind the swap that retired its admission).
     std::lock_guard<std::mutex> lock(callers_mutex_);
-    result = admission_->Admit(push, SteadySeconds(), command.push);
+    result = admission_->Admit(push, SteadySeconds(), command.input.push);
     if (result.verdict == PushVerdict::kAccepted && !inputs_->commands.bounded_push(command)) {
       result = SubmitResult{};
       result.verdict = PushVerdict::kBusy;
@@ -156,10 +149,10 @@ SubmitResult LiveSession::SubmitPush(const Push& push) {
 
 void LiveSession::EndClient(const std::string& client_id) {
   InputCommand command;
-  command.kind = InputCommand::Kind::kEndClient;
+  command.input.kind = SessionInput::Kind::kEndClient;
   std::lock_guard<std::mutex> lock(callers_mutex_);
-  command.client = admission_->Forget(client_id);
-  if (command.client == 0) return;  // has not pushed since the last swap: nothing to end
+  command.input.client = admission_->Forget(client_id);
+  if (command.input.client == 0) return;  // has not pushed since the last swap: nothing to end
   // Never dropped (a push must not outlive its client): waits on the callers' side for room.
   while (!inputs_->commands.bounded_push(command)) {
     if (!running_) return;  // no sim thread to drain it; the pushes expire with their duration
@@ -191,18 +184,25 @@ TeleopResult LiveSession::SubmitTeleop(const TeleopSample& sample) {
   }
   if (result.verdict == TeleopVerdict::kAccepted) {
     InputCommand command;
-    command.kind = InputCommand::Kind::kTeleop;
-    command.teleop = sample.kind;
-    command.teleop_id = result.id;
-    command.tool_frame = sample.tool_frame;
-    command.hold = teleop_admission_.limits().twist_hold;
-    if (sample.kind == TeleopSample::Kind::kTarget) {
-      for (int i = 0; i < 3; ++i) command.values[i] = sample.position[i];
-      for (int i = 0; i < 4; ++i) command.values[3 + i] = sample.orientation[i];
-    } else {
-      for (int i = 0; i < 3; ++i) command.values[i] = sample.linear[i];
-      for (int i = 0; i < 3; ++i) command.values[3 + i] = sample.angular[i];
+    SessionInput& input = command.input;
+    switch (sample.kind) {
+      case TeleopSample::Kind::kTakeControl:
+        input.kind = SessionInput::Kind::kTakeControl;
+        break;
+      case TeleopSample::Kind::kTarget:
+        input.kind = SessionInput::Kind::kTarget;
+        for (int i = 0; i < 3; ++i) input.values[i] = sample.position[i];
+        for (int i = 0; i < 4; ++i) input.values[3 + i] = sample.orientation[i];
+        break;
+      case TeleopSample::Kind::kTwist:
+        input.kind = SessionInput::Kind::kTwist;
+        for (int i = 0; i < 3; ++i) input.values[i] = sample.linear[i];
+        for (int i = 0; i < 3; ++i) input.values[3 + i] = sample.angular[i];
+        break;
     }
+    input.teleop_id = result.id;
+    input.tool_frame = sample.tool_frame;
+    input.hold = teleop_admission_.limits().twist_hold;
     if (!inputs_->commands.bounded_push(command)) {
       result = TeleopResult{};
       result.verdict = TeleopVerdict::kQueueFull;
@@ -218,7 +218,7 @@ void LiveSession::EndTeleopClient(const std::string& client_id) {
   std::lock_guard<std::mutex> lock(callers_mutex_);
   if (!teleop_admission_.End(client_id)) return;
   InputCommand command;
-  command.kind = InputCommand::Kind::kTeleopStop;
+  command.input.kind = SessionInput::Kind::kTeleopStop;
   while (!inputs_->commands.bounded_push(command)) {  // never dropped, as the end of a client
     if (!running_) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -237,8 +237,7 @@ TeleopOwnership LiveSession::teleop_ownership() const {
 
 void LiveSession::SetPaused(bool paused) {
   InputCommand command;
-  command.kind = InputCommand::Kind::kPause;
-  command.paused = paused;
+  command.input.kind = paused ? SessionInput::Kind::kPause : SessionInput::Kind::kResume;
   // Never dropped, as the end of a client: waits on the caller's side for room.
   while (!inputs_->commands.bounded_push(command)) {
     if (!running_) break;
@@ -265,7 +264,8 @@ void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scen
   inputs_->DestroyRetired();
   auto handover = std::make_unique<Handover>(Handover{std::move(next), scenario, restart});
   InputCommand command;
-  command.kind = InputCommand::Kind::kSwap;
+  command.input.kind = SessionInput::Kind::kSwap;
+  command.input.restart = restart;
   command.handover = handover.get();
   std::lock_guard<std::mutex> lock(callers_mutex_);
   const auto deadline = Clock::now() + std::chrono::seconds(5);
@@ -299,9 +299,24 @@ std::string LiveSession::renderer_status() const {
   return renderer_status_;
 }
 
+void LiveSession::SetRecordingStatus(const std::string& status) {
+  std::lock_guard<std::mutex> lock(callers_mutex_);
+  recording_status_ = status;
+}
+
+std::string LiveSession::recording_status() const {
+  std::lock_guard<std::mutex> lock(callers_mutex_);
+  return recording_status_;
+}
+
 std::shared_ptr<const control::RobotModel> LiveSession::model() const {
   std::lock_guard<std::mutex> lock(callers_mutex_);
   return model_;
+}
+
+std::shared_ptr<const Scenario> LiveSession::scenario() const {
+  std::lock_guard<std::mutex> lock(callers_mutex_);
+  return scenario_;
 }
 
 std::string LiveSession::model_urdf() const {
@@ -369,44 +384,26 @@ void LiveSession::DrainInputs() {
   InputCommand command;
   while (inputs_->commands.pop(command)) {
     Session& session = *current_->session;
-    switch (command.kind) {
-      case InputCommand::Kind::kPush:
-        session.arbiter().Insert(command.push, session.time());
+    JournalEntry entry;
+    if (inputs_->journal) {
+      entry.segment = segment_;
+      entry.tick = session.ticks();
+      entry.input = command.input;
+    }
+    switch (command.input.kind) {
+      case SessionInput::Kind::kPause:
+      case SessionInput::Kind::kResume:
+        paused_ = command.input.kind == SessionInput::Kind::kPause;
         break;
-      case InputCommand::Kind::kEndClient:
-        session.arbiter().EndClientKey(command.client);
-        break;
-      case InputCommand::Kind::kPause:
-        paused_ = command.paused;
-        break;
-      case InputCommand::Kind::kTeleop: {
-        const double* v = command.values;
-        switch (command.teleop) {
-          case TeleopSample::Kind::kTakeControl:
-            session.TakeControl();
-            break;
-          case TeleopSample::Kind::kTarget: {
-            std::optional<Eigen::Quaterniond> orientation;
-            if (v[3] != 0.0 || v[4] != 0.0 || v[5] != 0.0 || v[6] != 0.0) {
-              orientation = Eigen::Quaterniond(v[3], v[4], v[5], v[6]);
-            }
-            session.ApplyTarget(Eigen::Vector3d(v[0], v[1], v[2]), orientation, command.teleop_id);
-            break;
-          }
-          case TeleopSample::Kind::kTwist:
-            session.ApplyTwist(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]),
-                               command.tool_frame, command.hold, command.teleop_id);
-            break;
-        }
-        break;
-      }
-      case InputCommand::Kind::kTeleopStop:
-        session.StopTeleop();
-        break;
-      case InputCommand::Kind::kSwap: {
+      case SessionInput::Kind::kSwap: {
         Handover* next = static_cast<Handover*>(command.handover);
         next->session->arbiter().ContinueIds(session.arbiter());
         if (next->restart) ++restarts_;
+        ++segment_;
+        if (inputs_->journal) {
+          entry.hash = hash_.value();
+          entry.scenario = next->scenario;  // a reference count, no allocation
+        }
         Handover* old = current_.release();
         current_.reset(next);
         // Handed back to be destroyed by a caller; kept here when the callers never take them.
@@ -419,8 +416,28 @@ void LiveSession::DrainInputs() {
         }
         break;
       }
+      default:
+        ApplySessionInput(session, command.input);
+        break;
     }
+    if (inputs_->journal) Journal(std::move(entry));
   }
+}
+
+void LiveSession::Journal(JournalEntry&& entry) {
+  if (!inputs_->journal->push(std::move(entry))) {
+    journal_lost_.store(journal_lost_.load(std::memory_order_relaxed) + 1,
+                        std::memory_order_relaxed);
+  }
+}
+
+void LiveSession::EnableJournal(std::size_t capacity) {
+  if (running_ || inputs_->journal) return;
+  inputs_->journal = std::make_unique<boost::lockfree::spsc_queue<JournalEntry>>(capacity);
+}
+
+bool LiveSession::PopJournal(JournalEntry& entry) {
+  return inputs_->journal && inputs_->journal->pop(entry);
 }
 
 ToolWrench EstimatedToolWrench(const Snapshot& snapshot, const control::RobotModel& model) {
@@ -489,6 +506,9 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
     view.limits = online->limits();
   }
   snapshot->contact = r.contact;
+  snapshot->ticks = s.ticks();
+  snapshot->segment = segment_;
+  snapshot->trajectory_hash = hash_.value();
   snapshot->scene = current_->scenario;
   snapshots_.Publish(std::move(snapshot));
 }
@@ -533,6 +553,7 @@ void LiveSession::Loop(bool realtime) {
       if (paused_) continue;
     }
     session.Tick();
+    if (inputs_->journal) hash_.Add(session.last().q, session.last().dq);
     for (const TickObserver& observer : observers_) observer(session);
     const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
     history.emplace_back(wall, session.time() - sim_start);
@@ -542,6 +563,14 @@ void LiveSession::Loop(bool realtime) {
                         (history.back().first - history.front().first);
     }
     PublishSnapshot(realtime_factor);
+  }
+  if (inputs_->journal) {
+    JournalEntry end;
+    end.segment = segment_;
+    end.tick = current_->session->ticks();
+    end.input.kind = SessionInput::Kind::kEnd;
+    end.hash = hash_.value();
+    Journal(std::move(end));
   }
 }
 

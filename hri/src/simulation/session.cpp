@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hrisim/hri/simulation/session_input.h"
 #include "scenarios/scenario_options.h"
 
 namespace hrisim::hri {
@@ -154,6 +155,12 @@ double Session::time() const { return static_cast<double>(tick_) * scenario_.con
 
 void Session::Tick() {
   const double dt = scenario_.control_period;
+  // The scenario's recorded inputs due before this tick, applied as the live session applied them.
+  for (; next_input_ < scenario_.inputs.size() &&
+         std::llround(scenario_.inputs[next_input_].t / dt) <= tick_;
+       ++next_input_) {
+    ApplySessionInput(*this, scenario_.inputs[next_input_].input);
+  }
   const double t = time();
   control::Reference reference;
   if (online_) {

@@ -16,6 +16,7 @@
 #include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/session.h"
+#include "hrisim/hri/simulation/session_input.h"
 
 namespace hrisim::hri {
 
@@ -44,6 +45,10 @@ class RunMetrics {
   std::vector<Check> Checks() const;
   /// Hash (FNV-1a, 64 bit, hex) of q and dq of every tick: equal runs give equal hashes.
   std::string trajectory_hash() const;
+  /// The same hash as a number.
+  std::uint64_t trajectory_hash_value() const { return hash_.value(); }
+  /// Starts the hash from `value` (a run that continues a recording after a swap).
+  void ContinueHash(std::uint64_t value) { hash_.Reset(value); }
 
   long ticks = 0;
   double sim_time = 0.0;
@@ -61,7 +66,7 @@ class RunMetrics {
 
  private:
   Scenario scenario_;
-  std::uint64_t hash_ = 1469598103934665603ull;
+  TrajectoryHash hash_;
 };
 
 /// Writes log.csv row by row (formatted and written on its own thread, in tick order) and

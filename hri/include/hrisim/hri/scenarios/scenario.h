@@ -10,6 +10,7 @@
 
 #include "hrisim/control/controller.h"
 #include "hrisim/control/online_reference.h"
+#include "hrisim/hri/simulation/session_input.h"
 #include "hrisim/physics/scene.h"
 
 namespace hrisim::hri {
@@ -21,9 +22,6 @@ class ScenarioError : public std::runtime_error {
 };
 
 enum class PlantKind { kIdeal, kBullet };
-/// How a push's force varies over its duration: constant, ramped up and down, half a sine, or
-/// fading linearly from full to zero (a released drag).
-enum class PushProfile { kStep, kRamp, kHalfSine, kFade };
 
 /// The controller as a scenario sets it: the paper's gains (docs/CONTROLLER.md section 4; the
 /// defaults are the paper's) and how K_gamma and the null-space guard are chosen.
@@ -138,7 +136,11 @@ struct Scenario {
   Scene scene;
   std::vector<ScriptedPush> pushes;
   Expectations expect;
+  /// Inputs recorded from a live session (`inputs`, in time order), each applied before the tick at
+  /// its time exactly as the live session applied it.
+  std::vector<ScriptedInput> inputs;
   std::string source_path;  ///< file it was read from ("" for text)
+  std::string source_text;  ///< the YAML text it was parsed from
 };
 
 /// Reads and validates a scenario file. Throws ScenarioError naming the key path.

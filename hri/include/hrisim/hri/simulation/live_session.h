@@ -34,6 +34,7 @@
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/session.h"
+#include "hrisim/hri/simulation/session_input.h"
 #include "hrisim/hri/simulation/snapshot.h"
 #include "hrisim/hri/simulation/teleop_input.h"
 
@@ -108,6 +109,21 @@ class LiveSession {
   /// The renderer's state: "off" until it reports (any thread).
   std::string renderer_status() const;
 
+  /// Keeps a journal of every input the sim thread applies, with its session and tick, and the
+  /// trajectory hash of every tick (call before Start; for a recording). One reader takes the
+  /// entries with PopJournal; when it falls `capacity` entries behind, entries are lost and
+  /// counted (journal_lost).
+  void EnableJournal(std::size_t capacity = 1 << 15);
+  /// Takes the oldest journal entry (one reader thread at a time); false when there is none. The
+  /// last entry, once the sim thread has stopped, is kEnd with the final tick and hash.
+  bool PopJournal(JournalEntry& entry);
+  /// Journal entries lost because the reader fell behind (any thread).
+  std::uint64_t journal_lost() const { return journal_lost_.load(std::memory_order_relaxed); }
+  /// Lets a recording report its state ("off", "recording DIR", or its error; any thread).
+  void SetRecordingStatus(const std::string& status);
+  /// The recording's state: "off" until one reports (any thread).
+  std::string recording_status() const;
+
   /// The newest snapshot (any thread).
   std::shared_ptr<const Snapshot> Latest() const { return snapshots_.Latest(); }
   const SnapshotBuffer& snapshots() const { return snapshots_; }
@@ -116,6 +132,8 @@ class LiveSession {
   /// Model of the newest session handed over (link names, limits), shared: a scenario change or
   /// reset replaces the session, never a model someone holds.
   std::shared_ptr<const control::RobotModel> model() const;
+  /// The newest scenario handed over (shared).
+  std::shared_ptr<const Scenario> scenario() const;
   /// URDF file of the newest scenario's robot.
   std::string model_urdf() const;
 
@@ -131,6 +149,7 @@ class LiveSession {
   // ScenarioError, or std::runtime_error when the input queue stays full).
   void Rebuild(bool restart);
   void DrainInputs();
+  void Journal(JournalEntry&& entry);
   void PublishSnapshot(double realtime_factor);
   void RecordLateness(double late, double period);
   // Queues a session built by the caller for the sim thread, and destroys what the sim thread
@@ -143,6 +162,8 @@ class LiveSession {
   std::vector<TickObserver> observers_;
   std::size_t lateness_next_ = 0;
   std::uint64_t restarts_ = 0;
+  std::uint64_t segment_ = 0;  // sessions handed over since the first
+  TrajectoryHash hash_;        // of every tick, when the journal is kept
 
   // Callers, under callers_mutex_.
   mutable std::mutex callers_mutex_;
@@ -153,10 +174,12 @@ class LiveSession {
   std::shared_ptr<const control::RobotModel> model_;  // the model admission_ names links by
   std::shared_ptr<const Scenario> scenario_;          // the newest scenario handed over
   std::string renderer_status_ = "off";
+  std::string recording_status_ = "off";
 
   // Shared, lock-free.
   std::unique_ptr<Inputs> inputs_;
   std::atomic<bool> paused_{false};
+  std::atomic<std::uint64_t> journal_lost_{0};
   std::atomic<bool> running_{false};
   std::array<std::atomic<std::uint64_t>, static_cast<int>(PushVerdict::kCount)> rejected_{};
   std::atomic<std::uint64_t> lateness_ticks_{0}, late_over_period_{0};

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
-#include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/push_profile.h"
 
 namespace hrisim::hri {
 

@@ -1,0 +1,10 @@
+// How a push's force varies over its duration.
+#pragma once
+
+namespace hrisim::hri {
+
+/// Constant, ramped up and down, half a sine, or fading linearly from full to zero (a released
+/// drag).
+enum class PushProfile { kStep, kRamp, kHalfSine, kFade };
+
+}  // namespace hrisim::hri

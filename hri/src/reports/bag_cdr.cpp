@@ -1,0 +1,335 @@
+// CDR (CDR_LE, XCDR1 alignment) encoders and decoders of the recorded message types, and their
+// definitions in the ROS 2 .msg format for the bag's message_definitions table.
+#include <cstring>
+#include <map>
+
+#include "hrisim/hri/reports/bag.h"
+
+namespace hrisim::hri::cdr {
+namespace {
+
+// A CDR_LE buffer: the 4-byte encapsulation header, then the data, aligned relative to its start.
+class Buffer {
+ public:
+  Buffer() : bytes_{0x00, 0x01, 0x00, 0x00} {}
+  void Align(std::size_t n) {
+    while ((bytes_.size() - 4) % n != 0) bytes_.push_back(0);
+  }
+  template <typename T>
+  void Put(T value) {
+    Align(sizeof(T));
+    std::uint8_t raw[sizeof(T)];
+    std::memcpy(raw, &value, sizeof(T));  // little endian (x86-64, aarch64)
+    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
+  }
+  void PutBool(bool b) { Put<std::uint8_t>(b ? 1 : 0); }
+  void PutString(const std::string& s) {
+    Put<std::uint32_t>(static_cast<std::uint32_t>(s.size() + 1));
+    bytes_.insert(bytes_.end(), s.begin(), s.end());
+    bytes_.push_back(0);
+  }
+  void PutStamp(std::int64_t ns) {
+    Put<std::int32_t>(static_cast<std::int32_t>(ns / 1000000000));
+    Put<std::uint32_t>(static_cast<std::uint32_t>(ns % 1000000000));
+  }
+  void PutDoubles(const control::Vector7& v) {
+    Put<std::uint32_t>(static_cast<std::uint32_t>(v.size()));
+    for (int i = 0; i < v.size(); ++i) Put<double>(v[i]);
+  }
+  void PutPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+    for (int i = 0; i < 3; ++i) Put<double>(p[i]);
+    for (double c : {q.x(), q.y(), q.z(), q.w()}) Put<double>(c);
+  }
+  std::vector<std::uint8_t> Take() { return std::move(bytes_); }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+// Reads what Buffer wrote; every read is checked against the end (BagError naming `what`).
+class Reader {
+ public:
+  Reader(const std::vector<std::uint8_t>& bytes, const std::string& what)
+      : bytes_(bytes), what_(what) {
+    if (bytes_.size() < 4 || bytes_[0] != 0x00 || bytes_[1] != 0x01) {
+      throw BagError(what_ + ": not a little-endian CDR message");
+    }
+    at_ = 4;
+  }
+  template <typename T>
+  T Get() {
+    while ((at_ - 4) % sizeof(T) != 0) ++at_;
+    Need(sizeof(T));
+    T value;
+    std::memcpy(&value, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return value;
+  }
+  bool GetBool() { return Get<std::uint8_t>() != 0; }
+  std::string GetString() {
+    const std::uint32_t n = Get<std::uint32_t>();
+    if (n == 0) throw BagError(what_ + ": a string without its terminating zero");
+    Need(n);
+    std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), n - 1);
+    at_ += n;
+    return s;
+  }
+
+ private:
+  void Need(std::size_t n) const {
+    if (at_ + n > bytes_.size()) throw BagError(what_ + ": the message is cut short");
+  }
+  const std::vector<std::uint8_t>& bytes_;
+  std::string what_;
+  std::size_t at_ = 0;
+};
+
+const char* ProfileName(PushProfile p) {
+  switch (p) {
+    case PushProfile::kStep:
+      return "step";
+    case PushProfile::kRamp:
+      return "ramp";
+    case PushProfile::kHalfSine:
+      return "half_sine";
+    case PushProfile::kFade:
+      return "fade";
+  }
+  return "step";
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> JointState(std::int64_t stamp_ns, const control::Vector7& position,
+                                     const control::Vector7& velocity,
+                                     const control::Vector7& effort) {
+  Buffer b;
+  b.PutStamp(stamp_ns);
+  b.PutString("");
+  b.Put<std::uint32_t>(7);
+  for (int i = 1; i <= 7; ++i) b.PutString("joint_" + std::to_string(i));
+  b.PutDoubles(position);
+  b.PutDoubles(velocity);
+  b.PutDoubles(effort);
+  return b.Take();
+}
+
+std::vector<std::uint8_t> String(const std::string& text) {
+  Buffer b;
+  b.PutString(text);
+  return b.Take();
+}
+
+std::vector<std::uint8_t> WrenchStamped(std::int64_t stamp_ns, const std::string& frame_id,
+                                        const Eigen::Vector3d& force,
+                                        const Eigen::Vector3d& torque) {
+  Buffer b;
+  b.PutStamp(stamp_ns);
+  b.PutString(frame_id);
+  for (const Eigen::Vector3d* v : {&force, &torque}) {
+    for (int i = 0; i < 3; ++i) b.Put<double>((*v)[i]);
+  }
+  return b.Take();
+}
+
+std::vector<std::uint8_t> Input(const JournalEntry& entry, const std::string& scenario_text) {
+  const SessionInput& in = entry.input;
+  Buffer b;
+  b.Put<std::uint64_t>(entry.segment);
+  b.Put<std::int64_t>(entry.tick);
+  b.PutString(SessionInputKindName(in.kind));
+  const AdmittedPush& p = in.push;
+  b.Put<std::uint64_t>(p.id);
+  b.Put<std::uint64_t>(p.client);
+  b.Put<std::int32_t>(p.link_index);
+  for (const std::array<double, 3>* v : {&p.point, &p.force, &p.torque}) {
+    for (double c : *v) b.Put<double>(c);
+  }
+  b.Put<double>(p.start);
+  b.Put<double>(p.duration);
+  b.PutString(ProfileName(p.profile));
+  b.PutBool(p.force_clamped);
+  b.PutBool(p.torque_clamped);
+  b.Put<std::uint64_t>(in.client);
+  for (double v : in.values) b.Put<double>(v);
+  b.PutBool(in.tool_frame);
+  b.Put<std::uint64_t>(in.teleop_id);
+  b.Put<double>(in.hold);
+  b.PutBool(in.restart);
+  b.PutString(scenario_text);
+  b.PutString(in.kind == SessionInput::Kind::kSwap || in.kind == SessionInput::Kind::kEnd
+                  ? TrajectoryHash::Hex(entry.hash)
+                  : "");
+  return b.Take();
+}
+
+RecordedInput DecodeInput(const std::vector<std::uint8_t>& data, const std::string& what) {
+  Reader r(data, what);
+  RecordedInput out;
+  JournalEntry& e = out.entry;
+  SessionInput& in = e.input;
+  e.segment = r.Get<std::uint64_t>();
+  e.tick = static_cast<long>(r.Get<std::int64_t>());
+  const std::string kind = r.GetString();
+  if (!SessionInputKindFromName(kind, in.kind)) {
+    throw BagError(what + ": kind '" + kind + "' is not an input kind of this hrisim");
+  }
+  AdmittedPush& p = in.push;
+  p.id = r.Get<std::uint64_t>();
+  p.client = r.Get<std::uint64_t>();
+  p.link_index = r.Get<std::int32_t>();
+  for (std::array<double, 3>* v : {&p.point, &p.force, &p.torque}) {
+    for (double& c : *v) c = r.Get<double>();
+  }
+  p.start = r.Get<double>();
+  p.duration = r.Get<double>();
+  const std::string profile = r.GetString();
+  const std::map<std::string, PushProfile> profiles = {{"step", PushProfile::kStep},
+                                                       {"ramp", PushProfile::kRamp},
+                                                       {"half_sine", PushProfile::kHalfSine},
+                                                       {"fade", PushProfile::kFade}};
+  const auto found = profiles.find(profile);
+  if (found == profiles.end()) throw BagError(what + ": push profile '" + profile + "' unknown");
+  p.profile = found->second;
+  p.force_clamped = r.GetBool();
+  p.torque_clamped = r.GetBool();
+  in.client = r.Get<std::uint64_t>();
+  for (double& v : in.values) v = r.Get<double>();
+  in.tool_frame = r.GetBool();
+  in.teleop_id = r.Get<std::uint64_t>();
+  in.hold = r.Get<double>();
+  in.restart = r.GetBool();
+  out.scenario_text = r.GetString();
+  const std::string hash = r.GetString();
+  if (!hash.empty()) {
+    char* end = nullptr;
+    e.hash = std::strtoull(hash.c_str(), &end, 16);
+    if (hash.size() != 16 || end == nullptr || *end != '\0') {
+      throw BagError(what + ": trajectory_hash '" + hash + "' is not 16 hex digits");
+    }
+  }
+  if (e.tick < 0) throw BagError(what + ": tick " + std::to_string(e.tick) + " is negative");
+  if (p.link_index < 0 || p.link_index > 6) {
+    throw BagError(what + ": push link_index " + std::to_string(p.link_index) +
+                   " is not in 0..6");
+  }
+  return out;
+}
+
+std::string DecodeString(const std::vector<std::uint8_t>& data, const std::string& what) {
+  Reader r(data, what);
+  return r.GetString();
+}
+
+std::vector<std::uint8_t> Status(std::int64_t stamp_ns, const Snapshot& s,
+                                 const TeleopOwnership& owner, const std::string& recording) {
+  Buffer b;
+  b.PutStamp(stamp_ns);
+  b.PutString("world");
+  b.PutString(s.scenario);
+  b.PutString(SessionModeName(s.mode));
+  b.Put<double>(s.sim_time);
+  b.PutPose(s.tool_pose.translation(), Eigen::Quaterniond(s.tool_pose.linear()));
+  b.PutPose(s.desired_position, s.desired_orientation);
+  b.Put<double>(s.position_error);
+  b.Put<double>(s.orientation_error);
+  b.Put<double>(s.joint_error_norm);
+  for (int i = 0; i < 7; ++i) b.Put<double>(s.gamma[i]);  // a fixed array: no length
+  b.Put<std::uint32_t>(static_cast<std::uint32_t>(s.pushes.size()));
+  const PushCounters& c = s.push_counters;
+  auto rejected = [&c](PushVerdict v) { return c.rejected[static_cast<int>(v)]; };
+  for (std::uint64_t v :
+       {c.accepted, c.applied, c.rejected_total(), rejected(PushVerdict::kNonFinite),
+        rejected(PushVerdict::kUnknownLink), rejected(PushVerdict::kPointTooFar),
+        rejected(PushVerdict::kBadDuration), rejected(PushVerdict::kOversizedString),
+        rejected(PushVerdict::kTooManyClients), rejected(PushVerdict::kRateLimited),
+        c.force_clamped, c.torque_clamped, std::uint64_t{0}, std::uint64_t{0}}) {
+    b.Put<std::uint64_t>(v);  // samples_received and samples_coalesced are the DDS bridge's
+  }
+  b.Put<double>(s.realtime_factor);
+  b.Put<std::uint32_t>(0);  // recent_acks: the DDS bridge's
+  b.PutString(s.reflex ? s.reflex->name : "");
+  b.Put<double>(s.reflex ? s.reflex->t : 0.0);
+  b.Put<std::uint32_t>(s.reflex ? static_cast<std::uint32_t>(s.reflex->joint + 1) : 0);
+  b.Put<double>(s.reflex ? s.reflex->value : 0.0);
+  b.Put<double>(s.reflex ? s.reflex->limit : 0.0);
+  b.PutBool(s.teleop.live);
+  b.PutString(owner.owner);
+  b.Put<std::uint64_t>(owner.counters.busy);
+  b.Put<std::uint64_t>(owner.counters.dropped);
+  b.Put<std::uint64_t>(s.teleop.clipped);
+  b.PutString(s.teleop.message);
+  b.PutBool(s.teleop.target.has_value());
+  b.PutPose(s.teleop.target.value_or(Eigen::Vector3d::Zero()),
+            s.teleop.target_orientation.value_or(s.desired_orientation));
+  b.PutBool(s.teleop.at_rest);
+  b.PutString(recording);
+  return b.Take();
+}
+
+const std::string& Definition(const std::string& type) {
+  static const std::string kSeparator =
+      "\n================================================================================\nMSG: ";
+  static const std::string kTime = "int32 sec\nuint32 nanosec";
+  static const std::string kHeader = "builtin_interfaces/Time stamp\nstring frame_id";
+  static const std::string kPose = "Point position\nQuaternion orientation";
+  static const std::string kPoint = "float64 x\nfloat64 y\nfloat64 z";
+  static const std::string kQuaternion = "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1";
+  static const std::string kVector3 = "float64 x\nfloat64 y\nfloat64 z";
+  static const std::map<std::string, std::string> kDefinitions = {
+      {"std_msgs/msg/String", "string data"},
+      {"sensor_msgs/msg/JointState",
+       "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
+       "float64[] effort" +
+           kSeparator + "std_msgs/Header\n" + kHeader + kSeparator + "builtin_interfaces/Time\n" +
+           kTime},
+      {"geometry_msgs/msg/WrenchStamped",
+       "std_msgs/Header header\nWrench wrench" + kSeparator + "std_msgs/Header\n" + kHeader +
+           kSeparator + "builtin_interfaces/Time\n" + kTime + kSeparator +
+           "geometry_msgs/Wrench\nVector3 force\nVector3 torque" + kSeparator +
+           "geometry_msgs/Vector3\n" + kVector3},
+      {"hrisim_msgs/msg/SessionInput",
+       "# One input a live session took before a control tick, with that tick.\n"
+       "uint64 segment  # sessions handed over before the one that took it (0: the first)\n"
+       "int64 tick  # ticks that session had done when it took the input\n"
+       "string kind  # push end_client pause resume take_control target twist teleop_stop swap "
+       "end\n"
+       "uint64 push_id\nuint64 push_client\nint32 push_link_index  # 0..6: link_1..link_7\n"
+       "float64[3] push_point  # m, link frame\nfloat64[3] push_force  # N, world\n"
+       "float64[3] push_torque  # N m, world\nfloat64 push_start  # s, sim time; < 0: this tick\n"
+       "float64 push_duration  # s\nstring push_profile  # step ramp half_sine fade\n"
+       "bool push_force_clamped\nbool push_torque_clamped\n"
+       "uint64 client  # end_client: the client's key\n"
+       "float64[7] values  # target: x y z (m), w x y z; twist: linear (m/s), angular (rad/s)\n"
+       "bool tool_frame  # twist in the tool frame\nuint64 teleop_id\n"
+       "float64 hold  # s a twist holds\nbool restart  # swap: a restart by itself\n"
+       "string scenario  # swap: the new session's scenario (YAML)\n"
+       "string trajectory_hash  # swap, end: FNV-1a of q and dq of every tick so far (hex)"},
+      {"hrisim_msgs/msg/Status",
+       "std_msgs/Header header\nstring scenario\nstring mode\nfloat64 sim_time\n"
+       "geometry_msgs/Pose tool_pose\ngeometry_msgs/Pose desired_pose\nfloat64 position_error\n"
+       "float64 orientation_error\nfloat64 joint_error_norm\nfloat64[7] gamma\n"
+       "uint32 active_pushes\nuint64 pushes_accepted\nuint64 pushes_applied\n"
+       "uint64 pushes_rejected\nuint64 rejected_non_finite\nuint64 rejected_unknown_link\n"
+       "uint64 rejected_point_too_far\nuint64 rejected_bad_duration\n"
+       "uint64 rejected_oversized_string\nuint64 rejected_too_many_clients\n"
+       "uint64 rejected_rate_limited\nuint64 force_clamped\nuint64 torque_clamped\n"
+       "uint64 samples_received\nuint64 samples_coalesced\nfloat64 realtime_factor\n"
+       "PushAck[] recent_acks\nstring reflex\nfloat64 reflex_time\nuint32 reflex_joint\n"
+       "float64 reflex_value\nfloat64 reflex_limit\nbool teleop_live\nstring teleop_owner\n"
+       "uint64 teleop_busy\nuint64 teleop_dropped\nuint64 teleop_clipped\n"
+       "string teleop_message\nbool teleop_has_target\ngeometry_msgs/Pose teleop_target\n"
+       "bool teleop_at_rest\nstring recording" +
+           kSeparator + "std_msgs/Header\n" + kHeader + kSeparator + "builtin_interfaces/Time\n" +
+           kTime + kSeparator + "geometry_msgs/Pose\n" + kPose + kSeparator +
+           "geometry_msgs/Point\n" + kPoint + kSeparator + "geometry_msgs/Quaternion\n" +
+           kQuaternion + kSeparator +
+           "hrisim_msgs/PushAck\nstring client_id\nuint32 seq\nstring verdict\nbool applied\n"
+           "builtin_interfaces/Time applied_stamp\nfloat64 applied_sim_time"},
+  };
+  static const std::string kNone;
+  const auto found = kDefinitions.find(type);
+  return found == kDefinitions.end() ? kNone : found->second;
+}
+
+}  // namespace hrisim::hri::cdr
