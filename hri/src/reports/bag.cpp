@@ -501,7 +501,11 @@ BagReader::BagReader(const std::string& dir) : db_(std::make_unique<Db>()), dir_
     const unsigned char* text = sqlite3_column_text(s, 0);
     if (check.empty() && text) check = reinterpret_cast<const char*>(text);
   });
-  if (check != "ok") throw BagError(db_path_ + ": corrupt (" + check + ")");
+  if (check != "ok") {
+    std::string first = check.substr(0, check.find('\n', check.find('\n') + 1));
+    std::replace(first.begin(), first.end(), '\n', ' ');
+    throw BagError(db_path_ + ": corrupt (" + first + ")");
+  }
   query("SELECT name, type FROM topics", [this](sqlite3_stmt* s) {
     const unsigned char* name = sqlite3_column_text(s, 0);
     const unsigned char* type = sqlite3_column_text(s, 1);

@@ -1,0 +1,289 @@
+// Recording and replay: a live session on the Bullet plant, driven from this thread with pushes
+// (two clients, one ended early), a pause, a teleoperation take-over with targets and twists, the
+// operator leaving, and a reset, recorded by LiveBag; the bag read back replays bit-identically
+// (the recording's trajectory hash), each recorded session turned into a scenario reproduces its
+// own hash when run, and bags that are cut short, corrupt, from another robot or of a newer
+// format are refused with what is wrong. Also the journal's loss count when its reader falls
+// behind.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "hrisim/hri/reports/bag.h"
+#include "hrisim/hri/reports/replay.h"
+#include "hrisim/hri/simulation/live_session.h"
+
+namespace hrisim::hri {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("hrisim_replay_test_" + name + "_" +
+                                                    std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+Scenario Case1() { return LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml")); }
+
+bool WaitFor(const std::function<bool()>& done, double timeout) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(1ms);
+  }
+  return done();
+}
+
+// Waits until the live session has simulated `t` s (sim time of its current session).
+void WaitSim(const LiveSession& live, double t) {
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->sim_time >= t; }, 60.0)) << "sim time " << t;
+}
+
+Push LivePush(const std::string& client, const std::string& link, const Eigen::Vector3d& force,
+              double duration) {
+  Push p;
+  p.link = link;
+  p.force = force;
+  p.duration = duration;
+  p.start = -1.0;
+  p.source = PushSource::kDds;
+  p.client_id = client;
+  return p;
+}
+
+// Records a live session of case1 as fast as the sim thread goes, with every kind of input.
+fs::path RecordLiveSession(const std::string& name) {
+  const fs::path bag_dir = TempDir(name);
+  LiveSession live(Case1());
+  LiveBag bag(live, bag_dir.string(), false, "test");
+  live.Start(/*realtime=*/false);
+  WaitSim(live, 1.5);
+  EXPECT_EQ(live.SubmitPush(LivePush("dds/a", "link_4", {0, 12, 0}, 1.0)).verdict,
+            PushVerdict::kAccepted);
+  EXPECT_EQ(live.SubmitPush(LivePush("viewer/b", "link_3", {0, 0, 8}, 3.0)).verdict,
+            PushVerdict::kAccepted);
+  WaitSim(live, 2.0);
+  live.EndClient("viewer/b");  // the drag released early
+  live.SetPaused(true);
+  std::this_thread::sleep_for(50ms);
+  live.SetPaused(false);
+  WaitSim(live, 2.5);
+  TeleopSample target;
+  target.kind = TeleopSample::Kind::kTarget;
+  target.client_id = "dds/op";
+  target.source = PushSource::kDds;
+  target.position = live.Latest()->tool_pose.translation() + Eigen::Vector3d(0.03, 0.02, 0.02);
+  EXPECT_EQ(live.SubmitTeleop(target).verdict, TeleopVerdict::kAccepted);
+  WaitSim(live, 3.0);
+  TeleopSample twist;
+  twist.kind = TeleopSample::Kind::kTwist;
+  twist.client_id = "dds/op";
+  twist.source = PushSource::kDds;
+  twist.linear = Eigen::Vector3d(0.0, -0.05, 0.0);
+  twist.angular = Eigen::Vector3d(0.0, 0.0, 0.1);
+  twist.tool_frame = true;
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(live.SubmitTeleop(twist).verdict, TeleopVerdict::kAccepted);
+    std::this_thread::sleep_for(5ms);
+  }
+  WaitSim(live, 3.5);
+  live.EndTeleopClient("dds/op");
+  WaitSim(live, 4.0);
+  live.Reset();
+  EXPECT_TRUE(WaitFor([&] { return live.Latest()->segment == 1; }, 30.0));
+  WaitSim(live, 0.5);
+  EXPECT_EQ(live.SubmitPush(LivePush("dds/a", "tool", {5, 0, 0}, 0.2)).verdict,
+            PushVerdict::kAccepted);
+  WaitSim(live, 1.0);
+  live.Stop();
+  bag.Stop();
+  return bag_dir;
+}
+
+TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
+  const fs::path bag_dir = RecordLiveSession("live");
+  const Recording rec = LoadRecording(bag_dir.string());
+  ASSERT_EQ(rec.segments.size(), 2u);
+  ASSERT_TRUE(rec.trajectory_hash.has_value());
+  EXPECT_TRUE(rec.exact);
+  std::map<std::string, int> kinds;
+  for (const RecordedSegment& s : rec.segments) {
+    for (const JournalEntry& e : s.inputs) ++kinds[SessionInputKindName(e.input.kind)];
+  }
+  for (const char* kind : {"push", "end_client", "pause", "resume", "target", "twist",
+                           "teleop_stop"}) {
+    EXPECT_GE(kinds[kind], 1) << kind;
+  }
+  EXPECT_EQ(kinds["push"], 3);
+  EXPECT_EQ(kinds["twist"], 5);
+
+  std::vector<RunMetrics> metrics;
+  Replayer replayer(rec);
+  replayer.Run([&](const Session& s, std::size_t) { metrics.emplace_back(s.scenario()); },
+               [&](const Session& s, std::size_t k) { metrics[k].Add(s.last()); }, nullptr);
+  EXPECT_EQ(TrajectoryHash::Hex(replayer.trajectory_hash()),
+            TrajectoryHash::Hex(*rec.trajectory_hash));
+  long ticks = 0;
+  for (const RecordedSegment& s : rec.segments) ticks += s.ticks;
+  EXPECT_EQ(replayer.ticks(), ticks);
+  std::printf("live recording: %ld ticks in %zu sessions, %d pushes, %d twists; replay hash %s = "
+              "recorded %s\n",
+              replayer.ticks(), rec.segments.size(), kinds["push"], kinds["twist"],
+              TrajectoryHash::Hex(replayer.trajectory_hash()).c_str(),
+              TrajectoryHash::Hex(*rec.trajectory_hash).c_str());
+  // The pushes moved the arm: the replay is not the scripted run.
+  EXPECT_GT(metrics[0].max_push_force, 11.9);
+
+  for (std::size_t k = 0; k < rec.segments.size(); ++k) {
+    const std::string yaml = ScenarioFromSegment(rec.segments[k], metrics[k], 0.1, "test");
+    const Scenario scenario = ParseScenario(yaml);
+    Session session(scenario);
+    RunMetrics run(scenario);
+    while (!session.done()) {
+      session.Tick();
+      run.Add(session.last());
+    }
+    EXPECT_EQ(run.ticks, rec.segments[k].ticks) << "session " << k;
+    EXPECT_EQ(run.trajectory_hash(), metrics[k].trajectory_hash()) << "session " << k << "\n"
+                                                                   << yaml;
+    for (const Check& c : run.Checks()) EXPECT_TRUE(c.passed) << c.name << " " << c.value;
+  }
+  fs::remove_all(bag_dir);
+}
+
+// A recording of `hrisim run`-like ticks: a short ideal scenario through RunBag.
+fs::path RunRecording(const std::string& name) {
+  const fs::path dir = TempDir(name);
+  const Scenario scenario = LoadScenarioFile(ResolveAssetPath("scenarios/ideal_tracking.yaml"));
+  RunBag bag(dir.string(), false, "test", scenario);
+  Session session(scenario);
+  RunMetrics metrics(scenario);
+  while (!session.done()) {
+    session.Tick();
+    metrics.Add(session.last());
+    bag.Record(session.last());
+  }
+  bag.Close(metrics.ticks, metrics.trajectory_hash_value());
+  return dir;
+}
+
+std::string DbFile(const fs::path& dir) {
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() == ".db3") return entry.path().string();
+  }
+  return "";
+}
+
+std::string LoadError(const fs::path& dir) {
+  try {
+    LoadRecording(dir.string());
+  } catch (const BagError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void EditMetadata(const fs::path& dir, const std::string& from, const std::string& to) {
+  std::ifstream in(dir / "metadata.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  in.close();
+  const std::string edited = std::regex_replace(text.str(), std::regex(from), to);
+  ASSERT_NE(edited, text.str()) << from;
+  std::ofstream(dir / "metadata.yaml") << edited;
+}
+
+TEST(Replay, BadRecordingsAreRefusedWithWhatIsWrong) {
+  const fs::path good = RunRecording("good");
+  const Recording rec = LoadRecording(good.string());
+  ASSERT_EQ(rec.segments.size(), 1u);
+  Replayer replayer(rec);
+  replayer.Run(nullptr, nullptr, nullptr);
+  EXPECT_EQ(replayer.trajectory_hash(), *rec.trajectory_hash);
+
+  auto copy = [&good](const std::string& name) {
+    const fs::path dir = TempDir(name);
+    fs::create_directories(dir);
+    for (const auto& entry : fs::directory_iterator(good)) {
+      fs::copy_file(entry.path(), dir / entry.path().filename());
+    }
+    return dir;
+  };
+  struct Case {
+    std::string name;
+    std::function<void(const fs::path&)> damage;
+    std::string expected;  // in the message
+  };
+  const std::vector<Case> cases = {
+      {"truncated",
+       [](const fs::path& dir) {
+         const std::string db = DbFile(dir);
+         fs::resize_file(db, fs::file_size(db) / 2);
+       },
+       "corrupt|malformed|not a database"},
+      {"corrupt",
+       [](const fs::path& dir) {
+         std::fstream f(DbFile(dir), std::ios::in | std::ios::out | std::ios::binary);
+         f.seekp(static_cast<std::streamoff>(fs::file_size(DbFile(dir)) / 3));
+         const std::string junk(4096, '\x5a');
+         f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+       },
+       "corrupt|malformed|not a database|cut short|not a little-endian"},
+      {"not_sqlite",
+       [](const fs::path& dir) { std::ofstream(DbFile(dir), std::ios::trunc) << "hello"; },
+       "not a database|corrupt"},
+      {"other_robot",
+       [](const fs::path& dir) {
+         EditMetadata(dir, "robot_urdf_hash: \"[0-9a-f]+\"", "robot_urdf_hash: \"0123456789abcdef\"");
+       },
+       "recorded with another robot: lwr4.urdf with URDF hash 0123456789abcdef"},
+      {"newer",
+       [](const fs::path& dir) {
+         EditMetadata(dir, "hrisim_recording: \"1\"", "hrisim_recording: \"2\"");
+       },
+       "recorded in format 2 by hrisim test, newer than the formats this hrisim reads \\(1..1\\)"},
+      {"no_metadata", [](const fs::path& dir) { fs::remove(dir / "metadata.yaml"); },
+       "metadata.yaml: missing"},
+      {"not_hrisim",
+       [](const fs::path& dir) { EditMetadata(dir, "  custom_data:\n(    .*\n)*", ""); },
+       "not an hrisim recording"},
+  };
+  for (const Case& c : cases) {
+    const fs::path dir = copy(c.name);
+    c.damage(dir);
+    const std::string error = LoadError(dir);
+    std::printf("%s: %s\n", c.name.c_str(), error.c_str());
+    EXPECT_TRUE(std::regex_search(error, std::regex(c.expected))) << c.name << ": " << error;
+    fs::remove_all(dir);
+  }
+  EXPECT_TRUE(std::regex_search(LoadError(good / "nowhere"), std::regex("not a folder")));
+  fs::remove_all(good);
+}
+
+TEST(Replay, AJournalWhoseReaderFallsBehindCountsWhatItLost) {
+  Scenario scenario = LoadScenarioFile(ResolveAssetPath("scenarios/ideal_tracking.yaml"));
+  LiveSession live(scenario);
+  live.EnableJournal(8);
+  live.Start(/*realtime=*/false);
+  for (int i = 0; i < 40; ++i) live.SetPaused(i % 2 == 0);
+  live.SetPaused(false);
+  ASSERT_TRUE(WaitFor([&] { return live.journal_lost() >= 33; }, 10.0)) << live.journal_lost();
+  live.Stop();
+  JournalEntry entry;
+  int kept = 0;
+  while (live.PopJournal(entry)) ++kept;
+  EXPECT_EQ(kept, 8);  // the queue's capacity: the end could not be kept either
+  EXPECT_EQ(live.journal_lost(), 41u + 1u - 8u);
+}
+
+}  // namespace
+}  // namespace hrisim::hri
