@@ -6,6 +6,11 @@
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(libjpeg-turbo CONFIG REQUIRED)
 find_package(assimp REQUIRED)
+# H.264 videos (video.h): FFmpeg's libraries, found with pkg-config; GLOBAL so that the tests can
+# decode what the writer wrote.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HRISIM_FFMPEG REQUIRED IMPORTED_TARGET GLOBAL libavcodec libavformat libswscale
+                  libavutil)
 
 # The orbit camera and its default view (header only): the viewer starts from it without linking
 # the renderer.
@@ -21,5 +26,6 @@ target_include_directories(hrisim_render SYSTEM PRIVATE
                            $<TARGET_PROPERTY:OpenGL::OpenGL,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(hrisim_render
   PUBLIC hrisim_hri hrisim_render_camera Eigen3::Eigen
-  PRIVATE libjpeg-turbo::turbojpeg assimp::assimp urdfdom::urdfdom_model ${CMAKE_DL_LIBS})
+  PRIVATE libjpeg-turbo::turbojpeg assimp::assimp urdfdom::urdfdom_model PkgConfig::HRISIM_FFMPEG
+          ${CMAKE_DL_LIBS})
 target_compile_options(hrisim_render PRIVATE ${HRISIM_WARNINGS})

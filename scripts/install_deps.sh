@@ -16,8 +16,9 @@ PACKAGES=(
   libbullet-dev libbullet-extras-dev libassimp-dev
   # net/: Cyclone DDS (C API, idlc), HTTP/WebSocket (Boost.Beast)
   cyclonedds-dev cyclonedds-tools libboost-dev
-  # render/: headless EGL with Mesa's software renderer, JPEG
+  # render/: headless EGL with Mesa's software renderer, JPEG, H.264 videos (FFmpeg's libraries)
   libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libturbojpeg0-dev
+  libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   # tests and benchmarks (orocos KDL is a test-only oracle), browser and two-host tests
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev libkdl-parser-dev
   nodejs npm chromium iproute2 procps
