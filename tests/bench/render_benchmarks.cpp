@@ -2,15 +2,22 @@
 // Run: build/bin/hrisim_benchmarks --benchmark_filter=Render
 // BM_RenderAndEncode/w:W/h:H/samples:S/shadows:D: W x H pixels, S MSAA samples, D = 1 with shadows;
 // its CPU column is the whole process (this thread and llvmpipe's rasteriser).
+// BM_VideoFrame/samples:S/shadows:D: 1280 x 720 frames drawn and H.264-encoded (VideoRecorder:
+// the encoder thread works while the next frame is drawn); fps counts until the file is closed.
+// BM_VideoEncode: the encoder thread alone (VideoWriter fed with pictures drawn beforehand).
 #include <benchmark/benchmark.h>
 
 #if __has_include("hrisim/render/renderer.h")
+#include <chrono>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/render/renderer.h"
+#include "hrisim/render/video.h"
 
 namespace {
 
@@ -135,6 +142,88 @@ void BM_RenderPick(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RenderPick)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// A scratch MP4 in the temporary folder, removed afterwards.
+struct ScratchVideo {
+  std::string path = (std::filesystem::temp_directory_path() / "hrisim_bench_video.mp4").string();
+  ~ScratchVideo() {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+  }
+};
+
+// Draw + readback + H.264 (libx264 veryfast, CRF 23) of 1280 x 720 frames of the case-1 scene,
+// pipelined: the encoder thread encodes frame n while frame n + 1 is drawn. fps: frames over the
+// wall time from the first frame to the closed file (the queued frames' encoding included).
+void BM_VideoFrame(benchmark::State& state) {
+  ScratchVideo scratch;
+  hrisim::render::VideoOptions options;
+  options.path = scratch.path;
+  options.force = true;
+  options.width = 1280;
+  options.height = 720;
+  options.samples = static_cast<int>(state.range(0));
+  options.shadows = state.range(1) != 0;
+  std::string error;
+  std::unique_ptr<hrisim::render::VideoRecorder> recorder;
+  try {
+    recorder = hrisim::render::VideoRecorder::Create(options, &error);
+  } catch (const hrisim::render::VideoError& e) {
+    error = e.what();
+  }
+  if (!recorder) {
+    state.SkipWithError(("no video: " + error).c_str());
+    return;
+  }
+  RenderFixture f;  // the scene and its motion only (its own renderer is not used)
+  f.renderer.reset();
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    f.Next();
+    recorder->AddFrame(f.snapshot);
+  }
+  recorder->Close();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state.counters["fps"] = static_cast<double>(recorder->frames()) / wall;
+  state.counters["bytes_per_frame"] =
+      static_cast<double>(recorder->bytes()) / static_cast<double>(recorder->frames());
+}
+BENCHMARK(BM_VideoFrame)
+    ->ArgNames({"samples", "shadows"})
+    ->Args({4, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()  // CPU: drawing, llvmpipe and the encoder thread together
+    ->UseRealTime();
+
+// The encoder alone: 30 pictures drawn beforehand (1280 x 720, MSAA 4, shadows), cycled.
+void BM_VideoEncode(benchmark::State& state) {
+  hrisim::render::RenderOptions render_options;
+  render_options.width = 1280;
+  render_options.height = 720;
+  RenderFixture f(render_options);
+  if (!f.renderer) {
+    state.SkipWithError(("no renderer: " + f.error).c_str());
+    return;
+  }
+  std::vector<std::vector<unsigned char>> pictures(30);
+  for (auto& rgb : pictures) {
+    f.Next();
+    f.renderer->Draw(f.snapshot, hrisim::render::Camera{});
+    f.renderer->ReadRgb(rgb);
+  }
+  ScratchVideo scratch;
+  hrisim::render::VideoWriter writer(scratch.path, 1280, 720, 30, /*force=*/true);
+  std::size_t k = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) writer.AddRgbFrame(pictures[k++ % pictures.size()]);
+  writer.Close();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state.counters["fps"] = static_cast<double>(writer.frames()) / wall;
+}
+BENCHMARK(BM_VideoEncode)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 #endif
