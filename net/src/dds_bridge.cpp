@@ -555,6 +555,8 @@ struct DdsBridge::Impl {
       msg.teleop_target.orientation = {q.x(), q.y(), q.z(), q.w()};
     }
     msg.teleop_at_rest = snap.teleop.at_rest;
+    const std::string recording = session.recording_status();
+    msg.recording = const_cast<char*>(recording.c_str());
     std::vector<hrisim_msgs_msg_dds__PushAck_> acks_out;
     std::deque<Ack> acks_copy;
     {

@@ -143,6 +143,7 @@ StatusView ToStatusView(const hrisim_msgs_msg_dds__Status_& status) {
                                    t.orientation.z};
   }
   v.teleop_at_rest = s->teleop_at_rest;
+  v.recording = s->recording ? s->recording : "";
   return v;
 }
 

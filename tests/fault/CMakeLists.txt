@@ -22,6 +22,12 @@ if(TARGET hrisim_web_test_support)
     set_tests_properties(${test} PROPERTIES ENVIRONMENT "${HRISIM_FAULT_TEST_ENV}" LABELS timing
                          RESOURCE_LOCK hrisim_realtime TIMEOUT 180)
   endforeach()
+  # `hrisim demo --record` into a tmpfs that fills up (root for mount(2); skipped otherwise).
+  find_package(SQLite3 REQUIRED)
+  hrisim_add_fault_test(recording_disk_full_test recording_disk_full_test.cpp)
+  target_link_libraries(recording_disk_full_test PRIVATE hrisim_web_test_support SQLite::SQLite3)
+  set_tests_properties(recording_disk_full_test PROPERTIES ENVIRONMENT "${HRISIM_FAULT_TEST_ENV}"
+                       LABELS timing RESOURCE_LOCK hrisim_realtime TIMEOUT 180)
   target_compile_definitions(demo_reflex_test PRIVATE
                              HRISIM_REFLEX_SCENARIO="${PROJECT_SOURCE_DIR}/tests/web/e2e/reflex_test.yaml")
 endif()

@@ -366,6 +366,7 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
       j["desired_orientation"] = json::array({dq.w(), dq.x(), dq.y(), dq.z()});
       j["contact"] = s->contact;
       j["renderer_status"] = session_.renderer_status();
+      j["recording"] = session_.recording_status();
       json pushes = json::array();
       for (const hri::PushView& p : s->pushes) {
         const std::size_t i = static_cast<std::size_t>(p.link_index);
@@ -419,6 +420,7 @@ std::string ViewerCore::StatusJson(std::size_t clients) {
   j["mode"] = s ? hri::SessionModeName(s->mode) : "starting";
   j["reflex"] = s ? ReflexJson(s->reflex) : json(nullptr);
   j["renderer_status"] = session_.renderer_status();
+  j["recording"] = session_.recording_status();
   j["clients"] = clients;
   j["frame"] = {{"available", frame != nullptr},
                 {"sequence", frame ? frame->sequence : 0},
