@@ -1,11 +1,15 @@
 // hri benchmarks: the sim thread's cost of recording a run as a ROS 2 bag (RunBag::Record per
-// control tick; the SQLite writing is on the bag's own thread).
+// control tick; the SQLite writing is on the bag's own thread), and of a live recording: the
+// trajectory hash every tick and the journal entry of each input (LiveBag's own work, the CDR
+// and SQLite, is on its thread).
 #include <benchmark/benchmark.h>
 
+#include <boost/lockfree/spsc_queue.hpp>
 #include <filesystem>
 #include <string>
 
 #include "hrisim/hri/reports/bag.h"
+#include "hrisim/hri/simulation/session_input.h"
 
 namespace {
 
@@ -13,7 +17,9 @@ namespace {
 void BM_RunBagRecordPerTick(benchmark::State& state) {
   const std::string dir =
       (std::filesystem::temp_directory_path() / "hrisim_bench_bag").string();
-  hrisim::hri::RunBag bag(dir, /*force=*/true, "bench", "name: bench\n");
+  const hrisim::hri::Scenario scenario = hrisim::hri::LoadScenarioFile(
+      hrisim::hri::ResolveAssetPath("scenarios/ideal_tracking.yaml"));
+  hrisim::hri::RunBag bag(dir, /*force=*/true, "bench", scenario);
   hrisim::hri::TickRecord record;
   record.q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;
   long tick = 0;
@@ -21,10 +27,41 @@ void BM_RunBagRecordPerTick(benchmark::State& state) {
     record.t = 0.002 * static_cast<double>(tick++);
     bag.Record(record);
   }
-  bag.Close();
+  bag.Close(tick, 0);
   state.counters["joint_states"] = static_cast<double>(bag.joint_states());
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_RunBagRecordPerTick);
+
+// The live session's hash of one tick (q and dq, FNV-1a), done on the sim thread while recording.
+void BM_LiveTrajectoryHashPerTick(benchmark::State& state) {
+  hrisim::hri::TrajectoryHash hash;
+  hrisim::control::Vector7 q, dq;
+  q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;
+  dq.setConstant(0.01);
+  for (auto _ : state) {
+    hash.Add(q, dq);
+    benchmark::DoNotOptimize(hash);
+    q[0] += 1e-9;
+  }
+}
+BENCHMARK(BM_LiveTrajectoryHashPerTick);
+
+// One input's journal entry through the lock-free queue (the sim thread pushes, the bag's thread
+// pops; both timed here), with the reference count of a swap's scenario.
+void BM_LiveJournalEntryPerInput(benchmark::State& state) {
+  boost::lockfree::spsc_queue<hrisim::hri::JournalEntry> queue(1 << 15);
+  hrisim::hri::JournalEntry entry;
+  entry.input.kind = hrisim::hri::SessionInput::Kind::kPush;
+  entry.input.push.force = {0.0, 12.0, 0.0};
+  entry.scenario = std::make_shared<const hrisim::hri::Scenario>();
+  hrisim::hri::JournalEntry out;
+  for (auto _ : state) {
+    ++entry.tick;
+    queue.push(entry);
+    queue.pop(out);  // timed too: an upper bound on the sim thread's push
+  }
+}
+BENCHMARK(BM_LiveJournalEntryPerInput);
 
 }  // namespace

@@ -55,3 +55,17 @@ add_test(NAME bag_reader_test
                  ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
 set_tests_properties(bag_reader_test PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 ENVIRONMENT
                      "HRISIM_E2E_SCRIPT=bag_reader.js;CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")
+
+# A live demo (Bullet, real renderer) with a page drag, DDS pushes, a DDS twist stream, a pause and
+# a reset, recorded; the bag decoded through its own message definitions by npm's
+# @foxglove/rosmsg2-serialization; `hrisim replay` bit-identical; its scenario reproduces the
+# first recorded session.
+if(TARGET dds_teleop_client)
+  add_test(NAME record_replay_e2e_test
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:hrisim>
+                   ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e
+                   $<TARGET_FILE:dds_teleop_client>)
+  set_tests_properties(record_replay_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77
+                       LABELS timing RESOURCE_LOCK hrisim_realtime ENVIRONMENT
+                       "HRISIM_E2E_SCRIPT=record_replay_e2e.js;CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")
+endif()

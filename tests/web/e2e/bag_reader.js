@@ -63,8 +63,10 @@ async function checkDemo(SQL, bagDir) {
       const w = [0, 1, 2, 3, 4, 5].map(() => reader.float64());
       if (!w.every(Number.isFinite)) fail('a tool wrench with bad values');
       largestForce = Math.max(largestForce, Math.hypot(w[0], w[1], w[2]));
-    } else {
+    } else if (name === '/hrisim/session') {
       reader.string();
+    } else {
+      continue;  // status and inputs: decoded through their definitions in record_replay_e2e.js
     }
     if (!reader.isAtEnd()) fail(`a ${name} message has bytes left`);
   }
@@ -75,6 +77,7 @@ async function checkDemo(SQL, bagDir) {
   if (!(joint > 80 * seconds && joint < 130 * (seconds + 1))) fail(`${joint} joint states in ${seconds} s`);
   if (counts['/hrisim/tool_wrench'] !== joint) fail('not one tool wrench per joint state');
   if (counts['/hrisim/session'] !== 1) fail('no session message');
+  if (!(counts['/hrisim/status'] > 0) || !(counts['/hrisim/inputs'] > 0)) fail('no status or inputs');
 }
 
 (async () => {
@@ -97,7 +100,8 @@ async function checkDemo(SQL, bagDir) {
     topics[row[0]] = { name: row[1], type: row[2], format: row[3] };
   }
   const names = Object.values(topics).map((t) => `${t.name} ${t.type} ${t.format}`).sort();
-  const expected = ['/hrisim/joint_states sensor_msgs/msg/JointState cdr', '/hrisim/session std_msgs/msg/String cdr'];
+  const expected = ['/hrisim/inputs hrisim_msgs/msg/SessionInput cdr',
+                    '/hrisim/joint_states sensor_msgs/msg/JointState cdr', '/hrisim/session std_msgs/msg/String cdr'];
   if (JSON.stringify(names) !== JSON.stringify(expected)) fail(`topics ${JSON.stringify(names)}`);
 
   // The log: t and q1..q7, dq1..dq7, tau1..tau7 by time.
@@ -119,6 +123,7 @@ async function checkDemo(SQL, bagDir) {
       session = reader.string();
       continue;
     }
+    if (topic === '/hrisim/inputs') continue;  // the run's end (record_replay_e2e.js decodes inputs)
     const sec = reader.int32(), nanosec = reader.uint32();
     reader.string();  // frame_id
     const jointNames = reader.stringArray(reader.sequenceLength());

@@ -10,6 +10,7 @@
 const { spawn } = require('child_process');
 const path = require('path');
 const { chromium } = require('playwright-core');
+const { project, pageOf } = require('./e2e_support');
 
 const [hrisim, , outDir, chromiumPath] = process.argv.slice(2);
 const scenario = path.join(__dirname, 'demo_hold.yaml');
@@ -26,25 +27,6 @@ async function state() {
   const r = await fetch(`http://127.0.0.1:${port}/api/state`);
   if (!r.ok) fail(`/api/state gave ${r.status}`);
   return r.json();
-}
-
-const sub = (a, b) => a.map((v, i) => v - b[i]);
-const dot = (a, b) => a.reduce((s, v, i) => s + v * b[i], 0);
-const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-const unit = (a) => a.map((v) => v / Math.hypot(...a));
-
-// Pixel (x right, y down) of a world point for the state's camera (render::Camera) in a W x H picture.
-function project(p, camera, W, H) {
-  const { target, distance: d, azimuth: az, elevation: el, fov_y: fov } = camera;
-  const eye = [target[0] + d * Math.cos(el) * Math.cos(az), target[1] + d * Math.cos(el) * Math.sin(az),
-               target[2] + d * Math.sin(el)];
-  const forward = unit(sub(target, eye));
-  const right = unit(cross(forward, [0, 0, 1]));
-  const up = cross(right, forward);
-  const rel = sub(p, eye);
-  const depth = dot(rel, forward), f = 1 / Math.tan(fov / 2), aspect = W / H;
-  const x = (f / aspect) * dot(rel, right) / depth, y = f * dot(rel, up) / depth;
-  return [(x + 1) * 0.5 * W, (1 - y) * 0.5 * H];
 }
 
 async function startDemo(extra) {
@@ -116,20 +98,6 @@ function armBox(s, W, H) {
   const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
   return [Math.max(0, Math.min(...xs) - 40), Math.max(0, Math.min(...ys) - 40),
           Math.min(W, Math.max(...xs) + 40), Math.min(H, Math.max(...ys) + 40)];
-}
-
-// Page coordinates of a picture pixel (the picture is letterboxed in #overlay).
-async function pageOf(page, px, py, W, H) {
-  const ob = await page.locator('#overlay').boundingBox();
-  const pr = await page.evaluate(() => {
-    const o = document.getElementById('overlay').getBoundingClientRect();
-    const v = document.getElementById('view');
-    const aspect = v.width / v.height;
-    let w = o.width, h = o.height;
-    if (w / h > aspect) w = h * aspect; else h = w / aspect;
-    return { x0: (o.width - w) / 2, y0: (o.height - h) / 2, w, h };
-  });
-  return [ob.x + pr.x0 + (px / W) * pr.w, ob.y + pr.y0 + (py / H) * pr.h];
 }
 
 // The gizmo: Take control, grab the y arrow drawn by the renderer at the target and drag it along
