@@ -6,6 +6,7 @@ add_library(hrisim_app_commands STATIC
   model_command.cpp
   run_command.cpp
   replay_command.cpp
+  video_output.cpp
   arguments.cpp
   demo_command.cpp
   push_command.cpp

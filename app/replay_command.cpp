@@ -56,7 +56,9 @@ CLI::App* AddReplayCommand(CLI::App& app, ReplayOptions& options) {
                   "per cent added to each recorded maximum in the expect block, 0..1000")
       ->type_name("PCT")
       ->check(CLI::Range(0.0, 1000.0));
-  cmd->add_flag("--force", options.force, "replace an existing --out folder or --to-scenario file");
+  cmd->add_flag("--force", options.force,
+                "replace an existing --out folder, --to-scenario file or --video file");
+  AddVideoOptions(cmd, options.video);
   return cmd;
 }
 
@@ -80,6 +82,16 @@ int RunReplayCommand(const ReplayOptions& options) {
   if (!options.to_scenario.empty() && Refused("--to-scenario", options.to_scenario, options.force)) {
     return 2;
   }
+  double recorded_time = 0.0;  // s of sim time, every session one after the other
+  for (const hri::RecordedSegment& s : recording.segments) {
+    recorded_time += static_cast<double>(s.ticks) * s.scenario->control_period;
+  }
+  int video_code = 0;
+  std::unique_ptr<VideoOutput> video =
+      VideoOutput::Open(options.video, options.force, recording.segments.front().scenario->robot.urdf,
+                        recorded_time, "hrisim replay", &video_code);
+  if (video_code != 0) return video_code;
+  double time_offset = 0.0;  // sim time of the sessions before the current one
   // One output folder a recorded session: DIR2 itself when there is one, else DIR2/<k>-<name>.
   auto segment_dir = [&](std::size_t k) {
     if (segments == 1) return out_dir;
@@ -101,8 +113,12 @@ int RunReplayCommand(const ReplayOptions& options) {
           recorder = std::make_unique<hri::Recorder>(session.scenario(), segment_dir(k));
           segment_start = std::chrono::steady_clock::now();
         },
-        [&](const hri::Session& session, std::size_t) { recorder->Record(session.last()); },
         [&](const hri::Session& session, std::size_t) {
+          recorder->Record(session.last());
+          if (video) video->Offer(session, time_offset);
+        },
+        [&](const hri::Session& session, std::size_t) {
+          time_offset += static_cast<double>(session.ticks()) * session.scenario().control_period;
           const bool passed = FinishRunOutputs(session.scenario(), *recorder, elapsed(segment_start),
                                                session, !options.no_figures, "hrisim replay");
           all_passed = all_passed && passed;
@@ -118,6 +134,7 @@ int RunReplayCommand(const ReplayOptions& options) {
     std::cerr << "hrisim replay: " << e.what() << "\n";
     return 2;
   }
+  if (video && !video->Close()) return 2;
   const double wall = elapsed(start);
   const std::string hash = hri::TrajectoryHash::Hex(replayer.trajectory_hash());
   const bool compared = recording.trajectory_hash.has_value();
@@ -165,9 +182,7 @@ int RunReplayCommand(const ReplayOptions& options) {
               all_passed ? "" : " (a scenario check failed: see summary.json)", out_dir.c_str(),
               options.to_scenario.empty() ? "" : "; scenario in ",
               options.to_scenario.c_str());
-  if (compared && !recording.exact) {
-    std::printf("  the recording lost inputs (metadata.yaml exact: false): it cannot be exact\n");
-  }
+  if (video) std::printf("  %s\n", video->Summary().c_str());
   return identical ? 0 : 1;
 }
 

@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "video_output.h"
+
 namespace hrisim::app {
 
 /// Options of `hrisim replay`.
@@ -17,6 +19,7 @@ struct ReplayOptions {
   int segment = 1;          ///< which recorded session --to-scenario converts, 1-based
   double margin = 10.0;     ///< % on each recorded maximum of the expect block
   bool force = false;       ///< replace existing outputs
+  VideoArguments video;
 };
 
 /// Adds the `replay` subcommand to `app`.

@@ -68,7 +68,9 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
   cmd->add_option("--record", options.record,
                   "also record the run as a ROS 2 bag (rosbag2, SQLite3) in this folder")
       ->type_name("DIR");
-  cmd->add_flag("--force", options.force, "replace the bag in an existing --record folder");
+  cmd->add_flag("--force", options.force,
+                "replace the bag in an existing --record folder, or an existing --video file");
+  AddVideoOptions(cmd, options.video);
   return cmd;
 }
 
@@ -98,6 +100,10 @@ int RunRunCommand(const RunOptions& options) {
       return 2;
     }
   }
+  int video_code = 0;
+  std::unique_ptr<VideoOutput> video = VideoOutput::Open(
+      options.video, options.force, scenario.robot.urdf, scenario.duration, "hrisim run", &video_code);
+  if (video_code != 0) return video_code;
   try {
     hri::Recorder recorder(scenario, out_dir);
     const bool progress = isatty(STDERR_FILENO) != 0;
@@ -110,6 +116,7 @@ int RunRunCommand(const RunOptions& options) {
       session->Tick();
       recorder.Record(session->last());
       if (bag) bag->Record(session->last());
+      if (video) video->Offer(*session);
       if (progress && session->ticks() % 500 == 0) {
         DrawProgress(static_cast<double>(session->ticks()) / (total + 1),
                      session->last().t / std::max(elapsed(), 1e-9));
@@ -130,6 +137,7 @@ int RunRunCommand(const RunOptions& options) {
         return 2;
       }
     }
+    if (video && !video->Close()) return 2;
     const bool passed = FinishRunOutputs(scenario, recorder, wall, *session, !options.no_figures,
                                          "hrisim run");
     const hri::RunMetrics& m = recorder.metrics();
@@ -138,6 +146,7 @@ int RunRunCommand(const RunOptions& options) {
         "error %.3g deg; results in %s\n",
         scenario.name.c_str(), passed ? "passed" : "FAILED", wall, m.sim_time / wall,
         m.max_position_error, m.max_orientation_error * 180.0 / std::numbers::pi, out_dir.c_str());
+    if (video) std::printf("  %s\n", video->Summary().c_str());
     for (const hri::Check& c : m.Checks()) {
       if (!c.passed) {
         std::printf("  check %s failed: %.6g (limit %.6g)\n", c.name.c_str(), c.value, c.limit);

@@ -7,6 +7,7 @@
 
 #include "hrisim/hri/reports/recorder.h"
 #include "hrisim/hri/simulation/session.h"
+#include "video_output.h"
 
 namespace hrisim::app {
 
@@ -16,7 +17,8 @@ struct RunOptions {
   std::string out;       ///< default runs/<name>-<timestamp>
   bool no_figures = false;
   std::string record;  ///< a ROS 2 bag folder to record into ("" for none)
-  bool force = false;  ///< replace an existing bag folder
+  bool force = false;  ///< replace an existing bag folder or video file
+  VideoArguments video;
 };
 
 /// Adds the `run` subcommand to `app`.

@@ -15,17 +15,11 @@ target_link_libraries(video_test PRIVATE hrisim_render hrisim_hri hrisim_control
 target_compile_definitions(video_test PRIVATE
                            HRISIM_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-outputs")
 
-# video_clip OUT.mp4 [SECONDS] [FPS] [WxH]: a video of case 1 (for the browser test and by hand).
-add_executable(video_clip video_clip.cpp)
-target_link_libraries(video_clip PRIVATE hrisim_render hrisim_hri hrisim_control)
-target_compile_definitions(video_clip PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}")
-target_compile_options(video_clip PRIVATE ${HRISIM_WARNINGS})
-set_target_properties(video_clip PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-
-# The clip plays in headless Chromium (the browser harness of tests/web/e2e: run_e2e.sh runs the
-# script named relative to its folder; skipped, 77, without node, Chromium or EGL).
+# `hrisim run video_clip.yaml --video` plays in headless Chromium (the browser harness of
+# tests/web/e2e: run_e2e.sh runs the script named relative to its folder; skipped, 77, without
+# node, Chromium or EGL).
 add_test(NAME video_browser_test
-         COMMAND ${PROJECT_SOURCE_DIR}/tests/web/e2e/run_e2e.sh $<TARGET_FILE:video_clip>
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/web/e2e/run_e2e.sh $<TARGET_FILE:hrisim>
                  ${PROJECT_SOURCE_DIR}/web_viewer ${CMAKE_BINARY_DIR}/test-outputs
                  ${CMAKE_BINARY_DIR}/web-e2e)
 set_tests_properties(video_browser_test PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 ENVIRONMENT

@@ -1,5 +1,5 @@
-// Snapshots of a scenario run by a hri::Session (as fast as it computes), for video tests: the
-// fields the renderer draws, filled as LiveSession publishes them. Header only.
+// Snapshots of a scenario run by a hri::Session (as fast as it computes), for video tests, made as
+// LiveSession makes them (hri::MakeSnapshot). Header only.
 #pragma once
 
 #include <memory>
@@ -26,26 +26,8 @@ class SessionFrames {
       const double until = session_->time() + seconds - 1e-9;
       while (session_->time() < until) session_->Tick();
     }
-    hri::Snapshot s;
-    const hri::TickRecord& r = session_->last();
+    hri::Snapshot s = *hri::MakeSnapshot(*session_, scenario_);
     s.sequence = ++sequence_;
-    s.scenario = scenario_->name;
-    s.sim_time = session_->ticks() == 0 ? 0.0 : r.t;
-    s.duration = scenario_->duration;
-    s.q = session_->ticks() == 0 ? scenario_->robot.initial_q : r.q;
-    control::ModelData data;
-    control::ForwardKinematics(session_->model(), data, s.q);
-    s.link_poses = data.link_pose_world;
-    s.tool_pose = data.tip_pose_world;
-    s.desired_position = r.desired_position;
-    s.desired_orientation = Eigen::Quaterniond(r.desired_quaternion[0], r.desired_quaternion[1],
-                                               r.desired_quaternion[2], r.desired_quaternion[3]);
-    for (const hri::ActiveWrench& w : session_->active_wrenches()) {
-      s.pushes.push_back(hri::PushView{
-          w.link_index, data.link_pose_world[static_cast<size_t>(w.link_index)] * w.point,
-          w.force});
-    }
-    s.scene = scenario_;
     return s;
   }
 

@@ -1,10 +1,10 @@
-// An H.264 video of the renderer (video_clip: case 1, 3 s at 30 fps, 640x360) plays in headless
+// An H.264 video of `hrisim run video_clip.yaml --video` (3 s at 30 fps, 640x360) plays in headless
 // Chromium: the page says it can play avc1 in MP4, loads the metadata (duration within one frame,
 // size), plays to the end (currentTime advances, the decoder counts every frame), and a frame
 // drawn into a canvas is a picture, not a blank. The file is served over HTTP by a small server
 // here (byte ranges, as media elements ask for them), the page from the same origin so the canvas
 // may be read back.
-// Arguments as run_e2e.sh passes them: VIDEO_CLIP WEB_ROOT OUT_DIR CHROMIUM (WEB_ROOT unused).
+// Arguments as run_e2e.sh passes them: HRISIM WEB_ROOT OUT_DIR CHROMIUM (WEB_ROOT unused).
 'use strict';
 
 const fs = require('fs');
@@ -13,7 +13,7 @@ const path = require('path');
 const { spawnSync } = require('child_process');
 const { chromium } = require('playwright-core');
 
-const [videoClip, , outDir, chromiumPath] = process.argv.slice(2);
+const [hrisim, , outDir, chromiumPath] = process.argv.slice(2);
 const SECONDS = 3, FPS = 30, WIDTH = 640, HEIGHT = 360;
 
 function fail(message) {
@@ -66,15 +66,16 @@ function serve(file) {
 async function main() {
   fs.mkdirSync(outDir, { recursive: true });
   const file = path.join(outDir, 'video_browser_test.mp4');
-  const made = spawnSync(videoClip, [file, String(SECONDS), String(FPS), `${WIDTH}x${HEIGHT}`],
-    { encoding: 'utf8' });
-  if (made.status === 77) {
-    console.log(made.stdout.trim());
+  const made = spawnSync(hrisim, ['run', path.join(__dirname, 'video_clip.yaml'), '--no-figures',
+    '--out', path.join(outDir, 'video_clip'), '--video', file, '--force', '--fps', String(FPS),
+    '--size', `${WIDTH}x${HEIGHT}`], { encoding: 'utf8' });
+  if (made.status === 1 && /no video can be made here/.test(made.stderr)) {
+    console.log(`skip: ${made.stderr.trim()}`);
     process.exit(77);
   }
-  if (made.status !== 0) fail(`video_clip exited ${made.status}:\n${made.stdout}${made.stderr}`);
-  const info = /FRAMES (\d+) FPS (\d+) WIDTH (\d+) HEIGHT (\d+) BYTES (\d+)/.exec(made.stdout);
-  if (!info) fail(`video_clip said: ${made.stdout}`);
+  if (made.status !== 0) fail(`hrisim run --video exited ${made.status}:\n${made.stdout}${made.stderr}`);
+  const info = /video: (\d+) frames at (\d+) fps \((\d+)x(\d+)/.exec(made.stdout);
+  if (!info) fail(`hrisim run said: ${made.stdout}`);
   const frames = Number(info[1]);
   if (frames !== SECONDS * FPS) fail(`${frames} frames written, not ${SECONDS * FPS}`);
   console.log(`clip: ${made.stdout.trim()}`);

@@ -447,21 +447,15 @@ ToolWrench EstimatedToolWrench(const Snapshot& snapshot, const control::RobotMod
   return ToolWrench{w.head<3>(), w.tail<3>()};
 }
 
-void LiveSession::PublishSnapshot(double realtime_factor) {
+std::shared_ptr<Snapshot> MakeSnapshot(const Session& s, std::shared_ptr<const Scenario> scene) {
   auto snapshot = std::make_shared<Snapshot>();
-  const Session& s = *current_->session;
   const TickRecord& r = s.last();
-  snapshot->sequence = ++sequence_;
   snapshot->scenario = s.scenario().name;
-  snapshot->mode =
-      s.reflex() ? SessionMode::kReflex : (paused_ ? SessionMode::kPaused : SessionMode::kRunning);
+  snapshot->mode = s.reflex() ? SessionMode::kReflex : SessionMode::kRunning;
   snapshot->reflex = s.reflex();
   snapshot->sim_time = s.ticks() == 0 ? 0.0 : r.t;
   snapshot->duration = s.scenario().duration;
   snapshot->finished = s.done() && !s.teleop().live;
-  snapshot->loop = loop_;
-  snapshot->restarts = restarts_;
-  snapshot->realtime_factor = realtime_factor;
   snapshot->q = s.ticks() == 0 ? s.scenario().robot.initial_q : r.q;
   snapshot->dq = r.dq;
   snapshot->q_d = r.q_d;
@@ -488,9 +482,6 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
         PushView{w.link_index, pose_data.link_pose_world[w.link_index] * w.point, w.force});
   }
   snapshot->push_counters = s.arbiter().counters();
-  for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
-    snapshot->push_counters.rejected[v] += rejected_[v].load(std::memory_order_relaxed);
-  }
   const TeleopStatus& teleop = s.teleop();
   TeleopView& view = snapshot->teleop;
   view.live = teleop.live;
@@ -506,10 +497,24 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
     view.limits = online->limits();
   }
   snapshot->contact = r.contact;
+  snapshot->scene = std::move(scene);
   snapshot->ticks = s.ticks();
+  return snapshot;
+}
+
+void LiveSession::PublishSnapshot(double realtime_factor) {
+  const Session& s = *current_->session;
+  std::shared_ptr<Snapshot> snapshot = MakeSnapshot(s, current_->scenario);
+  snapshot->sequence = ++sequence_;
+  if (!s.reflex() && paused_) snapshot->mode = SessionMode::kPaused;
+  snapshot->loop = loop_;
+  snapshot->restarts = restarts_;
+  snapshot->realtime_factor = realtime_factor;
+  for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
+    snapshot->push_counters.rejected[v] += rejected_[v].load(std::memory_order_relaxed);
+  }
   snapshot->segment = segment_;
   snapshot->trajectory_hash = hash_.value();
-  snapshot->scene = current_->scenario;
   snapshots_.Publish(std::move(snapshot));
 }
 

@@ -190,6 +190,15 @@ async function decodeBag() {
     if (run.trajectory_hash !== first.trajectory_hash) fail('the written scenario does not reproduce the session');
     r = hrisimSync(['replay', bagDir, '--out', replayDir]);
     if (r.status !== 2 || !/exists already/.test(r.stderr)) fail(`an existing --out: exit ${r.status}`);
+    // A video of the replay: a frame every 0.1 s of the recorded sim time, both sessions.
+    const video = path.join(outDir, 'record_replay.mp4');
+    r = hrisimSync(['replay', bagDir, '--out', `${replayDir}_video`, '--force', '--no-figures', '--video', video,
+                    '--force', '--fps', '10', '--size', '320x180']);
+    const frames = Number((/video: (\d+) frames/.exec(r.stdout) || [])[1]);
+    const expected = Math.round(replay.ticks * 0.002 * 10);
+    if (r.status !== 0 || frames !== expected || !(fs.statSync(video).size > 1000)) {
+      fail(`the replay's video: exit ${r.status}, ${frames} frames for ${expected}`);
+    }
     console.log('record and replay e2e: passed');
   } finally {
     if (teleop) teleop.kill('SIGKILL');

@@ -87,6 +87,14 @@ struct Snapshot {
   std::uint64_t trajectory_hash = 0;
 };
 
+class Session;
+
+/// The state of `session` after its last tick as a snapshot (what LiveSession publishes, without
+/// the live session's own fields: sequence, mode, loop, restarts, real-time factor, rejected
+/// pushes, segment and hash); `scene` is the scenario it was built from.
+std::shared_ptr<Snapshot> MakeSnapshot(const Session& session,
+                                       std::shared_ptr<const Scenario> scene);
+
 /// A wrench at the tool tip: force (N) and torque about the tip (N m).
 struct ToolWrench {
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
