@@ -556,3 +556,56 @@ TEST(ScenarioErrors, NeverCrashesOnWrongNodeTypes) {
 }
 
 }  // namespace
+
+TEST(Scenario, RecordedInputsParseToTheirValuesExactly) {
+  const hrisim::hri::Scenario s = ParseScenario(With(
+      "inputs:\n"
+      "  - {t: 0.5, push: {id: 4294967297, client: 7, link: link_4, force: [0, 12.5, 0],\n"
+      "                    duration: 0.4, profile: fade, force_clamped: true}}\n"
+      "  - {t: 0.5, end_client: 7}\n"
+      "  - {t: 1.0, take_control: true}\n"
+      "  - {t: 1.0, target: {id: 3, position: [0.5, 0.1, 0.4],\n"
+      "                      orientation: [0.70710678118654757, 0.70710678118654757, 0, 0]}}\n"
+      "  - {t: 1.2, twist: {id: 4, linear: [0.1, 0, 0], angular: [0, 0, 0.2], frame: tool,\n"
+      "                     hold: 0.1}}\n"
+      "  - {t: 1.5, teleop_stop: true}\n"));
+  using Kind = hrisim::hri::SessionInput::Kind;
+  ASSERT_EQ(s.inputs.size(), 6u);
+  EXPECT_EQ(s.inputs[0].input.kind, Kind::kPush);
+  EXPECT_EQ(s.inputs[0].input.push.id, 4294967297u);
+  EXPECT_EQ(s.inputs[0].input.push.client, 7u);
+  EXPECT_EQ(s.inputs[0].input.push.link_index, 3);
+  EXPECT_EQ(s.inputs[0].input.push.force[1], 12.5);
+  EXPECT_LT(s.inputs[0].input.push.start, 0.0);  // the tick that takes it in
+  EXPECT_EQ(s.inputs[0].input.push.profile, hrisim::hri::PushProfile::kFade);
+  EXPECT_TRUE(s.inputs[0].input.push.force_clamped);
+  EXPECT_EQ(s.inputs[1].input.kind, Kind::kEndClient);
+  EXPECT_EQ(s.inputs[1].input.client, 7u);
+  EXPECT_EQ(s.inputs[2].input.kind, Kind::kTakeControl);
+  EXPECT_EQ(s.inputs[3].input.kind, Kind::kTarget);
+  EXPECT_EQ(s.inputs[3].input.values[3], 0.70710678118654757);  // as written, not normalised
+  EXPECT_EQ(s.inputs[4].input.kind, Kind::kTwist);
+  EXPECT_TRUE(s.inputs[4].input.tool_frame);
+  EXPECT_EQ(s.inputs[4].input.values[5], 0.2);
+  EXPECT_EQ(s.inputs[5].input.kind, Kind::kTeleopStop);
+}
+
+TEST(ScenarioErrors, RecordedInputs) {
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, push: {id: 1, link: link_9, duration: 1}}]\n"),
+                           "inputs[0].push.link: unknown link 'link_9'");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 2, take_control: true}, {t: 1, teleop_stop: true}]\n"),
+                           "inputs[1].t: inputs must be in time order");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, take_control: true, teleop_stop: true}]\n"),
+                           "inputs[0]: give exactly one of push, end_client");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 11, take_control: true}]\n"), "inputs[0].t: 11 s is after");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, target: {position: [4, 0, 0]}}]\n"),
+                           "inputs[0].target.position:");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, target: {position: [0.5, 0, 0.4], orientation: [1, 1, 0, 0]}}]\n"),
+                           "inputs[0].target.orientation: norm 1.41");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, twist: {linear: [3, 0, 0]}}]\n"),
+                           "inputs[0].twist.linear:");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, end_client: -3}]\n"),
+                           "inputs[0].end_client: expected a whole number >= 0");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, push: {id: 1, link: link_4, duration: 9}}]\n"),
+                           "inputs[0].push.duration:");
+}
