@@ -79,7 +79,8 @@ int RunReplayCommand(const ReplayOptions& options) {
   const std::string name = recording.segments.front().scenario->name;
   const std::string out_dir = options.out.empty() ? DefaultOutDir(name) : options.out;
   if (Refused("--out", out_dir, options.force)) return 2;
-  if (!options.to_scenario.empty() && Refused("--to-scenario", options.to_scenario, options.force)) {
+  if (!options.to_scenario.empty() &&
+      Refused("--to-scenario", options.to_scenario, options.force)) {
     return 2;
   }
   double recorded_time = 0.0;  // s of sim time, every session one after the other
@@ -87,15 +88,16 @@ int RunReplayCommand(const ReplayOptions& options) {
     recorded_time += static_cast<double>(s.ticks) * s.scenario->control_period;
   }
   int video_code = 0;
-  std::unique_ptr<VideoOutput> video =
-      VideoOutput::Open(options.video, options.force, recording.segments.front().scenario->robot.urdf,
-                        recorded_time, "hrisim replay", &video_code);
+  std::unique_ptr<VideoOutput> video = VideoOutput::Open(
+      options.video, options.force, recording.segments.front().scenario->robot.urdf, recorded_time,
+      "hrisim replay", &video_code);
   if (video_code != 0) return video_code;
   double time_offset = 0.0;  // sim time of the sessions before the current one
   // One output folder a recorded session: DIR2 itself when there is one, else DIR2/<k>-<name>.
   auto segment_dir = [&](std::size_t k) {
     if (segments == 1) return out_dir;
-    return (fs::path(out_dir) / (std::to_string(k + 1) + "-" + recording.segments[k].scenario->name))
+    return (fs::path(out_dir) /
+            (std::to_string(k + 1) + "-" + recording.segments[k].scenario->name))
         .string();
   };
   std::unique_ptr<hri::Recorder> recorder;
@@ -119,16 +121,17 @@ int RunReplayCommand(const ReplayOptions& options) {
         },
         [&](const hri::Session& session, std::size_t) {
           time_offset += static_cast<double>(session.ticks()) * session.scenario().control_period;
-          const bool passed = FinishRunOutputs(session.scenario(), *recorder, elapsed(segment_start),
-                                               session, !options.no_figures, "hrisim replay");
+          const bool passed =
+              FinishRunOutputs(session.scenario(), *recorder, elapsed(segment_start), session,
+                               !options.no_figures, "hrisim replay");
           all_passed = all_passed && passed;
           metrics.push_back(recorder->metrics());
           recorder.reset();
         },
         options.realtime);
   } catch (const hri::ScenarioError& e) {
-    std::cerr << "hrisim replay: " << options.bag << ": a recorded session cannot be built: "
-              << e.what() << "\n";
+    std::cerr << "hrisim replay: " << options.bag
+              << ": a recorded session cannot be built: " << e.what() << "\n";
     return 2;
   } catch (const hri::OutputError& e) {
     std::cerr << "hrisim replay: " << e.what() << "\n";
@@ -166,22 +169,23 @@ int RunReplayCommand(const ReplayOptions& options) {
     file << text;
     file.close();
     if (!file) {
-      std::cerr << "hrisim replay: --to-scenario: " << options.to_scenario << ": cannot be written\n";
+      std::cerr << "hrisim replay: --to-scenario: " << options.to_scenario
+                << ": cannot be written\n";
       return 2;
     }
   }
-  std::printf("%s: %ld ticks in %zu recorded session%s replayed in %.2f s; trajectory_hash %s, %s%s; "
-              "results in %s%s%s\n",
-              options.bag.c_str(), replayer.ticks(), segments, segments == 1 ? "" : "s", wall,
-              hash.c_str(),
-              compared ? (identical ? "identical to the recording"
-                                    : ("the recording has " +
-                                       hri::TrajectoryHash::Hex(*recording.trajectory_hash))
-                                          .c_str())
-                       : "the recording has no hash (it did not end normally)",
-              all_passed ? "" : " (a scenario check failed: see summary.json)", out_dir.c_str(),
-              options.to_scenario.empty() ? "" : "; scenario in ",
-              options.to_scenario.c_str());
+  std::printf(
+      "%s: %ld ticks in %zu recorded session%s replayed in %.2f s; trajectory_hash %s, %s%s; "
+      "results in %s%s%s\n",
+      options.bag.c_str(), replayer.ticks(), segments, segments == 1 ? "" : "s", wall, hash.c_str(),
+      compared
+          ? (identical
+                 ? "identical to the recording"
+                 : ("the recording has " + hri::TrajectoryHash::Hex(*recording.trajectory_hash))
+                       .c_str())
+          : "the recording has no hash (it did not end normally)",
+      all_passed ? "" : " (a scenario check failed: see summary.json)", out_dir.c_str(),
+      options.to_scenario.empty() ? "" : "; scenario in ", options.to_scenario.c_str());
   if (video) std::printf("  %s\n", video->Summary().c_str());
   return identical ? 0 : 1;
 }

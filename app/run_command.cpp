@@ -101,8 +101,9 @@ int RunRunCommand(const RunOptions& options) {
     }
   }
   int video_code = 0;
-  std::unique_ptr<VideoOutput> video = VideoOutput::Open(
-      options.video, options.force, scenario.robot.urdf, scenario.duration, "hrisim run", &video_code);
+  std::unique_ptr<VideoOutput> video =
+      VideoOutput::Open(options.video, options.force, scenario.robot.urdf, scenario.duration,
+                        "hrisim run", &video_code);
   if (video_code != 0) return video_code;
   try {
     hri::Recorder recorder(scenario, out_dir);
@@ -138,8 +139,8 @@ int RunRunCommand(const RunOptions& options) {
       }
     }
     if (video && !video->Close()) return 2;
-    const bool passed = FinishRunOutputs(scenario, recorder, wall, *session, !options.no_figures,
-                                         "hrisim run");
+    const bool passed =
+        FinishRunOutputs(scenario, recorder, wall, *session, !options.no_figures, "hrisim run");
     const hri::RunMetrics& m = recorder.metrics();
     std::printf(
         "%s: %s in %.2f s (%.0fx real time); max position error %.3g m, max orientation "

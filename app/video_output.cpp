@@ -1,7 +1,7 @@
 #include "video_output.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,7 +16,8 @@ void AddVideoOptions(CLI::App* cmd, VideoArguments& arguments) {
   cmd->add_option("--video", arguments.path,
                   "also write an H.264 video of the run, drawn by the headless renderer")
       ->type_name("FILE.mp4");
-  cmd->add_option("--fps", arguments.fps, "video frames per second of sim time, 1 to 120 (default 30)")
+  cmd->add_option("--fps", arguments.fps,
+                  "video frames per second of sim time, 1 to 120 (default 30)")
       ->type_name("N");
   cmd->add_option("--size", arguments.size,
                   "video size, even numbers within 160x120 to 1920x1080 (default 1280x720)")
@@ -51,8 +52,8 @@ std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, 
     return nullptr;
   }
   if (arguments.fps < render::kMinVideoFps || arguments.fps > render::kMaxVideoFps) {
-    std::cerr << command << ": --fps: " << arguments.fps << " is not in "
-              << render::kMinVideoFps << ".." << render::kMaxVideoFps << "\n";
+    std::cerr << command << ": --fps: " << arguments.fps << " is not in " << render::kMinVideoFps
+              << ".." << render::kMaxVideoFps << "\n";
     return nullptr;
   }
   // Offline, the renderer has the machine to itself: two rasteriser threads (unless the

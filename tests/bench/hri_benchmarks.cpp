@@ -15,10 +15,9 @@ namespace {
 
 // One tick's Record: a joint state encoded and queued every fifth 2 ms tick (100 Hz).
 void BM_RunBagRecordPerTick(benchmark::State& state) {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "hrisim_bench_bag").string();
-  const hrisim::hri::Scenario scenario = hrisim::hri::LoadScenarioFile(
-      hrisim::hri::ResolveAssetPath("scenarios/ideal_tracking.yaml"));
+  const std::string dir = (std::filesystem::temp_directory_path() / "hrisim_bench_bag").string();
+  const hrisim::hri::Scenario scenario =
+      hrisim::hri::LoadScenarioFile(hrisim::hri::ResolveAssetPath("scenarios/ideal_tracking.yaml"));
   hrisim::hri::RunBag bag(dir, /*force=*/true, "bench", scenario);
   hrisim::hri::TickRecord record;
   record.q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;

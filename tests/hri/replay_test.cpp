@@ -5,6 +5,8 @@
 // own hash when run, and bags that are cut short, corrupt, from another robot or of a newer
 // format are refused with what is wrong. Also the journal's loss count when its reader falls
 // behind.
+#include "hrisim/hri/reports/replay.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -16,7 +18,6 @@
 #include <thread>
 
 #include "hrisim/hri/reports/bag.h"
-#include "hrisim/hri/reports/replay.h"
 #include "hrisim/hri/simulation/live_session.h"
 
 namespace hrisim::hri {
@@ -26,8 +27,8 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("hrisim_replay_test_" + name + "_" +
-                                                    std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("hrisim_replay_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -119,8 +120,8 @@ TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
   for (const RecordedSegment& s : rec.segments) {
     for (const JournalEntry& e : s.inputs) ++kinds[SessionInputKindName(e.input.kind)];
   }
-  for (const char* kind : {"push", "end_client", "pause", "resume", "target", "twist",
-                           "teleop_stop"}) {
+  for (const char* kind :
+       {"push", "end_client", "pause", "resume", "target", "twist", "teleop_stop"}) {
     EXPECT_GE(kinds[kind], 1) << kind;
   }
   EXPECT_EQ(kinds["push"], 3);
@@ -135,11 +136,12 @@ TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
   long ticks = 0;
   for (const RecordedSegment& s : rec.segments) ticks += s.ticks;
   EXPECT_EQ(replayer.ticks(), ticks);
-  std::printf("live recording: %ld ticks in %zu sessions, %d pushes, %d twists; replay hash %s = "
-              "recorded %s\n",
-              replayer.ticks(), rec.segments.size(), kinds["push"], kinds["twist"],
-              TrajectoryHash::Hex(replayer.trajectory_hash()).c_str(),
-              TrajectoryHash::Hex(*rec.trajectory_hash).c_str());
+  std::printf(
+      "live recording: %ld ticks in %zu sessions, %d pushes, %d twists; replay hash %s = "
+      "recorded %s\n",
+      replayer.ticks(), rec.segments.size(), kinds["push"], kinds["twist"],
+      TrajectoryHash::Hex(replayer.trajectory_hash()).c_str(),
+      TrajectoryHash::Hex(*rec.trajectory_hash).c_str());
   // The pushes moved the arm: the replay is not the scripted run.
   EXPECT_GT(metrics[0].max_push_force, 11.9);
 
@@ -243,7 +245,8 @@ TEST(Replay, BadRecordingsAreRefusedWithWhatIsWrong) {
        "not a database|corrupt"},
       {"other_robot",
        [](const fs::path& dir) {
-         EditMetadata(dir, "robot_urdf_hash: \"[0-9a-f]+\"", "robot_urdf_hash: \"0123456789abcdef\"");
+         EditMetadata(dir, "robot_urdf_hash: \"[0-9a-f]+\"",
+                      "robot_urdf_hash: \"0123456789abcdef\"");
        },
        "recorded with another robot: lwr4.urdf with URDF hash 0123456789abcdef"},
       {"newer",

@@ -558,17 +558,17 @@ TEST(ScenarioErrors, NeverCrashesOnWrongNodeTypes) {
 }  // namespace
 
 TEST(Scenario, RecordedInputsParseToTheirValuesExactly) {
-  const hrisim::hri::Scenario s = ParseScenario(With(
-      "inputs:\n"
-      "  - {t: 0.5, push: {id: 4294967297, client: 7, link: link_4, force: [0, 12.5, 0],\n"
-      "                    duration: 0.4, profile: fade, force_clamped: true}}\n"
-      "  - {t: 0.5, end_client: 7}\n"
-      "  - {t: 1.0, take_control: true}\n"
-      "  - {t: 1.0, target: {id: 3, position: [0.5, 0.1, 0.4],\n"
-      "                      orientation: [0.70710678118654757, 0.70710678118654757, 0, 0]}}\n"
-      "  - {t: 1.2, twist: {id: 4, linear: [0.1, 0, 0], angular: [0, 0, 0.2], frame: tool,\n"
-      "                     hold: 0.1}}\n"
-      "  - {t: 1.5, teleop_stop: true}\n"));
+  const hrisim::hri::Scenario s = ParseScenario(
+      With("inputs:\n"
+           "  - {t: 0.5, push: {id: 4294967297, client: 7, link: link_4, force: [0, 12.5, 0],\n"
+           "                    duration: 0.4, profile: fade, force_clamped: true}}\n"
+           "  - {t: 0.5, end_client: 7}\n"
+           "  - {t: 1.0, take_control: true}\n"
+           "  - {t: 1.0, target: {id: 3, position: [0.5, 0.1, 0.4],\n"
+           "                      orientation: [0.70710678118654757, 0.70710678118654757, 0, 0]}}\n"
+           "  - {t: 1.2, twist: {id: 4, linear: [0.1, 0, 0], angular: [0, 0, 0.2], frame: tool,\n"
+           "                     hold: 0.1}}\n"
+           "  - {t: 1.5, teleop_stop: true}\n"));
   using Kind = hrisim::hri::SessionInput::Kind;
   ASSERT_EQ(s.inputs.size(), 6u);
   EXPECT_EQ(s.inputs[0].input.kind, Kind::kPush);
@@ -593,15 +593,18 @@ TEST(Scenario, RecordedInputsParseToTheirValuesExactly) {
 TEST(ScenarioErrors, RecordedInputs) {
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, push: {id: 1, link: link_9, duration: 1}}]\n"),
                            "inputs[0].push.link: unknown link 'link_9'");
-  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 2, take_control: true}, {t: 1, teleop_stop: true}]\n"),
-                           "inputs[1].t: inputs must be in time order");
+  EXPECT_ERROR_STARTS_WITH(
+      With("inputs: [{t: 2, take_control: true}, {t: 1, teleop_stop: true}]\n"),
+      "inputs[1].t: inputs must be in time order");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, take_control: true, teleop_stop: true}]\n"),
                            "inputs[0]: give exactly one of push, end_client");
-  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 11, take_control: true}]\n"), "inputs[0].t: 11 s is after");
+  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 11, take_control: true}]\n"),
+                           "inputs[0].t: 11 s is after");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, target: {position: [4, 0, 0]}}]\n"),
                            "inputs[0].target.position:");
-  EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, target: {position: [0.5, 0, 0.4], orientation: [1, 1, 0, 0]}}]\n"),
-                           "inputs[0].target.orientation: norm 1.41");
+  EXPECT_ERROR_STARTS_WITH(
+      With("inputs: [{t: 1, target: {position: [0.5, 0, 0.4], orientation: [1, 1, 0, 0]}}]\n"),
+      "inputs[0].target.orientation: norm 1.41");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, twist: {linear: [3, 0, 0]}}]\n"),
                            "inputs[0].twist.linear:");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, end_client: -3}]\n"),

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 #include <time.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -12,11 +13,8 @@
 #include <limits>
 #include <map>
 
-#include <yaml-cpp/yaml.h>
-
 namespace hrisim::hri {
 namespace fs = std::filesystem;
-
 
 struct BagWriter::Impl {
   struct Message {
@@ -457,7 +455,8 @@ BagReader::BagReader(const std::string& dir) : db_(std::make_unique<Db>()), dir_
     const YAML::Node root = YAML::LoadFile(meta.string());
     info = root["rosbag2_bagfile_information"];
     if (!info || !info.IsMap()) throw BagError(meta.string() + ": no rosbag2_bagfile_information");
-    if (!info["version"]) throw BagError(meta.string() + ": rosbag2_bagfile_information.version missing");
+    if (!info["version"])
+      throw BagError(meta.string() + ": rosbag2_bagfile_information.version missing");
     version_ = info["version"].as<int>();
     if (info["storage_identifier"] && info["storage_identifier"].as<std::string>() != "sqlite3") {
       throw BagError(meta.string() + ": storage_identifier '" +
@@ -470,7 +469,8 @@ BagReader::BagReader(const std::string& dir) : db_(std::make_unique<Db>()), dir_
     }
     file = files[0].as<std::string>();
     if (const YAML::Node custom = info["custom_data"]; custom && custom.IsMap()) {
-      for (const auto& kv : custom) custom_[kv.first.as<std::string>()] = kv.second.as<std::string>();
+      for (const auto& kv : custom)
+        custom_[kv.first.as<std::string>()] = kv.second.as<std::string>();
     }
   } catch (const YAML::Exception& e) {
     throw BagError(meta.string() + ": " + e.what());

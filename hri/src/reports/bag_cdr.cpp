@@ -210,8 +210,7 @@ RecordedInput DecodeInput(const std::vector<std::uint8_t>& data, const std::stri
   }
   if (e.tick < 0) throw BagError(what + ": tick " + std::to_string(e.tick) + " is negative");
   if (p.link_index < 0 || p.link_index > 6) {
-    throw BagError(what + ": push link_index " + std::to_string(p.link_index) +
-                   " is not in 0..6");
+    throw BagError(what + ": push link_index " + std::to_string(p.link_index) + " is not in 0..6");
   }
   return out;
 }

@@ -34,7 +34,8 @@ Recording LoadRecording(const std::string& dir) {
   };
   const std::string format_text = custom("hrisim_recording");
   if (format_text.empty()) {
-    throw BagError(dir + ": not an hrisim recording (metadata.yaml has no "
+    throw BagError(dir +
+                   ": not an hrisim recording (metadata.yaml has no "
                    "custom_data.hrisim_recording)");
   }
   int format = 0;
@@ -140,9 +141,8 @@ void Replayer::Run(const Callback& on_start, const Callback& on_tick, const Call
       }
       if (session->ticks() >= segment.ticks) break;
       if (realtime) {
-        std::this_thread::sleep_until(
-            wall_start + std::chrono::duration_cast<Clock::duration>(
-                             std::chrono::duration<double>(sim_elapsed)));
+        std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(sim_elapsed)));
       }
       session->Tick();
       sim_elapsed += dt;
@@ -296,11 +296,11 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
   expect["max_final_orientation_error_deg"] = limit(metrics.final_orientation_error * kDeg, 1e-4);
   expect["max_final_joint_error"] = limit(metrics.final_joint_error, 1e-6);
   expect["max_observer_error_rms"] = limit(metrics.observer_error_rms(), 1e-6);
-  expect["max_contact_ticks"] = static_cast<int>(
-      std::ceil(static_cast<double>(metrics.tool_contact_ticks) * up));
+  expect["max_contact_ticks"] =
+      static_cast<int>(std::ceil(static_cast<double>(metrics.tool_contact_ticks) * up));
   if (metrics.tool_contact_ticks > 0) {
-    expect["min_contact_ticks"] = static_cast<int>(
-        std::floor(static_cast<double>(metrics.tool_contact_ticks) / up));
+    expect["min_contact_ticks"] =
+        static_cast<int>(std::floor(static_cast<double>(metrics.tool_contact_ticks) / up));
   }
   YAML::Node reflexes(YAML::NodeType::Sequence);
   std::vector<std::string> seen;

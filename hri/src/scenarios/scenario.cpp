@@ -684,8 +684,8 @@ void ParseInputs(const YAML::Node& list, const RobotModel& model, double scenari
   if (!list.IsDefined() || list.IsNull()) return;
   if (!list.IsSequence()) Fail("inputs", "expected a list of inputs, got " + Describe(list));
   const PushLimits limits;
-  const std::vector<std::string> kinds = {"push",  "end_client", "take_control",
-                                          "target", "twist",     "teleop_stop"};
+  const std::vector<std::string> kinds = {"push",   "end_client", "take_control",
+                                          "target", "twist",      "teleop_stop"};
   double last = 0.0;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string path = Index("inputs", i);
@@ -729,8 +729,10 @@ void ParseInputs(const YAML::Node& list, const RobotModel& model, double scenari
         push.profile = static_cast<PushProfile>(
             Enum(p.Get("profile"), p.PathOf("profile"), {"step", "ramp", "half_sine", "fade"}));
       }
-      if (p.Has("force_clamped")) push.force_clamped = Bool(p.Get("force_clamped"), p.PathOf("force_clamped"));
-      if (p.Has("torque_clamped")) push.torque_clamped = Bool(p.Get("torque_clamped"), p.PathOf("torque_clamped"));
+      if (p.Has("force_clamped"))
+        push.force_clamped = Bool(p.Get("force_clamped"), p.PathOf("force_clamped"));
+      if (p.Has("torque_clamped"))
+        push.torque_clamped = Bool(p.Get("torque_clamped"), p.PathOf("torque_clamped"));
     } else if (f.Has("end_client")) {
       in.kind = SessionInput::Kind::kEndClient;
       in.client = Id(f.Get("end_client"), f.PathOf("end_client"));
@@ -768,9 +770,11 @@ void ParseInputs(const YAML::Node& list, const RobotModel& model, double scenari
                       {"id", "linear", "angular", "frame", "hold"});
       if (tw.Has("id")) in.teleop_id = Id(tw.Get("id"), tw.PathOf("id"));
       Eigen::Vector3d linear = Eigen::Vector3d::Zero(), angular = Eigen::Vector3d::Zero();
-      if (tw.Has("linear")) linear = BoundedVector3(tw.Get("linear"), tw.PathOf("linear"), 2.0, "m/s");
+      if (tw.Has("linear"))
+        linear = BoundedVector3(tw.Get("linear"), tw.PathOf("linear"), 2.0, "m/s");
       if (tw.Has("angular")) {
-        angular = BoundedVector3(tw.Get("angular"), tw.PathOf("angular"), 2.0 * std::numbers::pi, "rad/s");
+        angular = BoundedVector3(tw.Get("angular"), tw.PathOf("angular"), 2.0 * std::numbers::pi,
+                                 "rad/s");
       }
       for (int k = 0; k < 3; ++k) {
         in.values[k] = linear[k];

@@ -6,9 +6,9 @@
 
 namespace hrisim::hri {
 namespace {
-constexpr const char* kKindNames[] = {"push",   "end_client", "pause",       "resume",
-                                      "take_control", "target", "twist", "teleop_stop",
-                                      "swap", "end"};
+constexpr const char* kKindNames[] = {"push",         "end_client", "pause", "resume",
+                                      "take_control", "target",     "twist", "teleop_stop",
+                                      "swap",         "end"};
 static_assert(sizeof(kKindNames) / sizeof(kKindNames[0]) ==
               static_cast<std::size_t>(SessionInput::Kind::kCount));
 }  // namespace

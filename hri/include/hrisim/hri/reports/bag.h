@@ -154,8 +154,8 @@ class LiveBag {
   LiveBagOptions options_;
   std::vector<std::pair<std::string, std::string>> custom_;
   int joint_topic_ = 0, wrench_topic_ = 0, status_topic_ = 0, input_topic_ = 0;
-  bool failed_ = false;      // bag thread, then Stop
-  bool ended_ = false;       // the journal's end was recorded
+  bool failed_ = false;  // bag thread, then Stop
+  bool ended_ = false;   // the journal's end was recorded
   std::uint64_t end_hash_ = 0;
   long end_tick_ = 0;
   std::uint64_t end_segment_ = 0, inputs_ = 0;

@@ -13,8 +13,8 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/session_input.h"
 

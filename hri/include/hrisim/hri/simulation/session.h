@@ -119,7 +119,7 @@ class Session {
   std::unique_ptr<control::OnlineReference> online_;
   std::unique_ptr<control::OnlineClik> clik_;
   std::size_t next_command_ = 0;
-  std::size_t next_input_ = 0;  // of scenario_.inputs
+  std::size_t next_input_ = 0;                                 // of scenario_.inputs
   std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last target
   TeleopStatus teleop_;
   std::unique_ptr<control::Controller> controller_;
