@@ -35,8 +35,8 @@ sigset_t BlockStopSignals();
 /// Waits up to `seconds` for a signal of `set` (blocked); true when one came.
 bool WaitStopSignal(const sigset_t& set, double seconds);
 
-/// The whole text of a file ("" when it cannot be read).
-std::string ReadFileText(const std::string& path);
+/// runs/<name>-<local time as YYYYmmdd-HHMMSS>: the default output folder of a run.
+std::string DefaultOutDir(const std::string& name);
 
 /// A scenario path as typed: an existing file, else assets/scenarios/NAME or NAME.yaml; unchanged
 /// when none exists (loading then reports it missing).

@@ -10,18 +10,12 @@
 #include <optional>
 
 #include "hrisim/hri/reports/replay.h"
+#include "arguments.h"
 #include "run_command.h"
 
 namespace hrisim::app {
 namespace {
 namespace fs = std::filesystem;
-
-std::string DefaultOutDir(const std::string& name) {
-  const std::time_t now = std::time(nullptr);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return "runs/replay-" + name + "-" + stamp;
-}
 
 // An output path that exists is refused unless --force; the message names it.
 bool Refused(const std::string& what, const std::string& path, bool force) {
@@ -77,7 +71,7 @@ int RunReplayCommand(const ReplayOptions& options) {
     return 2;
   }
   const std::string name = recording.segments.front().scenario->name;
-  const std::string out_dir = options.out.empty() ? DefaultOutDir(name) : options.out;
+  const std::string out_dir = options.out.empty() ? DefaultOutDir("replay-" + name) : options.out;
   if (Refused("--out", out_dir, options.force)) return 2;
   if (!options.to_scenario.empty() &&
       Refused("--to-scenario", options.to_scenario, options.force)) {

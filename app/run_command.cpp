@@ -20,13 +20,6 @@
 namespace hrisim::app {
 namespace {
 
-std::string DefaultOutDir(const std::string& name) {
-  const std::time_t now = std::time(nullptr);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return "runs/" + name + "-" + stamp;
-}
-
 void DrawProgress(double fraction, double realtime_factor) {
   const int width = 40;
   const int filled = static_cast<int>(fraction * width);

@@ -84,19 +84,6 @@ class Reader {
   std::size_t at_ = 0;
 };
 
-const char* ProfileName(PushProfile p) {
-  switch (p) {
-    case PushProfile::kStep:
-      return "step";
-    case PushProfile::kRamp:
-      return "ramp";
-    case PushProfile::kHalfSine:
-      return "half_sine";
-    case PushProfile::kFade:
-      return "fade";
-  }
-  return "step";
-}
 
 }  // namespace
 
@@ -147,7 +134,7 @@ std::vector<std::uint8_t> Input(const JournalEntry& entry, const std::string& sc
   }
   b.Put<double>(p.start);
   b.Put<double>(p.duration);
-  b.PutString(ProfileName(p.profile));
+  b.PutString(PushProfileName(p.profile));
   b.PutBool(p.force_clamped);
   b.PutBool(p.torque_clamped);
   b.Put<std::uint64_t>(in.client);
@@ -184,13 +171,15 @@ RecordedInput DecodeInput(const std::vector<std::uint8_t>& data, const std::stri
   p.start = r.Get<double>();
   p.duration = r.Get<double>();
   const std::string profile = r.GetString();
-  const std::map<std::string, PushProfile> profiles = {{"step", PushProfile::kStep},
-                                                       {"ramp", PushProfile::kRamp},
-                                                       {"half_sine", PushProfile::kHalfSine},
-                                                       {"fade", PushProfile::kFade}};
-  const auto found = profiles.find(profile);
-  if (found == profiles.end()) throw BagError(what + ": push profile '" + profile + "' unknown");
-  p.profile = found->second;
+  bool known = false;
+  for (PushProfile candidate :
+       {PushProfile::kStep, PushProfile::kRamp, PushProfile::kHalfSine, PushProfile::kFade}) {
+    if (profile == PushProfileName(candidate)) {
+      p.profile = candidate;
+      known = true;
+    }
+  }
+  if (!known) throw BagError(what + ": push profile '" + profile + "' unknown");
   p.force_clamped = r.GetBool();
   p.torque_clamped = r.GetBool();
   in.client = r.Get<std::uint64_t>();

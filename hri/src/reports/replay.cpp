@@ -171,19 +171,6 @@ YAML::Node List(const double* v, int n) {
   return list;
 }
 
-const char* ProfileName(PushProfile p) {
-  switch (p) {
-    case PushProfile::kStep:
-      return "step";
-    case PushProfile::kRamp:
-      return "ramp";
-    case PushProfile::kHalfSine:
-      return "half_sine";
-    case PushProfile::kFade:
-      return "fade";
-  }
-  return "step";
-}
 
 // The node as plain scalars become numbers again when the emitter writes them unquoted.
 YAML::Node Scalar(const std::string& text) { return YAML::Node(text); }
@@ -240,7 +227,7 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
         push["torque"] = List(p.torque.data(), 3);
         if (p.start >= 0.0) push["start"] = Scalar(Number(p.start));
         push["duration"] = Scalar(Number(p.duration));
-        push["profile"] = ProfileName(p.profile);
+        push["profile"] = PushProfileName(p.profile);
         if (p.force_clamped) push["force_clamped"] = true;
         if (p.torque_clamped) push["torque_clamped"] = true;
         item["push"] = push;

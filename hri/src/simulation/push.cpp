@@ -7,6 +7,20 @@
 
 namespace hrisim::hri {
 
+const char* PushProfileName(PushProfile profile) {
+  switch (profile) {
+    case PushProfile::kStep:
+      return "step";
+    case PushProfile::kRamp:
+      return "ramp";
+    case PushProfile::kHalfSine:
+      return "half_sine";
+    case PushProfile::kFade:
+      return "fade";
+  }
+  return "step";
+}
+
 const char* PushSourceName(PushSource source) {
   switch (source) {
     case PushSource::kScript:

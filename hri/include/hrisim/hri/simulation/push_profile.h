@@ -7,4 +7,7 @@ namespace hrisim::hri {
 /// drag).
 enum class PushProfile { kStep, kRamp, kHalfSine, kFade };
 
+/// The profile's name in scenario files and recordings: "step", "ramp", "half_sine" or "fade".
+const char* PushProfileName(PushProfile profile);
+
 }  // namespace hrisim::hri
