@@ -127,8 +127,22 @@ TEST(Cli, BareVersionAndUnknownCommands) {
   EXPECT_NE(r.output.find("hrisim " HRISIM_TEST_VERSION), std::string::npos) << r.output;
   r = RunHrisim("foo");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("unknown command 'foo'; the commands are model, run, demo, push"),
+  EXPECT_NE(r.output.find("unknown command 'foo'; the commands are model, run, demo, replay, push, target"),
             std::string::npos)
+      << r.output;
+  r = RunHrisim("replay /nonexistent/bag");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("hrisim replay: /nonexistent/bag: not a folder"), std::string::npos)
+      << r.output;
+  r = RunHrisim("run case1 --video /tmp/x.mp4 --fps 500");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--fps: 500 is not in 1..120"), std::string::npos) << r.output;
+  r = RunHrisim("run case1 --video /tmp/x.mp4 --size 641x360");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--size: '641x360' is not WIDTHxHEIGHT"), std::string::npos) << r.output;
+  r = RunHrisim("run case1 --video /tmp/x.mp4 --video-quality best");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--video-quality: 'best' is not fast or full"), std::string::npos)
       << r.output;
   r = RunHrisim("demoo");
   EXPECT_EQ(r.exit_code, 2) << r.output;
