@@ -4,7 +4,10 @@
 // same run (to the log's 9 significant digits), the session message holds the version and the
 // scenario, metadata.yaml counts the messages, and an existing folder is refused without --force.
 // Then `hrisim demo --record` for about 3 s: joint states and the tool wrench at 100 Hz of wall
-// time, all decoded.
+// time, all decoded. Both bags are also opened with Foxglove's own reader of rosbag2 SQLite files
+// (@foxglove/rosbag2-web): it lists the topics with their types and counts, and decodes every
+// message of the standard types (it knows its built-in ROS 2 definitions only, so hrisim's own
+// types, whose definitions the bag stores, are decoded in record_replay_e2e.js instead).
 // Arguments as run_e2e.sh passes them: HRISIM WEB_ROOT OUT_DIR CHROMIUM (the last two unused here
 // but the output folder).
 'use strict';
@@ -14,6 +17,8 @@ const path = require('path');
 const { spawn, spawnSync } = require('child_process');
 const initSqlJs = require('sql.js');
 const { CdrReader } = require('@foxglove/cdr');
+const { Rosbag2 } = require('@foxglove/rosbag2');
+const { SqliteSqljs } = require('@foxglove/rosbag2-web');
 
 const [hrisim, , outDir] = process.argv.slice(2);
 
@@ -23,6 +28,29 @@ function fail(message) {
 
 function run(args) {
   return spawnSync(hrisim, args, { encoding: 'utf8' });
+}
+
+// The bag through Foxglove's reader: its topics and counts, and every message of the standard types
+// decoded.
+async function checkFoxglove(dbPath, expectedCounts) {
+  const bag = new Rosbag2([new SqliteSqljs(new Uint8Array(fs.readFileSync(dbPath)))]);
+  await bag.open();
+  const counts = Object.fromEntries(await bag.messageCounts());
+  const types = Object.fromEntries((await bag.readTopics()).map((t) => [t.name, t.type]));
+  for (const [topic, n] of Object.entries(expectedCounts)) {
+    if (counts[topic] !== n) fail(`Foxglove counts ${counts[topic]} ${topic} messages, not ${n}`);
+  }
+  const standard = Object.keys(types).filter((t) => !types[t].startsWith('hrisim_msgs/'));
+  const decoded = {};
+  for await (const m of bag.readMessages({ topics: standard })) {
+    if (m.value === undefined || m.value === null) fail(`Foxglove decoded nothing on ${m.topic.name}`);
+    decoded[m.topic.name] = (decoded[m.topic.name] || 0) + 1;
+  }
+  for (const topic of standard) {
+    if (decoded[topic] !== counts[topic]) fail(`Foxglove decoded ${decoded[topic]} of ${counts[topic]} on ${topic}`);
+  }
+  await bag.close();
+  console.log(`Foxglove's rosbag2 reader: ${JSON.stringify(types)}; decoded ${JSON.stringify(decoded)}`);
 }
 
 // `hrisim demo --record` for about 3 s of wall time, stopped with SIGTERM.
@@ -78,6 +106,7 @@ async function checkDemo(SQL, bagDir) {
   if (counts['/hrisim/tool_wrench'] !== joint) fail('not one tool wrench per joint state');
   if (counts['/hrisim/session'] !== 1) fail('no session message');
   if (!(counts['/hrisim/status'] > 0) || !(counts['/hrisim/inputs'] > 0)) fail('no status or inputs');
+  await checkFoxglove(path.join(bagDir, dbFile), counts);
 }
 
 (async () => {
@@ -164,6 +193,8 @@ async function checkDemo(SQL, bagDir) {
     `sql.js and @foxglove/cdr; ${compared} joint values equal log.csv within its 9 digits ` +
     `(largest relative difference ${worst.toExponential(2)}); metadata.yaml counts ${count}; ` +
     `an existing folder without --force is refused (exit 2)`);
+  await SqliteSqljs.Initialize({ wasmBinary: fs.readFileSync(require.resolve('@foxglove/sql.js/dist/sql-wasm.wasm')) });
+  await checkFoxglove(path.join(bagDir, dbFile), { '/hrisim/joint_states': 1401, '/hrisim/session': 1 });
   await checkDemo(SQL, path.join(outDir, 'bag_demo'));
   console.log('bag reader: passed');
 })().catch((e) => { console.error(e); process.exit(1); });
