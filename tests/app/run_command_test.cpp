@@ -1,11 +1,14 @@
 // `hrisim run` end to end: each kind of scenario error exits 2 with a message naming the key, and
-// an output folder that cannot be written exits 2 without a summary.
+// an output folder that cannot be written exits 2 without a summary; `hrisim replay` of a run's
+// bag in real time gives the run's log again, and a truncated bag exits 2.
 #include "run_command.h"  // tests/support: RunHrisim
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace {
 
@@ -201,4 +204,37 @@ TEST(Cli, HelpNamesEachValue) {
     EXPECT_EQ(r.output.find(noise), std::string::npos) << noise << " in\n" << r.output;
     EXPECT_EQ(demo.output.find(noise), std::string::npos) << noise << " in\n" << demo.output;
   }
+}
+
+TEST(ReplayCommand, ARunBagReplaysInRealTimeAndABrokenOneExitsTwo) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "hrisim_replay_cli";
+  fs::remove_all(dir);
+  const std::string scenario = WriteScenario("replay_cli", kScenario);
+  CommandResult r = RunHrisim("run " + scenario + " --no-figures --out " + (dir / "run").string() +
+                              " --record " + (dir / "bag").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto start = std::chrono::steady_clock::now();
+  r = RunHrisim("replay " + (dir / "bag").string() + " --realtime --no-figures --out " +
+                (dir / "replay").string());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("identical to the recording"), std::string::npos) << r.output;
+  EXPECT_GE(wall, 1.9) << "2 s of sim time paced to the wall clock";
+  // The log of the replay is the run's, row for row.
+  std::ifstream run_log(dir / "run" / "log.csv"), replay_log(dir / "replay" / "log.csv");
+  const std::string a((std::istreambuf_iterator<char>(run_log)), std::istreambuf_iterator<char>());
+  const std::string b((std::istreambuf_iterator<char>(replay_log)),
+                      std::istreambuf_iterator<char>());
+  EXPECT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "log.csv of the replay differs from the run's";
+
+  for (const auto& entry : fs::directory_iterator(dir / "bag")) {
+    if (entry.path().extension() == ".db3") fs::resize_file(entry.path(), fs::file_size(entry) / 2);
+  }
+  r = RunHrisim("replay " + (dir / "bag").string() + " --out " + (dir / "replay2").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("database disk image is malformed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "replay2"));
+  fs::remove_all(dir);
 }
