@@ -5,9 +5,13 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "hrisim/hri/reports/recorder.h"
-#include "hrisim/hri/simulation/session.h"
 #include "video_output.h"
+
+namespace hrisim::hri {
+struct Scenario;
+class Recorder;
+class Session;
+}  // namespace hrisim::hri
 
 namespace hrisim::app {
 

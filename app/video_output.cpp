@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/snapshot.h"
 #include "hrisim/render/video.h"
 

@@ -6,7 +6,10 @@
 #include <memory>
 #include <string>
 
-#include "hrisim/hri/simulation/session.h"
+namespace hrisim::hri {
+struct Scenario;
+class Session;
+}  // namespace hrisim::hri
 
 namespace hrisim::render {
 class VideoRecorder;

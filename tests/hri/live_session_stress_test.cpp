@@ -1,9 +1,9 @@
-// LiveSession under load: 1000 scenario changes and resets from the main thread while four threads
-// push (valid and invalid pushes, ends of clients), pick (the shared model's kinematics against the
-// snapshot's poses), read snapshots and lateness, and stream short wrench samples. Checks what each
-// thread can see for itself: verdicts match the pushes' validity, snapshots are whole and in order,
-// the model is never dangling, and once every client has ended no force is left. Run under ASan
-// and TSan by the sanitizer scripts.
+// LiveSession under load: 1000 scenario changes and resets (300 under AddressSanitizer) from the
+// main thread while four threads push (valid and invalid pushes, ends of clients), pick (the
+// shared model's kinematics against the snapshot's poses), read snapshots and lateness, and stream
+// short wrench samples. Checks what each thread can see for itself: verdicts match the pushes'
+// validity, snapshots are whole and in order, the model is never dangling, and once every client
+// has ended no force is left. Run under ASan and TSan by the sanitizer scripts.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -20,10 +20,22 @@
 namespace hrisim::hri {
 namespace {
 
+// Under AddressSanitizer (the CI's sanitizer run) 300 changes: a build there is about 40 times
+// slower than in Release, and the same interleavings repeat; ThreadSanitizer and Release make 1000.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kChanges = 300;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr int kChanges = 300;
+#else
 constexpr int kChanges = 1000;
+#endif
+#else
+constexpr int kChanges = 1000;
+#endif
 
 // A shipped scenario cut to 0.25 s: building its Session plans the joint reference over the whole
-// duration, and 1000 builds must fit a sanitizer run (about 40 times slower than Release).
+// duration, and every build must fit a sanitizer run.
 Scenario Load(const std::string& name) {
   Scenario scenario = LoadScenarioFile(ResolveAssetPath("scenarios/" + name + ".yaml"));
   scenario.duration = 0.25;
