@@ -21,9 +21,13 @@ option(HRISIM_TSAN "Build with ThreadSanitizer (scripts/run_tsan_tests.sh)" OFF)
 if(HRISIM_SANITIZE AND HRISIM_TSAN)
   message(FATAL_ERROR "HRISIM_SANITIZE (ASan) and HRISIM_TSAN cannot be combined")
 endif()
+# The UndefinedBehaviorSanitizer checks beside ASan: all of them by default; CI names a subset
+# without the costliest to compile (alignment, null, pointer-overflow, object-size, vptr).
+set(HRISIM_UBSAN_CHECKS "undefined" CACHE STRING "UBSan checks of the HRISIM_SANITIZE build")
 if(HRISIM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=address,${HRISIM_UBSAN_CHECKS} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,${HRISIM_UBSAN_CHECKS})
 endif()
 if(HRISIM_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)

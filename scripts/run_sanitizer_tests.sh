@@ -6,7 +6,8 @@
 # -O1 without full debug info and without the benchmarks keeps the build short on 2 cores.
 # Any sanitizer report (leaks included) fails the test that made it.
 # HRISIM_SANITIZER_TESTS=REGEX (CI) builds and runs only the ctest entries it matches, and not the
-# `hrisim` command unless one of them needs it.
+# `hrisim` command unless one of them needs it; HRISIM_UBSAN_CHECKS=LIST (CI) the UBSan checks
+# (default: all, `undefined`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitizer_env.sh
@@ -21,7 +22,8 @@ source scripts/cmake_generator.sh
 flags="-O1 -gline-tables-only -DNDEBUG"
 CC=clang CXX=clang++ cmake -S . -B build-asan -G "$(hrisim_generator build-asan)" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
-  -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON -DHRISIM_BUILD_BENCHMARKS=OFF
+  -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON -DHRISIM_BUILD_BENCHMARKS=OFF \
+  -DHRISIM_UBSAN_CHECKS="${HRISIM_UBSAN_CHECKS:-undefined}"
 if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then  # scripts/fuzz.sh: the fuzz targets only
   cmake --build build-asan -j"$jobs" --target fuzz_scenario fuzz_push fuzz_ws fuzz_http
   exit 0
