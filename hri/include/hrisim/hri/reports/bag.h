@@ -145,7 +145,7 @@ class LiveBag {
 
  private:
   void Loop();
-  // Writes the journal's entries; false once the writing has failed.
+  // Takes the journal's entries and writes them (only takes them once the writing has failed).
   void DrainJournal(std::int64_t now);
   void Fail(const std::string& why);
   LiveSession& session_;
