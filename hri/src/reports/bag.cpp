@@ -265,13 +265,10 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
 std::string FileHash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return "";
-  std::uint64_t hash = TrajectoryHash::kOffset;
+  std::uint64_t hash = Fnv1a(nullptr, 0);
   char buffer[4096];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      hash ^= static_cast<unsigned char>(buffer[i]);
-      hash *= 1099511628211ull;
-    }
+    hash = Fnv1a(buffer, static_cast<std::size_t>(in.gcount()), hash);
   }
   return TrajectoryHash::Hex(hash);
 }
@@ -303,7 +300,7 @@ std::vector<std::pair<std::string, std::string>> Identity(const std::string& ver
 
 RunBag::RunBag(const std::string& dir, bool force, const std::string& version,
                const Scenario& scenario)
-    : writer_(dir, force), version_(version) {
+    : writer_(dir, force) {
   joint_topic_ = writer_.AddTopic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
   const int session = writer_.AddTopic("/hrisim/session", "std_msgs/msg/String");
   input_topic_ = writer_.AddTopic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput");
@@ -335,7 +332,7 @@ void RunBag::Close(long ticks, std::uint64_t trajectory_hash) {
 
 LiveBag::LiveBag(LiveSession& session, const std::string& dir, bool force,
                  const std::string& version, const LiveBagOptions& options)
-    : session_(session), writer_(dir, force), version_(version), options_(options) {
+    : session_(session), writer_(dir, force), options_(options) {
   if (!(options_.joint_state_rate_hz > 0.0) || !(options_.status_rate_hz > 0.0)) {
     throw BagError("joint_state_rate_hz and status_rate_hz: must be > 0");
   }
@@ -457,7 +454,9 @@ BagReader::BagReader(const std::string& dir) : db_(std::make_unique<Db>()), dir_
     if (!info || !info.IsMap()) throw BagError(meta.string() + ": no rosbag2_bagfile_information");
     if (!info["version"])
       throw BagError(meta.string() + ": rosbag2_bagfile_information.version missing");
-    version_ = info["version"].as<int>();
+    if (info["version"].as<int>() < 1) {
+      throw BagError(meta.string() + ": rosbag2_bagfile_information.version must be 1 or more");
+    }
     if (info["storage_identifier"] && info["storage_identifier"].as<std::string>() != "sqlite3") {
       throw BagError(meta.string() + ": storage_identifier '" +
                      info["storage_identifier"].as<std::string>() +

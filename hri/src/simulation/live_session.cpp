@@ -498,7 +498,6 @@ std::shared_ptr<Snapshot> MakeSnapshot(const Session& s, std::shared_ptr<const S
   }
   snapshot->contact = r.contact;
   snapshot->scene = std::move(scene);
-  snapshot->ticks = s.ticks();
   return snapshot;
 }
 
@@ -514,7 +513,6 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
     snapshot->push_counters.rejected[v] += rejected_[v].load(std::memory_order_relaxed);
   }
   snapshot->segment = segment_;
-  snapshot->trajectory_hash = hash_.value();
   snapshots_.Publish(std::move(snapshot));
 }
 

@@ -111,7 +111,6 @@ class RunBag {
 
  private:
   BagWriter writer_;
-  std::string version_;
   std::vector<std::pair<std::string, std::string>> custom_;
   int joint_topic_ = 0, input_topic_ = 0;
   double next_joint_state_ = 0.0;  // s
@@ -150,7 +149,6 @@ class LiveBag {
   void Fail(const std::string& why);
   LiveSession& session_;
   BagWriter writer_;
-  std::string version_;
   LiveBagOptions options_;
   std::vector<std::pair<std::string, std::string>> custom_;
   int joint_topic_ = 0, wrench_topic_ = 0, status_topic_ = 0, input_topic_ = 0;
@@ -175,8 +173,6 @@ class BagReader {
   ~BagReader();
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;
-  /// metadata.yaml's rosbag2 version.
-  int version() const { return version_; }
   /// custom_data of metadata.yaml (empty when it has none).
   const std::map<std::string, std::string>& custom() const { return custom_; }
   /// Topic names and their types.
@@ -189,7 +185,6 @@ class BagReader {
   struct Db;
   std::unique_ptr<Db> db_;
   std::string dir_, db_path_;
-  int version_ = 0;
   std::map<std::string, std::string> custom_, topics_;
 };
 

@@ -47,8 +47,6 @@ class RunMetrics {
   std::string trajectory_hash() const;
   /// The same hash as a number.
   std::uint64_t trajectory_hash_value() const { return hash_.value(); }
-  /// Starts the hash from `value` (a run that continues a recording after a swap).
-  void ContinueHash(std::uint64_t value) { hash_.Reset(value); }
 
   long ticks = 0;
   double sim_time = 0.0;

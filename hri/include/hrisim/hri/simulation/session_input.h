@@ -51,18 +51,27 @@ bool SessionInputKindFromName(const std::string& name, SessionInput::Kind& kind)
 /// resume, swap and end belong to whoever owns the sessions and are ignored here.
 void ApplySessionInput(Session& session, const SessionInput& input);
 
+/// FNV-1a (64 bit) of `size` bytes, continuing from `hash`.
+inline std::uint64_t Fnv1a(const void* data, std::size_t size,
+                           std::uint64_t hash = 1469598103934665603ull) {
+  const unsigned char* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= bytes[i];
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
 /// FNV-1a (64 bit) over the bytes of q and dq of every tick, in tick order: equal runs give equal
 /// hashes (summary.json's `trajectory_hash`).
 class TrajectoryHash {
  public:
   /// Adds one tick's q (rad) and dq (rad/s).
   void Add(const control::Vector7& q, const control::Vector7& dq) {
-    Mix(q);
-    Mix(dq);
+    hash_ = Fnv1a(q.data(), sizeof(double) * 7, hash_);
+    hash_ = Fnv1a(dq.data(), sizeof(double) * 7, hash_);
   }
   std::uint64_t value() const { return hash_; }
-  /// Continues from a value (a replay that picks up after a swap).
-  void Reset(std::uint64_t value = kOffset) { hash_ = value; }
   /// 16 lower-case hex digits.
   static std::string Hex(std::uint64_t value) {
     char text[17];
@@ -70,17 +79,8 @@ class TrajectoryHash {
     return text;
   }
 
-  static constexpr std::uint64_t kOffset = 1469598103934665603ull;
-
  private:
-  void Mix(const control::Vector7& v) {
-    const unsigned char* bytes = reinterpret_cast<const unsigned char*>(v.data());
-    for (std::size_t i = 0; i < sizeof(double) * 7; ++i) {
-      hash_ ^= bytes[i];
-      hash_ *= 1099511628211ull;
-    }
-  }
-  std::uint64_t hash_ = kOffset;
+  std::uint64_t hash_ = Fnv1a(nullptr, 0);
 };
 
 /// An input of a scenario's `inputs` list: applied before the tick at `t` (s).

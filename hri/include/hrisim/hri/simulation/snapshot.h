@@ -81,10 +81,7 @@ struct Snapshot {
   bool contact = false;
   std::optional<control::Reflex> reflex;  ///< the reflex that stopped the arm, until a reset
   std::shared_ptr<const Scenario> scene;  ///< static scene (table, obstacles) of this scenario
-  long ticks = 0;                         ///< ticks this session has done
   std::uint64_t segment = 0;              ///< sessions handed over before this one
-  /// Trajectory hash of every tick since the live session began (when it keeps a journal).
-  std::uint64_t trajectory_hash = 0;
 };
 
 class Session;
