@@ -53,4 +53,11 @@ cmake --build build-asan -j"$jobs" --target $targets
 # HRISIM_SANITIZER_BUILD_ONLY=1 (.ci/run, beside the Release tests): the build only.
 if [ "${HRISIM_SANITIZER_BUILD_ONLY:-0}" = 1 ]; then exit 0; fi
 # None of these measures time, so they may share the two cores.
-ctest --test-dir build-asan --output-on-failure -j2 -LE "timing|long" "${select[@]}"
+# Its own log and JUnit file in build-asan/test-outputs/ (scripts/ctest_run.sh).
+status=0
+bash scripts/ctest_run.sh build-asan ctest-sanitizers -j2 -LE "timing|long" "${select[@]}" || status=$?
+if [ "$status" -ne 0 ]; then
+  echo "=== the whole output of each failed test (build-asan/test-outputs/ctest-sanitizers.log):"
+  bash scripts/ctest_run.sh --failures build-asan/test-outputs/ctest-sanitizers.log
+fi
+exit "$status"

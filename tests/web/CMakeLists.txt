@@ -19,6 +19,15 @@ target_compile_definitions(viewer_server_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_
 # (a scenario change builds a session: seconds under the sanitizers): label `timing`.
 set_tests_properties(viewer_server_test PROPERTIES TIMEOUT 120 LABELS timing)
 
+# A released drag jolts the tool no more than the grab, on the elbow and the wrist (case 1's Bullet
+# plant in real time, the pointer moved at fixed sim times): label `timing`.
+hrisim_add_test(drag_release_test drag_release_test.cpp)
+target_link_libraries(drag_release_test PRIVATE hrisim_web_test_support
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(drag_release_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
+set_tests_properties(drag_release_test PROPERTIES TIMEOUT 120 LABELS timing
+                     RESOURCE_LOCK hrisim_realtime)
+
 add_executable(viewer_e2e_server viewer_e2e_server.cpp)
 target_link_libraries(viewer_e2e_server PRIVATE hrisim_web_test_support)
 target_compile_definitions(viewer_e2e_server PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}"

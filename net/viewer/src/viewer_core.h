@@ -55,6 +55,9 @@ struct ClientState {
     CameraPose camera;
     Eigen::Vector3d last_force = Eigen::Vector3d::Zero();  ///< N, world, of the last move
     std::chrono::steady_clock::time_point last_move{};     ///< when that push was sent
+    /// N/s: the fastest change of the drag's force between two of its pushes (from zero at the
+    /// start); a release never lets the force fall faster.
+    double fastest_change = 0.0;
     /// A drag of the target gizmo instead of a link: the handle (0..2 move along world x, y, z,
     /// 3..5 turn about them, -1 for a link) and the target pose when it was grabbed.
     int gizmo = -1;
@@ -111,7 +114,7 @@ class ViewerCore {
   // A drag that grabbed the target gizmo: takes control, then each move sets the target.
   Reply StartGizmoDrag(const CommandCall& call, ClientState::Drag drag, const PickedPoint& picked);
   Reply MoveGizmo(const CommandCall& call, const ClientState::Drag& d, double u, double v);
-  // Ends a drag: its force fades to zero over drag_release instead of stopping at once.
+  // Ends a drag: its force fades to zero (DragReleaseDuration) instead of stopping at once.
   void ReleaseDrag(ClientState& client);
   int LinkIndex(const std::string& link) const;
 

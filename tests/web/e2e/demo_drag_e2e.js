@@ -3,7 +3,9 @@
 // in the open; with 4 MSAA samples the arm's silhouettes show intermediate colours on far more
 // edge crossings than with 1 (both runs at JPEG quality 100, so the JPEG adds no blur to speak of);
 // a mouse drag on the elbow in the picture (picked by the renderer) moves link 4 while the tool
-// error stays small, and after the release the tool stays within 2 mm and 1 degree. Keeps
+// error stays small, and after the release the tool stays within 2 mm and 1 degree; on the elbow
+// and on the wrist, letting go jolts the tool less than grabbing did. The pointer moves at fixed
+// sim times. Keeps
 // screenshots. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM.
 'use strict';
 
@@ -162,6 +164,72 @@ async function pick(page, u, v) {
   }), [u, v]);
 }
 
+// Polls the state until the sim time reaches t (s), keeping the largest tool errors seen on the
+// way in `track` (when given); 30 s of wall time at most.
+async function waitSim(t, track) {
+  const end = Date.now() + 30000;
+  for (;;) {
+    const s = await state();
+    if (track) track(s);
+    if (s.sim_time >= t) return s;
+    if (Date.now() > end) fail(`the sim time stays at ${s.sim_time} s, short of ${t} s`);
+    await sleep(5);
+  }
+}
+
+// Reset (t = 0) and the first second of the hold.
+async function resetAndSettle() {
+  const r = await fetch(`http://127.0.0.1:${port}/api/command`, { method: 'POST', body: JSON.stringify({ cmd: 'reset' }) });
+  if (!r.ok) fail(`reset gave ${r.status}`);
+  for (let i = 0; i < 100 && (await state()).sim_time > 0.5; ++i) await sleep(20);
+  await waitSim((await state()).sim_time + 1.0);
+}
+
+// Drags the origin of link_positions[index] up in the picture by 4 px every 0.1 s of sim time for
+// 2 s, lets go at 2.1 s, and watches until 3.5 s after the release (the longest fade is 3 s).
+// The grab's errors are the largest in its first second, the release's in the 3.5 s after it.
+async function dragAndRelease(page, index, W, H) {
+  const before = await state();
+  const point = before.link_positions[index];
+  const [px, py] = project(point, before.camera, W, H);
+  const hit = await pick(page, px / W, py / H);
+  const [sx, sy] = await pageOf(page, px, py, W, H);
+  await page.mouse.move(sx, sy);
+  await page.mouse.down();
+  const t0 = (await state()).sim_time;
+  const d = { link: hit.link, largest: 0, grabPos: 0, grabOri: 0, heldPos: 0, afterPos: 0, afterOri: 0 };
+  const during = (s) => {
+    d.largest = Math.max(d.largest, Math.hypot(...s.link_positions[index].map((v, i) => v - point[i])));
+    if (s.sim_time < t0 + 1.0) {
+      d.grabPos = Math.max(d.grabPos, s.position_error);
+      d.grabOri = Math.max(d.grabOri, s.orientation_error);
+    } else {
+      d.heldPos = Math.max(d.heldPos, s.position_error);
+    }
+  };
+  for (let k = 1; k <= 20; ++k) {
+    await waitSim(t0 + 0.1 * k, during);
+    await page.mouse.move(sx, sy - 4 * k);
+  }
+  await waitSim(t0 + 2.1, during);
+  if (index === 3) await page.screenshot({ path: path.join(outDir, 'demo_drag.png') });
+  const tr = (await state()).sim_time;
+  const acceptedBefore = (await state()).push_counters.accepted;
+  await page.mouse.up();
+  const after = await waitSim(tr + 3.5, (s) => {
+    d.afterPos = Math.max(d.afterPos, s.position_error);
+    d.afterOri = Math.max(d.afterOri, s.orientation_error);
+  });
+  const deg = (r) => (r * 180 / Math.PI).toFixed(3);
+  console.log(`drag ${hit.link} at (${point.map((v) => v.toFixed(3))}) -> pixel (${px.toFixed(0)}, ${py.toFixed(0)}): ` +
+              `moved by up to ${(1e3 * d.largest).toFixed(1)} mm; tool error on the grab ${(1e3 * d.grabPos).toFixed(3)} mm ` +
+              `${deg(d.grabOri)} deg, held ${(1e3 * d.heldPos).toFixed(3)} mm, after the release ${(1e3 * d.afterPos).toFixed(3)} mm ` +
+              `${deg(d.afterOri)} deg; pushes accepted ${before.push_counters.accepted} -> ${acceptedBefore}`);
+  if (!(acceptedBefore > before.push_counters.accepted)) fail(`the drag of ${hit.link} pushed nothing`);
+  if (after.active_pushes !== 0) fail(`a push outlived the drag of ${hit.link}`);
+  return d;
+}
+
 async function checkShadow(page, s, W, H) {
   // Shadows of points along the upper arm and forearm, on the table top (z = 0).
   const L = s.link_positions;
@@ -218,45 +286,28 @@ async function checkShadow(page, s, W, H) {
     const box = armBox(s0, W, H);
     const aa4 = await edgeBlendFraction(page, box);
 
-    // The drag: the elbow's pixel, dragged up for 2 s, then released.
-    const before = await state();
-    const elbow = before.link_positions[3];
-    const [px, py] = project(elbow, before.camera, W, H);
-    const [sx, sy] = await pageOf(page, px, py, W, H);
-    console.log(`elbow at (${elbow.map((v) => v.toFixed(3))}) -> pixel (${px.toFixed(0)}, ` +
-                `${py.toFixed(0)}) -> page (${sx.toFixed(0)}, ${sy.toFixed(0)})`);
-    await page.mouse.move(sx, sy);
-    await page.mouse.down();
-    let largest = 0, worstTool = 0;
-    for (let k = 1; k <= 20; ++k) {  // drag the elbow up in the picture for 2 s
-      await page.mouse.move(sx, sy - 4 * k);
-      await sleep(100);
-      const s = await state();
-      const moved = Math.hypot(...s.link_positions[3].map((v, i) => v - elbow[i]));
-      largest = Math.max(largest, moved);
-      worstTool = Math.max(worstTool, s.position_error);
+    // The drags: the elbow, then the wrist, each dragged up for 2 s of sim time and released.
+    // HRISIM_DRAG_RUNS=N repeats them N times (after a reset each) and prints every figure: the
+    // spread that the bounds below are set from (docs/TESTING.md).
+    const runs = Number(process.env.HRISIM_DRAG_RUNS || 1);
+    for (let run = 0; run < runs; ++run) {
+      if (run > 0) await resetAndSettle();
+      const elbow = await dragAndRelease(page, 3, W, H);
+      if (elbow.link !== 'link_4') fail(`the elbow's pixel picks ${elbow.link}`);
+      // The drag is a push on the elbow while the tool holds its pose (x, y, orientation).
+      if (elbow.largest < 0.01) fail(`link_4 moved only ${elbow.largest} m`);
+      if (elbow.grabPos > 0.005) fail(`tool error ${elbow.grabPos} m while dragging the elbow`);
+      if (elbow.afterPos > 0.002 || elbow.afterOri > Math.PI / 180) {
+        fail(`after the elbow's release: ${elbow.afterPos} m, ${elbow.afterOri} rad`);
+      }
+      const wrist = await dragAndRelease(page, 6, W, H);
+      if (!/^link_[67]$|^tool$/.test(wrist.link)) fail(`the wrist's pixel picks ${wrist.link}`);
+      for (const d of [elbow, wrist]) {
+        // Letting go jolts the tool no more than grabbing did (net/viewer: the fade's slope).
+        if (!(d.afterPos < d.grabPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the grab ${d.grabPos} m`);
+        if (!(d.afterOri < d.grabOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the grab ${d.grabOri} rad`);
+      }
     }
-    await page.screenshot({ path: path.join(outDir, 'demo_drag.png') });
-    await page.mouse.up();
-    let afterPos = 0, afterOri = 0, fading = 0;
-    for (let k = 0; k < 20; ++k) {  // the second after the release, every 50 ms
-      const s = await state();
-      afterPos = Math.max(afterPos, s.position_error);
-      afterOri = Math.max(afterOri, s.orientation_error);
-      if (k < 3 && s.active_pushes > 0) ++fading;
-      await sleep(50);
-    }
-    const after = await state();
-    console.log(`link_4 moved by up to ${(1e3 * largest).toFixed(1)} mm; largest planar tool error ` +
-                `${(1e3 * worstTool).toFixed(3)} mm; pushes accepted ${before.push_counters.accepted} -> ` +
-                `${after.push_counters.accepted}; after the release: tool error up to ${(1e3 * afterPos).toFixed(3)} mm, ` +
-                `${(afterOri * 180 / Math.PI).toFixed(3)} deg; the fading push seen in ${fading} of the first 3 states`);
-    if (after.push_counters.accepted <= before.push_counters.accepted) fail('the drag pushed nothing');
-    if (largest < 0.01) fail(`link_4 moved only ${largest} m`);
-    // The drag is a push on the elbow while the tool holds its pose (x, y, orientation).
-    if (worstTool > 0.005) fail(`tool error ${worstTool} m`);
-    if (afterPos > 0.002 || afterOri > Math.PI / 180) fail(`after the release: ${afterPos} m, ${afterOri} rad`);
-    if (after.active_pushes !== 0) fail('a push outlived the drag');
     await page.close();
     demo.kill('SIGTERM');
     await new Promise((r) => demo.on('exit', r));

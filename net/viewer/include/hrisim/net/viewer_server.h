@@ -84,12 +84,23 @@ struct ViewerOptions {
   std::function<std::optional<hri::Scenario>(const std::string&)> load_scenario;
   double drag_stiffness = 300.0;    ///< N/m of the spring between the dragged point and the pointer
   double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
-  double drag_release =
-      0.4;  ///< s over which a released drag's force fades to zero (raised cosine)
+  /// s: the shortest fade of a released drag's force to zero (raised cosine); 0 lets go at once.
+  double drag_release = 0.4;
+  /// N/s: the fastest a released drag's force may fall (the fade's steepest slope); it also never
+  /// falls faster than the drag's force changed between two of its pushes. The observer follows
+  /// a force with a lag, so the release jolts the tool no more than the grab did.
+  double drag_release_rate = 100.0;
+  double drag_release_max = 3.0;  ///< s: the longest fade of a released drag
   double history_seconds = 60.0;  ///< s of plot history kept for a new visitor (GET /api/history)
   double frame_rate = 30.0;       ///< most frames per second to each WebSocket/MJPEG client
   double state_rate = 20.0;       ///< most state messages per second to each WebSocket client
 };
+
+/// s over which a released drag's force of `force` N fades out: the raised cosine whose steepest
+/// slope (pi force / 2 T) is at most the smaller of options.drag_release_rate and `fastest_change`
+/// (N/s, the drag's own fastest change), within [drag_release, drag_release_max]; 0 when
+/// drag_release is 0.
+double DragReleaseDuration(const ViewerOptions& options, double force, double fastest_change);
 
 /// HTTP + WebSocket server on a small thread pool (2 threads); nothing it does blocks the session.
 class ViewerServer {
