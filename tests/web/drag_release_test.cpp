@@ -58,17 +58,20 @@ struct DragJolt {
   double grab_position = 0.0, grab_orientation = 0.0;        // m, rad: the second after the grab
   double held_position = 0.0;                                // m: the last 0.5 s of the hold
   double release_position = 0.0, release_orientation = 0.0;  // m, rad: 4 s after the release
-  double force = 0.0;                                        // N at the release
-  double pushes_after = -1.0;  // active pushes 3.5 s after the release
+  double release_peak_after = 0.0;  // s from the release to its largest position error
+  double force = 0.0;               // N at the release
+  double pushes_after = -1.0;       // active pushes 3.5 s after the release
 };
 
 std::string Describe(const DragJolt& j) {
   char text[256];
-  std::snprintf(text, sizeof(text),
-                "force %.1f N; grab %.2f mm %.2f deg; held %.2f mm; release %.2f mm %.2f deg",
-                j.force, 1e3 * j.grab_position, j.grab_orientation * 180 / std::numbers::pi,
-                1e3 * j.held_position, 1e3 * j.release_position,
-                j.release_orientation * 180 / std::numbers::pi);
+  std::snprintf(
+      text, sizeof(text),
+      "force %.1f N; grab %.2f mm %.2f deg; held %.2f mm; release %.2f mm %.2f deg (%.2f s "
+      "after it)",
+      j.force, 1e3 * j.grab_position, j.grab_orientation * 180 / std::numbers::pi,
+      1e3 * j.held_position, 1e3 * j.release_position,
+      j.release_orientation * 180 / std::numbers::pi, j.release_peak_after);
   return text;
 }
 
@@ -143,6 +146,7 @@ DragJolt DragAndRelease(const std::string& link, double du, double release_rate,
     } else if (x.t >= kRelease - 0.5 && x.t < kRelease) {
       jolt.held_position = std::max(jolt.held_position, x.position);
     } else if (x.t >= kRelease && x.t < kRelease + 4.0) {
+      if (x.position > jolt.release_position) jolt.release_peak_after = x.t - kRelease;
       jolt.release_position = std::max(jolt.release_position, x.position);
       jolt.release_orientation = std::max(jolt.release_orientation, x.orientation);
     }
@@ -150,28 +154,29 @@ DragJolt DragAndRelease(const std::string& link, double du, double release_rate,
   return jolt;
 }
 
-TEST(DragRelease, TheFadeIsNoSteeperThanTheDragNorThanTheRateLimit) {
+TEST(DragRelease, TheFadeMirrorsTheBuildUpAndKeepsToTheRateLimit) {
   ViewerOptions o;
   o.drag_release = 0.4;
   o.drag_release_rate = 100.0;
   o.drag_release_max = 3.0;
   const double pi = std::numbers::pi;
-  // 100 N at 100 N/s: a raised cosine of pi * 100 / (2 * 100) s, whose steepest slope is 100 N/s.
-  EXPECT_NEAR(DragReleaseDuration(o, 100.0, 1e9), pi / 2, 1e-12);
-  // The drag itself changed at most 60 N/s: the release follows that.
-  EXPECT_NEAR(DragReleaseDuration(o, 100.0, 60.0), pi * 100.0 / 120.0, 1e-12);
-  // Small forces get the shortest fade, huge ones (or a drag that never changed) the longest.
-  EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 5.0, 1e9), 0.4);
-  EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 1e6, 1e9), 3.0);
+  // 100 N built in 0.1 s: the rate limit, a raised cosine of pi * 100 / (2 * 100) s.
+  EXPECT_NEAR(DragReleaseDuration(o, 100.0, 1000.0), pi / 2, 1e-12);
+  // 40 N built in 0.5 s: three times as long.
+  EXPECT_NEAR(DragReleaseDuration(o, 40.0, 80.0), 1.5, 1e-12);
+  // Small forces get the shortest fade, huge ones (or a drag that never pulled) the longest.
+  EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 5.0, 1000.0), 0.4);
+  EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 1e6, 1000.0), 3.0);
   EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 100.0, 0.0), 3.0);
   o.drag_release = 0.0;  // let go at once
-  EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 100.0, 1e9), 0.0);
+  EXPECT_DOUBLE_EQ(DragReleaseDuration(o, 100.0, 1000.0), 0.0);
 }
 
 // The observer follows a changing force with a lag (time constant 1 / K_I = 0.1 s), and the
 // controller's task error is driven by that lag: a force that falls faster than it rose jolts the
-// tool more on release than on the grab. With the fade's slope bounded by the grab's, the release
+// tool more on release than on the grab. Let go three times as slowly as it was built, the release
 // must not jolt more than the grab on any link.
+
 TEST(DragRelease, LettingGoJoltsNoMoreThanGrabbing) {
   struct Case {
     const char* link;

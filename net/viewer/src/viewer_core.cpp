@@ -13,12 +13,15 @@
 
 namespace hrisim::net {
 
-double DragReleaseDuration(const ViewerOptions& options, double force, double fastest_change) {
+double DragReleaseDuration(const ViewerOptions& options, double force, double build_rate) {
   if (!(options.drag_release > 0.0)) return 0.0;
-  const double rate = std::min(options.drag_release_rate, fastest_change);
   const double longest = std::max(options.drag_release, options.drag_release_max);
-  if (!(rate > 0.0) || !std::isfinite(force)) return longest;
-  return std::clamp(std::numbers::pi * force / (2.0 * rate), options.drag_release, longest);
+  if (!(build_rate > 0.0) || !(options.drag_release_rate > 0.0) || !std::isfinite(force)) {
+    return longest;
+  }
+  const double mirrored = 3.0 * force / build_rate;  // three times as long as the build-up
+  const double rate_limited = std::numbers::pi * force / (2.0 * options.drag_release_rate);
+  return std::clamp(std::max(mirrored, rate_limited), options.drag_release, longest);
 }
 
 }  // namespace hrisim::net
@@ -677,7 +680,7 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
     drag.point_link = picked->point_link;
     drag.point_world = picked->point_world;
     drag.camera = camera();
-    drag.last_move = std::chrono::steady_clock::now();
+    drag.start = std::chrono::steady_clock::now();
     client.drag = drag;
     return call.Ok({{"phase", phase}, {"link", drag.link}, {"point_world", Vec(drag.point_world)}});
   }
@@ -704,11 +707,8 @@ Reply ViewerCore::OnDrag(const CommandCall& call) {
   const hri::SubmitResult r = session_.SubmitPush(push);
   if (r.verdict != hri::PushVerdict::kAccepted) return call.Fail(r.message);
   const auto now = std::chrono::steady_clock::now();
-  // The force is a step at each push: its change over the time since the previous push (at
-  // least 1 ms) is the rate the controller's observer had to follow.
-  const double since = std::max(1e-3, std::chrono::duration<double>(now - d.last_move).count());
-  client.drag->fastest_change =
-      std::max(d.fastest_change, (push.force - d.last_force).norm() / since);
+  const double since_start = std::max(0.1, std::chrono::duration<double>(now - d.start).count());
+  client.drag->build_rate = std::max(d.build_rate, push.force.norm() / since_start);
   client.drag->last_force = push.force;
   client.drag->last_move = now;
   json extra = Accepted(r);
@@ -737,7 +737,7 @@ void ViewerCore::ReleaseDrag(ClientState& client) {
   push.link = d.link;
   push.point = d.point_link;
   push.force = d.last_force;
-  push.duration = DragReleaseDuration(options_, d.last_force.norm(), d.fastest_change);
+  push.duration = DragReleaseDuration(options_, d.last_force.norm(), d.build_rate);
   push.profile = hri::PushProfile::kFade;
   push.start = -1.0;
   push.source = hri::PushSource::kBrowser;

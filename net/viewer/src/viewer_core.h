@@ -55,9 +55,10 @@ struct ClientState {
     CameraPose camera;
     Eigen::Vector3d last_force = Eigen::Vector3d::Zero();  ///< N, world, of the last move
     std::chrono::steady_clock::time_point last_move{};     ///< when that push was sent
-    /// N/s: the fastest change of the drag's force between two of its pushes (from zero at the
-    /// start); a release never lets the force fall faster.
-    double fastest_change = 0.0;
+    std::chrono::steady_clock::time_point start{};         ///< when the drag began
+    /// N/s: the fastest the drag built up its force, max over its pushes of |force| over the
+    /// time since the start (at least 0.1 s, the page's renewal period).
+    double build_rate = 0.0;
     /// A drag of the target gizmo instead of a link: the handle (0..2 move along world x, y, z,
     /// 3..5 turn about them, -1 for a link) and the target pose when it was grabbed.
     int gizmo = -1;

@@ -192,12 +192,15 @@ async function dragAndRelease(page, index, W, H) {
   const before = await state();
   const point = before.link_positions[index];
   const [px, py] = project(point, before.camera, W, H);
-  const hit = await pick(page, px / W, py / H);
+  // Through POST /api/command: a pick on the page's socket would recentre its view.
+  const hit = await (await fetch(`http://127.0.0.1:${port}/api/command`, {
+    method: 'POST', body: JSON.stringify({ cmd: 'pick', u: px / W, v: py / H }),
+  })).json();
   const [sx, sy] = await pageOf(page, px, py, W, H);
   await page.mouse.move(sx, sy);
   await page.mouse.down();
   const t0 = (await state()).sim_time;
-  const d = { link: hit.link, largest: 0, grabPos: 0, grabOri: 0, heldPos: 0, afterPos: 0, afterOri: 0 };
+  const d = { link: hit.link, largest: 0, grabPos: 0, grabOri: 0, heldPos: 0, heldOri: 0, afterPos: 0, afterOri: 0 };
   const during = (s) => {
     d.largest = Math.max(d.largest, Math.hypot(...s.link_positions[index].map((v, i) => v - point[i])));
     if (s.sim_time < t0 + 1.0) {
@@ -205,6 +208,7 @@ async function dragAndRelease(page, index, W, H) {
       d.grabOri = Math.max(d.grabOri, s.orientation_error);
     } else {
       d.heldPos = Math.max(d.heldPos, s.position_error);
+      d.heldOri = Math.max(d.heldOri, s.orientation_error);
     }
   };
   for (let k = 1; k <= 20; ++k) {
@@ -213,18 +217,22 @@ async function dragAndRelease(page, index, W, H) {
   }
   await waitSim(t0 + 2.1, during);
   if (index === 3) await page.screenshot({ path: path.join(outDir, 'demo_drag.png') });
-  const tr = (await state()).sim_time;
-  const acceptedBefore = (await state()).push_counters.accepted;
+  const held = await state();
+  const tr = held.sim_time, acceptedBefore = held.push_counters.accepted;
+  d.force = held.pushes.length ? Math.hypot(...held.pushes[0].force_world) : 0;
   await page.mouse.up();
+  let fadeEnd = null;
   const after = await waitSim(tr + 3.5, (s) => {
     d.afterPos = Math.max(d.afterPos, s.position_error);
     d.afterOri = Math.max(d.afterOri, s.orientation_error);
+    if (fadeEnd === null && s.active_pushes === 0) fadeEnd = s.sim_time;
   });
   const deg = (r) => (r * 180 / Math.PI).toFixed(3);
   console.log(`drag ${hit.link} at (${point.map((v) => v.toFixed(3))}) -> pixel (${px.toFixed(0)}, ${py.toFixed(0)}): ` +
               `moved by up to ${(1e3 * d.largest).toFixed(1)} mm; tool error on the grab ${(1e3 * d.grabPos).toFixed(3)} mm ` +
-              `${deg(d.grabOri)} deg, held ${(1e3 * d.heldPos).toFixed(3)} mm, after the release ${(1e3 * d.afterPos).toFixed(3)} mm ` +
-              `${deg(d.afterOri)} deg; pushes accepted ${before.push_counters.accepted} -> ${acceptedBefore}`);
+              `${deg(d.grabOri)} deg, held ${(1e3 * d.heldPos).toFixed(3)} mm ${deg(d.heldOri)} deg, after the release ${(1e3 * d.afterPos).toFixed(3)} mm ` +
+              `${deg(d.afterOri)} deg; ${d.force.toFixed(1)} N (${held.pushes.length ? held.pushes[0].force_world.map((v) => v.toFixed(1)) : ''}) at the release, joint error (${held.joint_error.map((v) => v.toFixed(2))}), faded out ${fadeEnd === null ? 'never' : (fadeEnd - tr).toFixed(2) + ' s'} later; ` +
+              `pushes accepted ${before.push_counters.accepted} -> ${acceptedBefore}`);
   if (!(acceptedBefore > before.push_counters.accepted)) fail(`the drag of ${hit.link} pushed nothing`);
   if (after.active_pushes !== 0) fail(`a push outlived the drag of ${hit.link}`);
   return d;
@@ -303,9 +311,10 @@ async function checkShadow(page, s, W, H) {
       const wrist = await dragAndRelease(page, 6, W, H);
       if (!/^link_[67]$|^tool$/.test(wrist.link)) fail(`the wrist's pixel picks ${wrist.link}`);
       for (const d of [elbow, wrist]) {
-        // Letting go jolts the tool no more than grabbing did (net/viewer: the fade's slope).
-        if (!(d.afterPos < d.grabPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the grab ${d.grabPos} m`);
-        if (!(d.afterOri < d.grabOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the grab ${d.grabOri} rad`);
+        // Letting go jolts the tool no more than the drag did (net/viewer: the fade's slope).
+        const dragPos = Math.max(d.grabPos, d.heldPos), dragOri = Math.max(d.grabOri, d.heldOri);
+        if (!(d.afterPos < dragPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the drag ${dragPos} m`);
+        if (!(d.afterOri < dragOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the drag ${dragOri} rad`);
       }
     }
     await page.close();

@@ -86,9 +86,7 @@ struct ViewerOptions {
   double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
   /// s: the shortest fade of a released drag's force to zero (raised cosine); 0 lets go at once.
   double drag_release = 0.4;
-  /// N/s: the fastest a released drag's force may fall (the fade's steepest slope); it also never
-  /// falls faster than the drag's force changed between two of its pushes. The observer follows
-  /// a force with a lag, so the release jolts the tool no more than the grab did.
+  /// N/s: the fastest a released drag's force may fall (the fade's steepest slope).
   double drag_release_rate = 100.0;
   double drag_release_max = 3.0;  ///< s: the longest fade of a released drag
   double history_seconds = 60.0;  ///< s of plot history kept for a new visitor (GET /api/history)
@@ -96,11 +94,12 @@ struct ViewerOptions {
   double state_rate = 20.0;       ///< most state messages per second to each WebSocket client
 };
 
-/// s over which a released drag's force of `force` N fades out: the raised cosine whose steepest
-/// slope (pi force / 2 T) is at most the smaller of options.drag_release_rate and `fastest_change`
-/// (N/s, the drag's own fastest change), within [drag_release, drag_release_max]; 0 when
-/// drag_release is 0.
-double DragReleaseDuration(const ViewerOptions& options, double force, double fastest_change);
+/// s over which a released drag's force of `force` N fades out (raised cosine): three times as
+/// long as the drag took to build that force at `build_rate` (N/s, its fastest build-up), no
+/// steeper than drag_release_rate, within [drag_release, drag_release_max]; 0 when drag_release is
+/// 0. The observer follows a changing force with a lag, and the tool's error grows with that lag: a
+/// force let go more slowly than it was built jolts the tool less than the drag did.
+double DragReleaseDuration(const ViewerOptions& options, double force, double build_rate);
 
 /// HTTP + WebSocket server on a small thread pool (2 threads); nothing it does blocks the session.
 class ViewerServer {
