@@ -614,7 +614,7 @@
     message(result.gizmo ? `moving ${d.link}` : `dragging ${result.link}`, 'info', 0);
     const renew = () => send({ cmd: 'drag', phase: 'move', u: d.u, v: d.v });
     renew();
-    d.timer = setInterval(renew, 100); // each drag push lasts 0.2 s: renew while dragging
+    d.timer = setInterval(renew, 100); // each drag push lasts 0.5 s: renew while dragging
     drawArrow();
   }
 

@@ -185,10 +185,12 @@ async function resetAndSettle() {
   await waitSim((await state()).sim_time + 1.0);
 }
 
-// Drags the origin of link_positions[index] up in the picture by 4 px every 0.1 s of sim time for
-// 2 s, lets go at 2.1 s, and watches until 3.5 s after the release (the longest fade is 3 s).
-// The grab's errors are the largest in its first second, the release's in the 3.5 s after it.
-async function dragAndRelease(page, index, W, H) {
+// Drags the origin of link_positions[index] (up in the picture, or along [dx, dy]): the grab moves
+// the pointer 16 px
+// every 0.1 s of sim time for 0.5 s (80 px), the hold keeps it there until 2.1 s, then it lets go
+// and watches until 3.5 s after the release (the longest fade is 3 s). The grab's errors are the
+// largest in the first second, the hold's in the rest of the drag, the release's after it.
+async function dragAndRelease(page, index, W, H, [dx, dy] = [0, -1]) {
   const before = await state();
   const point = before.link_positions[index];
   const [px, py] = project(point, before.camera, W, H);
@@ -200,7 +202,7 @@ async function dragAndRelease(page, index, W, H) {
   await page.mouse.move(sx, sy);
   await page.mouse.down();
   const t0 = (await state()).sim_time;
-  const d = { link: hit.link, largest: 0, grabPos: 0, grabOri: 0, heldPos: 0, heldOri: 0, afterPos: 0, afterOri: 0 };
+  const d = { link: hit.link, largest: 0, grabPos: 0, grabOri: 0, heldPos: 0, heldOri: 0, afterPos: 0, afterOri: 0, afterPeak: 0 };
   const during = (s) => {
     d.largest = Math.max(d.largest, Math.hypot(...s.link_positions[index].map((v, i) => v - point[i])));
     if (s.sim_time < t0 + 1.0) {
@@ -211,9 +213,9 @@ async function dragAndRelease(page, index, W, H) {
       d.heldOri = Math.max(d.heldOri, s.orientation_error);
     }
   };
-  for (let k = 1; k <= 20; ++k) {
+  for (let k = 1; k <= 5; ++k) {
     await waitSim(t0 + 0.1 * k, during);
-    await page.mouse.move(sx, sy - 4 * k);
+    await page.mouse.move(sx + 16 * k * dx, sy + 16 * k * dy);
   }
   await waitSim(t0 + 2.1, during);
   if (index === 3) await page.screenshot({ path: path.join(outDir, 'demo_drag.png') });
@@ -223,6 +225,7 @@ async function dragAndRelease(page, index, W, H) {
   await page.mouse.up();
   let fadeEnd = null;
   const after = await waitSim(tr + 3.5, (s) => {
+    if (s.position_error > d.afterPos) d.afterPeak = s.sim_time - tr;
     d.afterPos = Math.max(d.afterPos, s.position_error);
     d.afterOri = Math.max(d.afterOri, s.orientation_error);
     if (fadeEnd === null && s.active_pushes === 0) fadeEnd = s.sim_time;
@@ -231,6 +234,7 @@ async function dragAndRelease(page, index, W, H) {
   console.log(`drag ${hit.link} at (${point.map((v) => v.toFixed(3))}) -> pixel (${px.toFixed(0)}, ${py.toFixed(0)}): ` +
               `moved by up to ${(1e3 * d.largest).toFixed(1)} mm; tool error on the grab ${(1e3 * d.grabPos).toFixed(3)} mm ` +
               `${deg(d.grabOri)} deg, held ${(1e3 * d.heldPos).toFixed(3)} mm ${deg(d.heldOri)} deg, after the release ${(1e3 * d.afterPos).toFixed(3)} mm ` +
+              `(${d.afterPeak.toFixed(2)} s after it) ` +
               `${deg(d.afterOri)} deg; ${d.force.toFixed(1)} N (${held.pushes.length ? held.pushes[0].force_world.map((v) => v.toFixed(1)) : ''}) at the release, joint error (${held.joint_error.map((v) => v.toFixed(2))}), faded out ${fadeEnd === null ? 'never' : (fadeEnd - tr).toFixed(2) + ' s'} later; ` +
               `pushes accepted ${before.push_counters.accepted} -> ${acceptedBefore}`);
   if (!(acceptedBefore > before.push_counters.accepted)) fail(`the drag of ${hit.link} pushed nothing`);
@@ -294,7 +298,7 @@ async function checkShadow(page, s, W, H) {
     const box = armBox(s0, W, H);
     const aa4 = await edgeBlendFraction(page, box);
 
-    // The drags: the elbow, then the wrist, each dragged up for 2 s of sim time and released.
+    // The drags: the elbow, then the wrist, each grabbed, held and released at fixed sim times.
     // HRISIM_DRAG_RUNS=N repeats them N times (after a reset each) and prints every figure: the
     // spread that the bounds below are set from (docs/TESTING.md).
     const runs = Number(process.env.HRISIM_DRAG_RUNS || 1);
@@ -308,13 +312,12 @@ async function checkShadow(page, s, W, H) {
       if (elbow.afterPos > 0.002 || elbow.afterOri > Math.PI / 180) {
         fail(`after the elbow's release: ${elbow.afterPos} m, ${elbow.afterOri} rad`);
       }
-      const wrist = await dragAndRelease(page, 6, W, H);
+      const wrist = await dragAndRelease(page, 6, W, H, [-1, 0]);  // sideways: against the task
       if (!/^link_[67]$|^tool$/.test(wrist.link)) fail(`the wrist's pixel picks ${wrist.link}`);
       for (const d of [elbow, wrist]) {
-        // Letting go jolts the tool no more than the drag did (net/viewer: the fade's slope).
-        const dragPos = Math.max(d.grabPos, d.heldPos), dragOri = Math.max(d.grabOri, d.heldOri);
-        if (!(d.afterPos < dragPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the drag ${dragPos} m`);
-        if (!(d.afterOri < dragOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the drag ${dragOri} rad`);
+        // Letting go jolts the tool no more than grabbing did (net/viewer: the fade's slope).
+        if (!(d.afterPos < d.grabPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the grab ${d.grabPos} m`);
+        if (!(d.afterOri < d.grabOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the grab ${d.grabOri} rad`);
       }
     }
     await page.close();

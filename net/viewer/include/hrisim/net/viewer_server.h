@@ -82,11 +82,16 @@ struct ViewerOptions {
   std::vector<std::string> scenario_names;       ///< offered to the page
   /// Loads a scenario by name for the page's scenario choice (nullopt: unknown name).
   std::function<std::optional<hri::Scenario>(const std::string&)> load_scenario;
-  double drag_stiffness = 300.0;    ///< N/m of the spring between the dragged point and the pointer
-  double drag_push_duration = 0.2;  ///< s of each drag push, renewed while dragging
+  double drag_stiffness = 300.0;  ///< N/m of the spring between the dragged point and the pointer
+  /// s of each drag push, renewed every 0.1 s while dragging: a page whose timer is held up by a
+  /// busy machine keeps its pull, and one that dies lets go within this time (at once when its
+  /// socket closes).
+  double drag_push_duration = 0.5;
   /// s: the shortest fade of a released drag's force to zero (raised cosine); 0 lets go at once.
   double drag_release = 0.4;
-  /// N/s: the fastest a released drag's force may fall (the fade's steepest slope).
+  /// N/s: the fastest a released drag's force may fall (the fade's steepest slope): a 40 N pull
+  /// fades over 2.5 s, 10 N over 0.63 s. A quick grab is close to a step, which the observer
+  /// cannot follow either; a release this slow stays well below it on every link.
   double drag_release_rate = 100.0;
   double drag_release_max = 3.0;  ///< s: the longest fade of a released drag
   double history_seconds = 60.0;  ///< s of plot history kept for a new visitor (GET /api/history)
