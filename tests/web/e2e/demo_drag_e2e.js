@@ -3,7 +3,7 @@
 // in the open; with 4 MSAA samples the arm's silhouettes show intermediate colours on far more
 // edge crossings than with 1 (both runs at JPEG quality 100, so the JPEG adds no blur to speak of);
 // a mouse drag on the elbow in the picture (picked by the renderer) moves link 4 while the tool
-// error stays small, and after the release the tool stays within 2 mm and 1 degree; on the elbow
+// error stays small, and after the release the tool stays within 3 mm and 1 degree; on the elbow
 // and on the wrist, letting go jolts the tool less than grabbing did. The pointer moves at fixed
 // sim times. Keeps
 // screenshots. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM.
@@ -306,10 +306,12 @@ async function checkShadow(page, s, W, H) {
       if (run > 0) await resetAndSettle();
       const elbow = await dragAndRelease(page, 3, W, H);
       if (elbow.link !== 'link_4') fail(`the elbow's pixel picks ${elbow.link}`);
-      // The drag is a push on the elbow while the tool holds its pose (x, y, orientation).
+      // The drag is a push on the elbow while the tool holds its pose (x, y, orientation). The
+      // bounds are 3 times the worst of 11 drags on a loaded machine (docs/TESTING.md).
       if (elbow.largest < 0.01) fail(`link_4 moved only ${elbow.largest} m`);
-      if (elbow.grabPos > 0.005) fail(`tool error ${elbow.grabPos} m while dragging the elbow`);
-      if (elbow.afterPos > 0.002 || elbow.afterOri > Math.PI / 180) {
+      const elbowDrag = Math.max(elbow.grabPos, elbow.heldPos);
+      if (elbowDrag > 0.0075) fail(`tool error ${elbowDrag} m while dragging the elbow`);
+      if (elbow.afterPos > 0.003 || elbow.afterOri > Math.PI / 180) {
         fail(`after the elbow's release: ${elbow.afterPos} m, ${elbow.afterOri} rad`);
       }
       const wrist = await dragAndRelease(page, 6, W, H, [-1, 0]);  // sideways: against the task
