@@ -270,15 +270,21 @@ TEST_F(ViewerServerTest, OversizeRequestsAndMessages) {
   EXPECT_EQ(code, 1009);
 }
 
-TEST_F(ViewerServerTest, CapsClients) {
+// A full stream pool refuses streams with 503; requests have a pool of their own.
+TEST_F(ViewerServerTest, CapsStreams) {
   ViewerOptions o = Options();
-  o.max_clients = 2;
+  o.max_streams = 2;
   const int port = StartServer(o);
   WsClient a(port), b(port);
   ASSERT_TRUE(a.ok());
   ASSERT_TRUE(b.ok());
+  EXPECT_EQ(server_->stream_count(), 2u);
   EXPECT_EQ(server_->client_count(), 2u);
-  EXPECT_EQ(Get(port, "/api/state").status, 503);
+  EXPECT_EQ(Get(port, "/api/state").status, 200);
+  const auto mjpeg = testing::RawRequest(
+      port, "GET /stream.mjpg HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(mjpeg.status, 503);
+  EXPECT_EQ(mjpeg.headers.count("retry-after"), 1u);
   WsClient c(port);
   EXPECT_FALSE(c.ok());
 }
@@ -628,7 +634,9 @@ TEST_F(ViewerServerTest, APushWhilePausedSaysItActsOnResume) {
 }
 
 TEST_F(ViewerServerTest, TwentyClientsReceiveFrames) {
-  const int port = StartServer(Options());
+  ViewerOptions o = Options();
+  o.max_streams_per_peer = 20;  // all of them come from 127.0.0.1
+  const int port = StartServer(o);
   std::atomic<int> done{0};
   std::vector<std::thread> threads;
   for (int i = 0; i < 20; ++i) {

@@ -1,7 +1,8 @@
 // The Boost.Beast transport of the viewer server (the only file that includes Beast): an acceptor
 // and two io threads; per connection a strand; streaming clients poll the newest frame and send
 // it when their previous write is done (a one-slot mailbox: older frames are dropped, never
-// queued), so a slow client only slows itself.
+// queued), so a slow client only slows itself. Every connection is counted in the peer table
+// (peer_table.h) from its accept; one refused there is answered 429 or 503 without being read.
 #include "hrisim/net/viewer_server.h"
 
 // clang-format off
@@ -19,10 +20,14 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <utility>
 
+#include "peer_table.h"
 #include "viewer_core.h"
 
 namespace hrisim::net {
@@ -36,10 +41,27 @@ using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kPollPeriod = std::chrono::milliseconds(10);
-constexpr auto kHttpIdle = std::chrono::seconds(30);
 constexpr auto kWriteTimeout = std::chrono::seconds(10);
+constexpr auto kRefusalTimeout = std::chrono::seconds(1);  // to answer a refused connection
+constexpr int kMaxRefusing = 256;  // refused connections being answered; beyond, closed unanswered
 constexpr std::size_t kMaxReplies = 64;
+constexpr std::size_t kReadChunk = 4096;
 constexpr const char* kBoundary = "hrisimframe";
+
+Clock::duration Duration(double seconds) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+// The peer table's key for a remote address: IPv4 as is (also when mapped into IPv6), IPv6 by its
+// /64 prefix (one host usually holds a whole /64).
+std::string PeerKey(const asio::ip::address& address) {
+  if (address.is_v4()) return address.to_string();
+  const asio::ip::address_v6 v6 = address.to_v6();
+  if (v6.is_v4_mapped()) return asio::ip::make_address_v4(asio::ip::v4_mapped, v6).to_string();
+  asio::ip::address_v6::bytes_type bytes = v6.to_bytes();
+  for (std::size_t i = 8; i < bytes.size(); ++i) bytes[i] = 0;
+  return asio::ip::address_v6(bytes).to_string() + "/64";
+}
 
 }  // namespace
 
@@ -48,23 +70,27 @@ namespace detail {
 // Everything the connections share.
 struct ServerState {
   ServerState(hri::LiveSession& s, FrameSource* f, ViewerOptions o)
-      : session(s), frames(f), options(std::move(o)) {}
+      : session(s), frames(f), options(std::move(o)), peers(options) {}
 
   hri::LiveSession& session;
   FrameSource* frames;
   ViewerOptions options;
+  PeerTable peers;  // outlives every connection (they are destroyed with ioc)
   std::unique_ptr<detail::ViewerCore> core;
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<tcp::acceptor> acceptor;
   std::unique_ptr<asio::steady_timer> history_timer;  // samples the plot history
   std::vector<std::thread> threads;
-  std::atomic<std::size_t> clients{0};
+  std::atomic<int> refusing{0};
   std::atomic<std::uint64_t> next_client{1};
   std::atomic<bool> running{false};
   int port = 0;
 
   void Accept();
   void SampleHistory();
+  std::size_t ClientCount() const {
+    return peers.count(PeerPool::kRequest) + peers.count(PeerPool::kStream);
+  }
 };
 
 }  // namespace detail
@@ -77,28 +103,80 @@ namespace {
 
 using Impl = detail::ServerState;
 
-// One admitted connection: counted while alive (moves from the HTTP session to a stream).
-class ClientSlot {
+using Slot = std::unique_ptr<detail::PeerSlot>;
+
+// Counts a connection of `peer` in `pool`: the slot, or null with the refusal's status in `status`.
+Slot AdmitPeer(Impl* impl, const std::string& peer, detail::PeerPool pool, int& status) {
+  status = impl->peers.Admit(peer, pool);
+  if (status != 0) return nullptr;
+  return std::make_unique<detail::PeerSlot>(impl->peers, peer, pool);
+}
+
+using Response = http::response<http::string_body>;
+
+Response Json(int status, std::string body, unsigned version, bool keep_alive) {
+  Response res{static_cast<http::status>(status), version};
+  res.set(http::field::server, "hrisim");
+  res.set(http::field::content_type, "application/json");
+  res.set(http::field::cache_control, "no-store");
+  if (status == 429 || status == 503) res.set(http::field::retry_after, "1");
+  res.keep_alive(keep_alive);
+  res.body() = std::move(body);
+  res.prepare_payload();
+  return res;
+}
+
+Response Error(int status, const std::string& message, unsigned version, bool keep_alive) {
+  std::string escaped;
+  for (char c : message) {
+    if (c == '"' || c == '\\') escaped.push_back('\\');
+    escaped.push_back(c);
+  }
+  return Json(status, "{\"error\":\"" + escaped + "\"}", version, keep_alive);
+}
+
+// A connection refused at its accept: answered 429 or 503 without reading it, then closed, all
+// within kRefusalTimeout (what it sent is drained meanwhile, so that the answer is not lost to a
+// reset).
+class RefusedSession : public std::enable_shared_from_this<RefusedSession> {
  public:
-  explicit ClientSlot(Impl* impl) : impl_(impl) {
-    std::size_t n = impl_->clients.load();
-    while (n < impl_->options.max_clients) {
-      if (impl_->clients.compare_exchange_weak(n, n + 1)) {
-        admitted_ = true;
-        return;
-      }
-    }
+  RefusedSession(tcp::socket socket, Impl* impl, int status)
+      : stream_(std::move(socket)),
+        impl_(impl),
+        response_(
+            Error(status,
+                  status == 429 ? "too many connections from this address" : "too many connections",
+                  11, false)) {
+    ++impl_->refusing;
   }
-  ~ClientSlot() {
-    if (admitted_) --impl_->clients;
+  ~RefusedSession() { --impl_->refusing; }
+
+  void Run() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->Answer(); });
   }
-  ClientSlot(const ClientSlot&) = delete;
-  ClientSlot& operator=(const ClientSlot&) = delete;
-  bool admitted() const { return admitted_; }
 
  private:
+  void Answer() {
+    stream_.expires_after(kRefusalTimeout);
+    http::async_write(stream_, response_,
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        if (ec) return;
+                        beast::error_code ignored;
+                        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                        self->Drain();
+                      });
+  }
+  void Drain() {
+    stream_.async_read_some(asio::buffer(scratch_),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                              if (!ec) self->Drain();
+                            });
+  }
+
+  beast::tcp_stream stream_;
   Impl* impl_;
-  bool admitted_ = false;
+  Response response_;
+  std::array<char, 1024> scratch_{};
 };
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -106,7 +184,7 @@ double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 // Sends the newest frame as an MJPEG part whenever the previous part has been written.
 class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
  public:
-  MjpegSession(beast::tcp_stream stream, Impl* impl, std::shared_ptr<ClientSlot> slot)
+  MjpegSession(beast::tcp_stream stream, Impl* impl, Slot slot)
       : stream_(std::move(stream)),
         timer_(stream_.get_executor()),
         impl_(impl),
@@ -183,7 +261,7 @@ class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
   beast::tcp_stream stream_;
   asio::steady_timer timer_;
   Impl* impl_;
-  std::shared_ptr<ClientSlot> slot_;
+  Slot slot_;
   std::string head_, part_head_;
   std::shared_ptr<const EncodedFrame> frame_;
   std::array<char, 512> scratch_{};
@@ -197,7 +275,7 @@ class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
 // one write at a time; commands in.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket socket, Impl* impl, std::shared_ptr<ClientSlot> slot)
+  WsSession(tcp::socket socket, Impl* impl, Slot slot)
       : ws_(std::move(socket)), timer_(ws_.get_executor()), impl_(impl), slot_(std::move(slot)) {
     client_.id = "browser-" + std::to_string(impl_->next_client++);
   }
@@ -265,7 +343,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (!sent_state_ || Seconds(now - last_state_) >= 0.95 * state_period) {
       last_state_ = now;
       sent_state_ = true;
-      text_ = impl_->core->StateJson(true, impl_->clients.load(), client_.id);
+      text_ = impl_->core->StateJson(true, impl_->ClientCount(), client_.id);
       return WriteText();
     }
     if (!impl_->frames) return;
@@ -318,7 +396,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   websocket::stream<beast::tcp_stream> ws_;
   asio::steady_timer timer_;
   Impl* impl_;
-  std::shared_ptr<ClientSlot> slot_;
+  Slot slot_;
   detail::ClientState client_;
   http::request<http::string_body> req_;
   beast::flat_buffer read_buffer_;
@@ -331,28 +409,52 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   Clock::time_point last_state_{}, last_frame_{};
 };
 
-// Plain HTTP on one connection (keep-alive); hands over to MJPEG or WebSocket sessions.
+// Plain HTTP on one connection (keep-alive); hands over to MJPEG or WebSocket sessions. Each
+// request's header must arrive within header_timeout of its first byte (the first request's: of
+// the accept) and its body within body_timeout of the header's end; between requests the
+// connection may wait idle_timeout for the next one's first byte.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket socket, Impl* impl)
-      : stream_(std::move(socket)), impl_(impl), slot_(std::make_shared<ClientSlot>(impl)) {}
+  HttpSession(tcp::socket socket, Impl* impl, Slot slot)
+      : stream_(std::move(socket)), impl_(impl), slot_(std::move(slot)) {}
 
   void Run() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->Read(); });
   }
 
  private:
-  using Response = http::response<http::string_body>;
-
   void Read() {
     parser_.emplace();
     const std::size_t limit = impl_->options.max_request_bytes;
     parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(limit, 1u << 30)));
     parser_->body_limit(limit);
-    stream_.expires_after(kHttpIdle);
-    http::async_read(
-        stream_, buffer_, *parser_,
-        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
+    if (first_ || buffer_.size() > 0) {  // the first request, or one already under way
+      first_ = false;
+      stream_.expires_after(Duration(impl_->options.header_timeout));
+      return ReadHeader();
+    }
+    stream_.expires_after(Duration(impl_->options.idle_timeout));
+    stream_.async_read_some(buffer_.prepare(kReadChunk), [self = shared_from_this()](
+                                                             beast::error_code ec, std::size_t n) {
+      if (ec == asio::error::eof) {
+        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+        return;
+      }
+      if (ec) return;  // idle past idle_timeout, or gone
+      self->buffer_.commit(n);
+      self->stream_.expires_after(Duration(self->impl_->options.header_timeout));
+      self->ReadHeader();
+    });
+  }
+
+  void ReadHeader() {
+    http::async_read_header(
+        stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+          if (ec || self->parser_->is_done()) return self->OnRead(ec);
+          self->stream_.expires_after(Duration(self->impl_->options.body_timeout));
+          http::async_read(self->stream_, self->buffer_, *self->parser_,
+                           [self](beast::error_code e, std::size_t) { self->OnRead(e); });
+        });
   }
 
   void OnRead(beast::error_code ec) {
@@ -372,8 +474,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (ec) return;
     http::request<http::string_body> req = parser_->release();
-    if (!slot_->admitted()) {
-      return Send(Error(503, "too many clients", req.version(), false));
+    if (!impl_->peers.TakeRequest(slot_->peer())) {
+      return Send(Error(429, "too many requests from this address", req.version(), false));
     }
     const std::string target(req.target());
     const std::string_view path = detail::TargetPath(target);
@@ -381,38 +483,33 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (!websocket::is_upgrade(req)) {
         return Send(Error(400, "/ws needs a WebSocket upgrade", req.version(), req.keep_alive()));
       }
+      int status = 0;
+      Slot stream_slot = AdmitPeer(impl_, slot_->peer(), detail::PeerPool::kStream, status);
+      if (!stream_slot) return Send(StreamRefusal(status, req));
+      slot_.reset();  // the connection moves to the stream pool
       stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), impl_, slot_)->Run(std::move(req));
+      std::make_shared<WsSession>(stream_.release_socket(), impl_, std::move(stream_slot))
+          ->Run(std::move(req));
       return;
     }
     if (path == "/stream.mjpg" && req.method() == http::verb::get) {
       if (!impl_->frames || !impl_->frames->Latest()) {
         return Send(Error(503, "no frames (renderer off)", req.version(), req.keep_alive()));
       }
+      int status = 0;
+      Slot stream_slot = AdmitPeer(impl_, slot_->peer(), detail::PeerPool::kStream, status);
+      if (!stream_slot) return Send(StreamRefusal(status, req));
+      slot_.reset();
       stream_.expires_never();
-      std::make_shared<MjpegSession>(std::move(stream_), impl_, slot_)->Run();
+      std::make_shared<MjpegSession>(std::move(stream_), impl_, std::move(stream_slot))->Run();
       return;
     }
     Send(Handle(req));
   }
 
-  static Response Json(int status, std::string body, unsigned version, bool keep_alive) {
-    Response res{static_cast<http::status>(status), version};
-    res.set(http::field::server, "hrisim");
-    res.set(http::field::content_type, "application/json");
-    res.set(http::field::cache_control, "no-store");
-    res.keep_alive(keep_alive);
-    res.body() = std::move(body);
-    res.prepare_payload();
-    return res;
-  }
-  static Response Error(int status, const std::string& message, unsigned version, bool keep_alive) {
-    std::string escaped;
-    for (char c : message) {
-      if (c == '"' || c == '\\') escaped.push_back('\\');
-      escaped.push_back(c);
-    }
-    return Json(status, "{\"error\":\"" + escaped + "\"}", version, keep_alive);
+  static Response StreamRefusal(int status, const http::request<http::string_body>& req) {
+    return Error(status, status == 429 ? "too many viewers from this address" : "too many viewers",
+                 req.version(), req.keep_alive());
   }
 
   Response Handle(const http::request<http::string_body>& req) {
@@ -423,7 +520,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const bool get = req.method() == http::verb::get || req.method() == http::verb::head;
     if (path == "/api/state") {
       if (!get) return Error(405, "use GET", version, keep);
-      return Json(200, impl_->core->StateJson(false, impl_->clients.load()), version, keep);
+      return Json(200, impl_->core->StateJson(false, impl_->ClientCount()), version, keep);
     }
     if (path == "/api/history") {
       if (!get) return Error(405, "use GET", version, keep);
@@ -431,7 +528,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (path == "/api/status") {
       if (!get) return Error(405, "use GET", version, keep);
-      return Json(200, impl_->core->StatusJson(impl_->clients.load()), version, keep);
+      return Json(200, impl_->core->StatusJson(impl_->ClientCount()), version, keep);
     }
     if (path == "/api/target") {
       if (req.method() != http::verb::post) return Error(405, "use POST", version, keep);
@@ -510,7 +607,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   Impl* impl_;
-  std::shared_ptr<ClientSlot> slot_;
+  Slot slot_;
+  bool first_ = true;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> response_;
@@ -536,11 +634,56 @@ void detail::ServerState::Accept() {
     } else {
       beast::error_code ignored;
       s.set_option(tcp::no_delay(true), ignored);
-      std::make_shared<HttpSession>(std::move(s), this)->Run();
+      const tcp::endpoint remote = s.remote_endpoint(ec);
+      if (!ec) {  // else it is gone already
+        const std::string peer = PeerKey(remote.address());
+        int status = 0;
+        Slot slot = AdmitPeer(this, peer, PeerPool::kRequest, status);
+        if (slot) {
+          std::make_shared<HttpSession>(std::move(s), this, std::move(slot))->Run();
+        } else if (refusing.load() < kMaxRefusing) {
+          std::make_shared<RefusedSession>(std::move(s), this, status)->Run();
+        }  // else s closes here, unanswered
+      }
     }
     Accept();
   });
 }
+
+namespace {
+
+// Throws std::invalid_argument naming the first option out of its range.
+void CheckOptions(const ViewerOptions& o) {
+  const auto count = [](const char* name, std::size_t value) {
+    if (value < 1 || value > 100000) {
+      throw std::invalid_argument(std::string("viewer: ") + name + " must be in [1, 100000], got " +
+                                  std::to_string(value));
+    }
+  };
+  count("max_streams", o.max_streams);
+  count("max_streams_per_peer", o.max_streams_per_peer);
+  count("max_requests", o.max_requests);
+  count("max_requests_per_peer", o.max_requests_per_peer);
+  const auto range = [](const char* name, double value, double low, double high, const char* unit) {
+    if (!(value > low && value <= high)) {  // also refuses NaN
+      std::ostringstream message;
+      message << "viewer: " << name << " must be in (" << low << ", " << high << "] " << unit
+              << ", got " << value;
+      throw std::invalid_argument(message.str());
+    }
+  };
+  range("requests_per_second", o.requests_per_second, 0.0, 1e6, "per second");
+  if (!(o.request_burst >= 1.0 && o.request_burst <= 1e6)) {
+    std::ostringstream message;
+    message << "viewer: request_burst must be in [1, 1e+06] requests, got " << o.request_burst;
+    throw std::invalid_argument(message.str());
+  }
+  range("header_timeout", o.header_timeout, 0.0, 3600.0, "s");
+  range("body_timeout", o.body_timeout, 0.0, 3600.0, "s");
+  range("idle_timeout", o.idle_timeout, 0.0, 3600.0, "s");
+}
+
+}  // namespace
 
 ViewerServer::ViewerServer(hri::LiveSession& session, FrameSource* frames, ViewerOptions options)
     : impl_(std::make_unique<Impl>(session, frames, std::move(options))) {
@@ -552,6 +695,7 @@ ViewerServer::~ViewerServer() { Stop(); }
 void ViewerServer::Start() {
   Impl& im = *impl_;
   if (im.running) return;
+  CheckOptions(im.options);
   beast::error_code ec;
   const std::string bind = im.options.bind == "localhost" ? "127.0.0.1" : im.options.bind;
   const asio::ip::address address = asio::ip::make_address(bind, ec);
@@ -598,6 +742,19 @@ void ViewerServer::Stop() {
 
 int ViewerServer::port() const { return impl_->port; }
 
-std::size_t ViewerServer::client_count() const { return impl_->clients.load(); }
+std::size_t ViewerServer::client_count() const { return impl_->ClientCount(); }
+
+std::size_t ViewerServer::stream_count() const {
+  return impl_->peers.count(detail::PeerPool::kStream);
+}
+
+std::size_t ViewerServer::request_count() const {
+  return impl_->peers.count(detail::PeerPool::kRequest);
+}
+
+std::size_t ViewerServer::peer_count(const std::string& peer) const {
+  return impl_->peers.count(peer, detail::PeerPool::kRequest) +
+         impl_->peers.count(peer, detail::PeerPool::kStream);
+}
 
 }  // namespace hrisim::net

@@ -76,7 +76,20 @@ struct ViewerOptions {
   std::string bind = "127.0.0.1";  ///< other addresses are served with a warning on stderr
   int port = 8080;                 ///< 0 picks a free port (see ViewerServer::port)
   std::string web_root;            ///< the web_viewer/ folder; nothing outside it is served
-  std::size_t max_clients = 32;    ///< open connections; more get 503
+  /// Connections are counted per remote address (an IPv6 address by its /64) in two pools: streams
+  /// (the page's WebSocket, /stream.mjpg) and requests (every other connection: a request being
+  /// read or answered, or a keep-alive connection awaiting the next). A peer over its share of a
+  /// pool gets 429, anyone once a pool is full 503; the other peers keep their shares.
+  std::size_t max_streams = 32;            ///< WebSocket and MJPEG clients, all peers; more get 503
+  std::size_t max_streams_per_peer = 16;   ///< of those from one peer; more get 429
+  std::size_t max_requests = 128;          ///< request connections, all peers; more get 503
+  std::size_t max_requests_per_peer = 16;  ///< of those from one peer; more get 429
+  double requests_per_second = 100.0;      ///< requests per peer (token bucket); more get 429
+  double request_burst = 200.0;            ///< requests a peer may send at once (the bucket size)
+  double header_timeout =
+      5.0;  ///< s from a request's first byte (or the accept) to its header's end
+  double body_timeout = 10.0;  ///< s from the header's end to the body's end
+  double idle_timeout = 15.0;  ///< s a keep-alive connection may wait for its next request
   std::size_t max_request_bytes = 64 * 1024;     ///< larger requests get 413
   std::size_t max_ws_message_bytes = 16 * 1024;  ///< larger WebSocket messages close with 1009
   std::vector<std::string> scenario_names;       ///< offered to the page
@@ -100,7 +113,8 @@ class ViewerServer {
   ViewerServer(const ViewerServer&) = delete;
   ViewerServer& operator=(const ViewerServer&) = delete;
 
-  /// Binds and starts serving (throws std::runtime_error when the address cannot be bound).
+  /// Binds and starts serving (throws std::runtime_error when the address cannot be bound,
+  /// std::invalid_argument naming the option and its range when an option is out of range).
   void Start();
   /// Closes every connection and joins the threads (idempotent).
   void Stop();
@@ -108,6 +122,12 @@ class ViewerServer {
   int port() const;
   /// Open client connections (HTTP, MJPEG and WebSocket).
   std::size_t client_count() const;
+  /// Open WebSocket and MJPEG connections (the stream pool).
+  std::size_t stream_count() const;
+  /// Open connections of the request pool (requests being read or answered, keep-alive waits).
+  std::size_t request_count() const;
+  /// Open connections of `peer` (an address as text, e.g. "127.0.0.2"), both pools.
+  std::size_t peer_count(const std::string& peer) const;
 
  private:
   struct Impl;
