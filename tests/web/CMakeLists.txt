@@ -19,6 +19,15 @@ target_compile_definitions(viewer_server_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_
 # (a scenario change builds a session: seconds under the sanitizers): label `timing`.
 set_tests_properties(viewer_server_test PROPERTIES TIMEOUT 120 LABELS timing)
 
+# Unfriendly clients (half-open requests, a slowloris, slow bodies, idle keep-alive connections, a
+# request flood, streams per address, 30 stalled readers), from several loopback addresses; the
+# deadlines are waited for on the wall clock: label `timing`.
+hrisim_add_test(viewer_limits_test viewer_limits_test.cpp)
+target_link_libraries(viewer_limits_test PRIVATE hrisim_web_test_support)
+target_include_directories(viewer_limits_test PRIVATE ${PROJECT_SOURCE_DIR}/net/viewer/src)
+target_compile_definitions(viewer_limits_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
+set_tests_properties(viewer_limits_test PROPERTIES TIMEOUT 180 LABELS timing)
+
 add_executable(viewer_e2e_server viewer_e2e_server.cpp)
 target_link_libraries(viewer_e2e_server PRIVATE hrisim_web_test_support)
 target_compile_definitions(viewer_e2e_server PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}"
