@@ -278,16 +278,19 @@ TEST_F(ViewerLimitsTest, HundredHalfOpenRequestsFromOneAddressLeaveTheOthersServ
             ++refused;
           }
         }
-        return refused == attack.size() - share;
+        return refused + server_->peer_count("127.0.0.1") == attack.size();
       },
       20.0))
-      << refused << " refused";
+      << refused << " refused, " << server_->peer_count("127.0.0.1") << " held";
+  EXPECT_EQ(refused, attack.size() - share);
+  std::size_t answered_429 = 0, with_retry = 0;
   for (std::size_t i = 0; i < attack.size(); ++i) {
-    EXPECT_TRUE(verdict[i] == 0 || verdict[i] == 429) << i << ": " << attack[i]->pending();
-    if (verdict[i] == 429) {
-      EXPECT_NE(attack[i]->pending().find("Retry-After: 1"), std::string::npos);
-    }
+    if (verdict[i] != 429) continue;
+    ++answered_429;
+    with_retry += attack[i]->pending().find("Retry-After: 1") != std::string::npos;
   }
+  EXPECT_EQ(answered_429, refused);
+  EXPECT_EQ(with_retry, refused);
   EXPECT_EQ(server_->peer_count("127.0.0.1"), share);
 
   // The other client: 50 polls of the state, the page and the WebSocket.
@@ -301,8 +304,9 @@ TEST_F(ViewerLimitsTest, HundredHalfOpenRequestsFromOneAddressLeaveTheOthersServ
   // Still held: the attacker's share, and one more connection of its address is refused.
   EXPECT_EQ(server_->peer_count("127.0.0.1"), share);
   EXPECT_EQ(Get("127.0.0.1", port, "/api/state").status, 429);
-  std::cout << "100 half-open requests from 127.0.0.1: " << share << " held, " << refused
-            << " answered 429; 127.0.0.2: " << served << " of 50 state polls served\n";
+  std::cout << "100 half-open requests from 127.0.0.1: " << server_->peer_count("127.0.0.1")
+            << " held, " << answered_429 << " answered 429; 127.0.0.2: " << served
+            << " of 50 state polls served\n";
   // Once they go, the address is served again.
   attack.clear();
   ASSERT_TRUE(WaitFor([&] { return server_->peer_count("127.0.0.1") == 0; }, 10.0));
@@ -329,7 +333,7 @@ TEST_F(ViewerLimitsTest, ThirtyTwoUnfinishedRequestsLockNobodyOutAndAreDroppedAt
   const auto t0 = Clock::now();
   for (auto& peer : stalled) {
     int state = -1;
-    for (int k = 0; k < 100 && state != 0; ++k) state = peer->Poll(0.1);  // up to 10 s each
+    while (state != 0 && Since(t0) < 10 * o.header_timeout) state = peer->Poll(0.1);
     EXPECT_EQ(state, 0) << "still open after " << Since(t0) << " s";
     EXPECT_EQ(peer->pending(), "");
   }
@@ -410,8 +414,8 @@ TEST_F(ViewerLimitsTest, KeepAliveConnectionsWaitUpToTheIdleDeadline) {
   int state = -1;
   for (int k = 0; k < 300 && state != 0; ++k) state = peer.Poll(0.1);  // up to 30 s
   EXPECT_EQ(state, 0) << "still open";
-  std::cout << "an idle keep-alive connection closed after " << Since(t0) << " s (idle deadline "
-            << o.idle_timeout << " s)\n";
+  std::cout << "an idle keep-alive connection " << (state == 0 ? "closed" : "still open")
+            << " after " << Since(t0) << " s (idle deadline " << o.idle_timeout << " s)\n";
   EXPECT_GE(Since(t0), o.idle_timeout);
 }
 
