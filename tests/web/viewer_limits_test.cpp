@@ -251,10 +251,12 @@ class ViewerLimitsTest : public ::testing::Test {
   std::unique_ptr<ViewerServer> server_;
 };
 
-// 100 connections from one address that each send a request line and a header, then nothing: the
-// address gets its share of the request pool (16), the rest 429 at once; a client at another
-// address polls the state, loads the page and opens the WebSocket meanwhile. The pool (64 here)
-// is smaller than the attack, so that without the per-peer share it would fill.
+// 100 connections from one address that each send a request line and a header, then nothing:
+// each one over the address's share of the request pool (16) closes the one of that address that
+// has waited longest, so the newest 16 are held and the oldest 84 closed unanswered; a client at
+// another address polls the state, loads the page and opens the WebSocket meanwhile, and one at
+// the attacker's own address is served too. The pool (64 here) is smaller than the attack, so
+// that without the per-peer share it would fill.
 TEST_F(ViewerLimitsTest, HundredHalfOpenRequestsFromOneAddressLeaveTheOthersServed) {
   ViewerOptions o = Options();
   o.max_requests = 64;
@@ -267,30 +269,30 @@ TEST_F(ViewerLimitsTest, HundredHalfOpenRequestsFromOneAddressLeaveTheOthersServ
     ASSERT_TRUE(attack.back()->ok());
     ASSERT_TRUE(attack.back()->Send("GET /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\n"));
   }
-  // Every refused connection is answered; the admitted ones wait for the rest of their header.
-  std::vector<int> verdict(attack.size(), 0);  // 0 waiting, else the status
-  std::size_t refused = 0;
+  std::vector<int> state(attack.size(), -1);  // -1 open, 0 closed unanswered, 1 answered
+  std::size_t ended = 0;
   ASSERT_TRUE(WaitFor(
       [&] {
         for (std::size_t i = 0; i < attack.size(); ++i) {
-          if (verdict[i] == 0 && attack[i]->Poll(0.0) >= 0) {
-            verdict[i] = std::max(1, StatusOf(attack[i]->pending()));
-            ++refused;
+          if (state[i] == -1) {
+            state[i] = attack[i]->Poll(0.0);
+            ended += state[i] != -1;
           }
         }
-        return refused + server_->peer_count("127.0.0.1") == attack.size();
+        return ended + server_->peer_count("127.0.0.1") == attack.size();
       },
       20.0))
-      << refused << " refused, " << server_->peer_count("127.0.0.1") << " held";
-  EXPECT_EQ(refused, attack.size() - share);
-  std::size_t answered_429 = 0, with_retry = 0;
+      << ended << " ended, " << server_->peer_count("127.0.0.1") << " held";
+  std::size_t oldest_closed = 0, newest_open = 0;
   for (std::size_t i = 0; i < attack.size(); ++i) {
-    if (verdict[i] != 429) continue;
-    ++answered_429;
-    with_retry += attack[i]->pending().find("Retry-After: 1") != std::string::npos;
+    if (i < attack.size() - share) {
+      oldest_closed += state[i] == 0;
+    } else {
+      newest_open += state[i] == -1;
+    }
   }
-  EXPECT_EQ(answered_429, refused);
-  EXPECT_EQ(with_retry, refused);
+  EXPECT_EQ(oldest_closed, attack.size() - share);
+  EXPECT_EQ(newest_open, share);
   EXPECT_EQ(server_->peer_count("127.0.0.1"), share);
 
   // The other client: 50 polls of the state, the page and the WebSocket.
@@ -301,16 +303,47 @@ TEST_F(ViewerLimitsTest, HundredHalfOpenRequestsFromOneAddressLeaveTheOthersServ
   Peer ws("127.0.0.2", port);
   EXPECT_EQ(OpenWebSocket(ws), 101);
   EXPECT_TRUE(NextFrame(ws).has_value());
-  // Still held: the attacker's share, and one more connection of its address is refused.
-  EXPECT_EQ(server_->peer_count("127.0.0.1"), share);
-  EXPECT_EQ(Get("127.0.0.1", port, "/api/state").status, 429);
-  std::cout << "100 half-open requests from 127.0.0.1: " << server_->peer_count("127.0.0.1")
-            << " held, " << answered_429 << " answered 429; 127.0.0.2: " << served
-            << " of 50 state polls served\n";
-  // Once they go, the address is served again.
+  // A client at the attacker's address: served, in place of the attacker's oldest connection.
+  EXPECT_EQ(Get("127.0.0.1", port, "/api/state").status, 200);
+  EXPECT_TRUE(WaitFor([&] { return server_->peer_count("127.0.0.1") == share - 1; }, 10.0));
+  std::cout << "100 half-open requests from 127.0.0.1: " << newest_open << " held, "
+            << oldest_closed << " closed; 127.0.0.2: " << served
+            << " of 50 state polls served; 127.0.0.1 served in place of its oldest\n";
   attack.clear();
   ASSERT_TRUE(WaitFor([&] { return server_->peer_count("127.0.0.1") == 0; }, 10.0));
-  EXPECT_EQ(Get("127.0.0.1", port, "/api/state").status, 200);
+}
+
+// An address whose connections are all being answered has none to give up: its next connection
+// gets 429, and another address is served. Here 4 connections (the share) each ask for 20
+// pictures of about 1 MB at once and read nothing: the server is blocked writing their answers.
+TEST_F(ViewerLimitsTest, AnAddressWhoseConnectionsAreAllBusyGets429) {
+  ViewerOptions o = Options();
+  o.max_requests_per_peer = 4;
+  const int port = StartServer(o, 1280, 960, true);
+  ASSERT_TRUE(WaitFor([&] { return frames_->Latest() != nullptr; }, 10.0));
+  std::string requests;
+  for (int i = 0; i < 20; ++i) requests += "GET /frame.jpg HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  std::vector<std::unique_ptr<Peer>> busy;
+  for (int i = 0; i < 4; ++i) {
+    busy.push_back(std::make_unique<Peer>("127.0.0.9", port, 5.0, 4096));
+    ASSERT_TRUE(busy.back()->ok());
+    ASSERT_TRUE(busy.back()->Send(requests));
+  }
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        for (auto& peer : busy) {
+          if (peer->Unread() == 0) return false;  // its answers have not begun
+        }
+        return true;
+      },
+      10.0));
+  Sleep(1.0);  // the socket buffers fill (in milliseconds); the write timeout is 10 s
+  const Answer refused = Get("127.0.0.9", port, "/api/state");
+  EXPECT_EQ(refused.status, 429) << refused.head;
+  EXPECT_NE(refused.head.find("Retry-After: 1"), std::string::npos);
+  EXPECT_NE(refused.body.find("too many connections from this address"), std::string::npos);
+  EXPECT_EQ(Get("127.0.0.2", port, "/api/state").status, 200);
+  EXPECT_EQ(server_->peer_count("127.0.0.9"), 4u);
 }
 
 // 32 clients at 32 addresses that never finish a request: the page, the state and the WebSocket

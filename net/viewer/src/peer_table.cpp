@@ -48,12 +48,12 @@ void PeerTable::Sweep(Clock::time_point now) {
   sweep_above_ = std::max<std::size_t>(1024, 2 * peers_.size());
 }
 
-int PeerTable::Admit(const std::string& peer, PeerPool pool, Clock::time_point now) {
+int PeerTable::Admit(const std::string& peer, PeerPool pool, Clock::time_point now, bool evicted) {
   const int i = Index(pool);
   std::lock_guard<std::mutex> lock(mutex_);
   Peer& p = Find(peer, now);
   std::size_t& held = i == 0 ? p.requests : p.streams;
-  if (held >= max_per_peer_[i]) return 429;
+  if (held >= (evicted ? 2 : 1) * max_per_peer_[i]) return 429;
   if (total_[i] >= max_[i]) return 503;
   ++held;
   ++total_[i];

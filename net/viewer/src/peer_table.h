@@ -28,8 +28,10 @@ class PeerTable {
   PeerTable& operator=(const PeerTable&) = delete;
 
   /// Counts a connection of `peer` in `pool`: 0 when admitted, 429 when that peer holds its share
-  /// of the pool already, 503 when the pool is full.
-  int Admit(const std::string& peer, PeerPool pool, Clock::time_point now = Clock::now());
+  /// of the pool already, 503 when the pool is full. `evicted`: one of the peer's connections is
+  /// being closed to make room, so it may go over its share until then (to twice its share).
+  int Admit(const std::string& peer, PeerPool pool, Clock::time_point now = Clock::now(),
+            bool evicted = false);
   /// Uncounts a connection that Admit admitted.
   void Release(const std::string& peer, PeerPool pool);
   /// Takes one request out of the peer's bucket: false when it is empty (the request gets 429).

@@ -20,7 +20,9 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -67,6 +69,13 @@ std::string PeerKey(const asio::ip::address& address) {
 
 namespace detail {
 
+// A connection waiting for a request, which its peer's next connection may close (Evict).
+struct Waiting {
+  virtual ~Waiting() = default;
+  /// Closes the connection if it is still waiting under `key` (on its own strand).
+  virtual void Evict(std::uint64_t key) = 0;
+};
+
 // Everything the connections share.
 struct ServerState {
   ServerState(hri::LiveSession& s, FrameSource* f, ViewerOptions o)
@@ -85,6 +94,48 @@ struct ServerState {
   std::atomic<std::uint64_t> next_client{1};
   std::atomic<bool> running{false};
   int port = 0;
+
+  // Connections waiting for a request (a keep-alive wait, or a request not yet read whole), by
+  // peer and then in the order they began to wait.
+  std::mutex waiting_mutex;
+  std::map<std::string, std::map<std::uint64_t, std::weak_ptr<Waiting>>> waiting;
+  std::uint64_t next_wait = 1;
+
+  /// Registers a wait: its key.
+  std::uint64_t StartWaiting(const std::string& peer, std::weak_ptr<Waiting> connection) {
+    std::lock_guard<std::mutex> lock(waiting_mutex);
+    const std::uint64_t key = next_wait++;
+    waiting[peer].emplace(key, std::move(connection));
+    return key;
+  }
+  /// Ends a wait that StartWaiting registered.
+  void StopWaiting(const std::string& peer, std::uint64_t key) {
+    std::lock_guard<std::mutex> lock(waiting_mutex);
+    const auto it = waiting.find(peer);
+    if (it == waiting.end()) return;
+    it->second.erase(key);
+    if (it->second.empty()) waiting.erase(it);
+  }
+  /// Closes the peer's connection that has waited longest: false when it has none.
+  bool EvictOldest(const std::string& peer) {
+    std::shared_ptr<Waiting> connection;  // released after the lock: its destructor takes it
+    std::uint64_t key = 0;
+    {
+      std::lock_guard<std::mutex> lock(waiting_mutex);
+      const auto it = waiting.find(peer);
+      if (it == waiting.end()) return false;
+      while (!connection && !it->second.empty()) {
+        const auto oldest = it->second.begin();
+        connection = oldest->second.lock();
+        key = oldest->first;
+        it->second.erase(oldest);
+      }
+      if (it->second.empty()) waiting.erase(it);
+    }
+    if (!connection) return false;
+    connection->Evict(key);
+    return true;
+  }
 
   void Accept();
   void SampleHistory();
@@ -105,9 +156,11 @@ using Impl = detail::ServerState;
 
 using Slot = std::unique_ptr<detail::PeerSlot>;
 
-// Counts a connection of `peer` in `pool`: the slot, or null with the refusal's status in `status`.
-Slot AdmitPeer(Impl* impl, const std::string& peer, detail::PeerPool pool, int& status) {
-  status = impl->peers.Admit(peer, pool);
+// Counts a connection of `peer` in `pool` (see PeerTable::Admit): the slot, or null with the
+// refusal's status in `status`.
+Slot AdmitPeer(Impl* impl, const std::string& peer, detail::PeerPool pool, int& status,
+               bool evicted = false) {
+  status = impl->peers.Admit(peer, pool, detail::PeerTable::Clock::now(), evicted);
   if (status != 0) return nullptr;
   return std::make_unique<detail::PeerSlot>(impl->peers, peer, pool);
 }
@@ -413,17 +466,40 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 // request's header must arrive within header_timeout of its first byte (the first request's: of
 // the accept) and its body within body_timeout of the header's end; between requests the
 // connection may wait idle_timeout for the next one's first byte.
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+class HttpSession : public std::enable_shared_from_this<HttpSession>, public detail::Waiting {
  public:
   HttpSession(tcp::socket socket, Impl* impl, Slot slot)
-      : stream_(std::move(socket)), impl_(impl), slot_(std::move(slot)) {}
+      : stream_(std::move(socket)),
+        executor_(stream_.get_executor()),
+        impl_(impl),
+        slot_(std::move(slot)),
+        peer_(slot_->peer()) {}
+  ~HttpSession() override { StopWaiting(); }
 
+  /// Starts reading; the connection waits for its first request from now on (called where it was
+  /// accepted, so that the peer's connections wait in the order of their accepts).
   void Run() {
+    wait_key_ = impl_->StartWaiting(peer_, weak_from_this());
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->Read(); });
   }
 
+  void Evict(std::uint64_t key) override {
+    asio::post(executor_, [self = shared_from_this(), key] {
+      if (self->wait_key_ != key) return;  // it has read its request meanwhile
+      self->wait_key_ = 0;
+      beast::error_code ec;
+      self->stream_.socket().close(ec);
+    });
+  }
+
  private:
+  void StopWaiting() {
+    if (wait_key_ != 0) impl_->StopWaiting(peer_, wait_key_);
+    wait_key_ = 0;
+  }
+
   void Read() {
+    if (wait_key_ == 0) wait_key_ = impl_->StartWaiting(peer_, weak_from_this());
     parser_.emplace();
     const std::size_t limit = impl_->options.max_request_bytes;
     parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(limit, 1u << 30)));
@@ -458,6 +534,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void OnRead(beast::error_code ec) {
+    StopWaiting();
     if (ec == http::error::end_of_stream) {
       stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
       return;
@@ -474,7 +551,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (ec) return;
     http::request<http::string_body> req = parser_->release();
-    if (!impl_->peers.TakeRequest(slot_->peer())) {
+    if (!impl_->peers.TakeRequest(peer_)) {
       return Send(Error(429, "too many requests from this address", req.version(), false));
     }
     const std::string target(req.target());
@@ -484,7 +561,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         return Send(Error(400, "/ws needs a WebSocket upgrade", req.version(), req.keep_alive()));
       }
       int status = 0;
-      Slot stream_slot = AdmitPeer(impl_, slot_->peer(), detail::PeerPool::kStream, status);
+      Slot stream_slot = AdmitPeer(impl_, peer_, detail::PeerPool::kStream, status);
       if (!stream_slot) return Send(StreamRefusal(status, req));
       slot_.reset();  // the connection moves to the stream pool
       stream_.expires_never();
@@ -497,7 +574,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         return Send(Error(503, "no frames (renderer off)", req.version(), req.keep_alive()));
       }
       int status = 0;
-      Slot stream_slot = AdmitPeer(impl_, slot_->peer(), detail::PeerPool::kStream, status);
+      Slot stream_slot = AdmitPeer(impl_, peer_, detail::PeerPool::kStream, status);
       if (!stream_slot) return Send(StreamRefusal(status, req));
       slot_.reset();
       stream_.expires_never();
@@ -606,8 +683,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   beast::tcp_stream stream_;
+  const asio::any_io_executor executor_;  // stream_'s, for Evict from other threads
   Impl* impl_;
   Slot slot_;
+  std::string peer_;
+  std::uint64_t wait_key_ = 0;  // while waiting for a request (touched on the strand only)
   bool first_ = true;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -639,6 +719,9 @@ void detail::ServerState::Accept() {
         const std::string peer = PeerKey(remote.address());
         int status = 0;
         Slot slot = AdmitPeer(this, peer, PeerPool::kRequest, status);
+        if (!slot && status == 429 && EvictOldest(peer)) {  // room for the newcomer
+          slot = AdmitPeer(this, peer, PeerPool::kRequest, status, true);
+        }
         if (slot) {
           std::make_shared<HttpSession>(std::move(s), this, std::move(slot))->Run();
         } else if (refusing.load() < kMaxRefusing) {
