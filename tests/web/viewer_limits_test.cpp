@@ -304,11 +304,12 @@ TEST_F(ViewerLimitsTest, HundredHalfOpenRequestsFromOneAddressLeaveTheOthersServ
   EXPECT_EQ(OpenWebSocket(ws), 101);
   EXPECT_TRUE(NextFrame(ws).has_value());
   // A client at the attacker's address: served, in place of the attacker's oldest connection.
-  EXPECT_EQ(Get("127.0.0.1", port, "/api/state").status, 200);
+  const int same_address = Get("127.0.0.1", port, "/api/state").status;
+  EXPECT_EQ(same_address, 200);
   EXPECT_TRUE(WaitFor([&] { return server_->peer_count("127.0.0.1") == share - 1; }, 10.0));
   std::cout << "100 half-open requests from 127.0.0.1: " << newest_open << " held, "
             << oldest_closed << " closed; 127.0.0.2: " << served
-            << " of 50 state polls served; 127.0.0.1 served in place of its oldest\n";
+            << " of 50 state polls served; another client at 127.0.0.1: " << same_address << "\n";
   attack.clear();
   ASSERT_TRUE(WaitFor([&] { return server_->peer_count("127.0.0.1") == 0; }, 10.0));
 }
@@ -581,6 +582,16 @@ TEST(PeerTable, SharesPoolsAndTheBucket) {
   EXPECT_TRUE(table.TakeRequest("a", t + std::chrono::milliseconds(250)));
   EXPECT_FALSE(table.TakeRequest("a", t + std::chrono::milliseconds(300)));
   EXPECT_TRUE(table.TakeRequest("b", t));  // b's bucket is its own
+
+  // While one of its connections is being closed for it, a peer may go over its share, to twice.
+  o.max_requests = 10;
+  detail::PeerTable roomy(o);
+  EXPECT_EQ(roomy.Admit("a", PeerPool::kRequest, t), 0);
+  EXPECT_EQ(roomy.Admit("a", PeerPool::kRequest, t), 0);
+  EXPECT_EQ(roomy.Admit("a", PeerPool::kRequest, t), 429);
+  EXPECT_EQ(roomy.Admit("a", PeerPool::kRequest, t, true), 0);
+  EXPECT_EQ(roomy.Admit("a", PeerPool::kRequest, t, true), 0);
+  EXPECT_EQ(roomy.Admit("a", PeerPool::kRequest, t, true), 429);
 }
 
 TEST(PeerTable, ForgetsPeersThatHoldNothing) {
