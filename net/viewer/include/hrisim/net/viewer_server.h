@@ -78,16 +78,19 @@ struct ViewerOptions {
   std::string web_root;            ///< the web_viewer/ folder; nothing outside it is served
   /// Connections are counted per remote address (an IPv6 address by its /64) in two pools: streams
   /// (the page's WebSocket, /stream.mjpg) and requests (every other connection: a request being
-  /// read or answered, or a keep-alive connection awaiting the next). A peer over its share of a
-  /// pool gets 429, anyone once a pool is full 503; the other peers keep their shares.
+  /// read or answered, or a keep-alive connection awaiting the next). A peer over its share of the
+  /// request pool has its connection that has waited longest for a request closed (429 when all of
+  /// its connections are being answered); over its share of streams it gets 429; anyone gets 503
+  /// once a pool is full. The other peers keep their shares.
   std::size_t max_streams = 32;            ///< WebSocket and MJPEG clients, all peers; more get 503
   std::size_t max_streams_per_peer = 16;   ///< of those from one peer; more get 429
   std::size_t max_requests = 128;          ///< request connections, all peers; more get 503
-  std::size_t max_requests_per_peer = 16;  ///< of those from one peer; more get 429
+  std::size_t max_requests_per_peer = 16;  ///< of those from one peer (see above)
   double requests_per_second = 100.0;      ///< requests per peer (token bucket); more get 429
   double request_burst = 200.0;            ///< requests a peer may send at once (the bucket size)
-  double header_timeout =
-      5.0;  ///< s from a request's first byte (or the accept) to its header's end
+  /// s from a request's first byte (a new connection's first request: from the accept) to the end
+  /// of its header; past it the connection is closed, as past the two below.
+  double header_timeout = 5.0;
   double body_timeout = 10.0;  ///< s from the header's end to the body's end
   double idle_timeout = 15.0;  ///< s a keep-alive connection may wait for its next request
   std::size_t max_request_bytes = 64 * 1024;     ///< larger requests get 413
