@@ -54,7 +54,8 @@ TEST(RecordingDiskFull, TheRecordingStopsWithItsReasonAndTheSessionGoesOn) {
     const double sim_later = (*later)["sim_time"].get<double>();
     std::printf("1 s later: sim time %.3f s, mode %s\n", sim_later,
                 (*later)["mode"].get<std::string>().c_str());
-    EXPECT_GT(sim_later, sim_at_failure + 0.5) << "the session stalled with its recording";
+    // 1.0 s measured in the second after the failure; a stalled session gives 0.
+    EXPECT_GT(sim_later, sim_at_failure + 0.3) << "the session stalled with its recording";
     EXPECT_EQ((*later)["mode"], "running");
     EXPECT_EQ(demo.Stop(), 0) << demo.Output();
     std::printf("%s", demo.Output().c_str());

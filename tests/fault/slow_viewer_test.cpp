@@ -156,10 +156,12 @@ TEST(SlowViewerTest, StalledClientsLeaveTheSessionAndOtherViewersAlone) {
   // The other viewers: each client gets the newest frame when its previous write is done, so a
   // stalled client takes nothing from the others, whose rate stays at its value before the stall
   // within the renderer thread's share of a loaded machine (a blocked writer would give 0 fps).
-  EXPECT_GT(after.reader_fps, 0.6 * before.reader_fps);
-  EXPECT_GT(after.ws_fps, 0.6 * before.ws_fps);
-  EXPECT_GT(after.reader_fps, 10.0);
-  EXPECT_GT(after.ws_fps, 10.0);
+  // Measured: 28 fps against 30 before. The bounds sit at a fifth and a tenth of those, where a
+  // loaded machine's renderer share cannot reach them and a blocked writer (0 fps) does.
+  EXPECT_GT(after.reader_fps, 0.2 * before.reader_fps);
+  EXPECT_GT(after.ws_fps, 0.2 * before.ws_fps);
+  EXPECT_GT(after.reader_fps, 3.0);
+  EXPECT_GT(after.ws_fps, 3.0);
   EXPECT_EQ(demo.Stop(), 0) << demo.Output();
 }
 

@@ -63,6 +63,10 @@ struct Env {
     fs::create_symlink(scratch / "web-private", root / "sub" / "private");
 
     hrisim::net::ViewerOptions options;
+    // Every input comes from 127.0.0.1 at the fuzzer's pace: no request rate limit, so each one
+    // reaches the router instead of a 429.
+    options.requests_per_second = 1e6;
+    options.request_burst = 1e6;
     options.port = 0;
     options.web_root = root.string();
     options.scenario_names = {"fuzz"};

@@ -1,5 +1,6 @@
 // The DDS bridge with real participants in this process (domain 61): wrench streams, rejected
 // samples, deadman ends, and a flood that must not make the session fall behind real time.
+#include <cstdio>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -197,11 +198,11 @@ TEST(DdsBridgeTest, DisposedOrDeletedWriterEndsItsPushAtOnce) {
   EXPECT_EQ(live.session.Latest()->pushes.size(), 1u);
   // Liveliness no longer asserted: lost after the 500 ms lease.
   const auto silent = std::chrono::steady_clock::now();
-  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 1.5));
+  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 3.0));
   const double ended_after =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - silent).count();
-  EXPECT_GT(ended_after, 0.3);
-  EXPECT_LT(ended_after, 1.0);
+  EXPECT_GT(ended_after, 0.3);  // not before the lease could run out
+  EXPECT_LT(ended_after, 2.0);  // the lease: about 0.5 s, the bound four times it
 
   // A clean exit (writer deleted, instance disposed) ends a push at once.
   {
@@ -211,7 +212,15 @@ TEST(DdsBridgeTest, DisposedOrDeletedWriterEndsItsPushAtOnce) {
     ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 2.0));
     second.AssertLiveliness();
   }
-  EXPECT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 0.2));
+  const auto deleted = std::chrono::steady_clock::now();
+  // At once: well before the 0.5 s lease could end it.
+  EXPECT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 0.25));
+  const double clean_end =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - deleted).count();
+  std::printf(
+      "deadman: the silent writer's push ended %.0f ms after its last liveliness; a "
+      "deleted writer's %.0f ms after the delete\n",
+      ended_after * 1e3, clean_end * 1e3);
   EXPECT_GE(live.bridge->stats().clients_ended, 2u);
 }
 

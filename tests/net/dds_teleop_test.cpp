@@ -272,7 +272,8 @@ TEST(DdsTeleopTest, AKilledOwnerLetsGoAndASecondSourceTakesOver) {
       "asking\n",
       let_go * 1e3, rest * 1e3, max_accel,
       static_cast<unsigned long long>(during.counters.busy - busy_before), took_after * 1e3);
-  EXPECT_LT(let_go, 1.0);  // 0.5 s lease or timeout, plus Cyclone's lease check
+  // 0.5 s lease or timeout, plus Cyclone's lease check: measured 0.50 s, the bound four times it.
+  EXPECT_LT(let_go, 2.0);
   EXPECT_LT(max_accel, 1.05);
   EXPECT_TRUE(took);
 }

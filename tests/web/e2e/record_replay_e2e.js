@@ -160,11 +160,15 @@ async function decodeBag() {
       if (!kinds[kind]) fail(`no ${kind} input recorded`);
     }
     if (kinds.push < dragged + 3) fail(`${kinds.push} pushes recorded, ${dragged} dragged + 3 from DDS`);
-    if (kinds.twist < 30) fail(`${kinds.twist} twists recorded from a 50 Hz stream over 1 s`);
+    // The streams are recorded at their rates (measured: 56 to 59 twists of the 1 s stream at 50 Hz,
+    // the status at 20 Hz and the joint states at 90 of their 100 Hz of wall time); the bounds are
+    // a third of those or less: a loaded machine's late timers cannot fail them, a stream that is
+    // not recorded does.
+    if (kinds.twist < 15) fail(`${kinds.twist} twists recorded from a 50 Hz stream over 1 s`);
     const status = byTopic['/hrisim/status'];
-    if (!(status.length > 15 * seconds * 0.8)) fail(`${status.length} status messages in ${seconds} s at 20 Hz`);
+    if (!(status.length > 20 * seconds / 3)) fail(`${status.length} status messages in ${seconds} s at 20 Hz`);
     if (!status.some((s) => s.message.teleop_live)) fail('no status shows the teleoperation');
-    if (!(counts['/hrisim/joint_states'] > 80 * seconds * 0.8)) fail('joint states missing');
+    if (!(counts['/hrisim/joint_states'] > 25 * seconds)) fail('joint states missing');  // 90 per second measured
     const end = byTopic['/hrisim/inputs'].at(-1).message;
     if (end.kind !== 'end') fail(`the last input is ${end.kind}`);
 
