@@ -86,8 +86,10 @@ struct ViewerOptions {
   std::size_t max_streams_per_peer = 16;   ///< of those from one peer; more get 429
   std::size_t max_requests = 128;          ///< request connections, all peers; more get 503
   std::size_t max_requests_per_peer = 16;  ///< of those from one peer (see above)
-  double requests_per_second = 100.0;      ///< requests per peer (token bucket); more get 429
-  double request_burst = 200.0;            ///< requests a peer may send at once (the bucket size)
+  /// requests per peer (token bucket); more get 429. A page polls at 2 Hz; scripts and tests that
+  /// poll the state every few milliseconds stay well within it.
+  double requests_per_second = 1000.0;
+  double request_burst = 1000.0;  ///< requests a peer may send at once (the bucket size)
   /// s from a request's first byte (a new connection's first request: from the accept) to the end
   /// of its header; past it the connection is closed, as past the two below.
   double header_timeout = 5.0;
