@@ -197,11 +197,8 @@ int RunDemoCommand(const DemoOptions& options) {
     const bool same =
         reflex && reported && reflex->name == reported->name && reflex->t == reported->t;
     if (reflex && !same) {
-      std::cout << "hrisim demo: reflex " << reflex->name << " at sim time " << std::fixed
-                << std::setprecision(3) << reflex->t << " s"
-                << (reflex->joint >= 0 ? ", joint " + std::to_string(reflex->joint + 1) : "")
-                << ": value " << std::setprecision(4) << reflex->value << ", limit "
-                << reflex->limit << "; the arm is stopped until a reset\n"
+      std::cout << "hrisim demo: reflex " << control::DescribeReflex(*reflex)
+                << "; the arm is stopped until a reset\n"
                 << std::flush;
     }
     reported = reflex;

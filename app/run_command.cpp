@@ -141,6 +141,9 @@ int RunRunCommand(const RunOptions& options) {
         scenario.name.c_str(), passed ? "passed" : "FAILED", wall, m.sim_time / wall,
         m.max_position_error, m.max_orientation_error * 180.0 / std::numbers::pi, out_dir.c_str());
     if (video) std::printf("  %s\n", video->Summary().c_str());
+    for (const control::Reflex& reflex : m.reflexes) {
+      std::printf("  reflex %s\n", control::DescribeReflex(reflex).c_str());
+    }
     for (const hri::Check& c : m.Checks()) {
       if (!c.passed) {
         std::printf("  check %s failed: %.6g (limit %.6g)\n", c.name.c_str(), c.value, c.limit);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "symmetric_eigen.h"
@@ -73,6 +74,18 @@ Eigen::Quaterniond OrientationErrorQuaternion(const Eigen::Matrix3d& rd,
 
 int TaskSelection::rows() const {
   return static_cast<int>(position[0]) + position[1] + position[2] + (orientation ? 3 : 0);
+}
+
+std::string DescribeReflex(const Reflex& reflex) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(3);
+  out << reflex.name << " at sim time " << reflex.t << " s";
+  if (reflex.joint >= 0) out << ", joint " << reflex.joint + 1;
+  out.unsetf(std::ios::floatfield);
+  out.precision(4);
+  out << ": value " << reflex.value << ", limit " << reflex.limit;
+  return out.str();
 }
 
 std::vector<int> TaskSelection::row_indices() const {
@@ -143,7 +156,7 @@ void Controller::Reset(const Vector7& q0, const Vector7& dq0) {
   reflex_.reset();
   holding_ = false;
   ticks_ = 0;
-  saturated_time_ = 0.0;
+  saturated_time_.setZero();
   min_eigenvector_.resize(0);
   output_ = ControllerOutput();
 }
@@ -520,8 +533,11 @@ const ControllerOutput& Controller::Saturate(const Vector7& q, const Vector7& dq
     return Trip(Reflex{"non_finite", -1, std::numeric_limits<double>::quiet_NaN(), 0.0}, q, dq);
   }
   const Vector7 limit = model_.effort_limits();
-  output_.saturated = (tau.cwiseAbs().array() > limit.array()).any();
-  saturated_time_ = output_.saturated ? saturated_time_ + dt : 0.0;
+  const auto at_limit = (tau.cwiseAbs().array() > limit.array()).eval();
+  output_.saturated = at_limit.any();
+  saturated_time_ = at_limit.select(saturated_time_.array() + dt, 0.0).matrix();
+  int longest = 0;
+  const double longest_time = saturated_time_.maxCoeff(&longest);
   const ReflexLimits& reflexes = options_.reflexes;
   if (reflexes.enabled) {
     double position_error = 0.0;
@@ -538,8 +554,8 @@ const ControllerOutput& Controller::Saturate(const Vector7& q, const Vector7& dq
                          reflexes.task_orientation_error},
                   q, dq);
     }
-    if (saturated_time_ > reflexes.saturation_time + 0.5 * dt) {
-      return Trip(Reflex{"torque_saturation", -1, saturated_time_, reflexes.saturation_time}, q,
+    if (longest_time > reflexes.saturation_time + 0.5 * dt) {
+      return Trip(Reflex{"torque_saturation", longest, longest_time, reflexes.saturation_time}, q,
                   dq);
     }
   }

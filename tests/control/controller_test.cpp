@@ -13,6 +13,7 @@
 #include <limits>
 #include <numbers>
 #include <tuple>
+#include <vector>
 
 #include "closed_loop.h"
 #include "hrisim/control/joint_trajectory.h"
@@ -593,16 +594,26 @@ TEST_F(ControllerTest, ReflexesTripByNameAndLatch) {
   Controller controller(model_, loose);
   controller.Reset(kQ0, still);
   int ticks = 0;
+  std::vector<Vector7> commanded;  // the law's torque before the clamp, each tick
   while (!controller.reflex() && ticks < 100) {
     const ControllerOutput& out = controller.Update(kQ0, still, very_far);
     ++ticks;
     if (!controller.reflex()) {
       EXPECT_TRUE(out.saturated);
+      commanded.push_back(out.tau);
     }
   }
   ASSERT_TRUE(controller.reflex());
   EXPECT_EQ(controller.reflex()->name, "torque_saturation");
   EXPECT_EQ(ticks, 26);
+  // It names the joint that stayed at its limit: that joint's clamped torque sat on the limit on
+  // every tick before the trip.
+  const int joint = controller.reflex()->joint;
+  ASSERT_GE(joint, 0);
+  ASSERT_LT(joint, kDof);
+  for (const Vector7& tau : commanded) {
+    EXPECT_DOUBLE_EQ(std::abs(tau[joint]), model_.effort_limits()[joint]);
+  }
   EXPECT_GT(controller.reflex()->value, 0.05);
   // Latched: the stop law runs whatever the reference, until Reset.
   EXPECT_TRUE(controller.Update(kQ0, still, at_rest).safe_mode);

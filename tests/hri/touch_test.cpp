@@ -3,7 +3,8 @@
 // 3 N m about x, y, z; step and half-sine profiles, 1 and 3 s long), on both plants. Every touch
 // must leave the joints inside their limits, stay finite, keep the tool off the table, trip no
 // reflex, and leave the tool within the paper's case 1 bounds (20 mm, 3 deg) 2 s after the touch
-// ends. The held arm stands among case 1's obstacles; the moving arm runs case 1's motion and
+// ends. Pairs of 40 N pushes in sequence on links 4 and 6 (every pair of the six world directions)
+// must pass the same checks. The held arm stands among case 1's obstacles; the moving arm runs case 1's motion and
 // scripted pushes over the bare table (a touch that holds the tool down while the path crosses an
 // obstacle steers it into that obstacle, whatever the controller does). HRISIM_TOUCH_TABLE=FILE
 // writes the worst errors per link and magnitude as a Markdown table.
@@ -18,6 +19,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hrisim/hri/scenarios/scenario.h"
@@ -208,6 +210,95 @@ void Sweep(PlantKind plant, bool held) {
   }
 }
 
+// Two 40 N pushes in sequence on one link (the first 2.5 s long, the second 2 s long and 1 s
+// after it), every pair of the six world directions: the second push meets an arm the first has
+// moved and an observer and null space still settling from it.
+void SequenceSweep(PlantKind plant, bool held) {
+  const Scenario case1 = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
+  constexpr double kMagnitude = 40.0, kFirst = 2.5, kGap = 1.0, kSecond = 2.0;
+  int runs = 0, failed = 0;
+  double worst = 0.0;
+  for (const char* link : {"link_4", "link_6"}) {
+    for (int first = 0; first < 6; ++first) {
+      for (int second = 0; second < 6; ++second) {
+        Scenario s = TouchScenario(case1, plant, held, Touch{link, false, kMagnitude, first / 2,
+                                                               PushProfile::kStep, kFirst});
+        s.pushes.back().force *= first % 2 == 0 ? 1.0 : -1.0;
+        ScriptedPush next = s.pushes.back();
+        next.start += kFirst + kGap;
+        next.duration = kSecond;
+        next.force = Eigen::Vector3d::Zero();
+        next.force[second / 2] = second % 2 == 0 ? kMagnitude : -kMagnitude;
+        s.pushes.push_back(next);
+        s.duration = next.start + next.duration + kSettleTime;
+        const Outcome o = RunTouch(s, next.start + next.duration);
+        ++runs;
+        worst = std::max(worst, o.max_position_error);
+        if (!o.passed()) {
+          ++failed;
+          ADD_FAILURE() << link << " " << "+-"[first % 2] << "xyz"[first / 2] << " then "
+                        << "+-"[second % 2] << "xyz"[second / 2] << ": reflex '" << o.reflex
+                        << "', past a limit by " << o.limit_excess << " rad, tool on the table "
+                        << o.tool_contact_ticks << " ticks, after 2 s "
+                        << o.settled_position_error * 1e3 << " mm / "
+                        << o.settled_orientation_error << " deg";
+        }
+      }
+    }
+  }
+  std::printf("%s, %s: %d pairs of pushes, %d failed; worst %.2f mm\n",
+              plant == PlantKind::kBullet ? "bullet" : "ideal",
+              held ? "held at the start pose" : "during case 1's motion", runs, failed,
+              worst * 1e3);
+}
+
+// Case 1 with its obstacles, 40 N along +x on the elbow for 2.5 s from 6 s, then 40 N for 2 s from
+// 9.5 s. z is free in case 1's task, so the first push lowers the tool by some 20 cm (to the
+// tool floor); the scripted lifts cannot raise it over the middle box in time and the path runs it
+// into the box's side. The observer reads the contact as an external torque, the task law
+// compensates it, and the contact force grows until joint 3 (100 N m) stays at its limit: the
+// reflex is the arm meeting the box, not the pushes. Without the box the same pushes trip nothing.
+TEST(TouchTest, ElbowPushesInSequenceLowerTheToolIntoTheBox) {
+  const Scenario case1 = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
+  Scenario s = case1;
+  s.expect = Expectations();
+  s.duration = 13.5;
+  for (const auto& [start, duration] : {std::pair{6.0, 2.5}, std::pair{9.5, 2.0}}) {
+    ScriptedPush push;
+    push.start = start;
+    push.duration = duration;
+    push.link = "link_4";
+    push.force = Eigen::Vector3d(40.0, 0.0, 0.0);
+    s.pushes.push_back(push);
+  }
+  Session session(s);
+  double first_box_contact = -1.0;
+  while (!session.done() && !session.reflex()) {
+    session.Tick();
+    const TickRecord& r = session.last();
+    const bool box = std::find(r.contact_pairs.begin(), r.contact_pairs.end(),
+                               std::string("tool/middle")) != r.contact_pairs.end();
+    if (box && first_box_contact < 0.0) first_box_contact = r.t;
+  }
+  ASSERT_TRUE(session.reflex());
+  const control::Reflex& reflex = *session.reflex();
+  std::printf("with the box: tool on the box from %.3f s; reflex %s\n", first_box_contact,
+              control::DescribeReflex(reflex).c_str());
+  EXPECT_EQ(reflex.name, "torque_saturation");
+  EXPECT_EQ(reflex.joint, 2);
+  ASSERT_GE(first_box_contact, 0.0);
+  EXPECT_GT(reflex.t - first_box_contact, 0.5);  // the force builds up against the box
+
+  Scenario no_box = s;
+  std::erase_if(no_box.scene.obstacles, [](const physics::ObstacleDesc& o) { return o.name == "middle"; });
+  ASSERT_EQ(no_box.scene.obstacles.size(), case1.scene.obstacles.size() - 1);
+  const Outcome o = RunTouch(no_box, 11.5);
+  std::printf("without the box: reflex '%s', max %.2f mm / %.2f deg\n", o.reflex.c_str(),
+              o.max_position_error * 1e3, o.max_orientation_error);
+  EXPECT_TRUE(o.passed()) << "reflex '" << o.reflex << "', tool on the table "
+                          << o.tool_contact_ticks << " ticks";
+}
+
 // The README's example, `hrisim push --link tool --force 5 0 0 --point 0 0 0.05 --torque 0 0 1
 // --duration 2.5` (the tool frame is link_7's), on both plants, held and during the motion.
 TEST(TouchTest, ReadmePushExample) {
@@ -235,6 +326,9 @@ TEST(TouchTest, BulletHeld) { Sweep(PlantKind::kBullet, true); }
 TEST(TouchTest, BulletDuringMotion) { Sweep(PlantKind::kBullet, false); }
 TEST(TouchTest, IdealHeld) { Sweep(PlantKind::kIdeal, true); }
 TEST(TouchTest, IdealDuringMotion) { Sweep(PlantKind::kIdeal, false); }
+TEST(TouchTest, BulletPushesInSequenceHeld) { SequenceSweep(PlantKind::kBullet, true); }
+TEST(TouchTest, BulletPushesInSequenceDuringMotion) { SequenceSweep(PlantKind::kBullet, false); }
+TEST(TouchTest, IdealPushesInSequenceDuringMotion) { SequenceSweep(PlantKind::kIdeal, false); }
 
 }  // namespace
 }  // namespace hrisim::hri

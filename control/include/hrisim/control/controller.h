@@ -75,12 +75,16 @@ struct NullSpaceGuardOptions {
 struct Reflex {
   std::string name;  ///< joint_position, joint_velocity, task_position_error,
                      ///< task_orientation_error, torque_saturation, non_finite
-  int joint = -1;    ///< 0-based joint of the position and velocity reflexes, else -1
+  int joint = -1;    ///< 0-based joint of the position, velocity and saturation reflexes, else -1
   double value = 0.0;
   double limit = 0.0;
   long tick = 0;   ///< controller updates since Reset when it tripped
   double t = 0.0;  ///< session time, s (stamped by the session)
 };
+
+/// One line for people, SI units (rad for angles): "torque_saturation at sim time 10.166 s,
+/// joint 3: value 0.052, limit 0.05".
+std::string DescribeReflex(const Reflex& reflex);
 
 /// The names a Reflex can carry, in the order the controller checks them.
 inline constexpr const char* kReflexNames[] = {
@@ -215,7 +219,7 @@ class Controller {
   std::optional<Reflex> reflex_;
   bool holding_ = false;  // the stop has ended its braking phase
   long ticks_ = 0;
-  double saturated_time_ = 0.0;
+  Vector7 saturated_time_ = Vector7::Zero();  ///< s each joint's torque has stayed at its limit
   Vector7 hold_q_ = Vector7::Zero();
 };
 
