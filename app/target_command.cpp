@@ -20,6 +20,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kResendPeriod = 0.2;  // s: well inside the 0.5 s ownership timeout
 constexpr int kRefusedStatuses = 6;    // 0.3 s of 20 Hz statuses naming another owner
+constexpr double kSamePoint = 1e-5;    // m: a reference or clipped target on the goal
+constexpr double kSameAngle = 1e-4;    // rad
 
 // Geodesic angle (rad) between two unit quaternions (w, x, y, z).
 double AngleBetween(const std::array<double, 4>& a, const std::array<double, 4>& b) {
@@ -135,7 +137,7 @@ int RunTargetCommand(const TargetOptions& options) {
     const std::array<double, 4> keep{0.0, 0.0, 0.0, 0.0};  // (0, 0, 0, 0): keep the orientation
     double last_send = -1.0;
     int refused = 0;
-    bool owned = false;
+    bool owned = false, clip_reported = false;
     double distance = -1.0, angle = 0.0;
     while (true) {
       if (last_send < 0.0 || elapsed() - last_send >= kResendPeriod) {
@@ -148,20 +150,31 @@ int RunTargetCommand(const TargetOptions& options) {
                     << ") has stopped the arm; reset the session first\n";
           return 1;
         }
-        if (s->teleop_owner == client.client_id()) {
+        if (s->teleop_owner == client.client_id() && s->teleop_target) {
           owned = true;
           refused = 0;
-          if (s->teleop_target && Distance(*s->teleop_target, position) > 1e-6) {
-            std::cerr << "hrisim target: refused: " << s->teleop_message << "\n";
-            return 1;
+          // The simulator clips a target out of reach to the nearest point it can reach, the
+          // same point for every resend: the tool goes there, and the command says so.
+          const std::array<double, 3>& goal = *s->teleop_target;
+          const bool clipped = Distance(goal, position) > kSamePoint;
+          if (clipped && !clip_reported) {
+            std::cout << "hrisim target: " << s->teleop_message << "\n" << std::flush;
+            clip_reported = true;
           }
-          distance = Distance(s->tool_position, position);
+          distance = Distance(s->tool_position, goal);
           angle = orientation ? AngleBetween(s->tool_orientation, *orientation) : 0.0;
-          if (s->teleop_target && distance <= tolerance && angle <= angle_tolerance) {
-            std::cout << "hrisim target: the tool reached (" << position[0] << ", " << position[1]
-                      << ", " << position[2] << ") m within " << distance * 1e3 << " mm and "
-                      << angle * 180.0 / kPi << " deg after " << elapsed() << " s (sim time "
-                      << s->sim_time << " s)\n";
+          // Done when the tool is within the tolerances and the reference rests on the goal:
+          // the simulator then holds the goal after this client's ownership lapses.
+          const bool reference_there =
+              s->teleop_at_rest && Distance(s->desired_position, goal) <= kSamePoint &&
+              (!orientation || AngleBetween(s->desired_orientation, *orientation) <= kSameAngle);
+          if (reference_there && distance <= tolerance && angle <= angle_tolerance) {
+            std::cout << "hrisim target: the tool reached (" << goal[0] << ", " << goal[1] << ", "
+                      << goal[2] << ") m"
+                      << (clipped ? ", the reachable point nearest the target," : "") << " within "
+                      << distance * 1e3 << " mm and " << angle * 180.0 / kPi << " deg after "
+                      << elapsed() << " s (sim time " << s->sim_time
+                      << " s); the reference rests there\n";
             return 0;
           }
         } else if (!s->teleop_owner.empty() && ++refused >= kRefusedStatuses && !owned) {

@@ -125,6 +125,43 @@ TEST(PushArbiter, EndClientRemovesItsPushesAtOnce) {
   EXPECT_EQ(w.size(), 1u);
 }
 
+// A client's pushes end gently: one in force fades along half a cosine, one to come is dropped,
+// and a push inserted from another admission under the same key number stays.
+TEST(PushArbiter, FadeOutClientFadesPushesInForceAndDropsThoseToCome) {
+  PushArbiter arbiter(Model());
+  Push now = Valid();
+  now.client_id = "script";
+  ASSERT_EQ(arbiter.Submit(now, 0.0).verdict, PushVerdict::kAccepted);  // 1 s to 3 s
+  Push later = now;
+  later.start = 5.0;
+  ASSERT_EQ(arbiter.Submit(later, 0.0).verdict, PushVerdict::kAccepted);
+  AdmittedPush other;  // another admission's client with the same key number
+  PushAdmission admission(Model());
+  Push person = Valid();
+  person.client_id = "person";
+  ASSERT_EQ(admission.Admit(person, 0.0, other).verdict, PushVerdict::kAccepted);
+  arbiter.Insert(other, 0.0);
+  std::vector<ActiveWrench> w;
+  arbiter.Collect(1.5, w);
+  ASSERT_EQ(w.size(), 2u);
+  arbiter.FadeOutClient("script", 1.5, 0.5);
+  const auto script_force = [&](double t) {
+    arbiter.Collect(t, w);
+    double f = 0.0;
+    for (const ActiveWrench& a : w) f += a.force.z();
+    return f - (t < 3.0 ? 40.0 : 0.0);  // less the other client's push, unchanged
+  };
+  EXPECT_NEAR(script_force(1.5), 40.0, 1e-9);
+  EXPECT_NEAR(script_force(1.625), 40.0 * 0.5 * (1.0 + std::cos(M_PI * 0.25)), 1e-9);
+  EXPECT_NEAR(script_force(1.75), 20.0, 1e-9);
+  EXPECT_NEAR(script_force(1.99), 40.0 * 0.5 * (1.0 + std::cos(M_PI * 0.98)), 1e-9);
+  EXPECT_NEAR(script_force(2.0), 0.0, 1e-9);
+  EXPECT_EQ(arbiter.active_count(), 1u);  // the other client's
+  EXPECT_NEAR(script_force(5.5), 0.0, 1e-9);  // the push to come was dropped
+  EXPECT_EQ(arbiter.active_count(), 0u);
+  EXPECT_EQ(arbiter.counters().applied, 2u);
+}
+
 TEST(PushArbiter, CapsClientsAndRatePerClient) {
   PushLimits limits;
   limits.max_clients = 3;

@@ -4,7 +4,9 @@
 // scenario's teleop block with its errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <numbers>
 
@@ -147,6 +149,48 @@ TEST(Teleop, AScriptedTwistStreamThatStopsBringsTheToolToRest) {
   EXPECT_NEAR(fastest, 0.1, 0.01);
   ASSERT_GT(rest, 0.0);
   EXPECT_LT(rest, 0.25);
+}
+
+// Taking control of case 1 at 2 s, during its first scripted lift (link_6, 1 s to 6 s): the lift
+// fades out within 0.5 s and the later scripted pushes never act; a person's push on the elbow
+// from 2.2 s for 1 s acts in full.
+TEST(Teleop, TakingControlEndsTheScenariosPushesAndKeepsPeoples) {
+  Scenario s = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
+  s.duration = 21.0;  // past every scripted push's start but the last one
+  Session session(s);
+  while (session.time() < 2.0 - 1e-9) session.Tick();
+  ASSERT_EQ(session.active_wrenches().size(), 1u);  // the lift
+  const double lift = session.active_wrenches()[0].force.z();
+  ASSERT_GT(lift, 0.0);
+  session.TakeControl();
+  Push person;
+  person.link = "link_4";
+  person.force = Eigen::Vector3d(0.0, 10.0, 0.0);
+  person.start = 2.2;
+  person.duration = 1.0;
+  person.client_id = "person";
+  ASSERT_EQ(session.arbiter().Submit(person, session.time()).verdict, PushVerdict::kAccepted);
+  const std::uint64_t applied_at_take_over = session.arbiter().counters().applied;
+  double lift_after_fade = 0.0, person_force = 0.0, other_after = 0.0;
+  while (!session.done()) {
+    session.Tick();
+    const double t = session.last().t;
+    for (const ActiveWrench& w : session.active_wrenches()) {
+      const bool elbow_push = w.link_index == 3 && w.force.y() > 0.0 && t >= 2.2 && t < 3.2;
+      if (elbow_push) {
+        person_force = std::max(person_force, w.force.y());
+      } else if (t >= 2.5) {
+        (w.link_index == 5 ? lift_after_fade : other_after) += w.force.norm();
+      }
+    }
+  }
+  std::printf("lift %.2f N at the take-over; after 0.5 s: %.3g N; the person's push %.2f N\n",
+              lift, lift_after_fade, person_force);
+  EXPECT_EQ(lift_after_fade, 0.0);
+  EXPECT_EQ(other_after, 0.0);
+  EXPECT_DOUBLE_EQ(person_force, 10.0);
+  EXPECT_EQ(session.arbiter().counters().applied, applied_at_take_over + 1);  // the person's
+  EXPECT_FALSE(session.reflex());
 }
 
 TEST(Teleop, TheScenarioBlockAndItsErrors) {

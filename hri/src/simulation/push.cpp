@@ -222,13 +222,13 @@ SubmitResult PushArbiter::Submit(const Push& push, double now) {
   const SubmitResult result = admission_.Admit(push, now, admitted);
   if (result.verdict == PushVerdict::kAccepted) {
     if (admitted.start < 0.0) admitted.start = now;
-    entries_.push_back(Entry{admitted, false});
+    entries_.push_back(Entry{admitted, false, true});
   }
   return result;
 }
 
 void PushArbiter::Insert(const AdmittedPush& push, double now) {
-  Entry entry{push, false};
+  Entry entry{push, false, false};
   if (entry.push.start < 0.0) entry.push.start = now;
   ++inserted_;
   force_clamped_ += push.force_clamped;
@@ -239,7 +239,11 @@ void PushArbiter::Insert(const AdmittedPush& push, double now) {
 
 void PushArbiter::EndClient(const std::string& client_id) {
   const std::uint64_t key = admission_.Forget(client_id);
-  if (key != 0) EndClientKey(key);
+  if (key == 0) return;
+  entries_.erase(
+      std::remove_if(entries_.begin(), entries_.end(),
+                     [key](const Entry& e) { return e.submitted && e.push.client == key; }),
+      entries_.end());
 }
 
 void PushArbiter::EndClientKey(std::uint64_t client) {
@@ -248,13 +252,31 @@ void PushArbiter::EndClientKey(std::uint64_t client) {
                  entries_.end());
 }
 
+void PushArbiter::FadeOutClient(const std::string& client_id, double now, double fade) {
+  const std::uint64_t key = admission_.Forget(client_id);
+  if (key == 0) return;
+  entries_.erase(std::remove_if(entries_.begin(), entries_.end(),
+                                [key, now](const Entry& e) {
+                                  return e.submitted && e.push.client == key && e.push.start > now;
+                                }),
+                 entries_.end());
+  for (Entry& e : entries_) {
+    if (!e.submitted || e.push.client != key || e.fade_length >= 0.0) continue;
+    e.fade_start = now;
+    e.fade_length = fade;
+  }
+}
+
 void PushArbiter::Clear() { entries_.clear(); }
 
 void PushArbiter::Collect(double t, std::vector<ActiveWrench>& wrenches) {
   wrenches.clear();
   entries_.erase(
       std::remove_if(entries_.begin(), entries_.end(),
-                     [t](const Entry& e) { return t >= e.push.start + e.push.duration; }),
+                     [t](const Entry& e) {
+                       return t >= e.push.start + e.push.duration ||
+                              (e.fade_length >= 0.0 && t >= e.fade_start + e.fade_length);
+                     }),
       entries_.end());
   active_ = 0;
   for (Entry& e : entries_) {
@@ -265,7 +287,12 @@ void PushArbiter::Collect(double t, std::vector<ActiveWrench>& wrenches) {
       e.applied = true;
       ++applied_;
     }
-    const double factor = ProfileFactor(p.profile, t - p.start, p.duration);
+    double factor = ProfileFactor(p.profile, t - p.start, p.duration);
+    if (e.fade_length > 0.0 && t > e.fade_start) {
+      factor *=
+          0.5 *
+          (1.0 + std::cos(std::numbers::pi * std::min(1.0, (t - e.fade_start) / e.fade_length)));
+    }
     if (factor <= 0.0) continue;
     const Eigen::Vector3d point(p.point[0], p.point[1], p.point[2]);
     const Eigen::Vector3d force(p.force[0], p.force[1], p.force[2]);

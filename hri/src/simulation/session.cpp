@@ -8,6 +8,11 @@
 #include "scenarios/scenario_options.h"
 
 namespace hrisim::hri {
+namespace {
+constexpr const char* kScriptClient = "script";  // the client id of the scenario's pushes
+constexpr double kScriptPushFade = 0.5;          // s a scripted push in force fades out over
+}  // namespace
+
 Session::Session(const Scenario& scenario) : scenario_(scenario) {
   try {
     plant_model_ = std::make_shared<const control::RobotModel>(
@@ -110,7 +115,7 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     push.duration = s.duration;
     push.profile = s.profile;
     push.source = PushSource::kScript;
-    push.client_id = "script";
+    push.client_id = kScriptClient;
     const SubmitResult result = arbiter_->Submit(push, s.start);
     if (result.verdict != PushVerdict::kAccepted) {
       throw ScenarioError("pushes[" + std::to_string(i) + "]: " + result.message);
@@ -250,6 +255,9 @@ void Session::Tick() {
 void Session::TakeControl() {
   if (teleop_.live) return;
   teleop_.live = true;
+  // The scenario's pushes end with its script: those to come are dropped, those in force fade out;
+  // people's pushes go on.
+  arbiter_->FadeOutClient(kScriptClient, tick_ > 0 ? last_.t : 0.0, kScriptPushFade);
   if (online_) return;  // a teleoperation scenario: its commands end (Tick reads teleop_.live)
   // The reference of the last tick, which the next tick's Step advances from; on the axes the
   // scenario's task leaves free the tool's measured pose and velocity stand in for it (the plan

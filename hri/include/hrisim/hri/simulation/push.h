@@ -152,10 +152,13 @@ class PushArbiter {
   SubmitResult Submit(const Push& push, double now);
   /// Queues an admitted push; a negative start becomes `now` (sim time, s).
   void Insert(const AdmittedPush& push, double now);
-  /// Ends every push of `client_id` at once (liveliness lost, disposed, disconnected).
+  /// Ends every push that `client_id` submitted through Submit, at once.
   void EndClient(const std::string& client_id);
   /// Ends every push of the client with this admission key.
   void EndClientKey(std::uint64_t client);
+  /// Ends the pushes of `client_id` gently at sim time `now`: those not started are dropped, those
+  /// in force fade to zero over `fade` s (half a cosine) and end.
+  void FadeOutClient(const std::string& client_id, double now, double fade);
   /// Ends every push.
   void Clear();
   /// The wrenches acting at sim time t (expired pushes are dropped).
@@ -177,6 +180,8 @@ class PushArbiter {
   struct Entry {
     AdmittedPush push;
     bool applied;
+    bool submitted;  // through Submit: its client key is this arbiter's own admission's
+    double fade_start = 0.0, fade_length = -1.0;  // s; a negative length: no fade
   };
   PushAdmission admission_;
   std::vector<Entry> entries_;

@@ -86,8 +86,8 @@ class Session {
   control::OnlineReference* online_reference() { return online_.get(); }
   const control::OnlineReference* online_reference() const { return online_.get(); }
   /// Hands the tool to an operator: from the current reference (pose, velocity, acceleration and
-  /// q_d), the online reference and CLIK take over and the script's motion or commands end; the
-  /// scripted pushes stay. Idempotent.
+  /// q_d), the online reference and CLIK take over and the script's motion, commands and pushes
+  /// end (scripted pushes in force fade out over 0.5 s; other sources' pushes stay). Idempotent.
   void TakeControl();
   /// A live pose target (world frame, m; no orientation keeps the last target's or the current
   /// one), applied from the next tick; takes control first. `id` numbers it (0: a scripted one).
