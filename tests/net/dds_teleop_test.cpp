@@ -401,5 +401,58 @@ TEST(DdsTeleopTest, HrisimTargetExitCodes) {
   }
 }
 
+// `hrisim target` on case 1 (Bullet, friction), as the README shows it: the command exits 0 only
+// once the reference rests on the target, so the tool ends within a millimetre of it after the
+// command is gone; a target out of reach goes to the reachable point nearest it, said so, exit 0.
+TEST(DdsTeleopTest, HrisimTargetLeavesTheToolOnItsTarget) {
+  constexpr int kCaseDomain = 67;
+  hri::LiveSession session(hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/case1.yaml")));
+  DdsBridge bridge(session, DdsOptions{kCaseDomain, 100.0, 20.0, ""});
+  session.Start(true);
+  ASSERT_TRUE(WaitFor([&] { return session.Latest()->sim_time > 0.3; }, 5.0));
+  const auto settled_at = [&](const Eigen::Vector3d& goal, const char* what) {
+    // The command has gone: let the tool settle for 1.5 s of sim time, then measure.
+    const double t0 = session.Latest()->sim_time;
+    EXPECT_TRUE(WaitFor([&] { return session.Latest()->sim_time > t0 + 1.5; }, 15.0));
+    const std::shared_ptr<const hri::Snapshot> s = session.Latest();
+    const double tool = (s->tool_pose.translation() - goal).norm();
+    const double reference = (s->desired_position - goal).norm();
+    std::printf("%s: 1.5 s after the command, the tool %.3f mm and the reference %.4f mm from it\n",
+                what, tool * 1e3, reference * 1e3);
+    EXPECT_LT(tool, 1e-3) << what;
+    EXPECT_LT(reference, 1e-5) << what;  // the printed target's rounding included
+  };
+  {
+    const Eigen::Vector3d goal(0.5, 0.1, 0.4);
+    Child child({HRISIM_BINARY, "target", "--position", "0.5", "0.1", "0.4", "--domain",
+                 std::to_string(kCaseDomain), "--timeout", "30"});
+    ASSERT_EQ(child.Wait(60.0), 0) << child.Output();
+    EXPECT_NE(child.Output().find("the reference rests there"), std::string::npos)
+        << child.Output();
+    settled_at(goal, "reachable target");
+  }
+  {
+    Child child({HRISIM_BINARY, "target", "--position", "1.2", "0", "0.4", "--domain",
+                 std::to_string(kCaseDomain), "--timeout", "30"});
+    ASSERT_EQ(child.Wait(60.0), 0) << child.Output();
+    std::printf("%s", child.Output().c_str());
+    EXPECT_NE(child.Output().find("moved to"), std::string::npos) << child.Output();
+    EXPECT_NE(child.Output().find("the reachable point nearest the target"), std::string::npos)
+        << child.Output();
+    // The point it went to, as printed (6 significant digits: within a micrometre).
+    Eigen::Vector3d clipped;
+    const std::string& out = child.Output();
+    const std::size_t at = out.find("the tool reached (");
+    ASSERT_NE(at, std::string::npos) << out;
+    ASSERT_EQ(std::sscanf(out.c_str() + at, "the tool reached (%lf, %lf, %lf)", &clipped.x(),
+                          &clipped.y(), &clipped.z()),
+              3)
+        << out;
+    EXPECT_GT((clipped - Eigen::Vector3d(1.2, 0.0, 0.4)).norm(), 0.1);
+    settled_at(clipped, "target out of reach");
+  }
+  session.Stop();
+}
+
 }  // namespace
 }  // namespace hrisim::net::test
