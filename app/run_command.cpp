@@ -95,7 +95,7 @@ int RunRunCommand(const RunOptions& options) {
   }
   int video_code = 0;
   std::unique_ptr<VideoOutput> video =
-      VideoOutput::Open(options.video, options.force, scenario.robot.urdf, scenario.duration,
+      VideoOutput::Open(options.video, options.force, scenario.robot.urdf, scenario.run_time(),
                         "hrisim run", &video_code);
   if (video_code != 0) return video_code;
   try {

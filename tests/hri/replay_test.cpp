@@ -162,6 +162,92 @@ TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
   fs::remove_all(bag_dir);
 }
 
+// Each recorded session of `rec`, written as a scenario and run as `hrisim run` runs it, gives
+// that session's hash and passes its expect block.
+void ExpectSessionsBecomeScenarios(const Recording& rec) {
+  std::vector<RunMetrics> metrics;
+  Replayer replayer(rec);
+  replayer.Run([&](const Session& s, std::size_t) { metrics.emplace_back(s.scenario()); },
+               [&](const Session& s, std::size_t k) { metrics[k].Add(s.last()); }, nullptr);
+  ASSERT_TRUE(rec.trajectory_hash.has_value());
+  EXPECT_EQ(TrajectoryHash::Hex(replayer.trajectory_hash()),
+            TrajectoryHash::Hex(*rec.trajectory_hash));
+  for (std::size_t k = 0; k < rec.segments.size(); ++k) {
+    const std::string yaml = ScenarioFromSegment(rec.segments[k], metrics[k], 0.1, "test");
+    const Scenario scenario = ParseScenario(yaml);
+    Session session(scenario);
+    RunMetrics run(scenario);
+    while (!session.done()) {
+      session.Tick();
+      run.Add(session.last());
+    }
+    std::printf("  session %zu: %ld ticks (%.3f s of a %.0f s scenario), hash %s, run %s\n", k,
+                rec.segments[k].ticks, static_cast<double>(rec.segments[k].ticks - 1) * 0.002,
+                scenario.duration, metrics[k].trajectory_hash().c_str(),
+                run.trajectory_hash().c_str());
+    EXPECT_EQ(run.ticks, rec.segments[k].ticks) << "session " << k;
+    EXPECT_EQ(run.trajectory_hash(), metrics[k].trajectory_hash()) << "session " << k << "\n"
+                                                                   << yaml;
+    for (const Check& c : run.Checks()) {
+      EXPECT_TRUE(c.passed) << "session " << k << ": " << c.name << " " << c.value;
+    }
+  }
+}
+
+// Sessions that cross their scenario's end, in every phase a live session can end in: case 1
+// paused, then holding after its end with a push, restarted by the loop; the restart driven into
+// the middle box by two elbow pushes until a reflex stops it, and recorded on in the reflex; after
+// a reset, taken over by a target and still under teleoperation past the scenario's end.
+TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
+  const fs::path bag_dir = TempDir("phases");
+  Scenario scenario = Case1();
+  LiveSession live(scenario);
+  live.SetLoop(true, 0.5);
+  LiveBag bag(live, bag_dir.string(), false, "test");
+  live.Start(/*realtime=*/false);
+  WaitSim(live, 1.5);
+  live.SetPaused(true);
+  std::this_thread::sleep_for(50ms);
+  live.SetPaused(false);
+  WaitSim(live, 26.1);  // past the end: holding
+  EXPECT_TRUE(live.Latest()->finished);
+  EXPECT_EQ(live.SubmitPush(LivePush("dds/a", "link_4", {0, 12, 0}, 0.2)).verdict,
+            PushVerdict::kAccepted);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->segment == 1; }, 60.0));  // the loop restarted
+  WaitSim(live, 6.0);
+  EXPECT_EQ(live.SubmitPush(LivePush("dds/b", "link_4", {40, 0, 0}, 2.5)).verdict,
+            PushVerdict::kAccepted);
+  WaitSim(live, 9.5);
+  EXPECT_EQ(live.SubmitPush(LivePush("dds/b", "link_4", {40, 0, 0}, 2.0)).verdict,
+            PushVerdict::kAccepted);
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->reflex.has_value(); }, 60.0));
+  const double reflex_time = live.Latest()->reflex->t;
+  WaitSim(live, reflex_time + 0.5);  // recorded on in the reflex
+  live.Reset();
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->segment == 2; }, 30.0));
+  WaitSim(live, 1.0);
+  TeleopSample target;
+  target.kind = TeleopSample::Kind::kTarget;
+  target.client_id = "dds/op";
+  target.source = PushSource::kDds;
+  target.position = Eigen::Vector3d(0.5, 0.0, 0.35);
+  EXPECT_EQ(live.SubmitTeleop(target).verdict, TeleopVerdict::kAccepted);
+  WaitSim(live, 26.5);  // past the end under teleoperation (it never finishes)
+  EXPECT_FALSE(live.Latest()->finished);
+  live.Stop();
+  bag.Stop();
+
+  const Recording rec = LoadRecording(bag_dir.string());
+  ASSERT_EQ(rec.segments.size(), 3u);
+  std::printf("recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
+              "and teleoperation past the end:\n",
+              reflex_time);
+  EXPECT_GT(static_cast<double>(rec.segments[0].ticks) * scenario.control_period, 26.1);
+  EXPECT_GT(static_cast<double>(rec.segments[2].ticks) * scenario.control_period, 26.5);
+  ExpectSessionsBecomeScenarios(rec);
+  fs::remove_all(bag_dir);
+}
+
 // A recording of `hrisim run`-like ticks: a short ideal scenario through RunBag.
 fs::path RunRecording(const std::string& name) {
   const fs::path dir = TempDir(name);

@@ -304,6 +304,9 @@ TEST(ScenarioErrors, WrongType) {
 TEST(ScenarioErrors, OutOfRange) {
   EXPECT_EQ(ErrorOf("name: a\nduration: 5000\nrobot: {initial_q: [0, 0, 0, 0, 0, 0, 0]}\n"),
             "duration: 5000 is outside (0, 3600] s");
+  EXPECT_ERROR_STARTS_WITH(With("run_until: 0\n"), "run_until: 0 is outside (0, ");
+  EXPECT_ERROR_STARTS_WITH(With("run_until: 1e9\n"), "run_until: 1e+09 is outside (0, ");
+  EXPECT_ERROR_STARTS_WITH(With("run_until: x\n"), "run_until: expected a number, got 'x'");
   EXPECT_ERROR_STARTS_WITH(With("control_period: 0.2\n"), "control_period: 0.2 is outside");
   EXPECT_ERROR_STARTS_WITH(With("physics_substeps: 0\n"),
                            "physics_substeps: 0 is outside [1, 100]");

@@ -171,7 +171,6 @@ YAML::Node List(const double* v, int n) {
   return list;
 }
 
-
 // The node as plain scalars become numbers again when the emitter writes them unquoted.
 YAML::Node Scalar(const std::string& text) { return YAML::Node(text); }
 
@@ -182,29 +181,14 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
   const Scenario& scenario = *segment.scenario;
   YAML::Node root = YAML::Load(scenario.source_text);
   const double dt = scenario.control_period;
-  // `hrisim run` ticks duration / control_period + 1 times.
-  const double duration = std::max(1, static_cast<int>(segment.ticks) - 1) * dt;
-  root["duration"] = Scalar(Number(duration));
-  auto starts_in_time = [duration](const YAML::Node& node, const char* key) {
-    return !node[key] || node[key].as<double>() < duration;
-  };
-  if (YAML::Node pushes = root["pushes"]; pushes && pushes.IsSequence()) {
-    YAML::Node kept(YAML::NodeType::Sequence);
-    for (const YAML::Node& p : pushes) {
-      if (starts_in_time(p, "start")) kept.push_back(p);
-    }
-    if (kept.size() > 0) {
-      root["pushes"] = kept;
-    } else {
-      root.remove("pushes");
-    }
-  }
-  if (YAML::Node teleop = root["teleop"]; teleop && teleop.IsMap() && teleop["commands"]) {
-    YAML::Node kept(YAML::NodeType::Sequence);
-    for (const YAML::Node& c : teleop["commands"]) {
-      if (c["t"].as<double>() <= duration) kept.push_back(c);
-    }
-    teleop["commands"] = kept;
+  // `hrisim run` ticks run_time / control_period + 1 times. The duration stays: the plan (q_d up to
+  // the end, the free joints chosen along it) is the live session's, and past the end the arm
+  // holds as the live session held it.
+  const double run_time = std::max(1, static_cast<int>(segment.ticks) - 1) * dt;
+  if (std::lround(run_time / dt) == std::lround(scenario.duration / dt)) {
+    root.remove("run_until");
+  } else {
+    root["run_until"] = Scalar(Number(run_time));
   }
   // The recorded inputs, at their ticks' times.
   YAML::Node inputs(YAML::NodeType::Sequence);

@@ -878,10 +878,10 @@ std::size_t CountDocuments(const std::string& yaml_text) {
 
 Scenario ParseDocument(const YAML::Node& root) {
   if (!root.IsDefined() || root.IsNull()) Fail(kTopLevel, "the scenario is empty");
-  const Fields f(
-      root, "",
-      {"name", "description", "duration", "control_period", "physics_substeps", "plant", "robot",
-       "task", "controller", "trajectory", "teleop", "scene", "pushes", "inputs", "expect"});
+  const Fields f(root, "",
+                 {"name", "description", "duration", "run_until", "control_period",
+                  "physics_substeps", "plant", "robot", "task", "controller", "trajectory",
+                  "teleop", "scene", "pushes", "inputs", "expect"});
   Scenario s;
   s.name = String(f.Require("name"), "name");
   if (!ValidName(s.name)) {
@@ -890,6 +890,10 @@ Scenario ParseDocument(const YAML::Node& root) {
   if (f.Has("description")) s.description = String(f.Get("description"), "description");
   s.duration =
       InRange(Number(f.Require("duration"), "duration"), "duration", 0.0, true, 3600.0, false, "s");
+  if (f.Has("run_until")) {
+    s.run_until = InRange(Number(f.Get("run_until"), "run_until"), "run_until", 0.0, true,
+                          s.duration + 3600.0, false, "s");
+  }
   if (f.Has("control_period")) {
     s.control_period = InRange(Number(f.Get("control_period"), "control_period"), "control_period",
                                0.0005, false, 0.1, false, "s");
@@ -915,7 +919,7 @@ Scenario ParseDocument(const YAML::Node& root) {
   }
   ParseScene(f.Get("scene"), s.scene);
   ParsePushes(f.Get("pushes"), model, s.duration, s.pushes);
-  ParseInputs(f.Get("inputs"), model, s.duration, s.inputs);
+  ParseInputs(f.Get("inputs"), model, s.run_time(), s.inputs);
   ParseExpect(f.Get("expect"), s.expect);
   return s;
 }

@@ -454,7 +454,7 @@ std::shared_ptr<Snapshot> MakeSnapshot(const Session& s, std::shared_ptr<const S
   snapshot->mode = s.reflex() ? SessionMode::kReflex : SessionMode::kRunning;
   snapshot->reflex = s.reflex();
   snapshot->sim_time = s.ticks() == 0 ? 0.0 : r.t;
-  snapshot->duration = s.scenario().duration;
+  snapshot->duration = s.scenario().run_time();
   snapshot->finished = s.done() && !s.teleop().live;
   snapshot->q = s.ticks() == 0 ? s.scenario().robot.initial_q : r.q;
   snapshot->dq = r.dq;

@@ -129,7 +129,7 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
   } catch (const std::runtime_error& e) {
     throw ScenarioError(std::string("scene: ") + e.what());
   }
-  total_ticks_ = std::lround(scenario.duration / scenario.control_period);
+  total_ticks_ = std::lround(scenario.run_time() / scenario.control_period);
   // Before the first tick, last() is the state at t = 0: at rest at initial_q, on the planned
   // pose, with q_d(0) as the joint reference.
   last_.q = plant_->q();

@@ -125,6 +125,10 @@ struct Scenario {
   std::string name;
   std::string description;
   double duration = 0.0;          ///< s, (0, 3600]
+  /// s of sim time to run to instead of `duration` (a recorded session that ended before or after
+  /// its scenario's end); past `duration` the arm holds the final reference, as a live session
+  /// does. (0, duration + 3600].
+  std::optional<double> run_until;
   double control_period = 0.002;  ///< s
   int physics_substeps = 2;
   PlantKind plant = PlantKind::kBullet;  ///< the Bullet world unless the scenario says ideal
@@ -139,6 +143,8 @@ struct Scenario {
   /// Inputs recorded from a live session (`inputs`, in time order), each applied before the tick at
   /// its time exactly as the live session applied it.
   std::vector<ScriptedInput> inputs;
+  /// The sim time a run ends at, s: `run_until` when given, else `duration`.
+  double run_time() const { return run_until.value_or(duration); }
   std::string source_path;  ///< file it was read from ("" for text)
   std::string source_text;  ///< the YAML text it was parsed from
 };
