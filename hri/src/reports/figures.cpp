@@ -35,6 +35,8 @@ constexpr int kJoints = 7;
 constexpr std::size_t kMaxPoints = 5000;
 constexpr const char* kPushColor = "#d9d9d9";
 constexpr const char* kContactColor = "#f5b971";
+// The push figure's |F| band, drawn behind the force components.
+constexpr const char* kForceNormColor = "#a8a8a8";
 
 [[noreturn]] void Fail(const std::string& what) {
   throw std::runtime_error("WriteFigures: " + what);
@@ -302,18 +304,76 @@ std::string Using(int x, int y) {
   return "$D using " + std::to_string(x) + ":" + std::to_string(y);
 }
 
-// Sets the terminal for one figure: pngcairo where gnuplot has it, else the libgd png terminal.
-std::string Terminal(int width, int height, const fs::path& output) {
-  const std::string size = "size " + std::to_string(width) + "," + std::to_string(height);
-  return "if (cairo) {\n  set terminal pngcairo " + size +
-         " enhanced font 'DejaVu Sans,11' linewidth 1.3\n} else {\n  set terminal png " + size +
-         " truecolor enhanced font 'DejaVuSans,10' linewidth 1.3\n}\nset output " +
-         GpQuote(output.string()) + "\n";
+// One output format: the file extension, the gnuplot terminal that writes it and the size of its
+// text (the observer figure's title 2 larger, its keys 2 smaller). pngcairo's points are 4/3 px,
+// so the SVG's 14 px text is as large against the figure as the PNG's 11 pt. PNG and SVG are
+// sized in pixels; a PDF is kPdfInchPerPixel inch per pixel of theirs: a 1000 x 600 figure is
+// 7 in (17.8 cm, a two-column paper's text width) wide, with 9 pt text.
+struct Format {
+  const char* ext;
+  const char* terminal;
+  int font;
+};
+constexpr Format kFormats[] = {{"png", "pngcairo", 11}, {"svg", "svg", 14}, {"pdf", "pdfcairo", 9}};
+constexpr double kPdfInchPerPixel = 0.007;
+
+// Sets the terminal and output of one figure, enhanced text (subscripts, escapes) on.
+std::string Terminal(const Format& format, int width, int height, const fs::path& output) {
+  const bool pdf = std::string_view(format.ext) == "pdf";
+  const std::string size =
+      pdf ? Num(kPdfInchPerPixel * width) + "in," + Num(kPdfInchPerPixel * height) + "in"
+          : std::to_string(width) + "," + std::to_string(height);
+  const char* fixed = std::string_view(format.ext) == "svg" ? " fixed" : "";
+  return std::string("set terminal ") + format.terminal + " size " + size + fixed +
+         " enhanced font 'DejaVu Sans," + std::to_string(format.font) +
+         "' linewidth 1.3 background rgb 'white'\nset output " + GpQuote(output.string()) + "\n";
 }
 
+// `s` as literal text in an enhanced-mode label: gnuplot's control characters (_ ^ { } @ & ~ \)
+// escaped with a backslash, which a single-quoted gnuplot string passes on as it is.
+std::string EnhancedLiteral(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c != '\0' && std::strchr("_^{}@&~\\", c) != nullptr) out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+// The prefix of a figure's title: the run's title as literal text, then ": ".
+std::string TitlePrefix(const FigureOptions& options) {
+  return options.title.empty() ? std::string() : EnhancedLiteral(options.title) + ": ";
+}
+
+// `what` is enhanced text (q_{d} is q with a subscript d).
 std::string Title(const FigureOptions& options, const std::string& what) {
-  return "set title " + GpQuote(options.title.empty() ? what : options.title + ": " + what) +
-         " noenhanced\n";
+  return "set title " + GpQuote(TitlePrefix(options) + what) + "\n";
+}
+
+// Marks an SVG file's whitespace as significant (xml:space="preserve" on the root element):
+// gnuplot writes the text around a subscript as separate tspans, and renderers that strip each
+// tspan's leading and trailing spaces (librsvg) would otherwise run "e_q = q_d" together.
+void PreserveSvgSpaces(const fs::path& svg, const fs::path& dir) {
+  std::string text;
+  {
+    std::ifstream in(svg, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    if (!in) Fail(svg.string() + ": cannot be read back");
+    text = all.str();
+  }
+  const std::size_t root = text.find("<svg");
+  const std::size_t root_end = text.find('>', root);
+  if (root == std::string::npos || root_end == std::string::npos) {
+    Fail(svg.string() + ": gnuplot wrote no <svg> element");
+  }
+  if (text.substr(root, root_end - root).find("xml:space=") != std::string::npos) return;
+  text.insert(root + 4, " xml:space=\"preserve\"");
+  std::ofstream out(svg, std::ios::binary | std::ios::trunc);
+  errno = 0;
+  out << text;
+  out.close();
+  if (!out) FailWrite(svg.string() + ": cannot be written", dir, errno);
 }
 
 }  // namespace
@@ -347,12 +407,15 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
   if (ec || !fs::is_directory(fig_dir)) {
     Fail(fig_dir.string() + ": cannot create the directory (" + ec.message() + ")");
   }
-  const std::vector<std::string> names = {"position_error.png", "orientation_error.png",
-                                          "joint_error.png", "observer.png", "push_force.png"};
+  const std::vector<std::string> stems = {"position_error", "orientation_error", "joint_error",
+                                          "observer", "push_force"};
+  // outputs[f * stems.size() + k]: figure k in format f.
   std::vector<std::string> outputs;
-  for (const std::string& name : names) {
-    outputs.push_back((fig_dir / name).string());
-    fs::remove(outputs.back(), ec);
+  for (const Format& format : kFormats) {
+    for (const std::string& stem : stems) {
+      outputs.push_back((fig_dir / (stem + "." + format.ext)).string());
+      fs::remove(outputs.back(), ec);
+    }
   }
 
   std::ostringstream gp;
@@ -360,7 +423,12 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
      << " rows; push intervals grey, contact intervals orange).\n"
      << "# Columns of $D: t(s) e_p_x e_p_y e_p_z (mm) e_o (deg) e_q1..7 |e_q| (rad) gamma1..7\n"
      << "# -tau_ext1..7 |gamma+tau_ext| (N m) push_fx push_fy push_fz |push| (N).\n"
-     << DataBlock(log) << "set encoding utf8\ncairo = strstrt(GPVAL_TERMINALS, 'pngcairo') > 0\n"
+     << "# Every figure is drawn three times: PNG (pngcairo), SVG (svg) and PDF (pdfcairo).\n"
+     << "terminals = ' '.GPVAL_TERMINALS.' '\ndo for [name in '";
+  for (const Format& format : kFormats) gp << format.terminal << ' ';
+  gp << "'] {\n  if (strstrt(terminals, ' '.name.' ') == 0) {\n"
+     << "    print 'hrisim: missing terminal '.name\n    exit status 3\n  }\n}\n"
+     << DataBlock(log) << "set encoding utf8\n"
      << "set linetype 1 lc rgb '#1f77b4' lw 1\nset linetype 2 lc rgb '#d62728' lw 1\n"
      << "set linetype 3 lc rgb '#2ca02c' lw 1\nset linetype 4 lc rgb '#ff7f0e' lw 1\n"
      << "set linetype 5 lc rgb '#9467bd' lw 1\nset linetype 6 lc rgb '#8c564b' lw 1\n"
@@ -391,79 +459,93 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
                   "' fillstyle transparent solid 0.45 noborder title 'contact'";
   }
 
-  // 1. Planar position error (paper fig. 2a/3a/4a): the constrained rows.
-  {
-    const char* axis[3] = {"x", "y", "z"};
-    std::string rows, curves;
-    for (int a = 0; a < 3; ++a) {
-      if (!options.position_rows[a]) continue;
-      rows += std::string(rows.empty() ? "" : ", ") + axis[a];
-      curves += std::string(curves.empty() ? "" : ", ") + Using(kDT, kDEp + a) + " with lines lt " +
-                std::to_string(a + 1) + " lw 1.5 title 'e_{p," + axis[a] + "}'";
-    }
-    std::string what = "position error, constrained rows " + rows;
-    if (curves.empty()) {  // nothing constrained: show all three, say so
-      what = "position error (no position row constrained)";
+  // Labels are enhanced text: e_{p,x} is e with the subscript "p,x"; − is U+2212.
+  for (std::size_t f = 0; f < std::size(kFormats); ++f) {
+    const Format& format = kFormats[f];
+    const auto output = [&](std::size_t k) { return outputs[f * stems.size() + k]; };
+    // 1. Planar position error (paper fig. 2a/3a/4a): the constrained rows.
+    {
+      const char* axis[3] = {"x", "y", "z"};
+      std::string rows, curves;
       for (int a = 0; a < 3; ++a) {
+        if (!options.position_rows[a]) continue;
+        rows += std::string(rows.empty() ? "" : ", ") + axis[a];
         curves += std::string(curves.empty() ? "" : ", ") + Using(kDT, kDEp + a) +
                   " with lines lt " + std::to_string(a + 1) + " lw 1.5 title 'e_{p," + axis[a] +
                   "}'";
       }
+      std::string what = "position error, constrained rows " + rows;
+      if (curves.empty()) {  // nothing constrained: show all three, say so
+        what = "position error (no position row constrained)";
+        for (int a = 0; a < 3; ++a) {
+          curves += std::string(curves.empty() ? "" : ", ") + Using(kDT, kDEp + a) +
+                    " with lines lt " + std::to_string(a + 1) + " lw 1.5 title 'e_{p," + axis[a] +
+                    "}'";
+        }
+      }
+      gp << Terminal(format, 1000, 600, output(0)) << Title(options, what)
+         << "set ylabel 'position error p_{d} − p (mm)'\nplot " << curves << shade_keys << "\n";
     }
-    gp << Terminal(1000, 600, outputs[0]) << Title(options, what)
-       << "set ylabel 'position error p_d - p (mm)'\nplot " << curves << shade_keys << "\n";
-  }
-  // 2. Geodesic orientation error.
-  gp << Terminal(1000, 600, outputs[1])
-     << Title(options, "orientation error (geodesic distance of R_d and R)")
-     << "set ylabel 'orientation error e_o (deg)'\nplot " << Using(kDT, kDEo)
-     << " with lines lt 1 lw 1.5 title 'e_o'" << shade_keys << "\n";
-  // 3. Joint error, one line per joint and the norm.
-  {
-    gp << Terminal(1000, 600, outputs[2]) << Title(options, "joint error e_q = q_d - q")
-       << "set ylabel 'joint error e_q (rad)'\nplot ";
-    for (int j = 0; j < kJoints; ++j) {
-      gp << Using(kDT, kDEq + j) << " with lines lt " << j + 1 << " lw 1.2 title 'e_{q" << j + 1
-         << "}', ";
+    // 2. Geodesic orientation error.
+    gp << Terminal(format, 1000, 600, output(1))
+       << Title(options, "orientation error (geodesic distance of R_{d} and R)")
+       << "set ylabel 'orientation error e_{o} (deg)'\nplot " << Using(kDT, kDEo)
+       << " with lines lt 1 lw 1.5 title 'e_{o}'" << shade_keys << "\n";
+    // 3. Joint error, one line per joint and the norm.
+    {
+      gp << Terminal(format, 1000, 600, output(2))
+         << Title(options, "joint error e_{q} = q_{d} − q")
+         << "set ylabel 'joint error e_{q} (rad)'\nplot ";
+      for (int j = 0; j < kJoints; ++j) {
+        gp << Using(kDT, kDEq + j) << " with lines lt " << j + 1 << " lw 1.2 title 'e_{q," << j + 1
+           << "}', ";
+      }
+      gp << Using(kDT, kDEqNorm) << " with lines lc rgb 'black' lw 2.2 title '‖e_{q}‖'"
+         << shade_keys << "\n";
     }
-    gp << Using(kDT, kDEqNorm) << " with lines lc rgb 'black' lw 2.2 title '||e_q||'" << shade_keys
-       << "\n";
-  }
-  // 4. Observer output against the ground truth, per joint (paper fig. 2d), and the error norm.
-  {
-    gp << Terminal(1200, 1100, outputs[3]) << "unset title\n"
-       << "set multiplot layout 4,2 rowsfirst title "
-       << GpQuote((options.title.empty() ? std::string() : options.title + ": ") +
-                  "momentum observer output γ_i against the ground truth −τ_ext,i")
-       << " noenhanced font ',13'\n"
-       << "set key top right opaque box samplen 2 spacing 1.0 font ',9'\n"
-       << "set lmargin 10\nset rmargin 2\nset tmargin 1.5\nset bmargin 3\n";
-    for (int j = 0; j < kJoints; ++j) {
-      gp << "set ylabel 'joint " << j + 1 << " (N m)'\n";
-      gp << (j == 0 ? "set key\n" : "unset key\n");
-      gp << (j >= 6 ? "set xlabel 't (s)'\nset bmargin 4\n" : "set xlabel ''\n");
-      gp << "plot " << Using(kDT, kDGamma + j) << " with lines lt 1 lw 1.5 title 'γ_i', "
-         << Using(kDT, kDMinusTau + j) << " with lines lt 2 lw 1.3 dt 2 title '-τ_{ext,i}'"
-         << (j == 0 ? shade_keys : std::string()) << "\n";
+    // 4. Observer output against the ground truth, per joint (paper fig. 2d), and the error norm.
+    {
+      gp << Terminal(format, 1200, 1100, output(3)) << "unset title\n"
+         << "set multiplot layout 4,2 rowsfirst title "
+         << GpQuote(TitlePrefix(options) +
+                    "momentum observer output γ_{i} against the ground truth −τ_{ext,i}")
+         << " font '," << format.font + 2 << "'\n"
+         << "set key top right opaque box samplen 2 spacing 1.0 font '," << format.font - 2
+         << "'\nset lmargin 10\nset rmargin 2\nset tmargin 1.5\nset bmargin 3\n";
+      for (int j = 0; j < kJoints; ++j) {
+        gp << "set ylabel 'joint " << j + 1 << " (N m)'\n";
+        gp << (j == 0 ? "set key\n" : "unset key\n");
+        gp << (j >= 6 ? "set xlabel 't (s)'\nset bmargin 4\n" : "set xlabel ''\n");
+        gp << "plot " << Using(kDT, kDGamma + j) << " with lines lt 1 lw 1.5 title 'γ_{i}', "
+           << Using(kDT, kDMinusTau + j) << " with lines lt 2 lw 1.3 dt 2 title '−τ_{ext,i}'"
+           << (j == 0 ? shade_keys : std::string()) << "\n";
+      }
+      gp << "set key\nset xlabel 't (s)'\nset ylabel '‖γ + τ_{ext}‖ (N m)'\n"
+         << "plot " << Using(kDT, kDObsErr)
+         << " with lines lc rgb 'black' lw 1.5 title 'observer error'\n"
+         << "unset multiplot\n"
+         << "set lmargin -1\nset rmargin -1\nset tmargin -1\nset bmargin -1\nset xlabel 't (s)'\n"
+         << "set key top right opaque box samplen 2.5 spacing 1.1 font ''\n";
     }
-    gp << "set key\nset xlabel 't (s)'\nset ylabel '||γ + τ_{ext}|| (N m)'\n"
-       << "plot " << Using(kDT, kDObsErr)
-       << " with lines lc rgb 'black' lw 1.5 title 'observer error'\n"
-       << "unset multiplot\n"
-       << "set lmargin -1\nset rmargin -1\nset tmargin -1\nset bmargin -1\nset xlabel 't (s)'\n"
-       << "set key top right opaque box samplen 2.5 spacing 1.1 font ''\n";
-  }
-  // 5. Push force components and magnitude.
-  {
-    gp << Terminal(1000, 600, outputs[4]) << Title(options, "applied push force (world frame)")
-       << "set ylabel 'push force (N)'\nplot ";
-    const char* axis[3] = {"x", "y", "z"};
-    for (int a = 0; a < 3; ++a) {
-      gp << Using(kDT, kDPush + a) << " with lines lt " << a + 1 << " lw 1.5 title 'F_" << axis[a]
-         << "', ";
+    // 5. Push force components and magnitude. |F| equals a component during a push along one
+    // axis, and a line drawn over another of the same shape hides it. So |F| is a broad light
+    // band drawn first and the components thin lines on top of it: where they coincide the
+    // component runs along the band's middle and both stay visible (in grey print too, by width).
+    // The offsets leave 5 % of room above and below, so the band is not cut by the border where
+    // the force is largest or zero.
+    {
+      gp << Terminal(format, 1000, 600, output(4))
+         << Title(options, "applied push force (world frame)")
+         << "set ylabel 'push force (N)'\nset offsets 0, 0, graph 0.05, graph 0.05\nplot "
+         << Using(kDT, kDPushNorm) << " with lines lc rgb '" << kForceNormColor
+         << "' lw 6 title '|F|'";
+      const char* axis[3] = {"x", "y", "z"};
+      for (int a = 0; a < 3; ++a) {
+        gp << ", " << Using(kDT, kDPush + a) << " with lines lt " << a + 1 << " lw 1.5 title 'F_{"
+           << axis[a] << "}'";
+      }
+      gp << shade_keys << "\nset offsets 0, 0, 0, 0\nunset output\n";
     }
-    gp << Using(kDT, kDPushNorm) << " with lines lc rgb 'black' lw 2.2 title '||F||'" << shade_keys
-       << "\nunset output\n";
   }
 
   const fs::path script = fig_dir / "figures.gp";
@@ -491,15 +573,30 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     if (DiskFull(fig_dir)) FailWrite("gnuplot could not write the figures", fig_dir, ENOSPC);
     if (code == 127) Fail("gnuplot not found (install gnuplot-nox): " + messages);
+    const std::string marker = "hrisim: missing terminal ";
+    const std::size_t at = messages.find(marker);
+    if (code == 3 && at != std::string::npos) {
+      const std::size_t begin = at + marker.size();
+      const std::string name =
+          messages.substr(begin, messages.find_first_of("\r\n", begin) - begin);
+      std::string ext = "some";
+      for (const Format& format : kFormats) {
+        if (name == format.terminal) ext = format.ext;
+      }
+      Fail("gnuplot has no '" + name + "' terminal, which draws the " + ext +
+           " figures; no figure was drawn (Debian 12's gnuplot-nox has pngcairo, pdfcairo and "
+           "svg; scripts/install_deps.sh installs it)");
+    }
     Fail("gnuplot failed (exit " + std::to_string(code) + ") on " + script.string() + ": " +
          messages);
   }
   // gnuplot may leave a truncated picture without an error when the disk fills up.
   if (DiskFull(fig_dir)) FailWrite("gnuplot filled the disk writing the figures", fig_dir, ENOSPC);
-  for (const std::string& png : outputs) {
-    if (!fs::is_regular_file(png, ec) || fs::file_size(png, ec) == 0) {
-      Fail("gnuplot did not write " + png + " (" + gp_log.string() + ": " + messages + ")");
+  for (const std::string& file : outputs) {
+    if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) == 0) {
+      Fail("gnuplot did not write " + file + " (" + gp_log.string() + ": " + messages + ")");
     }
+    if (fs::path(file).extension() == ".svg") PreserveSvgSpaces(file, fig_dir);
   }
   fs::remove(gp_log, ec);
   return outputs;
