@@ -37,7 +37,7 @@ CLI::App* AddReplayCommand(CLI::App& app, ReplayOptions& options) {
   cmd->add_option("--out", options.out, "output folder (default runs/replay-<name>-<timestamp>)")
       ->type_name("DIR2");
   cmd->add_flag("--realtime", options.realtime, "pace the ticks to the wall clock");
-  cmd->add_flag("--no-figures", options.no_figures, "skip the PNG figures");
+  cmd->add_flag("--no-figures", options.no_figures, "skip the figures (PNG, SVG and PDF)");
   cmd->add_option("--to-scenario", options.to_scenario,
                   "also write the recorded session as a scenario that `hrisim run` reproduces")
       ->type_name("FILE.yaml");

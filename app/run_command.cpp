@@ -57,7 +57,7 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
       ->type_name("SCENARIO");
   cmd->add_option("--out", options.out, "output folder (default runs/<name>-<timestamp>)")
       ->type_name("DIR");
-  cmd->add_flag("--no-figures", options.no_figures, "skip the PNG figures");
+  cmd->add_flag("--no-figures", options.no_figures, "skip the figures (PNG, SVG and PDF)");
   cmd->add_option("--record", options.record,
                   "also record the run as a ROS 2 bag (rosbag2, SQLite3) in this folder")
       ->type_name("DIR");

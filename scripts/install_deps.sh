@@ -10,7 +10,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # control/: robot model
   libeigen3-dev liburdfdom-dev libtinyxml2-dev
-  # hri/ and app/: scenarios, command line, logs, figures, ROS 2 bags (SQLite3)
+  # hri/ and app/: scenarios, command line, logs, figures (gnuplot-nox has the pngcairo, pdfcairo
+  # and svg terminals they need), ROS 2 bags (SQLite3)
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox libsqlite3-dev
   # physics/: Bullet (double precision) and meshes
   libbullet-dev libbullet-extras-dev libassimp-dev

@@ -456,9 +456,9 @@
     }
     ctx.textAlign = 'center';
     ctx.textBaseline = 'top';
-    const tStep = span > 30 ? 10 : 5;
-    for (let t = Math.ceil(tStart / tStep) * tStep; t <= tStart + span; t += tStep) {
-      const x = X(t);
+    // A tick just before the axis' start (a run's 0 s) is drawn at its edge (plot_ticks.js).
+    for (const t of window.hrisimPlotTicks.timeTicks(tStart, span)) {
+      const x = X(Math.max(t, tStart));
       ctx.beginPath(); ctx.moveTo(x, top); ctx.lineTo(x, h - bottom); ctx.stroke();
       ctx.fillText(`${t} s`, x, h - bottom + 3);
     }

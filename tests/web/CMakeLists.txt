@@ -37,6 +37,13 @@ target_include_directories(viewer_limits_test PRIVATE ${PROJECT_SOURCE_DIR}/net/
 target_compile_definitions(viewer_limits_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
 set_tests_properties(viewer_limits_test PROPERTIES TIMEOUT 180 LABELS timing)
 
+# The page's time axis ticks (web_viewer/plot_ticks.js) in node, without a browser: a run's 0 s
+# is labelled when the axis starts a state period after it. Skipped without node.
+add_test(NAME plot_ticks_test
+         COMMAND sh -c "command -v node >/dev/null 2>&1 || { echo 'skip: node not found'; exit 77; }; exec node \"$0\" \"$1\""
+                 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/plot_ticks_test.js ${HRISIM_WEB_ROOT})
+set_tests_properties(plot_ticks_test PROPERTIES TIMEOUT 30 SKIP_RETURN_CODE 77)
+
 add_executable(viewer_e2e_server viewer_e2e_server.cpp)
 target_link_libraries(viewer_e2e_server PRIVATE hrisim_web_test_support)
 target_compile_definitions(viewer_e2e_server PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}"

@@ -436,7 +436,7 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
      << "set xrange [" << Num(t0) << ":" << Num(t1) << "]\n"
      << "set xlabel 't (s)'\nset grid xtics ytics lc rgb '#b4b4b4' lw 0.6 dt 2\n"
      << "set mxtics\nset mytics\nset format y '%g'\nset border lw 1\nset tics out nomirror\n"
-     << "set key top right opaque box lc rgb '#a0a0a0' samplen 2.5 spacing 1.1\n";
+     << "set key top right opaque box lc rgb '#a0a0a0' samplen 2.5 spacing 1.1 width 1\n";
   int object = 1;
   for (const Interval& s : pushes) {
     gp << "set object " << object++ << " rect from " << Num(s.begin) << ", graph 0 to "
@@ -525,7 +525,7 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
          << " with lines lc rgb 'black' lw 1.5 title 'observer error'\n"
          << "unset multiplot\n"
          << "set lmargin -1\nset rmargin -1\nset tmargin -1\nset bmargin -1\nset xlabel 't (s)'\n"
-         << "set key top right opaque box samplen 2.5 spacing 1.1 font ''\n";
+         << "set key top right opaque box samplen 2.5 spacing 1.1 width 1 font ''\n";
     }
     // 5. Push force components and magnitude. |F| equals a component during a push along one
     // axis, and a line drawn over another of the same shape hides it. So |F| is a broad light
@@ -579,13 +579,14 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
       const std::size_t begin = at + marker.size();
       const std::string name =
           messages.substr(begin, messages.find_first_of("\r\n", begin) - begin);
-      std::string ext = "some";
+      std::string what;
       for (const Format& format : kFormats) {
-        if (name == format.terminal) ext = format.ext;
+        if (name == format.terminal)
+          what = ", which draws the " + std::string(format.ext) + " figures";
       }
-      Fail("gnuplot has no '" + name + "' terminal, which draws the " + ext +
-           " figures; no figure was drawn (Debian 12's gnuplot-nox has pngcairo, pdfcairo and "
-           "svg; scripts/install_deps.sh installs it)");
+      Fail("gnuplot has no '" + name + "' terminal" + what +
+           "; no figure was drawn (Debian 12's gnuplot-nox has pngcairo, pdfcairo and svg; "
+           "scripts/install_deps.sh installs it)");
     }
     Fail("gnuplot failed (exit " + std::to_string(code) + ") on " + script.string() + ": " +
          messages);
