@@ -16,6 +16,7 @@
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
+#include "hrisim/net/viewer_server.h"
 #include "hrisim/render/camera.h"
 
 namespace hrisim::app {
@@ -31,6 +32,22 @@ std::string FindScenario(const std::string& name) {
 }
 
 }  // namespace
+
+std::string DemoToken(const DemoOptions& options) {
+  if (options.no_token) {
+    if (!net::IsLoopbackBind(options.bind)) {
+      throw ArgumentError("--no-token: allowed only with a loopback --bind (127.0.0.0/8, ::1 or "
+                          "localhost), got --bind " +
+                          options.bind + "; give --token TOKEN or leave both out for a random one");
+    }
+    return "";
+  }
+  if (options.token.empty()) return net::MakeViewerToken();
+  if (const std::string error = net::CheckViewerToken(options.token); !error.empty()) {
+    throw ArgumentError("--token: " + error);
+  }
+  return options.token;
+}
 
 bool ParsePictureSize(const std::string& text, int& width, int& height) {
   const std::size_t x = text.find('x');
@@ -55,6 +72,14 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->type_name("PORT");
   cmd->add_option("--bind", options.bind, "viewer address (default 127.0.0.1)")
       ->type_name("ADDRESS");
+  CLI::Option* token =
+      cmd->add_option("--token", options.token,
+                      "the viewer's token, 16 to 256 characters of A-Z a-z 0-9 _ - (default: a "
+                      "random one); without it the page is view-only")
+          ->type_name("TOKEN");
+  cmd->add_flag("--no-token", options.no_token,
+                "no token: anyone who reaches the viewer may drive (loopback --bind only)")
+      ->excludes(token);
   cmd->add_option("--domain", options.domain,
                   "DDS domain, 0 to 232 (default ROS_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, 232))
@@ -105,6 +130,16 @@ int RunDemoCommand(const DemoOptions& options) {
   // thread takes them with sigwait: no work in a signal handler.
   const sigset_t signals = BlockStopSignals();
 
+  DemoOptions demo = options;  // with the token it uses
+  try {
+    demo.token = DemoToken(options);
+  } catch (const ArgumentError& e) {
+    std::cerr << "hrisim demo: " << e.what() << "\n";
+    return 2;
+  } catch (const std::runtime_error& e) {  // no random token
+    std::cerr << "hrisim demo: " << e.what() << "\n";
+    return 1;
+  }
   int width = 0, height = 0;
   if (!ParsePictureSize(options.size, width, height)) {
     std::cerr << "hrisim demo: --size: '" << options.size
@@ -143,7 +178,7 @@ int RunDemoCommand(const DemoOptions& options) {
     return 1;
   }
   try {
-    services = StartDemoServices(*session, options);
+    services = StartDemoServices(*session, demo);
   } catch (const std::exception& e) {
     std::cerr << "hrisim demo: " << e.what() << "\n";
     return 1;

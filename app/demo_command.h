@@ -1,6 +1,6 @@
-// `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--domain 0] [--no-render]
-// [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q] [--twist-topic NAME]
-// [--record BAG [--force]]`: a
+// `hrisim demo [SCENARIO] [--port 8080] [--bind 127.0.0.1] [--token T | --no-token] [--domain 0]
+// [--no-render] [--no-loop] [--idle-poll] [--size WxH] [--msaa N] [--jpeg-quality Q]
+// [--twist-topic NAME] [--record BAG [--force]]`: a
 // live, real-time session with the DDS bridge; the renderer and the viewer plug in through
 // StartDemoServices (see below). Ctrl-C or SIGTERM stops it cleanly.
 #pragma once
@@ -21,6 +21,9 @@ struct DemoOptions {
   std::string scenario;  ///< default: assets/scenarios/case1.yaml, else ideal_tracking.yaml
   int port = 8080;       ///< viewer server port, [1, 65535]
   std::string bind = "127.0.0.1";  ///< viewer server address
+  /// The viewer's token (net::CheckViewerToken's form); "" makes a random one, unless no_token.
+  std::string token;
+  bool no_token = false;  ///< anyone may drive through the viewer (a loopback bind only)
   int domain = -1;                 ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
   bool no_render = false;          ///< no renderer (the viewer shows state only)
   bool idle_poll = false;          ///< keep every CPU awake with a SCHED_IDLE spinner
@@ -49,6 +52,11 @@ class DemoService {
 /// returns none. Throws std::runtime_error when a service cannot start (the demo exits 1).
 std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& session,
                                                             const DemoOptions& options);
+
+/// The viewer token a demo uses: "" with --no-token, --token's, else a random one. Throws
+/// ArgumentError naming the option for a malformed --token, or --no-token on an address that is
+/// not loopback.
+std::string DemoToken(const DemoOptions& options);
 
 /// Parses "WIDTHxHEIGHT" (pixels, 160x120 to 1920x1080); false when malformed or out of range.
 bool ParsePictureSize(const std::string& text, int& width, int& height);

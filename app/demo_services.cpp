@@ -74,10 +74,11 @@ class RenderFrames final : public DemoService, public net::FrameSource {
 class ViewerService final : public DemoService {
  public:
   ViewerService(hri::LiveSession& session, net::FrameSource* frames, const DemoOptions& demo)
-      : bind_(demo.bind) {
+      : bind_(demo.bind), token_(demo.token) {
     net::ViewerOptions options;
     options.bind = demo.bind;
     options.port = demo.port;
+    options.token = demo.token;
     options.web_root = HRISIM_WEB_ROOT;
     const std::filesystem::path folder = hri::ResolveAssetPath("scenarios");
     std::error_code ec;
@@ -99,12 +100,15 @@ class ViewerService final : public DemoService {
   }
   ~ViewerService() override { server_->Stop(); }
   std::string Describe() const override {
-    const std::string host = bind_ == "0.0.0.0" ? "127.0.0.1" : bind_;
-    return "viewer: http://" + host + ":" + std::to_string(server_->port()) + "/";
+    std::string host = bind_ == "0.0.0.0" ? "127.0.0.1" : bind_ == "::" ? "::1" : bind_;
+    if (host.find(':') != std::string::npos) host = "[" + host + "]";  // an IPv6 address
+    const std::string url = "http://" + host + ":" + std::to_string(server_->port()) + "/";
+    if (token_.empty()) return "viewer: " + url + " (no token: whoever reaches it may drive)";
+    return "viewer: " + url + "?token=" + token_ + " (without the token: view only)";
   }
 
  private:
-  std::string bind_;
+  std::string bind_, token_;
   std::unique_ptr<net::ViewerServer> server_;
 };
 

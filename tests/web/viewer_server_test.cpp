@@ -808,6 +808,7 @@ TEST(ViewerServerBind, WarnsWhenNotLoopback) {
   o.port = 0;
   o.bind = "0.0.0.0";
   o.web_root = HRISIM_WEB_ROOT;
+  o.token = MakeViewerToken();  // a bind beyond loopback needs one
   ViewerServer server(session, nullptr, o);
   ::testing::internal::CaptureStderr();
   server.Start();

@@ -490,13 +490,27 @@ Reply ViewerCore::PostCommand(std::string_view body) {
   return reply;
 }
 
+std::string ViewOnlyMessage(const std::string& reason) {
+  if (reason == "wrong_token") {
+    return "view only: the token is wrong; open the URL hrisim demo printed, with its ?token=, to "
+           "drive";
+  }
+  if (reason == "rate_limited") {
+    return "view only: too many wrong tokens from this address; try again later with the URL "
+           "hrisim demo printed";
+  }
+  return "view only: open the URL hrisim demo printed, with its ?token=, to drive";
+}
+
 std::string ViewerCore::HandleText(std::string_view text, ClientState& client) {
   Reply reply = Command(text, client);
   json j = json::parse(reply.body, nullptr, false);
   if (j.is_discarded() || !j.is_object()) j = json::object();
   if (reply.status >= 400) {
-    return json{{"type", "error"}, {"cmd", j.value("cmd", "")}, {"message", j.value("error", "")}}
-        .dump();
+    json error = {
+        {"type", "error"}, {"cmd", j.value("cmd", "")}, {"message", j.value("error", "")}};
+    if (j.contains("reason")) error["reason"] = j["reason"];
+    return error.dump();
   }
   j["type"] = "result";
   return j.dump();
@@ -541,6 +555,12 @@ Reply ViewerCore::Command(std::string_view text, ClientState& client) {
   const std::string error = ReadString(j, "cmd", cmd, true);
   const CommandCall call{j, cmd, client};
   if (!error.empty()) return call.Fail(error);
+  if (!client.can_drive) {  // view only: nothing is read beyond the command's name
+    return Reply{403, json{{"cmd", cmd},
+                           {"error", ViewOnlyMessage(client.view_only_reason)},
+                           {"reason", client.view_only_reason}}
+                          .dump()};
+  }
   for (const auto& [name, handler] : kHandlers) {
     if (name == cmd) return (this->*handler)(call);
   }

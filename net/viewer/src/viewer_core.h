@@ -46,6 +46,10 @@ struct Reply {
 /// What the server knows about one WebSocket connection.
 struct ClientState {
   std::string id;  ///< client id of its pushes (its drags use id + "/drag")
+  /// Whether its commands are taken: false for a connection opened without the server's token,
+  /// whose commands get an error reply naming `view_only_reason` and change nothing.
+  bool can_drive = true;
+  std::string view_only_reason;  ///< no_token, wrong_token or rate_limited (when !can_drive)
   struct Drag {
     int link_index = 0;
     std::string link;
@@ -67,6 +71,10 @@ struct ClientState {
   };
   std::optional<Drag> drag;
 };
+
+/// The refusal of a command without a valid token: the message (naming what to do) for `reason`
+/// (no_token, wrong_token or rate_limited).
+std::string ViewOnlyMessage(const std::string& reason);
 
 /// The shared logic; thread-safe.
 class ViewerCore {

@@ -3,6 +3,8 @@
 // it when their previous write is done (a one-slot mailbox: older frames are dropped, never
 // queued), so a slow client only slows itself. Every connection is counted in the peer table
 // (peer_table.h) from its accept; one refused there is answered 429 or 503 without being read.
+// Each request's token decides what it may do (viewer_auth.h): without a valid one, requests
+// other than GET and HEAD get 403 and a WebSocket is view-only.
 #include "hrisim/net/viewer_server.h"
 
 // clang-format off
@@ -15,7 +17,9 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <fstream>
@@ -30,6 +34,7 @@
 #include <utility>
 
 #include "peer_table.h"
+#include "viewer_auth.h"
 #include "viewer_core.h"
 
 namespace hrisim::net {
@@ -79,12 +84,18 @@ struct Waiting {
 // Everything the connections share.
 struct ServerState {
   ServerState(hri::LiveSession& s, FrameSource* f, ViewerOptions o)
-      : session(s), frames(f), options(std::move(o)), peers(options) {}
+      : session(s),
+        frames(f),
+        options(std::move(o)),
+        peers(options),
+        auth(options.auth_failures, options.auth_window, options.auth_block) {}
 
   hri::LiveSession& session;
   FrameSource* frames;
   ViewerOptions options;
-  PeerTable peers;  // outlives every connection (they are destroyed with ioc)
+  PeerTable peers;    // outlives every connection (they are destroyed with ioc)
+  AuthLimiter auth;   // wrong tokens per peer
+  std::string cookie; // the token cookie's name (hrisim_token_<port>), set before serving
   std::unique_ptr<detail::ViewerCore> core;
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<tcp::acceptor> acceptor;
@@ -186,6 +197,81 @@ Response Error(int status, const std::string& message, unsigned version, bool ke
     escaped.push_back(c);
   }
   return Json(status, "{\"error\":\"" + escaped + "\"}", version, keep_alive);
+}
+
+// What a request may do, from the token it carries (ViewerOptions::token).
+struct Access {
+  bool can_drive = false;     // a valid token, or none is needed
+  std::string reason;         // otherwise: no_token, wrong_token or rate_limited
+  int retry_after = 0;        // s, when rate_limited
+  bool set_cookie = false;    // a valid ?token: the answer sets the cookie
+  bool clear_cookie = false;  // a wrong token in the cookie: the answer removes it
+};
+
+// Decides a request's access; a wrong token counts against its peer, and a blocked peer's token
+// is not compared at all.
+Access CheckAccess(Impl* impl, const std::string& peer,
+                   const http::request<http::string_body>& req) {
+  Access a;
+  const std::string& token = impl->options.token;
+  if (token.empty()) {
+    a.can_drive = true;
+    return a;
+  }
+  const auto view = [](beast::string_view v) { return std::string_view(v.data(), v.size()); };
+  const std::optional<detail::PresentedToken> presented =
+      detail::FindToken(view(req.target()), view(req[http::field::authorization]),
+                        view(req[http::field::cookie]), impl->cookie);
+  if (!presented) {
+    a.reason = "no_token";
+    return a;
+  }
+  if ((a.retry_after = impl->auth.BlockedFor(peer)) > 0) {
+    a.reason = "rate_limited";
+    return a;
+  }
+  if (detail::TokensEqual(token, presented->value)) {
+    a.can_drive = true;
+    a.set_cookie = presented->source == detail::TokenSource::kQuery;
+    return a;
+  }
+  impl->auth.Fail(peer);
+  a.reason = "wrong_token";
+  a.clear_cookie = presented->source == detail::TokenSource::kCookie;
+  return a;
+}
+
+// The answer to a request that needs the token and lacks it: 403 naming why, or 429 with the
+// seconds to wait.
+Response AccessRefusal(const Access& a, unsigned version, bool keep_alive) {
+  std::string message;
+  if (a.reason == "rate_limited") {
+    message = "too many wrong tokens from this address: try again in " +
+              std::to_string(a.retry_after) + " s";
+  } else if (a.reason == "wrong_token") {
+    message = "wrong token";
+  } else {
+    message =
+        "this request changes the session and needs the token: send the header 'Authorization: "
+        "token <token>' or the query ?token=<token> (hrisim demo prints it in its URL)";
+  }
+  Response res = Json(a.reason == "rate_limited" ? 429 : 403,
+                      "{\"error\":\"" + message + "\",\"reason\":\"" + a.reason + "\"}", version,
+                      keep_alive);
+  if (a.retry_after > 0) res.set(http::field::retry_after, std::to_string(a.retry_after));
+  return res;
+}
+
+// Sets or removes the token cookie on an answer, as the request's access asks. The cookie is for
+// this server's page only: HttpOnly (scripts cannot read it), SameSite=Strict (other sites'
+// pages do not send it).
+void ApplyCookie(const Access& a, const Impl* impl, Response& res) {
+  const std::string flags = "; Path=/; HttpOnly; SameSite=Strict";
+  if (a.set_cookie) {
+    res.set(http::field::set_cookie, impl->cookie + "=" + impl->options.token + flags);
+  } else if (a.clear_cookie) {
+    res.set(http::field::set_cookie, impl->cookie + "=" + flags + "; Max-Age=0");
+  }
 }
 
 // A connection refused at its accept: answered 429 or 503 without reading it, then closed, all
@@ -328,9 +414,11 @@ class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
 // one write at a time; commands in.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket socket, Impl* impl, Slot slot)
+  WsSession(tcp::socket socket, Impl* impl, Slot slot, const Access& access)
       : ws_(std::move(socket)), timer_(ws_.get_executor()), impl_(impl), slot_(std::move(slot)) {
     client_.id = "browser-" + std::to_string(impl_->next_client++);
+    client_.can_drive = access.can_drive;
+    client_.view_only_reason = access.reason;
   }
   ~WsSession() { impl_->core->EndClient(client_); }
 
@@ -346,15 +434,20 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     req_ = std::move(req);
     ws_.async_accept(req_, [self = shared_from_this()](beast::error_code ec) {
       if (ec) return;
-      self->replies_.push_back(Hello(self->client_.id));
+      self->replies_.push_back(self->Hello());
       self->Read();
       self->Tick();
     });
   }
 
  private:
-  static std::string Hello(const std::string& id) {
-    return "{\"type\":\"hello\",\"client_id\":\"" + id + "\"}";
+  // The first message: the connection's client id and whether its commands are taken.
+  std::string Hello() const {
+    std::string hello = "{\"type\":\"hello\",\"client_id\":\"" + client_.id +
+                        "\",\"token_required\":" + (impl_->options.token.empty() ? "false" : "true") +
+                        ",\"can_drive\":" + (client_.can_drive ? "true" : "false");
+    if (!client_.can_drive) hello += ",\"reason\":\"" + client_.view_only_reason + "\"";
+    return hello + "}";
   }
   void Read() {
     ws_.async_read(read_buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
@@ -556,6 +649,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
     }
     const std::string target(req.target());
     const std::string_view path = detail::TargetPath(target);
+    const Access access = CheckAccess(impl_, peer_, req);
+    const bool reads = req.method() == http::verb::get || req.method() == http::verb::head;
+    if (!reads && !access.can_drive) {
+      Response refusal = AccessRefusal(access, req.version(), req.keep_alive());
+      ApplyCookie(access, impl_, refusal);
+      return Send(std::move(refusal));
+    }
     if (path == "/ws") {
       if (!websocket::is_upgrade(req)) {
         return Send(Error(400, "/ws needs a WebSocket upgrade", req.version(), req.keep_alive()));
@@ -565,7 +665,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
       if (!stream_slot) return Send(StreamRefusal(status, req));
       slot_.reset();  // the connection moves to the stream pool
       stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), impl_, std::move(stream_slot))
+      std::make_shared<WsSession>(stream_.release_socket(), impl_, std::move(stream_slot), access)
           ->Run(std::move(req));
       return;
     }
@@ -581,7 +681,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
       std::make_shared<MjpegSession>(std::move(stream_), impl_, std::move(stream_slot))->Run();
       return;
     }
-    Send(Handle(req));
+    Response res = Handle(req, access);
+    ApplyCookie(access, impl_, res);
+    Send(std::move(res));
   }
 
   static Response StreamRefusal(int status, const http::request<http::string_body>& req) {
@@ -589,7 +691,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
                  req.version(), req.keep_alive());
   }
 
-  Response Handle(const http::request<http::string_body>& req) {
+  Response Handle(const http::request<http::string_body>& req, const Access& access) {
     const unsigned version = req.version();
     const bool keep = req.keep_alive();
     const std::string target(req.target());
@@ -598,6 +700,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
     if (path == "/api/state") {
       if (!get) return Error(405, "use GET", version, keep);
       return Json(200, impl_->core->StateJson(false, impl_->ClientCount()), version, keep);
+    }
+    if (path == "/api/auth") {  // what this request's token allows
+      if (!get) return Error(405, "use GET", version, keep);
+      if (access.reason == "rate_limited") return AccessRefusal(access, version, keep);
+      std::string body = std::string("{\"token_required\":") +
+                         (impl_->options.token.empty() ? "false" : "true") +
+                         ",\"can_drive\":" + (access.can_drive ? "true" : "false");
+      if (!access.can_drive) body += ",\"reason\":\"" + access.reason + "\"";
+      return Json(200, body + "}", version, keep);
     }
     if (path == "/api/history") {
       if (!get) return Error(405, "use GET", version, keep);
@@ -652,6 +763,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
     res.set(http::field::content_type, file.content_type);
     res.set(http::field::cache_control, "no-cache");
     res.set("X-Content-Type-Options", "nosniff");
+    res.set("Referrer-Policy", "no-referrer");  // a ?token in the address stays on this server
     res.keep_alive(keep);
     res.body() = content.str();
     res.prepare_payload();
@@ -764,9 +876,65 @@ void CheckOptions(const ViewerOptions& o) {
   range("header_timeout", o.header_timeout, 0.0, 3600.0, "s");
   range("body_timeout", o.body_timeout, 0.0, 3600.0, "s");
   range("idle_timeout", o.idle_timeout, 0.0, 3600.0, "s");
+  count("auth_failures", o.auth_failures);
+  range("auth_window", o.auth_window, 0.0, 86400.0, "s");
+  range("auth_block", o.auth_block, 0.0, 86400.0, "s");
+  if (!o.token.empty()) {
+    if (const std::string error = CheckViewerToken(o.token); !error.empty()) {
+      throw std::invalid_argument("viewer: token: " + error);
+    }
+  } else if (!IsLoopbackBind(o.bind)) {
+    throw std::invalid_argument("viewer: token: needed on " + o.bind +
+                                ", which is not a loopback address (127.0.0.0/8, ::1, localhost)");
+  }
 }
 
 }  // namespace
+
+std::string MakeViewerToken() {
+  std::ifstream urandom("/dev/urandom", std::ios::binary);
+  std::array<unsigned char, 24> bytes{};
+  if (!urandom.read(reinterpret_cast<char*>(bytes.data()), bytes.size())) {
+    throw std::runtime_error("viewer: cannot read /dev/urandom for the token");
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string token;
+  for (const unsigned char b : bytes) {
+    token.push_back(kHex[b >> 4]);
+    token.push_back(kHex[b & 15]);
+  }
+  return token;
+}
+
+std::string CheckViewerToken(const std::string& token) {
+  const std::string form = "expected 16 to 256 characters of A-Z, a-z, 0-9, '_' and '-'";
+  if (token.size() < 16 || token.size() > 256) {
+    return form + ", got " + std::to_string(token.size()) + " characters";
+  }
+  for (std::size_t i = 0; i < token.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (std::isalnum(c) || c == '_' || c == '-') continue;
+    char shown[8];
+    if (c > 32 && c < 127) {
+      std::snprintf(shown, sizeof shown, "'%c'", c);
+    } else {
+      std::snprintf(shown, sizeof shown, "\\x%02x", c);
+    }
+    return form + ", got " + shown + " at position " + std::to_string(i + 1);
+  }
+  return "";
+}
+
+bool IsLoopbackBind(const std::string& bind) {
+  if (bind == "localhost") return true;
+  beast::error_code ec;
+  const asio::ip::address address = asio::ip::make_address(bind, ec);
+  if (ec) return false;
+  if (address.is_v4()) return address.to_v4().is_loopback();
+  const asio::ip::address_v6 v6 = address.to_v6();
+  if (v6.is_v4_mapped()) return asio::ip::make_address_v4(asio::ip::v4_mapped, v6).is_loopback();
+  return v6.is_loopback();
+}
 
 ViewerServer::ViewerServer(hri::LiveSession& session, FrameSource* frames, ViewerOptions options)
     : impl_(std::make_unique<Impl>(session, frames, std::move(options))) {
@@ -783,9 +951,10 @@ void ViewerServer::Start() {
   const std::string bind = im.options.bind == "localhost" ? "127.0.0.1" : im.options.bind;
   const asio::ip::address address = asio::ip::make_address(bind, ec);
   if (ec) throw std::runtime_error("viewer: bad bind address '" + im.options.bind + "'");
-  if (!address.is_loopback()) {
+  if (!IsLoopbackBind(im.options.bind)) {
     std::cerr << "warning: the viewer listens on " << im.options.bind << ":" << im.options.port
-              << ", reachable from other machines; anyone there can push the robot\n";
+              << ", reachable from other machines: anyone there can watch, and whoever has the "
+                 "token can drive the robot\n";
   }
   im.ioc = std::make_unique<asio::io_context>(2);
   im.acceptor = std::make_unique<tcp::acceptor>(asio::make_strand(*im.ioc));
@@ -801,6 +970,7 @@ void ViewerServer::Start() {
                              std::to_string(im.options.port) + ": " + ec.message());
   }
   im.port = im.acceptor->local_endpoint().port();
+  im.cookie = "hrisim_token_" + std::to_string(im.port);  // cookies are per host, not per port
   im.running = true;
   im.Accept();
   im.history_timer = std::make_unique<asio::steady_timer>(asio::make_strand(*im.ioc));

@@ -11,6 +11,11 @@
 // Text messages are JSON objects with a "type": "state" (as GET /api/state), "result" or "error".
 // GET /api/history: the last `history_seconds` of the plotted state of the current run, sampled
 // at the state rate, one array per field.
+//
+// With a token (ViewerOptions::token), every request other than GET and HEAD and every WebSocket
+// command needs it (the Authorization header "token <t>" or "Bearer <t>", the query "?token=<t>",
+// or the cookie the server sets for a page loaded with a valid ?token); without it they get 403
+// and an error reply, and the connection stays view-only. Wrong tokens are limited per address.
 #pragma once
 
 #include <Eigen/Core>
@@ -76,6 +81,14 @@ struct ViewerOptions {
   std::string bind = "127.0.0.1";  ///< other addresses are served with a warning on stderr
   int port = 8080;                 ///< 0 picks a free port (see ViewerServer::port)
   std::string web_root;            ///< the web_viewer/ folder; nothing outside it is served
+  /// The token that commands need (CheckViewerToken's form); "" lets anyone command, which Start
+  /// allows on a loopback bind only.
+  std::string token;
+  /// Wrong tokens: once an address has sent auth_failures of them within auth_window s (from the
+  /// first), its token attempts get 429 for auth_block s.
+  std::size_t auth_failures = 10;
+  double auth_window = 60.0;
+  double auth_block = 60.0;
   /// Connections are counted per remote address (an IPv6 address by its /64) in two pools: streams
   /// (the page's WebSocket, /stream.mjpg) and requests (every other connection: a request being
   /// read or answered, or a keep-alive connection awaiting the next). A peer over its share of the
@@ -124,6 +137,18 @@ struct ViewerOptions {
 /// force let go more slowly than it was built jolts the tool less than the drag did.
 double DragReleaseDuration(const ViewerOptions& options, double force, double build_rate);
 
+/// A fresh random token: 24 bytes (192 bits) from /dev/urandom as 48 hex digits (throws
+/// std::runtime_error when /dev/urandom cannot be read).
+std::string MakeViewerToken();
+
+/// Why `token` is not a valid viewer token ("" when it is): 16 to 256 characters of A-Z, a-z,
+/// 0-9, '_' and '-'.
+std::string CheckViewerToken(const std::string& token);
+
+/// Whether `bind` is a loopback address: 127.0.0.0/8, ::1 (also as ::ffff:127.x.y.z) or
+/// "localhost".
+bool IsLoopbackBind(const std::string& bind);
+
 /// HTTP + WebSocket server on a small thread pool (2 threads); nothing it does blocks the session.
 class ViewerServer {
  public:
@@ -134,7 +159,8 @@ class ViewerServer {
   ViewerServer& operator=(const ViewerServer&) = delete;
 
   /// Binds and starts serving (throws std::runtime_error when the address cannot be bound,
-  /// std::invalid_argument naming the option and its range when an option is out of range).
+  /// std::invalid_argument naming the option and its range when an option is out of range, the
+  /// token is malformed, or no token is set on an address that is not loopback).
   void Start();
   /// Closes every connection and joins the threads (idempotent).
   void Stop();
