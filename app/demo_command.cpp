@@ -36,9 +36,10 @@ std::string FindScenario(const std::string& name) {
 std::string DemoToken(const DemoOptions& options) {
   if (options.no_token) {
     if (!net::IsLoopbackBind(options.bind)) {
-      throw ArgumentError("--no-token: allowed only with a loopback --bind (127.0.0.0/8, ::1 or "
-                          "localhost), got --bind " +
-                          options.bind + "; give --token TOKEN or leave both out for a random one");
+      throw ArgumentError(
+          "--no-token: allowed only with a loopback --bind (127.0.0.0/8, ::1 or "
+          "localhost), got --bind " +
+          options.bind + "; give --token TOKEN or leave both out for a random one");
     }
     return "";
   }
@@ -74,8 +75,8 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->type_name("ADDRESS");
   CLI::Option* token =
       cmd->add_option("--token", options.token,
-                      "the viewer's token, 16 to 256 characters of A-Z a-z 0-9 _ - (default: a "
-                      "random one); without it the page is view-only")
+                      "the token the viewer's commands need, 16 to 256 characters of A-Z a-z 0-9 "
+                      "_ - (default: a random one; the printed URL carries it)")
           ->type_name("TOKEN");
   cmd->add_flag("--no-token", options.no_token,
                 "no token: anyone who reaches the viewer may drive (loopback --bind only)")

@@ -23,14 +23,14 @@ struct DemoOptions {
   std::string bind = "127.0.0.1";  ///< viewer server address
   /// The viewer's token (net::CheckViewerToken's form); "" makes a random one, unless no_token.
   std::string token;
-  bool no_token = false;  ///< anyone may drive through the viewer (a loopback bind only)
-  int domain = -1;                 ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
-  bool no_render = false;          ///< no renderer (the viewer shows state only)
-  bool idle_poll = false;          ///< keep every CPU awake with a SCHED_IDLE spinner
-  std::string size = "640x480";    ///< first picture size WIDTHxHEIGHT, 160x120 to 1920x1080
-  int msaa = 4;                    ///< samples per pixel of the anti-aliasing, 1 (off) to 8
-  int jpeg_quality = 85;           ///< 1..100
-  bool no_loop = false;            ///< hold at the end of the scenario instead of restarting
+  bool no_token = false;         ///< anyone may drive through the viewer (a loopback bind only)
+  int domain = -1;               ///< DDS domain; -1: ROS_DOMAIN_ID when set, else 0
+  bool no_render = false;        ///< no renderer (the viewer shows state only)
+  bool idle_poll = false;        ///< keep every CPU awake with a SCHED_IDLE spinner
+  std::string size = "640x480";  ///< first picture size WIDTHxHEIGHT, 160x120 to 1920x1080
+  int msaa = 4;                  ///< samples per pixel of the anti-aliasing, 1 (off) to 8
+  int jpeg_quality = 85;         ///< 1..100
+  bool no_loop = false;          ///< hold at the end of the scenario instead of restarting
   double joint_state_rate_hz = 100.0;
   double status_rate_hz = 20.0;
   std::string twist_topic;  ///< ROS 2 topic of unstamped twists ("" for none)

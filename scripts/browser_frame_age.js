@@ -1,6 +1,7 @@
 // Frame age at the browser: headless Debian chromium (playwright-core, no browser download) on the
 // live demo page for N seconds; prints p50 and p99 of capture-to-arrival. Loopback only.
-// Usage: NODE_PATH=build/web-e2e/node_modules node scripts/browser_frame_age.js URL [seconds]
+// Usage: NODE_PATH=build/web-e2e/node_modules node scripts/browser_frame_age.js URL [seconds], URL
+// the address hrisim demo printed (with its ?token= the page also sets the picture size).
 const { chromium } = require('playwright-core');
 
 (async () => {

@@ -2,6 +2,8 @@
 // /stream.mjpg and polling /api/state), plots of the current run (up to 60 s, with the history
 // from /api/history for a late visitor), drags, camera moves, keys and commands, and
 // teleoperation of the tool (keys, a gamepad) with the tool wrench shown over the picture.
+// Commands carry the token of the page's address (?token=, else the server's cookie); without a
+// valid one the page is view-only: it shows everything, its controls are disabled.
 'use strict';
 
 (() => {
@@ -31,11 +33,25 @@
     ArrowUp: [1, 0, 0], ArrowDown: [-1, 0, 0], ArrowLeft: [0, 1, 0], ArrowRight: [0, -1, 0],
     PageUp: [0, 0, 1], PageDown: [0, 0, -1],
   };
+  // The token in the page's address, sent with the WebSocket and every POST (a page loaded
+  // without it drives with the cookie the server set when it was loaded with it, if any).
+  const TOKEN = new URLSearchParams(location.search).get('token') || '';
+  const authHeaders = () => (TOKEN ? { Authorization: `token ${TOKEN}` } : {});
+  const VIEW_ONLY_TEXT = {
+    no_token: 'View only: open the URL that hrisim demo printed (with its ?token=) to drive.',
+    wrong_token: 'View only: the token in this address is wrong; open the URL that hrisim demo printed to drive.',
+    rate_limited: 'View only: too many wrong tokens from this address; wait a minute, then open the URL that hrisim demo printed.',
+  };
+  // The page's controls that change the session (disabled while view-only).
+  const DRIVE_CONTROLS = ['scenario', 'pause', 'reset', 'reflex-reset', 'paused-resume', 'take-control',
+                          'push-link', 'fx', 'fy', 'fz', 'duration', 'push'];
 
   // What the page knows; exposed for tests as window.hrisimViewer.
   const viewer = {
     ws: null,
     connected: false,
+    canDrive: true, // false while the server takes no commands from this page (no valid token)
+    viewOnlyReason: '',
     framesReceived: 0,
     lastFrame: null, // {simTime, captureTime, sequence, width, height}
     lastState: null,
@@ -79,6 +95,36 @@
     messageTimer = seconds && text ? setTimeout(() => message(''), 1000 * seconds) : null;
   }
 
+  // Whether this page may drive: the server says so in the WebSocket's hello, /api/auth and any
+  // refusal; view-only disables the controls, the picture's drags and the keys, and shows why.
+  function setAccess(canDrive, reason = '') {
+    viewer.canDrive = canDrive;
+    viewer.viewOnlyReason = canDrive ? '' : reason || 'no_token';
+    document.body.classList.toggle('view-only', !canDrive);
+    $('view-only-banner').hidden = canDrive;
+    if (!canDrive) {
+      setText('view-only-text', VIEW_ONLY_TEXT[viewer.viewOnlyReason] || VIEW_ONLY_TEXT.no_token);
+      endDrag(false);
+      teleopDisconnected();
+    }
+    for (const id of DRIVE_CONTROLS) if (!canDrive) $(id).disabled = true;
+    if (canDrive) {
+      for (const id of ['scenario', 'reset', 'reflex-reset', 'paused-resume', 'push-link', 'fx', 'fy', 'fz',
+                        'duration', 'push']) $(id).disabled = false;
+      if (viewer.lastState) onState(viewer.lastState); // Pause and Take control follow the state
+      requestViewport();
+    }
+  }
+  async function loadAccess() {
+    try {
+      const r = await fetch('/api/auth', { cache: 'no-store', headers: authHeaders() });
+      const j = await r.json();
+      if (r.status === 429) setAccess(false, 'rate_limited');
+      else if (r.ok && typeof j.can_drive === 'boolean') setAccess(j.can_drive, j.reason);
+    } catch (e) { /* an older server: it takes every command */ }
+  }
+  const VIEW_ONLY_REASONS = new Set(['no_token', 'wrong_token', 'rate_limited']);
+
   function send(obj) {
     if (viewer.ws && viewer.ws.readyState === WebSocket.OPEN) {
       viewer.ws.send(JSON.stringify(obj));
@@ -88,11 +134,13 @@
   }
 
   async function command(obj) {
+    if (!viewer.canDrive) return;
     if (send(obj)) return;
     try {
-      const r = await fetch('/api/command', { method: 'POST', body: JSON.stringify(obj) });
+      const r = await fetch('/api/command', { method: 'POST', body: JSON.stringify(obj), headers: authHeaders() });
       const j = await r.json();
-      if (!r.ok) message(j.error || 'command failed', 'error');
+      if (VIEW_ONLY_REASONS.has(j.reason)) setAccess(false, j.reason);
+      else if (!r.ok) message(j.error || 'command failed', 'error');
       else onResult({ ...j, type: 'result' });
     } catch (e) {
       message('server unreachable', 'error');
@@ -101,7 +149,8 @@
 
   // ---- WebSocket ----------------------------------------------------------------------------
   function connect() {
-    const ws = new WebSocket(`ws://${location.host}/ws`);
+    const query = TOKEN ? `?token=${encodeURIComponent(TOKEN)}` : '';
+    const ws = new WebSocket(`ws://${location.host}/ws${query}`);
     ws.binaryType = 'arraybuffer';
     viewer.ws = ws;
     ws.onopen = () => {
@@ -177,7 +226,12 @@
       return;
     }
     if (m.type === 'state') onState(m);
-    else if (m.type === 'error') {
+    else if (m.type === 'hello') {
+      if (typeof m.can_drive === 'boolean') setAccess(m.can_drive, m.reason);
+    } else if (m.type === 'error' && VIEW_ONLY_REASONS.has(m.reason)) {
+      viewer.lastResult = m;
+      setAccess(false, m.reason);
+    } else if (m.type === 'error') {
       viewer.lastResult = m;
       message(`${m.cmd ? m.cmd + ': ' : ''}${m.message}`, 'error');
       if (m.cmd === 'drag' && viewer.drag) endDrag(false);
@@ -224,7 +278,7 @@
     const paused = s.mode === 'paused';
     const pause = $('pause');
     pause.textContent = paused ? 'Resume' : 'Pause';
-    pause.disabled = s.mode === 'reflex';
+    pause.disabled = s.mode === 'reflex' || !viewer.canDrive;
     $('paused-banner').hidden = !paused;
     if (viewer.restarts !== null && s.restarts > viewer.restarts) {
       restartingUntil = Date.now() + 3000;
@@ -557,6 +611,7 @@
   }
   let viewportTimer = null;
   function requestViewport() {
+    if (!viewer.canDrive) return; // the picture's size is the drivers' to set
     if (viewportTimer) clearTimeout(viewportTimer);
     viewportTimer = setTimeout(() => {
       viewportTimer = null;
@@ -669,6 +724,7 @@
 
   overlay.addEventListener('contextmenu', (ev) => ev.preventDefault());
   overlay.addEventListener('pointerdown', (ev) => {
+    if (!viewer.canDrive) return; // the camera is shared: view-only pages leave it alone
     overlay.setPointerCapture(ev.pointerId);
     const p = imageCoords(ev);
     if (ev.button === 1 || (ev.button === 0 && (ev.ctrlKey || ev.metaKey))) {
@@ -715,11 +771,13 @@
   overlay.addEventListener('pointerup', release);
   overlay.addEventListener('pointercancel', release);
   overlay.addEventListener('dblclick', (ev) => {
+    if (!viewer.canDrive) return;
     const p = imageCoords(ev);
     send({ cmd: 'pick', u: p.u, v: p.v });
   });
   overlay.addEventListener('auxclick', (ev) => ev.preventDefault());
   overlay.addEventListener('wheel', (ev) => {
+    if (!viewer.canDrive) return;
     ev.preventDefault();
     const c = viewer.camera, limits = viewer.cameraLimits;
     if (!c || !limits) return;
@@ -747,6 +805,7 @@
   document.addEventListener('keydown', (ev) => {
     const tag = (ev.target && ev.target.tagName) || '';
     if (/^(INPUT|SELECT|TEXTAREA)$/.test(tag) || ev.ctrlKey || ev.metaKey || ev.altKey) return;
+    if (!viewer.canDrive) return;
     if (teleopKeyDown(ev)) return;
     if (ev.key === ' ') {
       ev.preventDefault();
@@ -786,6 +845,7 @@
   });
   $('push-form').addEventListener('submit', async (ev) => {
     ev.preventDefault();
+    if (!viewer.canDrive) return;
     const push = readPushForm();
     if (!push) {
       message('push not sent: correct the field marked in red', 'error');
@@ -793,9 +853,10 @@
     }
     if (send({ cmd: 'push', ...push })) return;
     try {
-      const r = await fetch('/api/push', { method: 'POST', body: JSON.stringify(push) });
+      const r = await fetch('/api/push', { method: 'POST', body: JSON.stringify(push), headers: authHeaders() });
       const j = await r.json();
       if (r.ok) onResult({ ...j, cmd: 'push', type: 'result' });
+      else if (VIEW_ONLY_REASONS.has(j.reason)) setAccess(false, j.reason);
       else message(j.error, 'error');
     } catch (e) {
       message('server unreachable', 'error');
@@ -822,7 +883,7 @@
   const driving = () => teleop.keys.length > 0 || sticking();
 
   function takeControl(keep = false) {
-    if ((teleop.owned && !keep) || teleop.pending) return;
+    if ((teleop.owned && !keep) || teleop.pending || !viewer.canDrive) return;
     if (!teleopState()) {
       message('take control: this server offers no teleoperation', 'error');
       teleop.blocked = true;
@@ -1009,7 +1070,7 @@
       if (teleop.clipped !== null && t.clipped > teleop.clipped && t.message) showClip(t.message);
       teleop.clipped = t.clipped;
     }
-    button.disabled = s.mode === 'reflex';
+    button.disabled = s.mode === 'reflex' || !viewer.canDrive;
     const mine = who === 'you';
     setText('take-control', mine ? 'Release' : 'Take control');
     button.classList.toggle('owned', mine);
@@ -1138,5 +1199,6 @@
   window.addEventListener('resize', () => { drawPlots(); drawArrow(); requestViewport(); });
   new ResizeObserver(() => requestViewport()).observe($('view-box'));
 
+  loadAccess();
   connect();
 })();

@@ -37,6 +37,19 @@ target_include_directories(viewer_limits_test PRIVATE ${PROJECT_SOURCE_DIR}/net/
 target_compile_definitions(viewer_limits_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
 set_tests_properties(viewer_limits_test PROPERTIES TIMEOUT 180 LABELS timing)
 
+# The token: view-only without it, 403 on POSTs, commands with it, 429 after 10 wrong tokens from
+# one address while another drives, the comparison and the limiter, `hrisim demo --token` and
+# `--no-token` (a demo on DDS domain 97). A live session against the wall clock: label `timing`.
+hrisim_add_test(viewer_token_test viewer_token_test.cpp)
+target_link_libraries(viewer_token_test PRIVATE hrisim_web_test_support nlohmann_json::nlohmann_json)
+target_include_directories(viewer_token_test PRIVATE ${PROJECT_SOURCE_DIR}/net/viewer/src
+                           ${PROJECT_SOURCE_DIR}/tests/fault ${PROJECT_SOURCE_DIR}/tests/net)
+target_compile_definitions(viewer_token_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
+add_dependencies(viewer_token_test hrisim)
+set_tests_properties(viewer_token_test PROPERTIES TIMEOUT 120 LABELS timing RESOURCE_LOCK
+                     hrisim_realtime ENVIRONMENT
+                     "CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")
+
 add_executable(viewer_e2e_server viewer_e2e_server.cpp)
 target_link_libraries(viewer_e2e_server PRIVATE hrisim_web_test_support)
 target_compile_definitions(viewer_e2e_server PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}"
@@ -64,6 +77,14 @@ add_test(NAME teleop_e2e_test
                  ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
 set_tests_properties(teleop_e2e_test PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS timing
                      ENVIRONMENT "HRISIM_E2E_SCRIPT=teleop_e2e.js")
+
+# The page with a token on the server: view-only without it (banner, controls disabled, nothing
+# changes), Pause and Resume with ?token= and after a reload without it (the cookie).
+add_test(NAME viewer_token_e2e_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh $<TARGET_FILE:viewer_e2e_server>
+                 ${HRISIM_WEB_ROOT} ${CMAKE_BINARY_DIR}/test-outputs ${CMAKE_BINARY_DIR}/web-e2e)
+set_tests_properties(viewer_token_e2e_test PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS timing
+                     ENVIRONMENT "HRISIM_E2E_SCRIPT=token_e2e.js")
 
 # A ROS 2 bag from `hrisim run --record`, read with sql.js and @foxglove/cdr (npm, pinned in
 # e2e/package-lock.json): every message decodes and the joint states equal log.csv; and the bag of a

@@ -1,11 +1,13 @@
 // The viewer for the browser test: an ideal-plant live session, the fake frame source (picks hit
 // link_4) and the server on an ephemeral port; prints "PORT <n>", runs until stdin closes.
-// Arguments: WEB_ROOT PORT [SCENARIO] [--no-loop]; a finished scenario restarts 1 s after its end
-// unless --no-loop.
+// Arguments: WEB_ROOT PORT [SCENARIO] [--no-loop] [--token TOKEN]; a finished scenario restarts
+// 1 s after its end unless --no-loop; with --token, commands need it (the page is view-only
+// without it).
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "fake_frame_source.h"
 #include "hrisim/hri/simulation/live_session.h"
@@ -13,8 +15,21 @@
 
 int main(int argc, char** argv) {
   using namespace hrisim;
-  const std::string web_root = argc > 1 ? argv[1] : HRISIM_WEB_ROOT;
-  const int port = argc > 2 ? std::stoi(argv[2]) : 0;
+  std::vector<std::string> positional;
+  bool loop = true;
+  std::string token;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--no-loop") {
+      loop = false;
+    } else if (arg == "--token" && i + 1 < argc) {
+      token = argv[++i];
+    } else {
+      positional.push_back(arg);
+    }
+  }
+  const std::string web_root = positional.size() > 0 ? positional[0] : HRISIM_WEB_ROOT;
+  const int port = positional.size() > 1 ? std::stoi(positional[1]) : 0;
   auto load = [](const std::string& name) -> std::optional<hri::Scenario> {
     if (name == "reflex_test" || name == "loop_test") {  // test scenarios (tests/web/e2e)
       return hri::LoadScenarioFile(std::string(HRISIM_E2E_DIR) + "/" + name + ".yaml");
@@ -29,8 +44,7 @@ int main(int argc, char** argv) {
     scenario.duration = std::max(scenario.duration, 60.0);
     return scenario;
   };
-  const std::string first = argc > 3 ? argv[3] : "ideal_tracking";
-  const bool loop = !(argc > 4 && std::string(argv[4]) == "--no-loop");
+  const std::string first = positional.size() > 2 ? positional[2] : "ideal_tracking";
   const std::optional<hri::Scenario> scenario = load(first);
   if (!scenario) {
     std::cerr << "unknown scenario " << first << "\n";
@@ -50,6 +64,7 @@ int main(int argc, char** argv) {
   options.scenario_names = {"ideal_tracking", "ideal_push_kq5", "ideal_push_kq0", "reflex_test",
                             "loop_test"};
   options.load_scenario = load;
+  options.token = token;
   net::ViewerServer server(session, &frames, options);
   session.Start(true);
   server.Start();

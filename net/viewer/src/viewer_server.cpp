@@ -93,9 +93,9 @@ struct ServerState {
   hri::LiveSession& session;
   FrameSource* frames;
   ViewerOptions options;
-  PeerTable peers;    // outlives every connection (they are destroyed with ioc)
-  AuthLimiter auth;   // wrong tokens per peer
-  std::string cookie; // the token cookie's name (hrisim_token_<port>), set before serving
+  PeerTable peers;     // outlives every connection (they are destroyed with ioc)
+  AuthLimiter auth;    // wrong tokens per peer
+  std::string cookie;  // the token cookie's name (hrisim_token_<port>), set before serving
   std::unique_ptr<detail::ViewerCore> core;
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<tcp::acceptor> acceptor;
@@ -255,9 +255,9 @@ Response AccessRefusal(const Access& a, unsigned version, bool keep_alive) {
         "this request changes the session and needs the token: send the header 'Authorization: "
         "token <token>' or the query ?token=<token> (hrisim demo prints it in its URL)";
   }
-  Response res = Json(a.reason == "rate_limited" ? 429 : 403,
-                      "{\"error\":\"" + message + "\",\"reason\":\"" + a.reason + "\"}", version,
-                      keep_alive);
+  Response res =
+      Json(a.reason == "rate_limited" ? 429 : 403,
+           "{\"error\":\"" + message + "\",\"reason\":\"" + a.reason + "\"}", version, keep_alive);
   if (a.retry_after > 0) res.set(http::field::retry_after, std::to_string(a.retry_after));
   return res;
 }
@@ -443,9 +443,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
  private:
   // The first message: the connection's client id and whether its commands are taken.
   std::string Hello() const {
-    std::string hello = "{\"type\":\"hello\",\"client_id\":\"" + client_.id +
-                        "\",\"token_required\":" + (impl_->options.token.empty() ? "false" : "true") +
-                        ",\"can_drive\":" + (client_.can_drive ? "true" : "false");
+    std::string hello =
+        "{\"type\":\"hello\",\"client_id\":\"" + client_.id +
+        "\",\"token_required\":" + (impl_->options.token.empty() ? "false" : "true") +
+        ",\"can_drive\":" + (client_.can_drive ? "true" : "false");
     if (!client_.can_drive) hello += ",\"reason\":\"" + client_.view_only_reason + "\"";
     return hello + "}";
   }

@@ -12,7 +12,7 @@
 const { spawn } = require('child_process');
 const path = require('path');
 const { chromium } = require('playwright-core');
-const { project, pageOf } = require('./e2e_support');
+const { project, pageOf, demoViewer } = require('./e2e_support');
 
 const [hrisim, , outDir, chromiumPath] = process.argv.slice(2);
 const scenario = path.join(__dirname, 'demo_hold.yaml');
@@ -20,6 +20,7 @@ const port = 18000 + (process.pid % 1000);
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 // The renderer's light (render::RenderOptions::light_direction: towards the light, world frame).
 const LIGHT = [0.520, 0.242, 0.819];
+let viewer = null; // the running demo's address with its token, and the token as a header
 
 function fail(message) {
   throw new Error(message);
@@ -41,12 +42,13 @@ async function startDemo(extra) {
     demo.kill('SIGTERM');
     fail(`demo has no renderer:\n${output}`);
   }
+  viewer = demoViewer(output);
   return demo;
 }
 
 async function openPage(browser) {
   const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
-  await page.goto(`http://127.0.0.1:${port}/`);
+  await page.goto(viewer.url);
   // Frames at the size the page asked for.
   await page.waitForFunction(() => {
     const v = window.hrisimViewer;
@@ -116,7 +118,7 @@ async function checkGizmo(page, W, H) {
   const [ex, ey] = project([centre[0], centre[1] + 0.15, centre[2]], s.camera, W, H);
   // Through POST /api/command: a pick on the page's socket would recentre its view.
   const hit = await (await fetch(`http://127.0.0.1:${port}/api/command`, {
-    method: 'POST', body: JSON.stringify({ cmd: 'pick', u: gx / W, v: gy / H }),
+    method: 'POST', body: JSON.stringify({ cmd: 'pick', u: gx / W, v: gy / H }), headers: viewer.headers,
   })).json();
   console.log(`gizmo: the y arrow at pixel (${gx.toFixed(0)}, ${gy.toFixed(0)}) picks ${JSON.stringify(hit.link)}`);
   if (hit.link !== 'gizmo:move_y') fail(`the y arrow's pixel picks ${JSON.stringify(hit)}`);
@@ -179,7 +181,8 @@ async function waitSim(t, track) {
 
 // Reset (t = 0) and the first second of the hold.
 async function resetAndSettle() {
-  const r = await fetch(`http://127.0.0.1:${port}/api/command`, { method: 'POST', body: JSON.stringify({ cmd: 'reset' }) });
+  const r = await fetch(`http://127.0.0.1:${port}/api/command`,
+                        { method: 'POST', body: JSON.stringify({ cmd: 'reset' }), headers: viewer.headers });
   if (!r.ok) fail(`reset gave ${r.status}`);
   for (let i = 0; i < 100 && (await state()).sim_time > 0.5; ++i) await sleep(20);
   await waitSim((await state()).sim_time + 1.0);
@@ -196,7 +199,7 @@ async function dragAndRelease(page, index, W, H, [dx, dy] = [0, -1]) {
   const [px, py] = project(point, before.camera, W, H);
   // Through POST /api/command: a pick on the page's socket would recentre its view.
   const hit = await (await fetch(`http://127.0.0.1:${port}/api/command`, {
-    method: 'POST', body: JSON.stringify({ cmd: 'pick', u: px / W, v: py / H }),
+    method: 'POST', body: JSON.stringify({ cmd: 'pick', u: px / W, v: py / H }), headers: viewer.headers,
   })).json();
   const [sx, sy] = await pageOf(page, px, py, W, H);
   await page.mouse.move(sx, sy);

@@ -35,6 +35,15 @@ async function state(port) {
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// The viewer's address that `hrisim demo` printed ("viewer: http://...?token=..."), and its token
+// as the header of commands sent from the test itself.
+function demoViewer(output) {
+  const m = output.match(/viewer: (http:\/\/\S+)/);
+  if (!m) fail(`the demo printed no viewer address:\n${output}`);
+  const token = new URL(m[1]).searchParams.get('token') || '';
+  return { url: m[1], headers: token ? { Authorization: `token ${token}` } : {} };
+}
+
 const sub = (a, b) => a.map((v, i) => v - b[i]);
 const dot = (a, b) => a.reduce((s, v, i) => s + v * b[i], 0);
 const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
@@ -69,4 +78,4 @@ async function pageOf(page, px, py, W, H) {
 }
 
 
-module.exports = { fail, startServer, state, sleep, project, pageOf };
+module.exports = { fail, startServer, state, sleep, project, pageOf, demoViewer };

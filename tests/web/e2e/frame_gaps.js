@@ -12,6 +12,7 @@ const { spawn } = require('child_process');
 const fs = require('fs');
 const path = require('path');
 const { chromium } = require('playwright-core');
+const { demoViewer } = require('./e2e_support');
 
 const [hrisim, , outDir, chromiumPath, secondsArg] = process.argv.slice(2);
 const seconds = Number(secondsArg || process.env.HRISIM_FRAME_GAP_SECONDS || 20);
@@ -40,7 +41,7 @@ const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q 
       .map((t) => t.split('x').map(Number));
     for (const [w, h] of sizes) {
       const page = await browser.newPage({ viewport: { width: w, height: h } });
-      await page.goto(`http://127.0.0.1:${port}/`);
+      await page.goto(demoViewer(output).url);  // with the token, so that the page sets its size
       await page.waitForFunction(() => window.hrisimViewer && window.hrisimViewer.framesReceived > 30,
                                  null, { timeout: 30000 });
       await sleep(2000);  // the picture size settles

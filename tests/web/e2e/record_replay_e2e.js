@@ -17,7 +17,7 @@ const { chromium } = require('playwright-core');
 const initSqlJs = require('sql.js');
 const { parse } = require('@foxglove/rosmsg');
 const { MessageReader } = require('@foxglove/rosmsg2-serialization');
-const { fail, state, sleep, project, pageOf } = require('./e2e_support');
+const { fail, state, sleep, project, pageOf, demoViewer } = require('./e2e_support');
 
 const [hrisim, , outDir, chromiumPath, teleopClient] = process.argv.slice(2);
 const port = 21000 + (process.pid % 1000);
@@ -26,8 +26,11 @@ const bagDir = path.join(outDir, 'record_replay_bag');
 const replayDir = path.join(outDir, 'record_replay_out');
 const scenarioFile = path.join(outDir, 'record_replay_scenario.yaml');
 
+let viewer = null; // the demo's address with its token, and the token as a header
+
 async function command(body) {
-  const r = await fetch(`http://127.0.0.1:${port}/api/command`, { method: 'POST', body: JSON.stringify(body) });
+  const r = await fetch(`http://127.0.0.1:${port}/api/command`,
+                        { method: 'POST', body: JSON.stringify(body), headers: viewer.headers });
   const j = await r.json();
   if (!r.ok || j.ok === false) fail(`${JSON.stringify(body)}: ${r.status} ${JSON.stringify(j)}`);
   return j;
@@ -80,6 +83,7 @@ async function decodeBag() {
       process.exitCode = 77;
       return;
     }
+    viewer = demoViewer(output);
     const started = Date.now();
     browser = await chromium.launch({
       executablePath: chromiumPath,
@@ -87,7 +91,7 @@ async function decodeBag() {
              '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     });
     const page = await browser.newPage({ viewport: { width: 960, height: 540 } });
-    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.goto(viewer.url);
     await page.waitForFunction(() => {
       const v = window.hrisimViewer;
       return v && v.lastFrame && v.framesReceived > 3 && v.viewport &&

@@ -14,7 +14,7 @@
 
 namespace hrisim::net::testing {
 
-Socket::Socket(int port, double timeout_s, int receive_buffer) {
+Socket::Socket(int port, double timeout_s, int receive_buffer, const std::string& source) {
   fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd_ < 0) return;
   if (receive_buffer > 0) {
@@ -31,7 +31,13 @@ Socket::Socket(int port, double timeout_s, int receive_buffer) {
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<std::uint16_t>(port));
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  const bool bound =
+      source.empty() || (::inet_pton(AF_INET, source.c_str(), &local.sin_addr) == 1 &&
+                         (ntohl(local.sin_addr.s_addr) >> 24) == 127 &&  // loopback sources only
+                         ::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof local) == 0);
+  if (!bound || ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     ::close(fd_);
     fd_ = -1;
   }
@@ -111,8 +117,8 @@ HttpResponse ParseHead(const std::string& head) {
   return r;
 }
 
-HttpResponse RawRequest(int port, const std::string& request) {
-  Socket socket(port);
+HttpResponse RawRequest(int port, const std::string& request, const std::string& source) {
+  Socket socket(port, 5.0, 0, source);
   if (!socket.ok() || !socket.Send(request)) return {};
   const std::string all = socket.ReadAll();
   const std::size_t split = all.find("\r\n\r\n");
@@ -122,24 +128,31 @@ HttpResponse RawRequest(int port, const std::string& request) {
   return r;
 }
 
-HttpResponse Get(int port, const std::string& target) {
+HttpResponse Get(int port, const std::string& target, const std::string& headers) {
+  return RawRequest(
+      port,
+      "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + headers + "\r\n");
+}
+
+HttpResponse Post(int port, const std::string& target, const std::string& body,
+                  const std::string& headers, const std::string& source) {
   return RawRequest(port,
-                    "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+                    "POST " + target +
+                        " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n"
+                        "Content-Type: application/json\r\nContent-Length: " +
+                        std::to_string(body.size()) + "\r\n" + headers + "\r\n" + body,
+                    source);
 }
 
-HttpResponse Post(int port, const std::string& target, const std::string& body) {
-  return RawRequest(port, "POST " + target +
-                              " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n"
-                              "Content-Type: application/json\r\nContent-Length: " +
-                              std::to_string(body.size()) + "\r\n\r\n" + body);
-}
-
-WsClient::WsClient(int port, double timeout_s, int receive_buffer)
+WsClient::WsClient(int port, double timeout_s, int receive_buffer, const std::string& target,
+                   const std::string& headers)
     : socket_(port, timeout_s, receive_buffer) {
   if (!socket_.ok()) return;
   const std::string request =
-      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
+      "GET " + target +
+      " HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n" +
+      headers + "\r\n";
   std::string head;
   if (!socket_.Send(request) || !socket_.ReadUntil("\r\n\r\n", head)) return;
   upgraded_ = ParseHead(head).status == 101;

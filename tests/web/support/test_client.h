@@ -11,8 +11,10 @@ namespace hrisim::net::testing {
 /// A connected TCP socket to 127.0.0.1 (closed on destruction).
 class Socket {
  public:
-  /// Connects; `receive_buffer` > 0 shrinks SO_RCVBUF first (for a slow client).
-  explicit Socket(int port, double timeout_s = 5.0, int receive_buffer = 0);
+  /// Connects; `receive_buffer` > 0 shrinks SO_RCVBUF first (for a slow client); `source`, a
+  /// loopback address such as "127.0.0.2", is the address to connect from ("": any).
+  explicit Socket(int port, double timeout_s = 5.0, int receive_buffer = 0,
+                  const std::string& source = "");
   ~Socket();
   Socket(const Socket&) = delete;
   Socket& operator=(const Socket&) = delete;
@@ -39,12 +41,14 @@ struct HttpResponse {
   std::string body;
 };
 
-/// Sends a raw request (should carry "Connection: close") and reads the whole answer.
-HttpResponse RawRequest(int port, const std::string& request);
-/// GET `target` (sent verbatim).
-HttpResponse Get(int port, const std::string& target);
-/// POST `body` as JSON.
-HttpResponse Post(int port, const std::string& target, const std::string& body);
+/// Sends a raw request (should carry "Connection: close") from `source` (see Socket) and reads
+/// the whole answer.
+HttpResponse RawRequest(int port, const std::string& request, const std::string& source = "");
+/// GET `target` (sent verbatim); `headers`: more header lines, each ending in "\r\n".
+HttpResponse Get(int port, const std::string& target, const std::string& headers = "");
+/// POST `body` as JSON; `headers` as for Get.
+HttpResponse Post(int port, const std::string& target, const std::string& body,
+                  const std::string& headers = "", const std::string& source = "");
 /// Parses the status line and headers of `head` (up to the blank line).
 HttpResponse ParseHead(const std::string& head);
 
@@ -57,7 +61,10 @@ struct WsMessage {
 /// A WebSocket client of /ws.
 class WsClient {
  public:
-  explicit WsClient(int port, double timeout_s = 5.0, int receive_buffer = 0);
+  /// Upgrades `target` (/ws, perhaps with a query); `headers`: more header lines, each ending in
+  /// "\r\n".
+  explicit WsClient(int port, double timeout_s = 5.0, int receive_buffer = 0,
+                    const std::string& target = "/ws", const std::string& headers = "");
   /// True when the upgrade answer was 101.
   bool ok() const { return upgraded_; }
   /// Sends a masked text (or binary) message.
