@@ -107,11 +107,10 @@
       endDrag(false);
       teleopDisconnected();
     }
-    for (const id of DRIVE_CONTROLS) if (!canDrive) $(id).disabled = true;
+    // Pause and Take control follow the state as well (a reflex disables them).
+    for (const id of DRIVE_CONTROLS) $(id).disabled = !canDrive || id === 'pause' || id === 'take-control';
     if (canDrive) {
-      for (const id of ['scenario', 'reset', 'reflex-reset', 'paused-resume', 'push-link', 'fx', 'fy', 'fz',
-                        'duration', 'push']) $(id).disabled = false;
-      if (viewer.lastState) onState(viewer.lastState); // Pause and Take control follow the state
+      if (viewer.lastState) onState(viewer.lastState);
       requestViewport();
     }
   }
