@@ -79,6 +79,21 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ArgumentMismatch& e) {
+    // CLI11 says "--force: At least 3 required but received 2": say what the option is, too.
+    const std::string what = e.what();
+    const std::string name = what.substr(0, what.find(':'));
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      if (!sub->parsed()) continue;
+      if (const CLI::Option* option = sub->get_option_no_throw(name)) {
+        std::cerr << "hrisim " << sub->get_name() << ": " << name << " " << option->get_type_name()
+                  << " (" << option->get_description() << ")" << what.substr(name.size())
+                  << "\nRun with --help for more information.\n";
+        return 2;
+      }
+    }
+    app.exit(e);
+    return 2;
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;

@@ -187,6 +187,13 @@ TEST(Cli, PushChecksTheLinkBeforeSending) {
   r = RunHrisim("push --link lnik_4 --force 0 0 5 --duration 1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("(did you mean 'link_4'?)"), std::string::npos) << r.output;
+  // Too few values: the option's values and meaning are named, not only CLI11's count.
+  r = RunHrisim("push --link link_4 --force 1 2");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("hrisim push: --force FX FY FZ (force, N, world frame): At least 3 "
+                          "required but received 2"),
+            std::string::npos)
+      << r.output;
   r = RunHrisim("push --link tool --force 0 0 5 --duration 9");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--duration: 9 s is outside (0, 5] s"), std::string::npos) << r.output;
