@@ -55,7 +55,7 @@ TEST(RunCommand, EveryKindOfScenarioErrorExitsTwoNamingTheKey) {
               kScenario +
                   "trajectory:\n  position: {delta: [1.5, 0, 0], start: 0.0, acceleration: "
                   "4.0, duration: 1.5}\n",
-              "trajectory: trajectory out of reach");
+              "trajectory.position.delta: the target (");
 }
 
 TEST(RunCommand, AnUnwritableOutputExitsTwoWithoutASummary) {

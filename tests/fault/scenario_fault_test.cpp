@@ -56,6 +56,11 @@ TEST_F(ScenarioFaultTest, OutOfReachIsRefusedBeforeTheRun) {
   EXPECT_NE(run.output.find("trajectory"), std::string::npos) << "the key is named";
   EXPECT_NE(run.output.find("out of reach"), std::string::npos);
   EXPECT_FALSE(fs::exists(out)) << "refused before any output";
+  // The target is named as written (not a point of the path on the way to it).
+  EXPECT_NE(run.output.find("trajectory.position.to: the target (0.55, 2.7, 0.13) m is out of "
+                            "reach: 2.76 m from the shoulder (joint 2); the arm reaches 0.988 m"),
+            std::string::npos)
+      << run.output;
 
   // The live demo refuses it the same way, before DDS or the viewer start.
   const RunResult demo = Hrisim({"demo", Scenario("out_of_reach"), "--no-render", "--port",

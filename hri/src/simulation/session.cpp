@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hrisim/control/joint_trajectory.h"
 #include "hrisim/hri/simulation/session_input.h"
 #include "scenarios/scenario_options.h"
 
@@ -32,6 +33,18 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     const PositionMotion& m = *scenario.trajectory.position;
     const Eigen::Vector3d target =
         m.to ? *m.to : Eigen::Vector3d(p0 + m.delta.value_or(Eigen::Vector3d::Zero()));
+    // A target beyond the arm's reach is named as written, before any point on the way to it.
+    const control::ArmReach reach = control::ComputeArmReach(*plant_model_);
+    const double from_shoulder = (target - reach.shoulder).norm();
+    if (from_shoulder > reach.radius) {
+      std::ostringstream why;
+      why.precision(3);
+      why << (m.to ? "trajectory.position.to" : "trajectory.position.delta") << ": the target ("
+          << target.x() << ", " << target.y() << ", " << target.z()
+          << ") m is out of reach: " << from_shoulder
+          << " m from the shoulder (joint 2); the arm reaches " << reach.radius << " m";
+      throw ScenarioError(why.str());
+    }
     try {
       trajectory_->SetPositionMotion(target, m.start, m.acceleration, m.duration.value_or(0.0));
     } catch (const control::PlannerError& e) {
