@@ -1056,7 +1056,7 @@
     let who = 'script', kind = '';
     if (t.active) {
       if (teleop.owned && (you || !t.owner)) { who = 'you'; kind = 'you'; }
-      else if (!t.owner) who = 'none (the tool holds its target)';
+      else if (!t.owner) who = 'none: target held';
       else if (t.owner_source === 'local') who = 'script';
       else { who = t.owner; kind = 'other'; }
     }

@@ -227,6 +227,17 @@ async function main() {
     console.log(`release: you_own ${youOwn(released)}, owner "${released.teleop.owner}", ` +
       `page shows "${await page.textContent('#teleop-owner')}"`);
 
+    // The teleoperation bar shows every word of its owner text, without an ellipsis.
+    await page.waitForFunction(() => document.getElementById('teleop-owner').textContent.startsWith('none'));
+    const ownerBox = await page.evaluate(() => {
+      const el = document.getElementById('teleop-owner');
+      return { text: el.textContent, scroll: el.scrollWidth, client: el.clientWidth };
+    });
+    if (ownerBox.scroll > ownerBox.client) {
+      fail(`the owner "${ownerBox.text}" is cut off: ${ownerBox.scroll} px in ${ownerBox.client} px`);
+    }
+    console.log(`owner text "${ownerBox.text}": ${ownerBox.scroll} px in ${ownerBox.client} px`);
+
     await sleep(800);  // no keep-alive after a release
     if (youOwn(await pageState(page))) fail('the page took control again after Release');
 
