@@ -238,6 +238,11 @@ TEST(LiveTeleop, TheOwnerGoesAndTheReferenceComesToRestWithoutAJump) {
   const TeleopResult other = live.SubmitTeleop(Target("other", start));
   EXPECT_EQ(other.verdict, TeleopVerdict::kAccepted) << other.message;
   EXPECT_TRUE(other.took_ownership);
+  // Another scenario counts its own refusals: the busy count starts from zero.
+  EXPECT_EQ(live.teleop_ownership().counters.busy, 1u);
+  live.ChangeScenario(LoadScenarioFile(ResolveAssetPath("scenarios/case2.yaml")));
+  EXPECT_EQ(live.teleop_ownership().counters.busy, 0u);
+  EXPECT_EQ(live.teleop_ownership().counters.dropped, 0u);
   live.Stop();
 }
 

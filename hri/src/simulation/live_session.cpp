@@ -282,6 +282,7 @@ void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scen
   // ids and client keys continue the old one's (pushes queued before the swap keep their keys).
   admission_ = std::make_unique<PushAdmission>(*model_, PushLimits{}, admission_->last_id());
   for (auto& r : rejected_) r.store(0, std::memory_order_relaxed);
+  teleop_admission_.ResetCounters();  // the busy and dropped counts are the new session's
   handover.release();  // the queue owns it now
 }
 

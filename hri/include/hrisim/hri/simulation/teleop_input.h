@@ -84,6 +84,8 @@ class TeleopAdmission {
   /// The owner's source at `now` (meaningful when Owner is not empty).
   PushSource OwnerSource() const { return owner_source_; }
   const TeleopCounters& counters() const { return counters_; }
+  /// Counts from zero again (a new session: reset, another scenario, a restart).
+  void ResetCounters() { counters_ = TeleopCounters{}; }
   const TeleopLimits& limits() const { return limits_; }
 
  private:
