@@ -250,6 +250,7 @@ int RunDemoCommand(const DemoOptions& options) {
     }
   }
   const std::shared_ptr<const hri::Snapshot> last = session->Latest();
+  const hri::PushCounters totals = session->run_push_counters();
   const hri::LatenessStats lateness = session->lateness();
   // In reverse order of creation: the viewer stops before the renderer whose frames it reads.
   while (!services.empty()) services.pop_back();
@@ -257,8 +258,9 @@ int RunDemoCommand(const DemoOptions& options) {
   bridge.reset();
   std::cout << "hrisim demo: stopped by " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM")
             << " at sim time " << std::fixed << std::setprecision(3) << last->sim_time
-            << " s; pushes accepted " << last->push_counters.accepted << ", applied "
-            << last->push_counters.applied << ", rejected " << last->push_counters.rejected_total()
+            << " s; pushes accepted " << totals.accepted << ", applied " << totals.applied
+            << ", rejected " << totals.rejected_total() << " (in " << last->segment + 1
+            << (last->segment == 0 ? " session" : " sessions") << ")"
             << "; DDS samples " << stats.push_samples + stats.wrench_samples
             << "; tick lateness p99 " << lateness.p99 * 1e3 << " ms, max " << lateness.max * 1e3
             << " ms\n";

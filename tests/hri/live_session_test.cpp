@@ -123,6 +123,37 @@ TEST(LiveSession, ChangesAndResetsSwapInWhileTheModelAHolderKeepsStays) {
   live.Stop();
 }
 
+// The run's push counts sum every session: one accepted and applied push and one rejected push
+// in each of three sessions (the first, after a reset, after a scenario change).
+TEST(LiveSession, TheRunsPushCountsSumEverySession) {
+  LiveSession live(Load("ideal_tracking"));
+  live.Start(/*realtime=*/false);
+  Push push;
+  push.link = "link_4";
+  push.force = Eigen::Vector3d(0.0, 5.0, 0.0);
+  push.duration = 0.1;
+  push.start = -1.0;
+  push.client_id = "local-a";
+  Push bad = push;
+  bad.link = "link_9";
+  for (int session = 0; session < 3; ++session) {
+    if (session == 1) live.Reset();
+    if (session == 2) live.ChangeScenario(Load("ideal_push_kq5"));
+    ASSERT_TRUE(WaitFor([&] { return live.Latest()->segment == static_cast<std::uint64_t>(session); },
+                        30.0));
+    ASSERT_EQ(live.SubmitPush(push).verdict, PushVerdict::kAccepted);
+    ASSERT_EQ(live.SubmitPush(bad).verdict, PushVerdict::kUnknownLink);
+    ASSERT_TRUE(WaitFor([&] { return live.Latest()->push_counters.applied >= 1; }, 30.0));
+  }
+  const std::uint64_t scripted = Load("ideal_push_kq5").pushes.size();
+  live.Stop();
+  const PushCounters totals = live.run_push_counters();
+  EXPECT_EQ(totals.accepted, 3u + scripted);
+  EXPECT_EQ(totals.rejected_total(), 3u);
+  EXPECT_EQ(totals.rejected[static_cast<int>(PushVerdict::kUnknownLink)], 3u);
+  EXPECT_GE(totals.applied, 3u);
+}
+
 TEST(LiveSession, ManyChangesFromSeveralThreadsEndConsistent) {
   LiveSession live(Load("ideal_tracking"));
   live.Start(/*realtime=*/false);

@@ -281,9 +281,32 @@ void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scen
   // A fresh admission for the new session: its rate buckets and client cap start over, and its
   // ids and client keys continue the old one's (pushes queued before the swap keep their keys).
   admission_ = std::make_unique<PushAdmission>(*model_, PushLimits{}, admission_->last_id());
-  for (auto& r : rejected_) r.store(0, std::memory_order_relaxed);
+  for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
+    rejected_retired_[v].fetch_add(rejected_[v].exchange(0, std::memory_order_relaxed),
+                                   std::memory_order_relaxed);
+  }
   teleop_admission_.ResetCounters();  // the busy and dropped counts are the new session's
   handover.release();  // the queue owns it now
+}
+
+namespace {
+void AddCounters(PushCounters& total, const PushCounters& c) {
+  total.accepted += c.accepted;
+  total.applied += c.applied;
+  for (std::size_t v = 0; v < total.rejected.size(); ++v) total.rejected[v] += c.rejected[v];
+  total.force_clamped += c.force_clamped;
+  total.torque_clamped += c.torque_clamped;
+}
+}  // namespace
+
+PushCounters LiveSession::run_push_counters() const {
+  PushCounters total = retired_counters_;
+  AddCounters(total, current_->session->arbiter().counters());
+  for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
+    total.rejected[v] += rejected_retired_[v].load(std::memory_order_relaxed) +
+                         rejected_[v].load(std::memory_order_relaxed);
+  }
+  return total;
 }
 
 void LiveSession::AddTickObserver(TickObserver observer) {
@@ -399,6 +422,7 @@ void LiveSession::DrainInputs() {
       case SessionInput::Kind::kSwap: {
         Handover* next = static_cast<Handover*>(command.handover);
         next->session->arbiter().ContinueIds(session.arbiter());
+        AddCounters(retired_counters_, session.arbiter().counters());
         if (next->restart) ++restarts_;
         ++segment_;
         if (inputs_->journal) {

@@ -90,6 +90,9 @@ class LiveSession {
   void EndTeleopClient(const std::string& client_id);
   /// The owner and the counters (any thread).
   TeleopOwnership teleop_ownership() const;
+  /// The push counts of the whole run, every session (reset, scenario change, restart) summed;
+  /// call it after Stop (the sim thread owns the counts while it runs).
+  PushCounters run_push_counters() const;
   /// Pauses or resumes the simulation at the next tick (any thread; queued like a push).
   void SetPaused(bool paused);
   /// Restarts the current scenario from its initial state (any thread): the new session is built
@@ -182,6 +185,9 @@ class LiveSession {
   std::atomic<std::uint64_t> journal_lost_{0};
   std::atomic<bool> running_{false};
   std::array<std::atomic<std::uint64_t>, static_cast<int>(PushVerdict::kCount)> rejected_{};
+  // Rejections of the sessions before this one (callers), and their arbiters' counts (sim thread).
+  std::array<std::atomic<std::uint64_t>, static_cast<int>(PushVerdict::kCount)> rejected_retired_{};
+  PushCounters retired_counters_;
   std::atomic<std::uint64_t> lateness_ticks_{0}, late_over_period_{0};
   std::atomic<double> lateness_max_{0.0};
   std::unique_ptr<std::atomic<float>[]> lateness_samples_;            // the last 100k ticks
