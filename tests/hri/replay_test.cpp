@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -236,6 +237,13 @@ TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
   EXPECT_FALSE(live.Latest()->finished);
   live.Stop();
   bag.Stop();
+  // A clean stop leaves the database and its metadata, no SQLite journal.
+  std::vector<std::string> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(bag_dir)) {
+    files.push_back(e.path().extension() == ".db3" ? "*.db3" : e.path().filename().string());
+  }
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"*.db3", "metadata.yaml"}));
 
   const Recording rec = LoadRecording(bag_dir.string());
   ASSERT_EQ(rec.segments.size(), 3u);

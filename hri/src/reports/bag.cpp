@@ -214,6 +214,9 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
   if (impl_->thread.joinable()) impl_->thread.join();
   sqlite3_finalize(impl_->insert);
   impl_->insert = nullptr;
+  // The journal truncated to 0 bytes after each transaction (fast while recording) is deleted on
+  // a clean close: the bag folder holds the database and metadata.yaml only.
+  sqlite3_exec(impl_->db, "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
   const int rc = sqlite3_close(impl_->db);
   impl_->db = nullptr;
   if (rc != SQLITE_OK && impl_->error.empty()) {
