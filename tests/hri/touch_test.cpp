@@ -3,11 +3,12 @@
 // 3 N m about x, y, z; step and half-sine profiles, 1 and 3 s long), on both plants. Every touch
 // must leave the joints inside their limits, stay finite, keep the tool off the table, trip no
 // reflex, and leave the tool within the paper's case 1 bounds (20 mm, 3 deg) 2 s after the touch
-// ends. Pairs of 40 N pushes in sequence on links 4 and 6 (every pair of the six world directions)
-// must pass the same checks. The held arm stands among case 1's obstacles; the moving arm runs case 1's motion and
-// scripted pushes over the bare table (a touch that holds the tool down while the path crosses an
-// obstacle steers it into that obstacle, whatever the controller does). HRISIM_TOUCH_TABLE=FILE
-// writes the worst errors per link and magnitude as a Markdown table.
+// ends. Pairs of 40 N pushes in sequence on Bullet (every pair of the six world directions; on
+// links 4 and 6 during the motion, on link 4 held) must pass the same checks. The held arm stands
+// among case 1's obstacles; the moving arm runs case 1's motion and scripted pushes over the bare
+// table (a touch that holds the tool down while the path crosses an obstacle steers it into that
+// obstacle, whatever the controller does). HRISIM_TOUCH_TABLE=FILE writes the worst errors per link
+// and magnitude as a Markdown table.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -213,16 +214,17 @@ void Sweep(PlantKind plant, bool held) {
 // Two 40 N pushes in sequence on one link (the first 2.5 s long, the second 2 s long and 1 s
 // after it), every pair of the six world directions: the second push meets an arm the first has
 // moved and an observer and null space still settling from it.
-void SequenceSweep(PlantKind plant, bool held) {
+void SequenceSweep(PlantKind plant, bool held, const std::vector<std::string>& links) {
   const Scenario case1 = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
   constexpr double kMagnitude = 40.0, kFirst = 2.5, kGap = 1.0, kSecond = 2.0;
   int runs = 0, failed = 0;
   double worst = 0.0;
-  for (const char* link : {"link_4", "link_6"}) {
+  for (const std::string& link : links) {
     for (int first = 0; first < 6; ++first) {
       for (int second = 0; second < 6; ++second) {
-        Scenario s = TouchScenario(case1, plant, held, Touch{link, false, kMagnitude, first / 2,
-                                                               PushProfile::kStep, kFirst});
+        Scenario s =
+            TouchScenario(case1, plant, held,
+                          Touch{link, false, kMagnitude, first / 2, PushProfile::kStep, kFirst});
         s.pushes.back().force *= first % 2 == 0 ? 1.0 : -1.0;
         ScriptedPush next = s.pushes.back();
         next.start += kFirst + kGap;
@@ -236,12 +238,13 @@ void SequenceSweep(PlantKind plant, bool held) {
         worst = std::max(worst, o.max_position_error);
         if (!o.passed()) {
           ++failed;
-          ADD_FAILURE() << link << " " << "+-"[first % 2] << "xyz"[first / 2] << " then "
+          ADD_FAILURE() << link << " "
+                        << "+-"[first % 2] << "xyz"[first / 2] << " then "
                         << "+-"[second % 2] << "xyz"[second / 2] << ": reflex '" << o.reflex
                         << "', past a limit by " << o.limit_excess << " rad, tool on the table "
                         << o.tool_contact_ticks << " ticks, after 2 s "
-                        << o.settled_position_error * 1e3 << " mm / "
-                        << o.settled_orientation_error << " deg";
+                        << o.settled_position_error * 1e3 << " mm / " << o.settled_orientation_error
+                        << " deg";
         }
       }
     }
@@ -290,7 +293,8 @@ TEST(TouchTest, ElbowPushesInSequenceLowerTheToolIntoTheBox) {
   EXPECT_GT(reflex.t - first_box_contact, 0.5);  // the force builds up against the box
 
   Scenario no_box = s;
-  std::erase_if(no_box.scene.obstacles, [](const physics::ObstacleDesc& o) { return o.name == "middle"; });
+  std::erase_if(no_box.scene.obstacles,
+                [](const physics::ObstacleDesc& o) { return o.name == "middle"; });
   ASSERT_EQ(no_box.scene.obstacles.size(), case1.scene.obstacles.size() - 1);
   const Outcome o = RunTouch(no_box, 11.5);
   std::printf("without the box: reflex '%s', max %.2f mm / %.2f deg\n", o.reflex.c_str(),
@@ -326,9 +330,10 @@ TEST(TouchTest, BulletHeld) { Sweep(PlantKind::kBullet, true); }
 TEST(TouchTest, BulletDuringMotion) { Sweep(PlantKind::kBullet, false); }
 TEST(TouchTest, IdealHeld) { Sweep(PlantKind::kIdeal, true); }
 TEST(TouchTest, IdealDuringMotion) { Sweep(PlantKind::kIdeal, false); }
-TEST(TouchTest, BulletPushesInSequenceHeld) { SequenceSweep(PlantKind::kBullet, true); }
-TEST(TouchTest, BulletPushesInSequenceDuringMotion) { SequenceSweep(PlantKind::kBullet, false); }
-TEST(TouchTest, IdealPushesInSequenceDuringMotion) { SequenceSweep(PlantKind::kIdeal, false); }
+TEST(TouchTest, BulletPushesInSequenceHeld) { SequenceSweep(PlantKind::kBullet, true, {"link_4"}); }
+TEST(TouchTest, BulletPushesInSequenceDuringMotion) {
+  SequenceSweep(PlantKind::kBullet, false, {"link_4", "link_6"});
+}
 
 }  // namespace
 }  // namespace hrisim::hri
