@@ -111,6 +111,38 @@ fs::path RecordLiveSession(const std::string& name) {
   return bag_dir;
 }
 
+// Each recorded session of `rec`, written as a scenario and run as `hrisim run` runs it, gives
+// that session's hash and passes its expect block.
+void ExpectSessionsBecomeScenarios(const Recording& rec) {
+  std::vector<RunMetrics> metrics;
+  Replayer replayer(rec);
+  replayer.Run([&](const Session& s, std::size_t) { metrics.emplace_back(s.scenario()); },
+               [&](const Session& s, std::size_t k) { metrics[k].Add(s.last()); }, nullptr);
+  ASSERT_TRUE(rec.trajectory_hash.has_value());
+  EXPECT_EQ(TrajectoryHash::Hex(replayer.trajectory_hash()),
+            TrajectoryHash::Hex(*rec.trajectory_hash));
+  for (std::size_t k = 0; k < rec.segments.size(); ++k) {
+    const std::string yaml = ScenarioFromSegment(rec.segments[k], metrics[k], 0.1, "test");
+    const Scenario scenario = ParseScenario(yaml);
+    Session session(scenario);
+    RunMetrics run(scenario);
+    while (!session.done()) {
+      session.Tick();
+      run.Add(session.last());
+    }
+    std::printf("  session %zu: %ld ticks (%.3f s of a %.0f s scenario), hash %s, run %s\n", k,
+                rec.segments[k].ticks, static_cast<double>(rec.segments[k].ticks - 1) * 0.002,
+                scenario.duration, metrics[k].trajectory_hash().c_str(),
+                run.trajectory_hash().c_str());
+    EXPECT_EQ(run.ticks, rec.segments[k].ticks) << "session " << k;
+    EXPECT_EQ(run.trajectory_hash(), metrics[k].trajectory_hash()) << "session " << k << "\n"
+                                                                   << yaml;
+    for (const Check& c : run.Checks()) {
+      EXPECT_TRUE(c.passed) << "session " << k << ": " << c.name << " " << c.value;
+    }
+  }
+}
+
 TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
   const fs::path bag_dir = RecordLiveSession("live");
   const Recording rec = LoadRecording(bag_dir.string());
@@ -146,53 +178,8 @@ TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
   // The pushes moved the arm: the replay is not the scripted run.
   EXPECT_GT(metrics[0].max_push_force, 11.9);
 
-  for (std::size_t k = 0; k < rec.segments.size(); ++k) {
-    const std::string yaml = ScenarioFromSegment(rec.segments[k], metrics[k], 0.1, "test");
-    const Scenario scenario = ParseScenario(yaml);
-    Session session(scenario);
-    RunMetrics run(scenario);
-    while (!session.done()) {
-      session.Tick();
-      run.Add(session.last());
-    }
-    EXPECT_EQ(run.ticks, rec.segments[k].ticks) << "session " << k;
-    EXPECT_EQ(run.trajectory_hash(), metrics[k].trajectory_hash()) << "session " << k << "\n"
-                                                                   << yaml;
-    for (const Check& c : run.Checks()) EXPECT_TRUE(c.passed) << c.name << " " << c.value;
-  }
+  ExpectSessionsBecomeScenarios(rec);
   fs::remove_all(bag_dir);
-}
-
-// Each recorded session of `rec`, written as a scenario and run as `hrisim run` runs it, gives
-// that session's hash and passes its expect block.
-void ExpectSessionsBecomeScenarios(const Recording& rec) {
-  std::vector<RunMetrics> metrics;
-  Replayer replayer(rec);
-  replayer.Run([&](const Session& s, std::size_t) { metrics.emplace_back(s.scenario()); },
-               [&](const Session& s, std::size_t k) { metrics[k].Add(s.last()); }, nullptr);
-  ASSERT_TRUE(rec.trajectory_hash.has_value());
-  EXPECT_EQ(TrajectoryHash::Hex(replayer.trajectory_hash()),
-            TrajectoryHash::Hex(*rec.trajectory_hash));
-  for (std::size_t k = 0; k < rec.segments.size(); ++k) {
-    const std::string yaml = ScenarioFromSegment(rec.segments[k], metrics[k], 0.1, "test");
-    const Scenario scenario = ParseScenario(yaml);
-    Session session(scenario);
-    RunMetrics run(scenario);
-    while (!session.done()) {
-      session.Tick();
-      run.Add(session.last());
-    }
-    std::printf("  session %zu: %ld ticks (%.3f s of a %.0f s scenario), hash %s, run %s\n", k,
-                rec.segments[k].ticks, static_cast<double>(rec.segments[k].ticks - 1) * 0.002,
-                scenario.duration, metrics[k].trajectory_hash().c_str(),
-                run.trajectory_hash().c_str());
-    EXPECT_EQ(run.ticks, rec.segments[k].ticks) << "session " << k;
-    EXPECT_EQ(run.trajectory_hash(), metrics[k].trajectory_hash()) << "session " << k << "\n"
-                                                                   << yaml;
-    for (const Check& c : run.Checks()) {
-      EXPECT_TRUE(c.passed) << "session " << k << ": " << c.name << " " << c.value;
-    }
-  }
 }
 
 // Sessions that cross their scenario's end, in every phase a live session can end in: case 1

@@ -34,18 +34,8 @@ hri::Scenario LoadScenario(const std::string& name) {
   return hri::LoadScenarioFile(hri::ResolveAssetPath("scenarios/" + name + ".yaml"));
 }
 
-void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
-
-// Polls `condition` every 20 ms for up to `timeout_s`.
-template <typename F>
-bool WaitFor(F condition, double timeout_s = 5.0) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (condition()) return true;
-    Sleep(0.02);
-  }
-  return condition();
-}
+using testing::Sleep;
+using testing::WaitFor;
 
 // Sends a command and returns its answer (the next "result" or "error"; null on timeout).
 json WsCommand(WsClient& ws, const std::string& text) {

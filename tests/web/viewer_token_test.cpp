@@ -32,18 +32,8 @@ using testing::WsClient;
 
 constexpr const char* kToken = "test-token_0123456789ABCDEF";
 
-void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
-
-// Polls `condition` every 20 ms for up to `timeout_s`.
-template <typename F>
-bool WaitFor(F condition, double timeout_s = 5.0) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (condition()) return true;
-    Sleep(0.02);
-  }
-  return condition();
-}
+using testing::Sleep;
+using testing::WaitFor;
 
 // Reads WebSocket messages until a "result" or "error" (null when none comes).
 json Answer(WsClient& ws) {

@@ -1,12 +1,28 @@
 // Minimal blocking HTTP and WebSocket clients over POSIX sockets, for the viewer server tests.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
+#include <thread>
 
 namespace hrisim::net::testing {
+
+/// Sleeps `s` seconds of wall time.
+inline void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+/// Polls `condition` every 20 ms for up to `timeout_s` s of wall time; whether it held.
+template <typename F>
+bool WaitFor(F condition, double timeout_s = 5.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (condition()) return true;
+    Sleep(0.02);
+  }
+  return condition();
+}
 
 /// A connected TCP socket to 127.0.0.1 (closed on destruction).
 class Socket {
