@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -211,6 +215,57 @@ TEST(Cli, HelpNamesEachValue) {
     EXPECT_EQ(r.output.find(noise), std::string::npos) << noise << " in\n" << r.output;
     EXPECT_EQ(demo.output.find(noise), std::string::npos) << noise << " in\n" << demo.output;
   }
+}
+
+// One ulp of one push's force, changed in the recording (the scenario text the bag holds): the
+// replay is another trajectory, with another hash, and `hrisim replay` exits 1 saying so.
+TEST(ReplayCommand, OneUlpOfAForceChangedGivesAnotherHashAndExitOne) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "hrisim_replay_ulp";
+  fs::remove_all(dir);
+  // 12 and the next double up, written with the same number of characters.
+  const std::string written = "12.000000000000000", one_ulp_up = "12.000000000000002";
+  ASSERT_EQ(std::strtod(one_ulp_up.c_str(), nullptr), std::nextafter(12.0, 13.0));
+  const std::string scenario = WriteScenario(
+      "replay_ulp", kScenario + "pushes:\n  - {start: 0.5, duration: 1.0, link: link_4, force: [0, " +
+                        written + ", 0]}\n");
+  CommandResult r = RunHrisim("run " + scenario + " --no-figures --out " + (dir / "run").string() +
+                              " --record " + (dir / "bag").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunHrisim("replay " + (dir / "bag").string() + " --no-figures --out " +
+                (dir / "same").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("identical to the recording"), std::string::npos) << r.output;
+  int patched = 0;
+  for (const auto& entry : fs::directory_iterator(dir / "bag")) {
+    if (entry.path().extension() != ".db3") continue;
+    std::fstream f(entry.path(), std::ios::in | std::ios::out | std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    for (std::size_t at = bytes.find(written); at != std::string::npos;
+         at = bytes.find(written, at + 1)) {
+      f.seekp(static_cast<std::streamoff>(at));
+      f.write(one_ulp_up.data(), static_cast<std::streamsize>(one_ulp_up.size()));
+      ++patched;
+    }
+  }
+  ASSERT_EQ(patched, 1) << "the force is written once in the database";
+  r = RunHrisim("replay " + (dir / "bag").string() + " --no-figures --out " +
+                (dir / "changed").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("the recording has "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("identical to the recording"), std::string::npos) << r.output;
+  std::ifstream a(dir / "same" / "summary.json"), b(dir / "changed" / "summary.json");
+  const std::string same((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string changed((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  const auto hash_of = [](const std::string& json) {
+    const std::size_t at = json.find("\"trajectory_hash\": \"");
+    return at == std::string::npos ? std::string() : json.substr(at + 20, 16);
+  };
+  std::printf("one ulp of 12 N: hash %s, recorded %s\n", hash_of(changed).c_str(),
+              hash_of(same).c_str());
+  EXPECT_EQ(hash_of(same).size(), 16u);
+  EXPECT_NE(hash_of(changed), hash_of(same));
+  fs::remove_all(dir);
 }
 
 TEST(ReplayCommand, ARunBagReplaysInRealTimeAndABrokenOneExitsTwo) {

@@ -11,6 +11,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <set>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -141,6 +144,46 @@ void ExpectSessionsBecomeScenarios(const Recording& rec) {
       EXPECT_TRUE(c.passed) << "session " << k << ": " << c.name << " " << c.value;
     }
   }
+}
+
+// FNV-1a against its published test vectors, the trajectory hash against FNV-1a over the same
+// bytes laid out by hand, and one ulp of any of a tick's 14 numbers gives another hash.
+TEST(TrajectoryHash, KnownAnswersAndOneUlpChangesIt) {
+  EXPECT_EQ(Fnv1a(nullptr, 0), 0xcbf29ce484222325ull);
+  EXPECT_EQ(Fnv1a("a", 1), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(Fnv1a("foobar", 6), 0x85944171f73967e8ull);
+  EXPECT_EQ(TrajectoryHash::Hex(0xcbf29ce484222325ull), "cbf29ce484222325");
+  EXPECT_EQ(TrajectoryHash::Hex(0x1ull), "0000000000000001");
+
+  control::Vector7 q, dq;
+  for (int i = 0; i < 7; ++i) {
+    q[i] = 0.1 * (i + 1);
+    dq[i] = -0.01 * (i + 1);
+  }
+  TrajectoryHash hash;
+  hash.Add(q, dq);
+  hash.Add(dq, q);
+  unsigned char bytes[4 * 56];
+  std::memcpy(bytes, q.data(), 56);
+  std::memcpy(bytes + 56, dq.data(), 56);
+  std::memcpy(bytes + 112, dq.data(), 56);
+  std::memcpy(bytes + 168, q.data(), 56);
+  EXPECT_EQ(hash.value(), Fnv1a(bytes, sizeof bytes));
+
+  std::set<std::uint64_t> seen{hash.value()};
+  for (int k = 0; k < 14; ++k) {
+    control::Vector7 q1 = q, dq1 = dq;
+    double& x = k < 7 ? q1[k] : dq1[k - 7];
+    x = std::nextafter(x, 1e300);
+    TrajectoryHash changed;
+    changed.Add(q1, dq1);
+    changed.Add(dq, q);
+    EXPECT_TRUE(seen.insert(changed.value()).second) << "number " << k;
+  }
+  TrajectoryHash swapped;  // the order of the ticks counts
+  swapped.Add(dq, q);
+  swapped.Add(q, dq);
+  EXPECT_NE(swapped.value(), hash.value());
 }
 
 TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
@@ -285,6 +328,33 @@ void EditMetadata(const fs::path& dir, const std::string& from, const std::strin
   std::ofstream(dir / "metadata.yaml") << edited;
 }
 
+// A recording of format 1 carries hashes from the older basis (kFormat1HashBasis): it is still
+// read as made with this robot, and its replay is hashed from that basis, while the hashes of
+// format 2 differ.
+TEST(Replay, AFormat1RecordingIsCheckedWithItsOwnHashBasis) {
+  const fs::path dir = RunRecording("format1");
+  const Recording now = LoadRecording(dir.string());
+  EXPECT_EQ(now.format, kRecordingFormat);
+  TrajectoryHash old(kFormat1HashBasis);
+  Replayer replayer(now);
+  replayer.Run(nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); },
+               nullptr);
+  ASSERT_EQ(replayer.trajectory_hash(), *now.trajectory_hash);
+  EXPECT_NE(old.value(), *now.trajectory_hash);
+  const std::string urdf = now.segments[0].scenario->robot.urdf;
+  EXPECT_NE(FileHash(urdf, kFormat1HashBasis), FileHash(urdf));
+  // The same run as format 1 wrote it.
+  EditMetadata(dir, "hrisim_recording: \"[0-9]+\"", "hrisim_recording: \"1\"");
+  EditMetadata(dir, "robot_urdf_hash: \"[0-9a-f]+\"",
+               "robot_urdf_hash: \"" + FileHash(urdf, kFormat1HashBasis) + "\"");
+  const Recording format1 = LoadRecording(dir.string());  // the robot check takes the old basis
+  EXPECT_EQ(format1.format, 1);
+  Replayer again(format1);  // and so does the replay's hash, compared with the recorded one
+  again.Run(nullptr, nullptr, nullptr);
+  EXPECT_EQ(again.trajectory_hash(), old.value());
+  fs::remove_all(dir);
+}
+
 TEST(Replay, BadRecordingsAreRefusedWithWhatIsWrong) {
   const fs::path good = RunRecording("good");
   const Recording rec = LoadRecording(good.string());
@@ -332,9 +402,9 @@ TEST(Replay, BadRecordingsAreRefusedWithWhatIsWrong) {
        "recorded with another robot: lwr4.urdf with URDF hash 0123456789abcdef"},
       {"newer",
        [](const fs::path& dir) {
-         EditMetadata(dir, "hrisim_recording: \"1\"", "hrisim_recording: \"2\"");
+         EditMetadata(dir, "hrisim_recording: \"2\"", "hrisim_recording: \"3\"");
        },
-       "recorded in format 2 by hrisim test, newer than the formats this hrisim reads \\(1..1\\)"},
+       "recorded in format 3 by hrisim test, newer than the formats this hrisim reads \\(1..2\\)"},
       {"no_metadata", [](const fs::path& dir) { fs::remove(dir / "metadata.yaml"); },
        "metadata.yaml: missing"},
       {"not_hrisim",

@@ -265,10 +265,10 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
   if (!out) throw BagError(meta.string() + ": cannot be written");
 }
 
-std::string FileHash(const std::string& path) {
+std::string FileHash(const std::string& path, std::uint64_t basis) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return "";
-  std::uint64_t hash = Fnv1a(nullptr, 0);
+  std::uint64_t hash = basis;
   char buffer[4096];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
     hash = Fnv1a(buffer, static_cast<std::size_t>(in.gcount()), hash);

@@ -53,6 +53,7 @@ Recording LoadRecording(const std::string& dir) {
                    std::to_string(kRecordingFormat) + ")");
   }
   if (format < 1) throw BagError(dir + ": custom_data.hrisim_recording must be 1 or more");
+  rec.format = format;
   for (const auto& [topic, type] :
        {std::pair<std::string, std::string>{"/hrisim/session", "std_msgs/msg/String"},
         {"/hrisim/inputs", "hrisim_msgs/msg/SessionInput"}}) {
@@ -73,7 +74,7 @@ Recording LoadRecording(const std::string& dir) {
   RecordedSegment first;
   first.scenario = ParseRecorded(session_text.substr(line + 1), dir + ": the recorded scenario");
   const std::string recorded_robot = custom("robot_urdf_hash");
-  const std::string robot_here = FileHash(first.scenario->robot.urdf);
+  const std::string robot_here = FileHash(first.scenario->robot.urdf, rec.hash_basis());
   if (!recorded_robot.empty() && recorded_robot != robot_here) {
     throw BagError(dir + ": recorded with another robot: " + custom("robot") + " with URDF hash " +
                    recorded_robot + "; here " + first.scenario->robot.urdf +

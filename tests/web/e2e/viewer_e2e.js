@@ -94,6 +94,8 @@ async function main() {
     if (!(d1.joint_error_norm > d0.joint_error_norm + 0.01)) fail('the drag did not move the arm');
     if (!(e4 > 0.005 || Math.abs(d1.joint_error[2]) > 0.005)) fail('link 4 did not move');
     if (!(d1.position_error < 0.01)) fail('the tool left its path');
+    // The page says so at once (its messages go away after 4 s, before a long fade has ended).
+    await page.waitForFunction(() => /released link_4/.test(document.getElementById('message').textContent));
     // Released: one push fades out (ViewerOptions: 0.4 to 3 s of sim time), then none acts.
     const d15 = await state(port);
     if (d15.active_pushes > 1) fail(`${d15.active_pushes} pushes right after the release`);
@@ -103,7 +105,6 @@ async function main() {
       d2 = await state(port);
     }
     if (d2.active_pushes !== 0) fail(`drag pushes did not end within 3.5 s of sim time of the release (t = ${d2.sim_time})`);
-    await page.waitForFunction(() => /released link_4/.test(document.getElementById('message').textContent));
     console.log('drag released: the fading push ended, the page says "released link_4"');
 
     await checkFeedback(page, port);

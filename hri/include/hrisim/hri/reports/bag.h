@@ -31,7 +31,9 @@ class BagError : public std::runtime_error {
 };
 
 /// The recording format hrisim writes and reads (metadata.yaml custom_data hrisim_recording).
-constexpr int kRecordingFormat = 1;
+/// Format 2: the hashes (trajectory, URDF) start from FNV-1a's basis; format 1's from
+/// kFormat1HashBasis.
+constexpr int kRecordingFormat = 2;
 
 /// A recorded input and, for a swap, the new session's scenario text.
 struct RecordedInput {
@@ -66,7 +68,7 @@ const std::string& Definition(const std::string& type);
 
 /// FNV-1a (64 bit, hex) of a file's bytes: which robot a recording was made with; "" when the
 /// file cannot be read.
-std::string FileHash(const std::string& path);
+std::string FileHash(const std::string& path, std::uint64_t basis = kFnv1aBasis);
 
 /// Writes one bag: topics are added first, then messages in any order; a thread of its own does
 /// the SQLite work, one transaction per batch, so a bag cut short is readable up to its last

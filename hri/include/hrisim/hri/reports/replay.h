@@ -30,6 +30,9 @@ struct RecordedSegment {
 struct Recording {
   std::string dir;
   std::string version;  ///< hrisim version that recorded it
+  int format = kRecordingFormat;  ///< custom_data.hrisim_recording
+  /// The basis its hashes start from (format 1: kFormat1HashBasis).
+  std::uint64_t hash_basis() const { return format == 1 ? kFormat1HashBasis : kFnv1aBasis; }
   std::vector<RecordedSegment> segments;
   std::optional<std::uint64_t> trajectory_hash;  ///< none when the recording has no end
   bool exact = false;  ///< no input was lost and the recording ended normally
@@ -46,7 +49,8 @@ class Replayer {
  public:
   /// Called with the session and its segment index (0 first).
   using Callback = std::function<void(const Session&, std::size_t segment)>;
-  explicit Replayer(const Recording& recording) : recording_(recording) {}
+  explicit Replayer(const Recording& recording)
+      : recording_(recording), hash_(recording.hash_basis()) {}
   /// Runs every segment: `on_start` before a session's first tick, `on_tick` after each tick,
   /// `on_end` after its last; `realtime` paces the ticks to the wall clock (pauses are skipped).
   /// Throws ScenarioError when a session cannot be built.

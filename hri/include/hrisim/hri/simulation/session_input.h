@@ -51,9 +51,14 @@ bool SessionInputKindFromName(const std::string& name, SessionInput::Kind& kind)
 /// resume, swap and end belong to whoever owns the sessions and are ignored here.
 void ApplySessionInput(Session& session, const SessionInput& input);
 
+/// FNV-1a's 64-bit offset basis.
+inline constexpr std::uint64_t kFnv1aBasis = 14695981039346656037ull;
+/// The basis recordings of format 1 were hashed from (one digit short of FNV's): their recorded
+/// hashes are checked with it.
+inline constexpr std::uint64_t kFormat1HashBasis = 1469598103934665603ull;
+
 /// FNV-1a (64 bit) of `size` bytes, continuing from `hash`.
-inline std::uint64_t Fnv1a(const void* data, std::size_t size,
-                           std::uint64_t hash = 1469598103934665603ull) {
+inline std::uint64_t Fnv1a(const void* data, std::size_t size, std::uint64_t hash = kFnv1aBasis) {
   const unsigned char* bytes = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < size; ++i) {
     hash ^= bytes[i];
@@ -66,6 +71,8 @@ inline std::uint64_t Fnv1a(const void* data, std::size_t size,
 /// hashes (summary.json's `trajectory_hash`).
 class TrajectoryHash {
  public:
+  /// Starts from FNV-1a's basis (or another one: kFormat1HashBasis for older recordings).
+  explicit TrajectoryHash(std::uint64_t basis = kFnv1aBasis) : hash_(basis) {}
   /// Adds one tick's q (rad) and dq (rad/s).
   void Add(const control::Vector7& q, const control::Vector7& dq) {
     hash_ = Fnv1a(q.data(), sizeof(double) * 7, hash_);
@@ -80,7 +87,7 @@ class TrajectoryHash {
   }
 
  private:
-  std::uint64_t hash_ = Fnv1a(nullptr, 0);
+  std::uint64_t hash_;
 };
 
 /// An input of a scenario's `inputs` list: applied before the tick at `t` (s).
