@@ -62,6 +62,32 @@ TEST(RunCommand, EveryKindOfScenarioErrorExitsTwoNamingTheKey) {
               "trajectory.position.delta: the target (");
 }
 
+// The regression bounds are checks of their own: a run within the paper-style `expect` but past
+// its `regression` bound fails by that bound's name; `regression` takes no allow_reflexes.
+TEST(RunCommand, ARegressionBoundPastItsValueFailsTheRun) {
+  const std::string motion =
+      "trajectory:\n  position: {delta: [0, 0.1, 0], start: 0.2, acceleration: 1.0, duration: "
+      "1.0}\nexpect: {max_position_error: 0.02}\n";
+  const std::string dir = (std::filesystem::temp_directory_path() / "hrisim_regression").string();
+  CommandResult r = RunHrisim("run " +
+                              WriteScenario("regression_ok", kScenario + motion +
+                                                                 "regression: {max_position_error: "
+                                                                 "0.01}\n") +
+                              " --no-figures --out " + dir + "/ok");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = RunHrisim("run " +
+                WriteScenario("regression_tight",
+                              kScenario + motion + "regression: {max_position_error: 1e-12}\n") +
+                " --no-figures --out " + dir + "/tight");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("check regression.max_position_error failed"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("check max_position_error failed"), std::string::npos) << r.output;
+  ExpectExit2("regression_reflexes", kScenario + "regression: {allow_reflexes: [non_finite]}\n",
+              "regression.allow_reflexes: unknown key; expected one of max_position_error");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RunCommand, AnUnwritableOutputExitsTwoWithoutASummary) {
   const std::string scenario = WriteScenario("fine", kScenario);
   const CommandResult r = RunHrisim("run " + scenario + " --no-figures --out /proc/hrisim-out");

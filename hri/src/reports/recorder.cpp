@@ -84,12 +84,24 @@ std::string RunMetrics::trajectory_hash() const { return TrajectoryHash::Hex(has
 
 std::vector<Check> RunMetrics::Checks() const {
   std::vector<Check> checks;
-  const Expectations& e = scenario_.expect;
+  AddChecks(scenario_.expect, "", checks);
+  AddChecks(scenario_.regression, "regression.", checks);
+  long unexpected = 0;
+  for (const control::Reflex& reflex : reflexes) {
+    const std::vector<std::string>& allowed = scenario_.expect.allow_reflexes;
+    unexpected += std::find(allowed.begin(), allowed.end(), reflex.name) == allowed.end();
+  }
+  checks.push_back(Check{"reflexes", 0.0, static_cast<double>(unexpected), unexpected == 0});
+  return checks;
+}
+
+void RunMetrics::AddChecks(const Expectations& e, const std::string& prefix,
+                           std::vector<Check>& checks) const {
   auto at_most = [&](const char* name, const std::optional<double>& limit, double value) {
-    if (limit) checks.push_back(Check{name, *limit, value, value <= *limit});
+    if (limit) checks.push_back(Check{prefix + name, *limit, value, value <= *limit});
   };
   auto at_least = [&](const char* name, const std::optional<double>& limit, double value) {
-    if (limit) checks.push_back(Check{name, *limit, value, value >= *limit});
+    if (limit) checks.push_back(Check{prefix + name, *limit, value, value >= *limit});
   };
   at_most("max_position_error", e.max_position_error, max_position_error);
   at_most("max_orientation_error_deg", e.max_orientation_error_deg,
@@ -108,13 +120,6 @@ std::vector<Check> RunMetrics::Checks() const {
     at_most("max_contact_ticks", std::optional<double>(*e.max_contact_ticks),
             static_cast<double>(tool_contact_ticks));
   }
-  long unexpected = 0;
-  for (const control::Reflex& reflex : reflexes) {
-    unexpected += std::find(e.allow_reflexes.begin(), e.allow_reflexes.end(), reflex.name) ==
-                  e.allow_reflexes.end();
-  }
-  checks.push_back(Check{"reflexes", 0.0, static_cast<double>(unexpected), unexpected == 0});
-  return checks;
 }
 
 Recorder::Recorder(const Scenario& scenario, const std::string& out_dir)

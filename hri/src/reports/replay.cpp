@@ -286,6 +286,7 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
     expect["allow_reflexes"] = reflexes;
   }
   root["expect"] = expect;
+  root.remove("regression");  // the scenario's own bounds are for its script, not this session
   YAML::Emitter out;
   out << root;
   std::ostringstream text;

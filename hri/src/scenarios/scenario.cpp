@@ -792,12 +792,14 @@ void ParseInputs(const YAML::Node& list, const RobotModel& model, double scenari
   }
 }
 
-void ParseExpect(const YAML::Node& node, Expectations& expect) {
-  const Fields f(
-      node, "expect",
-      {"max_position_error", "max_orientation_error_deg", "max_final_position_error",
-       "max_final_orientation_error_deg", "max_final_joint_error", "min_final_joint_error",
-       "max_observer_error_rms", "min_contact_ticks", "max_contact_ticks", "allow_reflexes"});
+void ParseExpect(const YAML::Node& node, Expectations& expect, const char* section = "expect") {
+  std::vector<std::string> keys = {"max_position_error",       "max_orientation_error_deg",
+                                   "max_final_position_error", "max_final_orientation_error_deg",
+                                   "max_final_joint_error",    "min_final_joint_error",
+                                   "max_observer_error_rms",   "min_contact_ticks",
+                                   "max_contact_ticks"};
+  if (std::string(section) == "expect") keys.push_back("allow_reflexes");  // `expect` alone
+  const Fields f(node, section, keys);
   const auto number = [&f](const char* key, std::optional<double>& out) {
     if (f.Has(key)) out = NonNegative(f.Get(key), f.PathOf(key));
   };
@@ -881,7 +883,7 @@ Scenario ParseDocument(const YAML::Node& root) {
   const Fields f(root, "",
                  {"name", "description", "duration", "run_until", "control_period",
                   "physics_substeps", "plant", "robot", "task", "controller", "trajectory",
-                  "teleop", "scene", "pushes", "inputs", "expect"});
+                  "teleop", "scene", "pushes", "inputs", "expect", "regression"});
   Scenario s;
   s.name = String(f.Require("name"), "name");
   if (!ValidName(s.name)) {
@@ -921,6 +923,7 @@ Scenario ParseDocument(const YAML::Node& root) {
   ParsePushes(f.Get("pushes"), model, s.duration, s.pushes);
   ParseInputs(f.Get("inputs"), model, s.run_time(), s.inputs);
   ParseExpect(f.Get("expect"), s.expect);
+  ParseExpect(f.Get("regression"), s.regression, "regression");
   return s;
 }
 

@@ -40,8 +40,8 @@ class RunMetrics {
   explicit RunMetrics(const Scenario& scenario);
   /// Adds one tick.
   void Add(const TickRecord& record);
-  /// The checks of the scenario's `expect` block, plus "reflexes": no reflex that `expect` does
-  /// not allow.
+  /// The checks of the scenario's `expect` block, those of its `regression` block (named
+  /// "regression.<key>"), and "reflexes": no reflex that `expect` does not allow.
   std::vector<Check> Checks() const;
   /// Hash (FNV-1a, 64 bit, hex) of q and dq of every tick: equal runs give equal hashes.
   std::string trajectory_hash() const;
@@ -63,6 +63,8 @@ class RunMetrics {
   double observer_error_rms() const;
 
  private:
+  void AddChecks(const Expectations& e, const std::string& prefix,
+                 std::vector<Check>& checks) const;
   Scenario scenario_;
   TrajectoryHash hash_;
 };

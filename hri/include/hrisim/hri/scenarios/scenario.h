@@ -139,7 +139,10 @@ struct Scenario {
   std::optional<Teleop> teleop;  ///< present: the tool follows teleoperation, not `trajectory`
   Scene scene;
   std::vector<ScriptedPush> pushes;
-  Expectations expect;
+  Expectations expect;  ///< what the run must show (the paper's bounds for its cases)
+  /// Regression bounds beside `expect`, from measured runs (about 2.5 times their values), checked
+  /// as "regression.<key>"; no allow_reflexes (expect decides on reflexes).
+  Expectations regression;
   /// Inputs recorded from a live session (`inputs`, in time order), each applied before the tick at
   /// its time exactly as the live session applied it.
   std::vector<ScriptedInput> inputs;
