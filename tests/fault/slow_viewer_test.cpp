@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "demo_util.h"
+#include "render_skip.h"
 
 namespace hrisim::fault {
 namespace {
@@ -106,7 +107,9 @@ TEST(SlowViewerTest, StalledClientsLeaveTheSessionAndOtherViewersAlone) {
   const std::optional<json> first = demo.Status();
   ASSERT_TRUE(first);
   if ((*first)["renderer_status"] != "ok") {
-    GTEST_SKIP() << "no renderer here: " << (*first)["renderer_status"];
+    const std::string status = (*first)["renderer_status"].dump();
+    if (!hrisim::testing::NoEglDisplay(status)) FAIL() << "the renderer failed: " << status;
+    GTEST_SKIP() << "no EGL display here: " << status;
   }
   // /stream.mjpg answers 503 until the first frame exists.
   const auto t0 = Clock::now();

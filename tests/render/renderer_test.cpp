@@ -22,6 +22,7 @@
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/snapshot.h"
+#include "render_skip.h"
 
 namespace hrisim::render {
 namespace {
@@ -164,7 +165,8 @@ class RendererTest : public ::testing::Test {
   void SetUp() override {
     if (renderer_ == nullptr) {
       if (std::getenv("HRISIM_REQUIRE_RENDER") != nullptr) FAIL() << *skip_reason_;
-      GTEST_SKIP() << "no renderer: " << *skip_reason_;
+      if (!hrisim::testing::NoEglDisplay(*skip_reason_)) FAIL() << "the renderer failed: " << *skip_reason_;
+      GTEST_SKIP() << "no EGL display: " << *skip_reason_;
     }
     model_ = std::make_unique<control::RobotModel>(
         control::RobotModel::FromUrdfFile(kAssets + "/lwr4/lwr4.urdf"));

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "render_skip.h"
 #include "session_frames.h"
 
 extern "C" {
@@ -356,7 +357,8 @@ class VideoRecorderTest : public ::testing::Test {
     recorder_ = VideoRecorder::Create(options, &error);
     if (recorder_ == nullptr) {
       if (std::getenv("HRISIM_REQUIRE_RENDER") != nullptr) FAIL() << error;
-      GTEST_SKIP() << "no renderer: " << error;
+      if (!hrisim::testing::NoEglDisplay(error)) FAIL() << "the renderer failed: " << error;
+      GTEST_SKIP() << "no EGL display: " << error;
     }
     path_ = options.path;
   }
