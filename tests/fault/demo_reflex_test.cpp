@@ -35,6 +35,11 @@ TEST(DemoReflex, OneTerminalLinePerReflex) {
   output = demo.Output();
   EXPECT_EQ(Count(output, "hrisim demo: reflex "), 1u) << output;  // latched: reported once
   EXPECT_EQ(demo.Stop(), 0);
+  // The stop line counts the whole run's pushes, every session summed (here one, without pushes).
+  output = demo.Output();
+  EXPECT_NE(output.find("; pushes accepted 0, applied 0, rejected 0 (in 1 session); DDS samples 0"),
+            std::string::npos)
+      << output;
 }
 
 }  // namespace

@@ -320,9 +320,11 @@ async function checkShadow(page, s, W, H) {
       const wrist = await dragAndRelease(page, 6, W, H, [-1, 0]);  // sideways: against the task
       if (!/^link_[67]$|^tool$/.test(wrist.link)) fail(`the wrist's pixel picks ${wrist.link}`);
       for (const d of [elbow, wrist]) {
-        // Letting go jolts the tool no more than grabbing did (net/viewer: the fade's slope).
-        if (!(d.afterPos < d.grabPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the grab ${d.grabPos} m`);
-        if (!(d.afterOri < d.grabOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the grab ${d.grabOri} rad`);
+        // Letting go jolts the tool no more than the drag did, grabbed or held (net/viewer: the
+        // fade's slope). An abrupt release gave 14.7 mm against 9.9 mm on the grab and 0.2 mm held.
+        const dragPos = Math.max(d.grabPos, d.heldPos), dragOri = Math.max(d.grabOri, d.heldOri);
+        if (!(d.afterPos <= dragPos)) fail(`${d.link}: the release jolts ${d.afterPos} m, the drag ${dragPos} m`);
+        if (!(d.afterOri <= dragOri)) fail(`${d.link}: the release turns ${d.afterOri} rad, the drag ${dragOri} rad`);
       }
     }
     await page.close();
