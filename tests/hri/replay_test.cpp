@@ -228,7 +228,8 @@ TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
 // Sessions that cross their scenario's end, in every phase a live session can end in: case 1
 // paused, then holding after its end with a push, restarted by the loop; the restart driven into
 // the middle box by two elbow pushes until a reflex stops it, and recorded on in the reflex; after
-// a reset, taken over by a target and still under teleoperation past the scenario's end.
+// a reset, taken over by a target, still under teleoperation past the scenario's end, and paused
+// when the recording stops.
 TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
   const fs::path bag_dir = TempDir("phases");
   Scenario scenario = Case1();
@@ -265,6 +266,8 @@ TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
   EXPECT_EQ(live.SubmitTeleop(target).verdict, TeleopVerdict::kAccepted);
   WaitSim(live, 26.5);  // past the end under teleoperation (it never finishes)
   EXPECT_FALSE(live.Latest()->finished);
+  live.SetPaused(true);  // and it ends paused
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->mode == SessionMode::kPaused; }, 10.0));
   live.Stop();
   bag.Stop();
   // A clean stop leaves the database and its metadata, no SQLite journal.
