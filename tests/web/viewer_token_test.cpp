@@ -400,9 +400,11 @@ TEST_F(ViewerTokenTest, WithTheTokenAPostAndASocketCommandAct) {
   const json auth =
       json::parse(Get(port, "/api/auth", "Cookie: " + cookie + "\r\n").body, nullptr, false);
   EXPECT_EQ(auth, json({{"token_required", true}, {"can_drive", true}}));
+  // Read before the POST: the new session may be in by the time its answer is read.
+  ASSERT_TRUE(WaitFor([&] { return SimTime() > 0.1; }));
+  const double before_reset = SimTime();
   r = Post(port, "/api/command", R"({"cmd":"reset"})", "Cookie: " + cookie + "\r\n");
   ASSERT_EQ(r.status, 200) << r.body;
-  const double before_reset = SimTime();
   EXPECT_TRUE(WaitFor([&] { return SimTime() < before_reset; }));
 }
 
