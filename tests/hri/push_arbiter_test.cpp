@@ -188,6 +188,26 @@ TEST(PushArbiter, CapsClientsAndRatePerClient) {
   EXPECT_GE(accepted, 15);
 }
 
+// The bucket refills at max_rate_per_client (200/s by default): emptied at t = 0, it gives one push
+// per 5 ms after, and the whole burst of 20 back after 0.1 s; a bucket that never refilled, or
+// refilled at once, fails here.
+TEST(PushArbiter, TheRateLimitRefillsAtItsRate) {
+  PushArbiter arbiter(Model());
+  Push p = Valid();
+  p.duration = 0.001;  // short pushes: the client cap plays no part
+  const auto burst = [&](double now) {
+    int accepted = 0;
+    while (arbiter.Submit(p, now).verdict == PushVerdict::kAccepted && accepted < 1000) ++accepted;
+    return accepted;
+  };
+  EXPECT_EQ(burst(0.0), 20);
+  EXPECT_EQ(burst(0.0), 0);
+  EXPECT_EQ(burst(0.004), 0);   // 0.8 of a push refilled
+  EXPECT_EQ(burst(0.0051), 1);  // one
+  EXPECT_EQ(burst(0.0302), 5);  // 25 ms later: five
+  EXPECT_EQ(burst(1.0), 20);    // full again, and no more than the burst
+}
+
 TEST(PushArbiter, ProfilesRiseAndFall) {
   EXPECT_DOUBLE_EQ(ProfileFactor(PushProfile::kStep, 0.0, 1.0), 1.0);
   EXPECT_DOUBLE_EQ(ProfileFactor(PushProfile::kStep, 1.0, 1.0), 0.0);
