@@ -12,6 +12,8 @@ struct ModelOptions {
   std::string dq = "0,0,0,0,0,0,0";          ///< rad/s
   std::string urdf = "lwr4/lwr4.urdf";       ///< relative to the assets folder, or absolute
   bool json = false;
+  std::string drive_model = "geared";  ///< geared or folded
+  std::string plant = "model";         ///< model, or bullet: B measured from the Bullet plant
 };
 
 /// Adds the `model` subcommand to `app`, filling `options`.

@@ -40,9 +40,9 @@ expect:
   max_final_joint_error: 0.25       # rad: e_q returns towards zero after the pushes (friction keeps a rest)
   max_contact_ticks: 0              # the tool never touches an obstacle
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
-  max_position_error: 0.00181
-  max_orientation_error_deg: 1.1
-  max_final_position_error: 4.28e-06
-  max_final_orientation_error_deg: 0.000404
-  max_final_joint_error: 0.483
+  max_position_error: 0.00309
+  max_orientation_error_deg: 1.52
+  max_final_position_error: 0.00019
+  max_final_orientation_error_deg: 0.0544
+  max_final_joint_error: 0.482
   max_observer_error_rms: 2.97

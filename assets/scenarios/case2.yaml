@@ -41,9 +41,9 @@ expect:
   min_final_joint_error: 0.05       # rad: with K_q = 0 the arm stays where it was pushed
   max_contact_ticks: 0
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
-  max_position_error: 0.00177
-  max_orientation_error_deg: 0.95
-  max_final_position_error: 1.09e-05
-  max_final_orientation_error_deg: 0.0433
-  min_final_joint_error: 0.555
-  max_observer_error_rms: 2.79
+  max_position_error: 0.00308
+  max_orientation_error_deg: 1.54
+  max_final_position_error: 3.28e-05
+  max_final_orientation_error_deg: 0.0516
+  min_final_joint_error: 0.55
+  max_observer_error_rms: 2.78

@@ -38,9 +38,9 @@ expect:
   max_final_joint_error: 0.25       # rad: e_q returns towards zero after the pushes (friction keeps a rest)
   max_contact_ticks: 0
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
-  max_position_error: 0.0013
-  max_orientation_error_deg: 0.966
-  max_final_position_error: 1.64e-05
-  max_final_orientation_error_deg: 0.00179
-  max_final_joint_error: 0.35
-  max_observer_error_rms: 2.82
+  max_position_error: 0.00224
+  max_orientation_error_deg: 1.32
+  max_final_position_error: 1.19e-05
+  max_final_orientation_error_deg: 0.00486
+  max_final_joint_error: 0.375
+  max_observer_error_rms: 2.81

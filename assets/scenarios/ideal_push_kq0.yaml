@@ -16,9 +16,9 @@ expect:
   min_final_joint_error: 0.1        # rad: it stays pushed (K_q = 5 returns below 1e-3)
   max_observer_error_rms: 0.2
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
-  max_position_error: 0.000803
-  max_orientation_error_deg: 0.00859
-  max_final_position_error: 1e-09
+  max_position_error: 0.000607
+  max_orientation_error_deg: 0.232
+  max_final_position_error: 2.72e-09
   max_final_orientation_error_deg: 1e-06
-  min_final_joint_error: 0.273
+  min_final_joint_error: 0.265
   max_observer_error_rms: 0.329

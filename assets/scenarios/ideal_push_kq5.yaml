@@ -16,9 +16,9 @@ expect:
   max_final_joint_error: 1.0e-3     # rad: back at q_d 12 s after the push (the drives make it heavy)
   max_observer_error_rms: 0.2       # N m
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
-  max_position_error: 0.000803
-  max_orientation_error_deg: 0.00687
-  max_final_position_error: 3.5e-09
+  max_position_error: 0.000655
+  max_orientation_error_deg: 0.222
+  max_final_position_error: 1e-09
   max_final_orientation_error_deg: 1e-06
-  max_final_joint_error: 0.000117
+  max_final_joint_error: 0.000115
   max_observer_error_rms: 0.261

@@ -17,8 +17,8 @@ expect:
   max_observer_error_rms: 0.05      # N m: no push, gamma stays near zero
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
   max_position_error: 2.59e-05
-  max_orientation_error_deg: 1e-05
+  max_orientation_error_deg: 0.000374
   max_final_position_error: 1e-09
   max_final_orientation_error_deg: 1e-06
-  max_final_joint_error: 4.19e-05
+  max_final_joint_error: 2.26e-05
   max_observer_error_rms: 1e-06

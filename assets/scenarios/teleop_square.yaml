@@ -20,9 +20,9 @@ expect:
   max_position_error: 1.0e-3        # m, against the generated reference
   max_orientation_error_deg: 1.0
 regression:                         # 2.5 times this scenario's measured run (hrisim run), to catch what the paper's bounds let through
-  max_position_error: 0.00123
-  max_orientation_error_deg: 0.0337
-  max_final_position_error: 1e-09
+  max_position_error: 0.00143
+  max_orientation_error_deg: 0.277
+  max_final_position_error: 2.18e-09
   max_final_orientation_error_deg: 1e-06
-  max_final_joint_error: 1e-06
+  max_final_joint_error: 0.000285
   max_observer_error_rms: 0.377

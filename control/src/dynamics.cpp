@@ -112,6 +112,53 @@ void TipJacobianAndDerivative(ModelData& data) {
   }
 }
 
+// The geared rotors' part of B. Rotor i sits on link i-1 and turns at z_i . w_(i-1) + N_i dq_i, so
+// with c_j = z_i . z_j (j < i) its angular rate about its axis is u . dq, u = (c_0..c_(i-1), N_i):
+// it adds I_r u u^T = I_a on (i, i), (I_a / N) c_j on (i, j) and (I_a / N^2) c_j c_k on (j, k).
+void AddRotorMass(const RobotModel& model, ModelData& data) {
+  for (int i = 0; i < kDof; ++i) {
+    const GearedRotor& rotor = model.joints()[i].rotor;
+    data.mass_matrix(i, i) += rotor.armature;
+    if (rotor.coupling == 0.0) continue;
+    const Eigen::Vector3d& z = data.axis_world[i];
+    for (int j = 0; j < i; ++j) {
+      const double cj = z.dot(data.axis_world[j]);
+      data.mass_matrix(i, j) += rotor.coupling * cj;
+      data.mass_matrix(j, i) += rotor.coupling * cj;
+      for (int k = 0; k < i; ++k) {
+        data.mass_matrix(j, k) += rotor.axial_inertia * cj * z.dot(data.axis_world[k]);
+      }
+    }
+  }
+}
+
+// The geared rotors' part of C, from the rotor as a body of inertia I_r z z^T with angular
+// Jacobian J_r (columns z_j for j < i, N z_i): C_r = J_r^T I_r z z^T dJ_r + J_r^T (w_r x) I_r z z^T
+// J_r = I_r (u w^T + v u^T), w_j = z_i . (w_j x z_j) and v_j = z_j . (w_(i-1) x z_i) for j < i
+// (both 0 at j = i). Needs ForwardKinematicsVelocity.
+void AddRotorCoriolis(const RobotModel& model, ModelData& data) {
+  for (int i = 1; i < kDof; ++i) {
+    const GearedRotor& rotor = model.joints()[i].rotor;
+    if (rotor.coupling == 0.0) continue;
+    const Eigen::Vector3d& z = data.axis_world[i];
+    const Eigen::Vector3d spin = data.link_angular_velocity[i - 1].cross(z);  // dz_i/dt
+    std::array<double, kDof> c{}, w{}, v{};
+    for (int j = 0; j < i; ++j) {
+      const Eigen::Vector3d& zj = data.axis_world[j];
+      c[j] = z.dot(zj);
+      w[j] = z.dot(data.link_angular_velocity[j].cross(zj));
+      v[j] = zj.dot(spin);
+    }
+    for (int j = 0; j < i; ++j) {
+      data.coriolis_matrix(i, j) += rotor.coupling * w[j];
+      data.coriolis_matrix(j, i) += rotor.coupling * v[j];
+      for (int k = 0; k < i; ++k) {
+        data.coriolis_matrix(j, k) += rotor.axial_inertia * (c[j] * w[k] + v[j] * c[k]);
+      }
+    }
+  }
+}
+
 // B(q) by composite rigid bodies: a unit rate of joint k turns the subtree k..6 about its axis;
 // B_jk (j <= k) is that motion's momentum moment about axis j. Needs ForwardKinematics.
 void CompositeMassMatrix(const RobotModel& model, ModelData& data) {
@@ -141,6 +188,7 @@ void CompositeMassMatrix(const RobotModel& model, ModelData& data) {
       data.mass_matrix(k, j) = b;
     }
   }
+  AddRotorMass(model, data);
 }
 
 // C from the link Jacobians (Kane's form); needs ForwardKinematicsVelocity. Link i contributes
@@ -182,6 +230,7 @@ void CoriolisFromJacobians(const RobotModel& model, ModelData& data) {
       data.coriolis_matrix(j, k) = data.axis_world[j].dot(p_sum) - axis_moment[j].dot(q_sum);
     }
   }
+  AddRotorCoriolis(model, data);
 }
 
 // B and (optionally) C; needs ForwardKinematicsVelocity (or FK when !with_coriolis).
@@ -257,6 +306,7 @@ const Vector7& Rnea(const RobotModel& model, ModelData& data, const Vector7& q, 
                     const Vector7& ddq, bool with_gravity) {
   ForwardKinematics(model, data, q);
   std::array<Eigen::Vector3d, kDof> force, moment, com;
+  std::array<double, kDof> rotor_torque;
   Eigen::Vector3d omega = Eigen::Vector3d::Zero();
   Eigen::Vector3d alpha = Eigen::Vector3d::Zero();
   // base acceleration -gravity puts the weight into the inertial forces
@@ -269,6 +319,15 @@ const Vector7& Rnea(const RobotModel& model, ModelData& data, const Vector7& q, 
     origin_acceleration += alpha.cross(step) + omega.cross(omega.cross(step));
     const Eigen::Vector3d& z = data.axis_world[i];
     const Eigen::Vector3d omega_previous = omega;
+    // The geared rotor of joint i on link i-1 (pure couple, massless): its angular momentum is
+    // z (I_r z . w_(i-1) + (I_a / N) dq_i), and its drive takes the torque N z . n_rotor.
+    const GearedRotor& rotor = model.joints()[i].rotor;
+    rotor_torque[i] = rotor.coupling * z.dot(alpha) + rotor.armature * ddq[i];
+    if (i > 0 && rotor.coupling != 0.0) {
+      moment[i - 1] +=
+          z * (rotor.axial_inertia * z.dot(alpha) + rotor.coupling * ddq[i]) +
+          (rotor.axial_inertia * z.dot(omega) + rotor.coupling * dq[i]) * omega.cross(z);
+    }
     omega += z * dq[i];
     alpha += z * ddq[i] + omega_previous.cross(z * dq[i]);
     const RigidBodyInertia& body = model.joints()[i].inertia;
@@ -289,7 +348,7 @@ const Vector7& Rnea(const RobotModel& model, ModelData& data, const Vector7& q, 
     if (i + 1 < kDof) n += (data.link_pose_world[i + 1].translation() - origin).cross(f);
     n += moment[i] + (com[i] - origin).cross(force[i]);
     f += force[i];
-    data.rnea_torque[i] = data.axis_world[i].dot(n);
+    data.rnea_torque[i] = data.axis_world[i].dot(n) + rotor_torque[i];
   }
   return data.rnea_torque;
 }
@@ -345,6 +404,7 @@ Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7&
   std::array<Vector6, kDof> articulated_bias;   // p^A_i
   std::array<double, kDof> pivot, joint_force;  // D_i, u_i
   Vector6 velocity = Vector6::Zero();
+  Eigen::Vector3d parent_angular_velocity = Eigen::Vector3d::Zero();
   for (int i = 0; i < kDof; ++i) {
     const Eigen::Vector3d& z = data.axis_world[i];
     const Eigen::Vector3d& o = data.link_pose_world[i].translation();
@@ -370,10 +430,25 @@ Vector7 ForwardDynamics(const RobotModel& model, ModelData& data, const Vector7&
     momentum.head<3>() += body.mass * com.cross(v_origin);
     momentum.tail<3>() = body.mass * (v_origin - com.cross(w));
     articulated_bias[i] = ForceCross(velocity, momentum);
+    // The geared rotor of joint i rides on link i-1 as a pure rotational inertia I_r z z^T with
+    // the bias couple (I_r z . w_(i-1) + (I_a / N) dq_i) w_(i-1) x z; its gear adds (I_a / N) z
+    // per unit ddq_i to the force on link i-1 and I_a to the pivot.
+    const GearedRotor& rotor = model.joints()[i].rotor;
+    if (i > 0 && rotor.coupling != 0.0) {
+      articulated_inertia[i - 1].topLeftCorner<3, 3>().noalias() +=
+          rotor.axial_inertia * z * z.transpose();
+      const Eigen::Vector3d parent_omega = parent_angular_velocity;
+      articulated_bias[i - 1].head<3>() +=
+          (rotor.axial_inertia * z.dot(parent_omega) + rotor.coupling * dq[i]) *
+          parent_omega.cross(z);
+    }
+    parent_angular_velocity = velocity.head<3>();
   }
   for (int i = kDof - 1; i >= 0; --i) {
+    const GearedRotor& rotor = model.joints()[i].rotor;
     inertia_axis[i].noalias() = articulated_inertia[i] * axis[i];
-    pivot[i] = axis[i].dot(inertia_axis[i]);
+    pivot[i] = axis[i].dot(inertia_axis[i]) + rotor.armature;
+    inertia_axis[i].head<3>() += rotor.coupling * data.axis_world[i];
     joint_force[i] = tau[i] - axis[i].dot(articulated_bias[i]);
     if (i == 0) break;
     // I^a = I^A - U U^T / D passes to the parent, with p^a = p^A + I^a c + U u / D

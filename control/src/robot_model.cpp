@@ -84,11 +84,12 @@ struct DriveElement {
   double reflected_inertia = 0.0;  // kg m^2
   double coulomb_friction = 0.0;   // N m
   double viscous_friction = 0.0;   // N m s/rad
+  double gear_ratio = 0.0;         // 0: not given
 };
 
-// Reads attribute `name` of `drive` as a number in [0, max] (0 when absent and optional).
+// Reads attribute `name` of `drive` as a number in [min, max] (0 when absent and optional).
 double DriveAttribute(const tinyxml2::XMLElement& drive, const std::string& joint, const char* name,
-                      const char* unit, double max, bool required) {
+                      const char* unit, double max, bool required, double min = 0.0) {
   const char* text = drive.Attribute(name);
   const std::string where = "joint " + joint + " <drive " + name + ">: ";
   if (!text) {
@@ -97,9 +98,10 @@ double DriveAttribute(const tinyxml2::XMLElement& drive, const std::string& join
   }
   char* end = nullptr;
   const double value = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(value) || value < 0.0 || value > max) {
+  if (end == text || *end != '\0' || !std::isfinite(value) || value < min || value > max) {
     std::ostringstream msg;
-    msg << where << "'" << text << "' is not a number in [0, " << max << "] " << unit;
+    msg << where << "'" << text << "' is not a number in [" << min << ", " << max << "]"
+        << (*unit ? " " : "") << unit;
     throw ModelError(msg.str());
   }
   return value;
@@ -129,6 +131,7 @@ std::vector<DriveElement> ReadDrives(const std::string& urdf_xml) {
     d.coulomb_friction = DriveAttribute(*drive, name, "coulomb_friction", "N m", 1000.0, false);
     d.viscous_friction =
         DriveAttribute(*drive, name, "viscous_friction", "N m s/rad", 1000.0, false);
+    d.gear_ratio = DriveAttribute(*drive, name, "gear_ratio", "", 10000.0, false, 1.0);
     drives.push_back(d);
   }
   return drives;
@@ -213,6 +216,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
         joint.drive_inertia = d.reflected_inertia;
         joint.coulomb_friction = d.coulomb_friction;
         joint.viscous_friction = d.viscous_friction;
+        joint.gear_ratio = d.gear_ratio;
       }
       frame_to_link = Eigen::Isometry3d::Identity();
     } else {
@@ -281,6 +285,16 @@ Vector7 RobotModel::drive_inertias() const {
   return v;
 }
 
+Vector7 RobotModel::gear_ratios() const {
+  Vector7 v;
+  for (int i = 0; i < kDof; ++i) v[i] = joints_[i].gear_ratio;
+  return v;
+}
+
+const char* DriveModelName(DriveModel drive_model) {
+  return drive_model == DriveModel::kGeared ? "geared" : "folded";
+}
+
 Vector7 RobotModel::coulomb_frictions() const {
   Vector7 v;
   for (int i = 0; i < kDof; ++i) v[i] = joints_[i].coulomb_friction;
@@ -296,10 +310,28 @@ Vector7 RobotModel::viscous_frictions() const {
 void RobotModel::UpdateJointInertias() {
   for (Joint& j : joints_) {
     j.inertia = j.link_inertia;
-    // A rotor on the joint axis adds inertia but no mass, so no parallel-axis term: its kinetic
-    // energy is 0.5 I_a (w . axis)^2 with w the link's angular velocity.
-    j.inertia.inertia_com += j.drive_inertia * j.axis * j.axis.transpose();
+    j.rotor = GearedRotor{};
+    if (drive_model_ == DriveModel::kFolded) {
+      // A rotor on the joint axis adds inertia but no mass, so no parallel-axis term: its kinetic
+      // energy is 0.5 I_a (w . axis)^2 with w the link's angular velocity.
+      j.inertia.inertia_com += j.drive_inertia * j.axis * j.axis.transpose();
+    } else {
+      // A massless rotor on the parent link turning at w_parent . z + N dq: its kinetic energy is
+      // 0.5 I_a dq^2 + (I_a / N) dq (z . w_parent) + 0.5 (I_a / N^2) (z . w_parent)^2.
+      j.rotor.armature = j.drive_inertia;
+      if (j.gear_ratio > 0.0) {
+        j.rotor.coupling = j.drive_inertia / j.gear_ratio;
+        j.rotor.axial_inertia = j.rotor.coupling / j.gear_ratio;
+      }
+    }
   }
+}
+
+RobotModel RobotModel::WithDriveModel(DriveModel drive_model) const {
+  RobotModel changed = *this;
+  changed.drive_model_ = drive_model;
+  changed.UpdateJointInertias();
+  return changed;
 }
 
 RobotModel RobotModel::WithMassError(double relative_error) const {

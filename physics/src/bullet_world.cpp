@@ -125,6 +125,11 @@ struct BulletWorld::Impl {
   WorldOptions options;
   control::RobotModel model;
   control::ModelData data;  // our model at q (the start state of the next step)
+  // The links Bullet carries: the model's with each rotor folded into its link. In the geared
+  // form each step adds the joint torque that makes this tree follow the geared dynamics.
+  control::RobotModel tree_model;
+  control::ModelData tree_data;
+  bool geared = false;
 
   std::unique_ptr<btDefaultCollisionConfiguration> config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
@@ -159,7 +164,11 @@ struct BulletWorld::Impl {
   bool tool_contact = false;
 
   explicit Impl(const WorldOptions& opts)
-      : options(opts), model(LoadModel(opts.urdf_path, opts.drive_inertia_scale)) {}
+      : options(opts),
+        model(LoadModel(opts.urdf_path, opts.drive_inertia_scale, opts.drive_model)),
+        tree_model(model.WithDriveModel(control::DriveModel::kFolded)),
+        geared(opts.drive_model == control::DriveModel::kGeared &&
+               model.drive_inertias().maxCoeff() > 0.0) {}
 
   ~Impl() {
     if (!world) return;
@@ -169,9 +178,12 @@ struct BulletWorld::Impl {
     if (body) world->removeMultiBody(body.get());
   }
 
-  static control::RobotModel LoadModel(const std::string& path, double drive_inertia_scale) {
+  static control::RobotModel LoadModel(const std::string& path, double drive_inertia_scale,
+                                       control::DriveModel drive_model) {
     try {
-      return control::RobotModel::FromUrdfFile(path).WithDriveInertiaScale(drive_inertia_scale);
+      return control::RobotModel::FromUrdfFile(path)
+          .WithDriveInertiaScale(drive_inertia_scale)
+          .WithDriveModel(drive_model);
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("BulletWorld: ") + e.what());
     }
@@ -272,7 +284,7 @@ struct BulletWorld::Impl {
     Eigen::Isometry3d parent_link_to_principal = Eigen::Isometry3d::Identity();  // base: L = P
     std::array<PrincipalFrame, kDof> frames;
     for (int i = 0; i < kDof; ++i) {
-      const control::Joint& joint = model.joints()[i];
+      const control::Joint& joint = tree_model.joints()[i];
       if (!(joint.inertia.mass > 0.0)) {
         throw std::runtime_error("BulletWorld: link " + joint.link_name + " has no mass");
       }
@@ -506,6 +518,18 @@ struct BulletWorld::Impl {
     return torque + impulse / dt;
   }
 
+  // The geared drives on the folded tree: the joint torque that gives the tree, over this step,
+  // the geared model's acceleration a = B_g^-1 (tau + tau_wrench - h_g). The tree then needs
+  // B_f a + h_f (Newton-Euler on the folded model, which is Bullet's to round-off) in all, of which
+  // `applied` and the wrenches' joint torque (-tau_ext before the contacts) are already there.
+  // Contacts are solved by Bullet on the tree's inertia (docs/robot_model.md, "Drives in Bullet").
+  Vector7 GearedDriveTorque(const Vector7& applied) {
+    const Vector7 total = applied - tau_ext;
+    const Vector7 acceleration = control::ForwardDynamics(model, data, q, dq, total);
+    fk_valid = true;  // ForwardDynamics left the frames of q in data
+    return control::Rnea(tree_model, tree_data, q, dq, acceleration, true) - total;
+  }
+
   void Step() {
     const double dt = options.step_dt;
     tau_ext.setZero();
@@ -521,6 +545,7 @@ struct BulletWorld::Impl {
     wrenches.clear();
     Vector7 applied = tau;
     if (options.joint_friction) applied += FrictionTorque(dt);
+    if (geared) applied += GearedDriveTorque(applied);
     for (int i = 0; i < kDof; ++i) body->addJointTorque(i, applied[i]);
     world->stepSimulation(dt, 0, dt);
     CollectContacts(dt);

@@ -6,6 +6,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
 #include "kdl_oracle.h"
 #include "random_state.h"
@@ -20,13 +22,22 @@ double RelativeError(const Eigen::MatrixXd& actual, const Eigen::MatrixXd& expec
   return (actual - expected).norm() / std::max(expected.norm(), 1e-12);
 }
 
-class RobotModelTest : public ::testing::Test {
+// Every cross-check runs on both forms of the drives: the geared rotors (the default) and the
+// rotors folded into their links.
+class RobotModelTest : public ::testing::TestWithParam<DriveModel> {
  protected:
-  RobotModelTest() : model_(RobotModel::FromUrdfFile(kUrdf)), random_(model_) {}
+  RobotModelTest()
+      : model_(RobotModel::FromUrdfFile(kUrdf).WithDriveModel(GetParam())), random_(model_) {}
   const RobotModel model_;
   ModelData data_;
   testing::RandomState random_;
 };
+
+INSTANTIATE_TEST_SUITE_P(DriveModels, RobotModelTest,
+                         ::testing::Values(DriveModel::kGeared, DriveModel::kFolded),
+                         [](const ::testing::TestParamInfo<DriveModel>& param) {
+                           return std::string(DriveModelName(param.param));
+                         });
 
 // Orientation difference log(R_a R_b^T) as a world-frame rotation vector.
 Eigen::Vector3d RotationVector(const Eigen::Matrix3d& ra, const Eigen::Matrix3d& rb) {
@@ -34,7 +45,7 @@ Eigen::Vector3d RotationVector(const Eigen::Matrix3d& ra, const Eigen::Matrix3d&
   return aa.angle() * aa.axis();
 }
 
-TEST_F(RobotModelTest, ChainMatchesLwr4Table) {
+TEST_P(RobotModelTest, ChainMatchesLwr4Table) {
   // docs/robot_model.md, "The URDF": frame heights at q = 0 and the total moving mass of the CAD
   // set plus the 0.2 kg tool.
   const double heights[kDof] = {0.102, 0.3105, 0.502, 0.7105, 0.902, 1.1005, 1.1785};
@@ -49,7 +60,7 @@ TEST_F(RobotModelTest, ChainMatchesLwr4Table) {
   EXPECT_THROW(model_.LinkIndex("link_9"), ModelError);
 }
 
-TEST_F(RobotModelTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
+TEST_P(RobotModelTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
   const double h = 1e-6;
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
@@ -73,7 +84,7 @@ TEST_F(RobotModelTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
   EXPECT_LT(worst, 1e-6);
 }
 
-TEST_F(RobotModelTest, JacobianDotMatchesFiniteDifferencesOfJacobian) {
+TEST_P(RobotModelTest, JacobianDotMatchesFiniteDifferencesOfJacobian) {
   const double h = 1e-6;
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
@@ -88,7 +99,7 @@ TEST_F(RobotModelTest, JacobianDotMatchesFiniteDifferencesOfJacobian) {
   EXPECT_LT(worst, 1e-6);
 }
 
-TEST_F(RobotModelTest, MassMatrixDerivativeEqualsCPlusCTranspose) {
+TEST_P(RobotModelTest, MassMatrixDerivativeEqualsCPlusCTranspose) {
   const double h = 1e-6;
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
@@ -104,7 +115,7 @@ TEST_F(RobotModelTest, MassMatrixDerivativeEqualsCPlusCTranspose) {
   EXPECT_LT(worst, 1e-6);
 }
 
-TEST_F(RobotModelTest, CoriolisTimesVelocityEqualsNewtonEulerBias) {
+TEST_P(RobotModelTest, CoriolisTimesVelocityEqualsNewtonEulerBias) {
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
     const Vector7 q = random_.Position();
@@ -121,7 +132,7 @@ TEST_F(RobotModelTest, CoriolisTimesVelocityEqualsNewtonEulerBias) {
   EXPECT_LT(worst, 1e-12);
 }
 
-TEST_F(RobotModelTest, MassMatrixColumnsEqualNewtonEulerAtZeroVelocity) {
+TEST_P(RobotModelTest, MassMatrixColumnsEqualNewtonEulerAtZeroVelocity) {
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
     const Vector7 q = random_.Position();
@@ -134,7 +145,7 @@ TEST_F(RobotModelTest, MassMatrixColumnsEqualNewtonEulerAtZeroVelocity) {
   EXPECT_LT(worst, 1e-12);
 }
 
-TEST_F(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
+TEST_P(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
   const double h = 1e-6;
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
@@ -155,7 +166,7 @@ TEST_F(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
   EXPECT_LT(worst, 1e-6);
 }
 
-TEST_F(RobotModelTest, MassMatrixIsSymmetricPositiveDefinite) {
+TEST_P(RobotModelTest, MassMatrixIsSymmetricPositiveDefinite) {
   double smallest = 1e9;
   for (int s = 0; s < kSamples; ++s) {
     const Matrix7 b = ComputeMassMatrix(model_, data_, random_.Position());
@@ -166,7 +177,7 @@ TEST_F(RobotModelTest, MassMatrixIsSymmetricPositiveDefinite) {
   EXPECT_GT(smallest, 0.0);
 }
 
-TEST_F(RobotModelTest, ArticulatedBodyAccelerationsMatchCompositeRigidBodySolve) {
+TEST_P(RobotModelTest, ArticulatedBodyAccelerationsMatchCompositeRigidBodySolve) {
   // Two independent algorithms: ABA (ForwardDynamics) against B^-1 (tau - RNEA bias) with B from
   // composite rigid bodies, and RNEA at the ABA accelerations gives back tau.
   double worst_solve = 0.0, worst_inverse = 0.0;
@@ -221,7 +232,7 @@ TEST(RobotModelAxes, ForwardKinematicsHandlesAnyAxisDirection) {
   }
 }
 
-TEST_F(RobotModelTest, FreeFallConservesEnergy) {
+TEST_P(RobotModelTest, FreeFallConservesEnergy) {
   // RK4 at 0.1 ms for 1 s of the model's own forward dynamics with tau = 0.
   Vector7 q = (Vector7() << 0.3, -0.9, 0.4, 1.3, -0.2, -0.95, 0.1).finished();
   Vector7 dq = Vector7::Zero();
@@ -255,7 +266,7 @@ TEST_F(RobotModelTest, FreeFallConservesEnergy) {
 
 // KDL reads the URDF's links only (its own joint inertia would be a diagonal armature term), so
 // it checks the bare-link model; the drive term has its own test below.
-TEST_F(RobotModelTest, AgreesWithOrocosKdl) {
+TEST_P(RobotModelTest, AgreesWithOrocosKdl) {
   testing::KdlOracle kdl(kUrdf, "base_link", "tool_tip");
   ASSERT_EQ(kdl.joint_count(), kDof);
   const RobotModel bare = model_.WithDriveInertiaScale(0.0);
@@ -287,45 +298,120 @@ TEST_F(RobotModelTest, AgreesWithOrocosKdl) {
   EXPECT_LT(worst_c, 1e-9);
 }
 
-// The drive term from a second route: a rotor of inertia I_k turning with link k about axis z_k
-// adds I_k a_k a_k^T to B, with (a_k)_j = z_j . z_k for j <= k (the rotor's angular rate about its
-// axis per unit joint rate) and 0 beyond.
-TEST_F(RobotModelTest, DriveInertiaAddsTheRotorTerm) {
-  const Vector7 drives = model_.drive_inertias();
+// The rotor's angular rate about its own axis per unit rate of each joint, from the link angular
+// velocities (a second route to the axis products the dynamics use): rotor i turns at
+// z_i . w_(i-1) + N_i dq_i.
+Vector7 RotorRate(const RobotModel& model, ModelData& data, const Vector7& q, int i) {
+  Vector7 u = Vector7::Zero();
+  for (int j = 0; j < kDof; ++j) {
+    ForwardKinematicsVelocity(model, data, q, Vector7::Unit(j));
+    if (i > 0) u[j] = data.axis_world[i].dot(data.link_angular_velocity[i - 1]);
+  }
+  u[i] += model.gear_ratios()[i];
+  return u;
+}
+
+// The default drive model: each rotor, of axial inertia I_a / N^2, on its parent link, so B is the
+// bare links' B plus sum_i (I_a / N^2) u_i u_i^T: I_a on the diagonal, and cross terms of at most
+// I_a / N (the rotor's gear coupling with the joints below it) and I_a / N^2.
+TEST(DriveModels, GearedRotorsAddTheirInertiaOnTheDiagonalAndOnlyIaOverNCouplings) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  ASSERT_EQ(model.drive_model(), DriveModel::kGeared);
+  const Vector7 drives = model.drive_inertias();
   const Vector7 expected_drives =
       (Vector7() << 2.01, 2.01, 2.01, 1.92, 0.776, 0.391, 0.399).finished();
   EXPECT_LT((drives - expected_drives).norm(), 1e-12);
+  EXPECT_EQ(model.gear_ratios(), Vector7::Constant(160.0));
   const Vector7 coulomb = (Vector7() << 11.9, 11.5, 8.98, 8.35, 8.31, 4.72, 6.04).finished();
   const Vector7 viscous = (Vector7() << 14.4, 15.3, 6.55, 11.0, 4.29, 2.26, 1.6).finished();
-  EXPECT_LT((model_.coulomb_frictions() - coulomb).norm(), 1e-12);
-  EXPECT_LT((model_.viscous_frictions() - viscous).norm(), 1e-12);
-  const RobotModel bare = model_.WithDriveInertiaScale(0.0);
+  EXPECT_LT((model.coulomb_frictions() - coulomb).norm(), 1e-12);
+  EXPECT_LT((model.viscous_frictions() - viscous).norm(), 1e-12);
+  const RobotModel bare = model.WithDriveInertiaScale(0.0);
   EXPECT_EQ(bare.drive_inertias().norm(), 0.0);
-  ModelData bare_data;
+  // Sum of I_a / N over the rotors: a bound on any entry of B - B_bare - diag(I_a).
+  double coupling_bound = 0.0;
+  for (int i = 0; i < kDof; ++i) coupling_bound += drives[i] / 160.0;
+  testing::RandomState random(model);
+  ModelData data, bare_data, rate_data;
+  double worst = 0.0, largest_cross = 0.0, worst_diagonal = 0.0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Vector7 q = s == 0 ? Vector7::Zero() : random.Position();
+    const Matrix7 b = ComputeMassMatrix(model, data, q);
+    const Matrix7 b_bare = ComputeMassMatrix(bare, bare_data, q);
+    Matrix7 rotors = Matrix7::Zero();
+    for (int i = 0; i < kDof; ++i) {
+      const Vector7 u = RotorRate(model, rate_data, q, i);
+      rotors += drives[i] / (160.0 * 160.0) * u * u.transpose();
+    }
+    worst = std::max(worst, RelativeError(b - b_bare, rotors));
+    const Matrix7 extra = b - b_bare - Matrix7(drives.asDiagonal());
+    largest_cross = std::max(largest_cross, extra.cwiseAbs().maxCoeff());
+    worst_diagonal = std::max(worst_diagonal, extra.diagonal().cwiseAbs().maxCoeff());
+    if (s == 0) {
+      // At q = 0 joints 1, 3, 5 and 7 share the z axis: only I_a1 and the small terms on B(1,1).
+      EXPECT_NEAR(b(0, 0) - b_bare(0, 0), drives[0], 2.0 * coupling_bound / 160.0);
+      EXPECT_NEAR(b(2, 0) - b_bare(2, 0), drives[2] / 160.0, 1e-12 + coupling_bound / 160.0);
+    }
+  }
+  std::printf(
+      "geared: B - B_bare against sum I_r u u^T %.3g relative; largest |B - B_bare - diag(I_a)| "
+      "%.4g kg m^2 (%.4g on the diagonal), bound sum I_a / N = %.4g\n",
+      worst, largest_cross, worst_diagonal, coupling_bound);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_LE(largest_cross, coupling_bound);
+  EXPECT_LE(worst_diagonal, coupling_bound / 160.0);
+  // Without a gear ratio the rotors are pure armature: exactly diag(I_a).
+  std::ifstream file(kUrdf);
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  for (std::size_t at; (at = text.find(" gear_ratio=\"160\"")) != std::string::npos;) {
+    text.erase(at, 18);
+  }
+  const RobotModel armature = RobotModel::FromUrdfString(text);
+  EXPECT_EQ(armature.gear_ratios().norm(), 0.0);
+  const Vector7 q = random.Position();
+  EXPECT_LT((ComputeMassMatrix(armature, data, q) - ComputeMassMatrix(bare, bare_data, q) -
+             Matrix7(drives.asDiagonal()))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-14);
+}
+
+// The folded form: a rotor of inertia I_k turning with link k about axis z_k adds I_k a_k a_k^T
+// to B, with (a_k)_j = z_j . z_k for j <= k (the rotor's angular rate about its axis per unit
+// joint rate) and 0 beyond; at q = 0 B(1,1) gains I_a1 + I_a3 + I_a5 + I_a7.
+TEST(DriveModels, FoldedRotorsTurnWithTheirLinks) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf).WithDriveModel(DriveModel::kFolded);
+  const Vector7 drives = model.drive_inertias();
+  const RobotModel bare = model.WithDriveInertiaScale(0.0);
+  testing::RandomState random(model);
+  ModelData data, bare_data;
   double worst = 0.0;
   for (int s = 0; s < kSamples; ++s) {
-    const Vector7 q = random_.Position();
-    const Matrix7 b = ComputeMassMatrix(model_, data_, q);
+    const Vector7 q = s == 0 ? Vector7::Zero() : random.Position();
+    const Matrix7 b = ComputeMassMatrix(model, data, q);
     const Matrix7 b_bare = ComputeMassMatrix(bare, bare_data, q);
     Matrix7 rotor = Matrix7::Zero();
     for (int k = 0; k < kDof; ++k) {
       Vector7 a = Vector7::Zero();
-      for (int j = 0; j <= k; ++j) a[j] = data_.axis_world[j].dot(data_.axis_world[k]);
+      for (int j = 0; j <= k; ++j) a[j] = data.axis_world[j].dot(data.axis_world[k]);
       rotor += drives[k] * a * a.transpose();
     }
     worst = std::max(worst, RelativeError(b - b_bare, rotor));
     for (int k = 0; k < kDof; ++k) EXPECT_GE(b(k, k) - b_bare(k, k), drives[k] - 1e-12);
+    if (s == 0) {
+      EXPECT_NEAR(b(0, 0) - b_bare(0, 0), drives[0] + drives[2] + drives[4] + drives[6], 1e-12);
+    }
   }
-  std::printf("drive term of B against I_k a_k a_k^T: %.3g relative\n", worst);
+  std::printf("folded: drive term of B against I_k a_k a_k^T: %.3g relative\n", worst);
   EXPECT_LT(worst, 1e-12);
   // Scaling by 2 doubles the term; the kinematics and masses stay.
-  const RobotModel doubled = model_.WithDriveInertiaScale(2.0);
+  const RobotModel doubled = model.WithDriveInertiaScale(2.0);
   EXPECT_LT((doubled.drive_inertias() - 2.0 * drives).norm(), 1e-12);
-  EXPECT_DOUBLE_EQ(doubled.moving_mass(), model_.moving_mass());
-  EXPECT_THROW(model_.WithDriveInertiaScale(-1.0), ModelError);
+  EXPECT_DOUBLE_EQ(doubled.moving_mass(), model.moving_mass());
+  EXPECT_THROW(model.WithDriveInertiaScale(-1.0), ModelError);
 }
 
-TEST_F(RobotModelTest, DriveElementIsValidated) {
+TEST(DriveModels, DriveElementIsValidated) {
   const std::string arm = R"(<robot name="a"><link name="b"/>
     <joint name="j" type="revolute"><parent link="b"/><child link="l"/><axis xyz="0 0 1"/>
       <limit lower="-1" upper="1" velocity="1" effort="1"/>DRIVE</joint>
@@ -354,6 +440,11 @@ TEST_F(RobotModelTest, DriveElementIsValidated) {
   EXPECT_NE(message(with("<drive reflected_inertia='1' coulomb_friction='-2'/>"))
                 .find("joint j <drive coulomb_friction>: '-2' is not a number in [0, 1000] N m"),
             std::string::npos);
+  EXPECT_NE(message(with("<drive reflected_inertia='1' gear_ratio='0.5'/>"))
+                .find("joint j <drive gear_ratio>: '0.5' is not a number in [1, 10000]"),
+            std::string::npos);
+  EXPECT_NE(message(with("<drive reflected_inertia='1' gear_ratio='nan'/>")).find("gear_ratio"),
+            std::string::npos);
   EXPECT_NE(message(with("<drive reflected_inertia='1'/><drive reflected_inertia='1'/>"))
                 .find("more than one"),
             std::string::npos);
@@ -361,7 +452,7 @@ TEST_F(RobotModelTest, DriveElementIsValidated) {
             std::string::npos);
 }
 
-TEST_F(RobotModelTest, PointJacobianMatchesFiniteDifferences) {
+TEST_P(RobotModelTest, PointJacobianMatchesFiniteDifferences) {
   const double h = 1e-6;
   const Eigen::Vector3d point(0.02, -0.01, 0.1);
   for (int s = 0; s < 20; ++s) {

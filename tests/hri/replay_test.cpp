@@ -12,12 +12,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <set>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -225,14 +225,19 @@ TEST(Replay, ALiveSessionReplaysBitIdenticallyAndItsSessionsBecomeScenarios) {
   fs::remove_all(bag_dir);
 }
 
-// Sessions that cross their scenario's end, in every phase a live session can end in: case 1
-// paused, then holding after its end with a push, restarted by the loop; the restart driven into
-// the middle box by two elbow pushes until a reflex stops it, and recorded on in the reflex; after
-// a reset, taken over by a target, still under teleoperation past the scenario's end, and paused
-// when the recording stops.
+// Sessions that cross their scenario's end, in every phase a live session can end in: case 1 (its
+// drives folded) paused, then holding after its end with a push, restarted by the loop; the restart
+// driven into the middle box by two elbow pushes until a reflex stops it, and recorded on in the
+// reflex; after a reset, taken over by a target, still under teleoperation past the scenario's end,
+// and paused when the recording stops.
 TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
   const fs::path bag_dir = TempDir("phases");
-  Scenario scenario = Case1();
+  // With the rotors folded into their links (the heavier arm) the task law's compensation against
+  // the box saturates joint 3; the geared arm rides the same pushes out (touch_test).
+  std::string text = Case1().source_text;
+  text.replace(text.find("\nrobot:\n"), 8, "\nrobot:\n  drive_model: folded\n");
+  Scenario scenario = ParseScenario(text);
+  ASSERT_EQ(scenario.robot.drive_model, hrisim::control::DriveModel::kFolded);
   LiveSession live(scenario);
   live.SetLoop(true, 0.5);
   LiveBag bag(live, bag_dir.string(), false, "test");
@@ -280,9 +285,10 @@ TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
 
   const Recording rec = LoadRecording(bag_dir.string());
   ASSERT_EQ(rec.segments.size(), 3u);
-  std::printf("recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
-              "and teleoperation past the end:\n",
-              reflex_time);
+  std::printf(
+      "recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
+      "and teleoperation past the end:\n",
+      reflex_time);
   EXPECT_GT(static_cast<double>(rec.segments[0].ticks) * scenario.control_period, 26.1);
   EXPECT_GT(static_cast<double>(rec.segments[2].ticks) * scenario.control_period, 26.5);
   ExpectSessionsBecomeScenarios(rec);
@@ -340,8 +346,8 @@ TEST(Replay, AFormat1RecordingIsCheckedWithItsOwnHashBasis) {
   EXPECT_EQ(now.format, kRecordingFormat);
   TrajectoryHash old(kFormat1HashBasis);
   Replayer replayer(now);
-  replayer.Run(nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); },
-               nullptr);
+  replayer.Run(
+      nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); }, nullptr);
   ASSERT_EQ(replayer.trajectory_hash(), *now.trajectory_hash);
   EXPECT_NE(old.value(), *now.trajectory_hash);
   const std::string urdf = now.segments[0].scenario->robot.urdf;

@@ -279,6 +279,19 @@ TEST(ScenarioErrors, UnknownKeyNested) {
   EXPECT_ERROR_STARTS_WITH(With("name: again\n"), "name: duplicate key");
 }
 
+TEST(ScenarioErrors, DriveModelIsGearedOrFolded) {
+  const std::string robot = "name: a\nduration: 1\nrobot:\n  initial_q: [0, 0, 0, 0, 0, 0, 0]\n";
+  EXPECT_ERROR_STARTS_WITH(robot + "  drive_model: rigid\n",
+                           "robot.drive_model: 'rigid' is not a drive model (geared or folded)");
+  EXPECT_ERROR_STARTS_WITH(robot + "  drive_model: [geared]\n",
+                           "robot.drive_model: expected a string");
+  EXPECT_EQ(hrisim::hri::ParseScenario(robot).robot.drive_model,
+            hrisim::control::DriveModel::kGeared);
+  const hrisim::hri::Scenario folded =
+      hrisim::hri::ParseScenario(robot + "  drive_model: folded\n");
+  EXPECT_EQ(folded.robot.drive_model, hrisim::control::DriveModel::kFolded);
+}
+
 TEST(ScenarioErrors, WrongType) {
   EXPECT_ERROR_STARTS_WITH(With("control_period: fast\n"), "control_period: expected a number");
   EXPECT_ERROR_STARTS_WITH(With("control_period: '0.002'\n"), "control_period: expected a number");

@@ -258,49 +258,61 @@ void SequenceSweep(PlantKind plant, bool held, const std::vector<std::string>& l
 // Case 1 with its obstacles, 40 N along +x on the elbow for 2.5 s from 6 s, then 40 N for 2 s from
 // 9.5 s. z is free in case 1's task, so the first push lowers the tool by some 20 cm (to the
 // tool floor); the scripted lifts cannot raise it over the middle box in time and the path runs it
-// into the box's side. The observer reads the contact as an external torque, the task law
-// compensates it, and the contact force grows until joint 3 (100 N m) stays at its limit: the
-// reflex is the arm meeting the box, not the pushes. Without the box the same pushes trip nothing.
+// into the box's side. The observer reads the contact as an external torque and the task law
+// compensates it. With the rotors folded into their links (the heavier arm the model once was) the
+// contact force grows until joint 3 (100 N m) stays at its limit and the reflex trips; with the
+// geared drives the arm rides it out to the scenario's end. Without the box nothing trips.
 TEST(TouchTest, ElbowPushesInSequenceLowerTheToolIntoTheBox) {
   const Scenario case1 = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
-  Scenario s = case1;
-  s.expect = Expectations();
-  s.duration = 13.5;
-  for (const auto& [start, duration] : {std::pair{6.0, 2.5}, std::pair{9.5, 2.0}}) {
-    ScriptedPush push;
-    push.start = start;
-    push.duration = duration;
-    push.link = "link_4";
-    push.force = Eigen::Vector3d(40.0, 0.0, 0.0);
-    s.pushes.push_back(push);
-  }
-  Session session(s);
-  double first_box_contact = -1.0;
-  while (!session.done() && !session.reflex()) {
-    session.Tick();
-    const TickRecord& r = session.last();
-    const bool box = std::find(r.contact_pairs.begin(), r.contact_pairs.end(),
-                               std::string("tool/middle")) != r.contact_pairs.end();
-    if (box && first_box_contact < 0.0) first_box_contact = r.t;
-  }
-  ASSERT_TRUE(session.reflex());
-  const control::Reflex& reflex = *session.reflex();
-  std::printf("with the box: tool on the box from %.3f s; reflex %s\n", first_box_contact,
-              control::DescribeReflex(reflex).c_str());
-  EXPECT_EQ(reflex.name, "torque_saturation");
-  EXPECT_EQ(reflex.joint, 2);
-  ASSERT_GE(first_box_contact, 0.0);
-  EXPECT_GT(reflex.t - first_box_contact, 0.5);  // the force builds up against the box
+  for (const control::DriveModel form :
+       {control::DriveModel::kGeared, control::DriveModel::kFolded}) {
+    Scenario s = case1;
+    s.robot.drive_model = form;
+    s.expect = Expectations();
+    for (const auto& [start, duration] : {std::pair{6.0, 2.5}, std::pair{9.5, 2.0}}) {
+      ScriptedPush push;
+      push.start = start;
+      push.duration = duration;
+      push.link = "link_4";
+      push.force = Eigen::Vector3d(40.0, 0.0, 0.0);
+      s.pushes.push_back(push);
+    }
+    Session session(s);
+    double first_box_contact = -1.0;
+    while (!session.done() && !session.reflex()) {
+      session.Tick();
+      const TickRecord& r = session.last();
+      const bool box = std::find(r.contact_pairs.begin(), r.contact_pairs.end(),
+                                 std::string("tool/middle")) != r.contact_pairs.end();
+      if (box && first_box_contact < 0.0) first_box_contact = r.t;
+    }
+    const char* name = control::DriveModelName(form);
+    std::printf("%s drives, with the box: tool on the box from %.3f s; %s\n", name,
+                first_box_contact,
+                session.reflex() ? control::DescribeReflex(*session.reflex()).c_str()
+                                 : "no reflex to the end");
+    ASSERT_GE(first_box_contact, 0.0) << name;
+    if (form == control::DriveModel::kGeared) {
+      EXPECT_FALSE(session.reflex()) << control::DescribeReflex(*session.reflex());
+      EXPECT_TRUE(session.done());
+      continue;
+    }
+    ASSERT_TRUE(session.reflex());
+    const control::Reflex& reflex = *session.reflex();
+    EXPECT_EQ(reflex.name, "torque_saturation");
+    EXPECT_EQ(reflex.joint, 2);
+    EXPECT_GT(reflex.t - first_box_contact, 0.5);  // the force builds up against the box
 
-  Scenario no_box = s;
-  std::erase_if(no_box.scene.obstacles,
-                [](const physics::ObstacleDesc& o) { return o.name == "middle"; });
-  ASSERT_EQ(no_box.scene.obstacles.size(), case1.scene.obstacles.size() - 1);
-  const Outcome o = RunTouch(no_box, 11.5);
-  std::printf("without the box: reflex '%s', max %.2f mm / %.2f deg\n", o.reflex.c_str(),
-              o.max_position_error * 1e3, o.max_orientation_error);
-  EXPECT_TRUE(o.passed()) << "reflex '" << o.reflex << "', tool on the table "
-                          << o.tool_contact_ticks << " ticks";
+    Scenario no_box = s;
+    std::erase_if(no_box.scene.obstacles,
+                  [](const physics::ObstacleDesc& o) { return o.name == "middle"; });
+    ASSERT_EQ(no_box.scene.obstacles.size(), case1.scene.obstacles.size() - 1);
+    const Outcome o = RunTouch(no_box, 11.5);
+    std::printf("%s drives, without the box: reflex '%s', max %.2f mm / %.2f deg\n", name,
+                o.reflex.c_str(), o.max_position_error * 1e3, o.max_orientation_error);
+    EXPECT_TRUE(o.passed()) << "reflex '" << o.reflex << "', tool on the table "
+                            << o.tool_contact_ticks << " ticks";
+  }
 }
 
 // The README's example, `hrisim push --link tool --force 5 0 0 --point 0 0 0.05 --torque 0 0 1

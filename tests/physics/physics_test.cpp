@@ -142,36 +142,44 @@ TEST_F(PhysicsTest, ModelAndPlantAgree) {
 // The plant's joint-space inertia, drive inertia included, measured the way one would on the real
 // arm: at rest, with gravity compensated and contacts off, a unit torque on joint k accelerates the
 // joints by column k of B^-1 (no Coriolis term at rest). Bullet's step is semi-implicit Euler, so
-// dq after one step over dt is that acceleration times dt.
+// dq after one step over dt is that acceleration times dt. Both drive models: the geared one (the
+// default, Bullet's folded tree driven by the torque that gives it the geared acceleration) and
+// the folded one (Bullet's tree alone).
 TEST_F(PhysicsTest, JointSpaceInertiaWithDrivesMatchesTheModel) {
-  hrisim::testing::RandomState random(model_, 7);
   ASSERT_GT(model_.drive_inertias().minCoeff(), 0.1);  // the model carries the drives
-  double worst = 0.0, drive_share = 0.0;
   const RobotModel bare = model_.WithDriveInertiaScale(0.0);
   ModelData bare_data;
-  for (int n = 0; n < 20; ++n) {
-    const Vector7 q = random.Position();
-    hrisim::control::Matrix7 inverse;
-    for (int k = 0; k < hrisim::control::kDof; ++k) {
-      WorldOptions o = Options(false);
-      o.initial_q = q;
-      o.step_dt = 1e-3;
-      BulletWorld world(o);
-      world.SetJointTorques(Gravity(q) + Vector7::Unit(k));
-      world.Step();
-      inverse.col(k) = world.dq() / o.step_dt;
+  for (const hrisim::control::DriveModel form :
+       {hrisim::control::DriveModel::kGeared, hrisim::control::DriveModel::kFolded}) {
+    const RobotModel model = model_.WithDriveModel(form);
+    hrisim::testing::RandomState random(model, 7);
+    double worst = 0.0, drive_share = 0.0;
+    for (int n = 0; n < 20; ++n) {
+      const Vector7 q = random.Position();
+      hrisim::control::Matrix7 inverse;
+      for (int k = 0; k < hrisim::control::kDof; ++k) {
+        WorldOptions o = Options(false);
+        o.drive_model = form;
+        o.initial_q = q;
+        o.step_dt = 1e-3;
+        BulletWorld world(o);
+        world.SetJointTorques(Gravity(q) + Vector7::Unit(k));
+        world.Step();
+        inverse.col(k) = world.dq() / o.step_dt;
+      }
+      const hrisim::control::Matrix7 measured = inverse.inverse();
+      const hrisim::control::Matrix7& b = hrisim::control::ComputeMassMatrix(model, data_, q);
+      worst = std::max(worst, (measured - b).norm() / b.norm());
+      const hrisim::control::Matrix7& b_bare =
+          hrisim::control::ComputeMassMatrix(bare, bare_data, q);
+      drive_share = std::max(drive_share, (b - b_bare).norm() / b.norm());
     }
-    const hrisim::control::Matrix7 measured = inverse.inverse();
-    const hrisim::control::Matrix7& b = hrisim::control::ComputeMassMatrix(model_, data_, q);
-    worst = std::max(worst, (measured - b).norm() / b.norm());
-    const hrisim::control::Matrix7& b_bare = hrisim::control::ComputeMassMatrix(bare, bare_data, q);
-    drive_share = std::max(drive_share, (b - b_bare).norm() / b.norm());
+    std::printf(
+        "%s drives: Bullet's joint-space inertia vs the model's, 20 configurations: %.3e "
+        "relative (the drives are up to %.0f %% of B)\n",
+        hrisim::control::DriveModelName(form), worst, 100.0 * drive_share);
+    EXPECT_LT(worst, 1e-9);
   }
-  std::printf(
-      "Bullet's joint-space inertia vs the model's, 20 configurations: %.3e relative "
-      "(the drives are up to %.0f %% of B)\n",
-      worst, 100.0 * drive_share);
-  EXPECT_LT(worst, 1e-6);
 }
 
 // The hard stops: torque driving a joint into its limit leaves it at the limit (a few mrad past

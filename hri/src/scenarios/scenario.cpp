@@ -281,7 +281,7 @@ void CheckStartsInTime(double start, const std::string& path, double duration) {
 RobotModel ParseRobot(const YAML::Node& node, RobotSpec& robot) {
   const Fields f(node, "robot",
                  {"urdf", "initial_q", "joint_friction", "friction_scale", "drive_inertia_scale",
-                  "model_mass_error"});
+                  "drive_model", "model_mass_error"});
   const std::string urdf_path = f.PathOf("urdf");
   const std::string urdf =
       f.Has("urdf") ? String(f.Get("urdf"), urdf_path) : std::string("lwr4/lwr4.urdf");
@@ -322,6 +322,18 @@ RobotModel ParseRobot(const YAML::Node& node, RobotSpec& robot) {
     robot.drive_inertia_scale =
         InRange(Number(f.Get("drive_inertia_scale"), p), p, 0.0, false, 10.0, false);
     model.emplace(model->WithDriveInertiaScale(robot.drive_inertia_scale));
+  }
+  if (f.Has("drive_model")) {
+    const std::string p = f.PathOf("drive_model");
+    const std::string form = String(f.Get("drive_model"), p);
+    if (form == "geared") {
+      robot.drive_model = control::DriveModel::kGeared;
+    } else if (form == "folded") {
+      robot.drive_model = control::DriveModel::kFolded;
+    } else {
+      Fail(p, Quote(form) + " is not a drive model (geared or folded)");
+    }
+    model.emplace(model->WithDriveModel(robot.drive_model));
   }
   if (f.Has("model_mass_error")) {
     const std::string p = f.PathOf("model_mass_error");

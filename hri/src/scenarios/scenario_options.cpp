@@ -32,6 +32,7 @@ physics::WorldOptions WorldOptionsOf(const Scenario& scenario, const control::Ro
   physics::WorldOptions options;
   options.urdf_path = scenario.robot.urdf;
   options.drive_inertia_scale = scenario.robot.drive_inertia_scale;
+  options.drive_model = scenario.robot.drive_model;
   options.initial_q = scenario.robot.initial_q;
   options.step_dt = substep;
   options.table = scenario.scene.table;

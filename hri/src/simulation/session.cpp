@@ -18,7 +18,8 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
   try {
     plant_model_ = std::make_shared<const control::RobotModel>(
         control::RobotModel::FromUrdfFile(scenario.robot.urdf)
-            .WithDriveInertiaScale(scenario.robot.drive_inertia_scale));
+            .WithDriveInertiaScale(scenario.robot.drive_inertia_scale)
+            .WithDriveModel(scenario.robot.drive_model));
   } catch (const control::ModelError& e) {
     throw ScenarioError(std::string("robot.urdf: ") + e.what());
   }

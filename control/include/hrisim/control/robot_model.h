@@ -40,6 +40,25 @@ struct RigidBodyInertia {
   Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();
 };
 
+/// How the model carries each drive's rotor.
+enum class DriveModel {
+  /// The rotor sits on the parent link and turns N times its joint: I_a on B's diagonal and
+  /// I_a / N cross terms (the real drive; MuJoCo's and Pinocchio's armature when N is not given).
+  kGeared,
+  /// The rotor turns with its own link: I_a z z^T added to the link's inertia.
+  kFolded,
+};
+
+/// Name of a drive model as the scenario and the CLI spell it ("geared" or "folded").
+const char* DriveModelName(DriveModel drive_model);
+
+/// The rotor of one drive as the dynamics use it in the geared form (all zero when folded).
+struct GearedRotor {
+  double armature = 0.0;       ///< I_a, kg m^2: on the joint's own diagonal of B
+  double coupling = 0.0;       ///< I_a / N, kg m^2: with the parent link's rotation
+  double axial_inertia = 0.0;  ///< I_a / N^2, kg m^2: the rotor's own inertia about its axis
+};
+
 /// One moving joint and the link it drives (with every link rigidly fixed to it merged in).
 struct Joint {
   std::string name;
@@ -51,13 +70,18 @@ struct Joint {
   RigidBodyInertia link_inertia;  ///< the link's own merged inertia, in this joint's frame
   /// Reflected rotor inertia of the joint's drive, kg m^2 (the URDF's <drive> extension).
   double drive_inertia = 0.0;
+  /// Gear ratio N of the drive (the rotor turns N times per joint turn; <drive gear_ratio>); 0
+  /// when not given, the pure-armature limit N -> infinity.
+  double gear_ratio = 0.0;
   /// Identified drive friction in front of the joint torque loop (<drive>): Coulomb, N m, and
   /// viscous, N m s/rad.
   double coulomb_friction = 0.0;
   double viscous_friction = 0.0;
-  /// What the dynamics use: link_inertia plus drive_inertia * axis axis^T (a rotor turning with
-  /// the link about the joint axis), in this joint's frame.
+  /// What the dynamics use: link_inertia, plus drive_inertia * axis axis^T in the folded form (a
+  /// rotor turning with the link about the joint axis), in this joint's frame.
   RigidBodyInertia inertia;
+  /// The rotor on the parent link that drives this joint, in the geared form.
+  GearedRotor rotor;
 };
 
 /// The constant model of a 7-joint serial arm from its base link to an end-effector frame.
@@ -97,6 +121,10 @@ class RobotModel {
 
   /// Reflected drive inertias, kg m^2, one per joint.
   Vector7 drive_inertias() const;
+  /// Gear ratios of the drives (0 where not given).
+  Vector7 gear_ratios() const;
+  /// How the dynamics carry the rotors (kGeared unless changed with WithDriveModel).
+  DriveModel drive_model() const { return drive_model_; }
   /// Identified Coulomb friction of each drive, N m.
   Vector7 coulomb_frictions() const;
   /// Identified viscous friction of each drive, N m s/rad.
@@ -106,6 +134,8 @@ class RobotModel {
   RobotModel WithMassError(double relative_error) const;
   /// A copy whose drive inertias are scaled by `scale` (>= 0; 0 gives the bare links).
   RobotModel WithDriveInertiaScale(double scale) const;
+  /// A copy whose dynamics carry the rotors in `drive_model`'s form.
+  RobotModel WithDriveModel(DriveModel drive_model) const;
 
  private:
   RobotModel() = default;
@@ -114,6 +144,7 @@ class RobotModel {
   std::string tip_frame_name_;
   Eigen::Isometry3d last_link_to_tip_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d gravity_{0.0, 0.0, -9.81};
+  DriveModel drive_model_ = DriveModel::kGeared;
   void UpdateJointInertias();
 };
 

@@ -19,6 +19,9 @@ struct WorldOptions {
   std::string urdf_path;
   /// Factor on the URDF's drive inertias (0: bare links); the model() carries the same.
   double drive_inertia_scale = 1.0;
+  /// The drives as geared rotors on the parent links (each a rotor link held to its joint by a
+  /// gear constraint) or folded into their own links; the model() carries the same form.
+  control::DriveModel drive_model = control::DriveModel::kGeared;
   control::Vector7 initial_q = control::Vector7::Zero();   ///< rad
   control::Vector7 initial_dq = control::Vector7::Zero();  ///< rad/s
   double step_dt = 0.001;                                  ///< s

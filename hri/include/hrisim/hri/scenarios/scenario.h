@@ -118,6 +118,8 @@ struct RobotSpec {
   double friction_scale = 0.05;
   /// Factor on the URDF's drive (reflected rotor) inertias, [0, 10]; 0 gives the bare links.
   double drive_inertia_scale = 1.0;
+  /// How the drives' rotors enter the dynamics of the model and of the Bullet plant.
+  control::DriveModel drive_model = control::DriveModel::kGeared;
   double model_mass_error = 0.0;  ///< relative, (-0.5, 0.5)
 };
 
