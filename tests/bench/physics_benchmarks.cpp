@@ -9,9 +9,12 @@ namespace {
 
 using hrisim::control::Vector7;
 
-// One 1 ms step of the case-1 scene (table, box and cylinder, arm under gravity compensation).
+// One 1 ms step of the case-1 scene (table, box and cylinder, arm under gravity compensation);
+// argument 0: the geared drives (the default), 1: the folded ones.
 void BM_PhysicsStep(benchmark::State& state) {
   hrisim::physics::WorldOptions o;
+  o.drive_model = state.range(0) == 0 ? hrisim::control::DriveModel::kGeared
+                                      : hrisim::control::DriveModel::kFolded;
   o.urdf_path = std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf";
   o.initial_q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;
   hrisim::physics::ObstacleDesc box;
@@ -36,6 +39,6 @@ void BM_PhysicsStep(benchmark::State& state) {
   state.counters["steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PhysicsStep);
+BENCHMARK(BM_PhysicsStep)->ArgName("folded")->Arg(0)->Arg(1);
 
 }  // namespace
