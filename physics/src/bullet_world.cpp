@@ -481,7 +481,9 @@ struct BulletWorld::Impl {
   // projected Gauss-Seidel (each joint sticks, or slips against its motion at Fs). Viscous friction
   // enters first, implicitly per joint: -Fv / (1 + Fv dt (B^-1)_ii) dq. Contacts are not known
   // before the step, so a step in contact sees them one step late.
-  Vector7 FrictionTorque(double dt) {
+  // `acceleration` receives the joint acceleration of the coming step in our model,
+  // (velocity after the impulses - dq) / dt.
+  Vector7 FrictionTorque(double dt, Vector7& acceleration) {
     // B^-1 changes by about 1 % per 0.01 rad: it is refreshed when a joint has moved that far. The
     // free velocity below is exact, so the only effect is a residual of that order on the impulses.
     constexpr double kInertiaRefresh = 0.01;  // rad
@@ -515,6 +517,7 @@ struct BulletWorld::Impl {
       }
       if (change < 1e-12) break;
     }
+    acceleration = (velocity - dq) / dt;
     return torque + impulse / dt;
   }
 
@@ -522,11 +525,19 @@ struct BulletWorld::Impl {
   // the geared model's acceleration a = B_g^-1 (tau + tau_wrench - h_g). The tree then needs
   // B_f a + h_f (Newton-Euler on the folded model, which is Bullet's to round-off) in all, of which
   // `applied` and the wrenches' joint torque (-tau_ext before the contacts) are already there.
-  // Contacts are solved by Bullet on the tree's inertia (docs/robot_model.md, "Drives in Bullet").
-  Vector7 GearedDriveTorque(const Vector7& applied) {
+  // With joint friction, a is the friction solve's: its velocity after the Coulomb impulses is the
+  // one the step then reaches exactly (its B^-1 is refreshed every 0.01 rad, so the Coulomb torque
+  // the geared arm feels is within about 1 % of the solve's). Contacts are solved by Bullet on the
+  // tree's inertia (docs/robot_model.md, "Drives in Bullet").
+  Vector7 GearedDriveTorque(const Vector7& applied, const Vector7* friction_acceleration) {
     const Vector7 total = applied - tau_ext;
-    const Vector7 acceleration = control::ForwardDynamics(model, data, q, dq, total);
-    fk_valid = true;  // ForwardDynamics left the frames of q in data
+    Vector7 acceleration;
+    if (friction_acceleration != nullptr) {
+      acceleration = *friction_acceleration;
+    } else {
+      acceleration = control::ForwardDynamics(model, data, q, dq, total);
+      fk_valid = true;  // ForwardDynamics left the frames of q in data
+    }
     return control::Rnea(tree_model, tree_data, q, dq, acceleration, true) - total;
   }
 
@@ -544,8 +555,12 @@ struct BulletWorld::Impl {
     }
     wrenches.clear();
     Vector7 applied = tau;
-    if (options.joint_friction) applied += FrictionTorque(dt);
-    if (geared) applied += GearedDriveTorque(applied);
+    Vector7 friction_acceleration;
+    if (options.joint_friction) applied += FrictionTorque(dt, friction_acceleration);
+    if (geared) {
+      applied +=
+          GearedDriveTorque(applied, options.joint_friction ? &friction_acceleration : nullptr);
+    }
     for (int i = 0; i < kDof; ++i) body->addJointTorque(i, applied[i]);
     world->stepSimulation(dt, 0, dt);
     CollectContacts(dt);
