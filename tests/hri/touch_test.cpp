@@ -259,7 +259,7 @@ void SequenceSweep(PlantKind plant, bool held, const std::vector<std::string>& l
 // 9.5 s. z is free in case 1's task, so the first push lowers the tool by some 20 cm (to the
 // tool floor); the scripted lifts cannot raise it over the middle box in time and the path runs it
 // into the box's side. The observer reads the contact as an external torque and the task law
-// compensates it. With the rotors folded into their links (the heavier arm the model once was) the
+// compensates it. With the rotors folded into their links (the heavier arm) the
 // contact force grows until joint 3 (100 N m) stays at its limit and the reflex trips; with the
 // geared drives the arm rides it out to the scenario's end. Without the box nothing trips.
 TEST(TouchTest, ElbowPushesInSequenceLowerTheToolIntoTheBox) {
