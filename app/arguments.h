@@ -7,12 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "hrisim/control/error.h"
+
 namespace hrisim::app {
 
 /// A bad command-line value; the message names the argument and the allowed range. Exit code 2.
-class ArgumentError : public std::runtime_error {
+class ArgumentError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 /// Parses "v1,v2,...,vN" for the argument `name`; throws ArgumentError on a wrong count or

@@ -7,3 +7,5 @@ target_compile_definitions(run_command_test PRIVATE HRISIM_TEST_VERSION="${PROJE
 hrisim_add_test(model_drives_test model_drives_test.cpp)
 add_dependencies(model_drives_test hrisim)
 target_link_libraries(model_drives_test PRIVATE hrisim_control)
+hrisim_add_test(error_types_test error_types_test.cpp)
+target_link_libraries(error_types_test PRIVATE hrisim_app_commands hrisim_net_dds hrisim_render)

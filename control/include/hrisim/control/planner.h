@@ -8,12 +8,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "hrisim/control/error.h"
+
 namespace hrisim::control {
 
 /// Thrown for an infeasible or invalid motion request; the message says which input and why.
-class PlannerError : public std::invalid_argument {
+class PlannerError : public hrisim::Error {
  public:
-  using std::invalid_argument::invalid_argument;
+  using hrisim::Error::Error;
 };
 
 /// Path parameter s(t) in [0, L] with trapezoidal speed: +a, cruise, -a.

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "hrisim/control/error.h"
+
 namespace hrisim::control {
 
 inline constexpr int kDof = 7;
@@ -20,9 +22,9 @@ using Matrix7 = Eigen::Matrix<double, kDof, kDof>;
 using Matrix6x7 = Eigen::Matrix<double, 6, kDof>;
 
 /// Thrown when a URDF cannot be read or does not describe a 7-joint serial arm with valid data.
-class ModelError : public std::runtime_error {
+class ModelError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 /// Position (rad), speed (rad/s) and torque (N m) limits of one revolute joint.

@@ -10,14 +10,15 @@
 #include <stdexcept>
 #include <vector>
 
+#include "hrisim/control/error.h"
 #include "hrisim/hri/simulation/live_session.h"
 
 namespace hrisim::net {
 
 /// A DDS entity could not be created (bad domain, no free participant index, ...).
-class DdsError : public std::runtime_error {
+class DdsError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 /// The domain id used when none is given: ROS_DOMAIN_ID when set to a number in [0, 232], else 0.

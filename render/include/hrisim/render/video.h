@@ -13,14 +13,15 @@
 #include <string>
 #include <vector>
 
+#include "hrisim/control/error.h"
 #include "hrisim/hri/simulation/snapshot.h"
 
 namespace hrisim::render {
 
 /// A video that cannot be written: names the file (or the option) and the reason.
-class VideoError : public std::runtime_error {
+class VideoError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 /// The frame rates a video may have, frames per second.

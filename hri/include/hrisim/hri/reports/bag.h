@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "hrisim/control/error.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/session_input.h"
@@ -25,9 +26,9 @@ namespace hrisim::hri {
 
 /// A bag cannot be written (an existing folder without force, a failing SQLite call); the message
 /// names the path and the reason.
-class BagError : public std::runtime_error {
+class BagError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 /// The recording format hrisim writes and reads (metadata.yaml custom_data hrisim_recording).

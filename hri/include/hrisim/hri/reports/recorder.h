@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "hrisim/control/error.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/session.h"
@@ -21,9 +22,9 @@
 namespace hrisim::hri {
 
 /// The output folder cannot be written (missing permission, disk full); the message names the file.
-class OutputError : public std::runtime_error {
+class OutputError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 /// One pass criterion and its outcome.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hrisim/control/controller.h"
+#include "hrisim/control/error.h"
 #include "hrisim/control/online_reference.h"
 #include "hrisim/hri/simulation/session_input.h"
 #include "hrisim/physics/scene.h"
@@ -16,9 +17,9 @@
 namespace hrisim::hri {
 
 /// A scenario that cannot be used; the message starts with the key path (`pushes[2].force: ...`).
-class ScenarioError : public std::runtime_error {
+class ScenarioError : public hrisim::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using hrisim::Error::Error;
 };
 
 enum class PlantKind { kIdeal, kBullet };
@@ -126,7 +127,7 @@ struct RobotSpec {
 struct Scenario {
   std::string name;
   std::string description;
-  double duration = 0.0;          ///< s, (0, 3600]
+  double duration = 0.0;  ///< s, (0, 3600]
   /// s of sim time to run to instead of `duration` (a recorded session that ended before or after
   /// its scenario's end); past `duration` the arm holds the final reference, as a live session
   /// does. (0, duration + 3600].
