@@ -3,6 +3,7 @@
 #include "hrisim/net/viewer_server.h"
 
 #include <gtest/gtest.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 
 #include <atomic>
@@ -199,10 +200,22 @@ TEST_F(ViewerServerTest, PushOverHttp) {
   const int port = StartServer(Options());
   auto r = Post(port, "/api/push",
                 R"({"link":"link_4","point":[0,0,0.1],"force":[0,0,20],"torque":[0,0,0],)"
-                R"("duration":0.5,"client_id":"test"})");
+                R"("duration":5,"client_id":"test"})");
   ASSERT_EQ(r.status, 202) << r.body;
   EXPECT_GT(json::parse(r.body)["id"].get<std::uint64_t>(), 0u);
-  EXPECT_EQ(session_->snapshots().Latest() != nullptr, true);
+  // The push reached the session as sent: on link 4 (index 3), 20 N up, at (0, 0, 0.1) m in the
+  // link's frame. It acts for 5 s, so the snapshot that shows it is waited for within that.
+  ASSERT_TRUE(WaitFor([&] { return !session_->Latest()->pushes.empty(); }));
+  {
+    const std::shared_ptr<const hri::Snapshot> s = session_->Latest();
+    ASSERT_EQ(s->pushes.size(), 1u);
+    EXPECT_EQ(s->pushes[0].link_index, 3);
+    EXPECT_LT((s->pushes[0].force_world - Eigen::Vector3d(0.0, 0.0, 20.0)).norm(), 1e-9);
+    EXPECT_LT(
+        (s->link_poses[3].inverse() * s->pushes[0].point_world - Eigen::Vector3d(0.0, 0.0, 0.1))
+            .norm(),
+        1e-9);
+  }
 
   r = Post(port, "/api/push", "{not json");
   EXPECT_EQ(r.status, 400);
@@ -230,12 +243,58 @@ TEST_F(ViewerServerTest, PushOverHttp) {
   EXPECT_TRUE(json::parse(r.body)["force_clamped"].get<bool>());
   EXPECT_EQ(Get(port, "/api/push").status, 405);
 
-  Sleep(0.3);
+  // The two accepted pushes are counted, both applied, the clamped one as clamped, and the
+  // refusals by reason.
+  ASSERT_TRUE(WaitFor([&] { return State(port)["push_counters"]["applied"].get<int>() == 2; }));
   const json s = State(port);
-  EXPECT_GE(s["push_counters"]["accepted"].get<int>(), 2);
-  EXPECT_GE(s["push_counters"]["applied"].get<int>(), 1);
-  EXPECT_GE(s["push_counters"]["force_clamped"].get<int>(), 1);
-  EXPECT_GE(s["push_counters"]["rejected"]["unknown_link"].get<int>(), 1);
+  EXPECT_EQ(s["push_counters"]["accepted"].get<int>(), 2);
+  EXPECT_EQ(s["push_counters"]["force_clamped"].get<int>(), 1);
+  EXPECT_EQ(s["push_counters"]["rejected"]["unknown_link"].get<int>(), 1);
+  EXPECT_EQ(s["push_counters"]["rejected"]["bad_duration"].get<int>(), 1);
+  EXPECT_EQ(s["push_counters"]["rejected"]["point_too_far"].get<int>(), 1);
+}
+
+// A sim thread that takes nothing in: its input queue fills (8192 inputs), and then a push or a
+// target over HTTP gets 503 with the reason, and the session's counters say so; once the sim
+// thread runs and drains the queue, the same requests are taken.
+TEST_F(ViewerServerTest, AFullInputQueueGives503) {
+  session_->Stop();
+  session_ = std::make_unique<hri::LiveSession>(LoadScenario("ideal_tracking"));  // not started
+  frames_ = std::make_unique<FakeFrameSource>(session_.get());
+  const int port = StartServer(Options());
+  const Eigen::Vector3d p = session_->Latest()->tool_pose.translation();
+  hri::TeleopSample target;
+  target.kind = hri::TeleopSample::Kind::kTarget;
+  target.position = p;
+  target.client_id = "http/api";  // the owner of POST /api/target without a client_id
+  std::size_t queued = 0;
+  hri::TeleopResult r;
+  while ((r = session_->SubmitTeleop(target)).verdict == hri::TeleopVerdict::kAccepted &&
+         queued < 100000) {
+    ++queued;
+  }
+  std::cout << queued << " inputs queued before the queue was full: " << r.message << "\n";
+  ASSERT_EQ(r.verdict, hri::TeleopVerdict::kQueueFull);
+  EXPECT_EQ(queued, 8192u);  // README, "Limits": the sim thread's input queue of 8192 commands
+
+  auto push = Post(port, "/api/push", R"({"link":"link_4","force":[0,5,0],"duration":0.5})");
+  EXPECT_EQ(push.status, 503) << push.body;
+  EXPECT_EQ(push.headers.count("retry-after"), 1u);
+  EXPECT_EQ(json::parse(push.body)["reason"], "busy") << push.body;
+  EXPECT_NE(push.body.find("8192 inputs wait"), std::string::npos) << push.body;
+  const std::string position =
+      "[" + std::to_string(p.x()) + "," + std::to_string(p.y()) + "," + std::to_string(p.z()) + "]";
+  auto posted = Post(port, "/api/target", R"({"position":)" + position + "}");
+  EXPECT_EQ(posted.status, 503) << posted.body;
+  EXPECT_EQ(json::parse(posted.body)["reason"], "queue_full") << posted.body;
+
+  session_->Start(true);  // drains the queue at its first tick
+  ASSERT_TRUE(WaitFor([&] { return session_->Latest()->sim_time > 0.0; }));
+  EXPECT_EQ(State(port)["push_counters"]["rejected"]["busy"], 1);  // the refused push, counted
+  push = Post(port, "/api/push", R"({"link":"link_4","force":[0,5,0],"duration":0.5})");
+  EXPECT_EQ(push.status, 202) << push.body;
+  posted = Post(port, "/api/target", R"({"position":)" + position + "}");
+  EXPECT_EQ(posted.status, 202) << posted.body;
 }
 
 TEST_F(ViewerServerTest, OversizeRequestsAndMessages) {
@@ -320,9 +379,94 @@ TEST_F(ViewerServerTest, WebSocketSendsFramesAndState) {
   }
   EXPECT_GE(frames, 10);
   EXPECT_GE(states, 5);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(frames / seconds, 40.0);  // capped at 30 fps
+}
+
+// Reads the next part of an MJPEG stream whose head has been read: its X-Frame-Sequence, or
+// nullopt on error or timeout.
+std::optional<std::uint64_t> NextMjpegFrame(testing::Socket& s) {
+  std::string part, jpeg;
+  if (!s.ReadUntil("\r\n\r\n", part)) return std::nullopt;
+  const auto h = testing::ParseHead("HTTP/1.1 200 OK\r\n" + part.substr(part.find("\r\n") + 2));
+  if (!h.headers.count("content-length") || !h.headers.count("x-frame-sequence")) {
+    return std::nullopt;
+  }
+  if (!s.ReadExact(std::stoul(h.headers.at("content-length")) + 2, jpeg)) return std::nullopt;
+  return std::stoull(h.headers.at("x-frame-sequence"));
+}
+
+// A source that makes a new frame every 5 ms (200 a second, whenever the server asks, which it
+// does every 10 ms per client) and a WebSocket and an MJPEG client that read as fast as they can:
+// each is sent at most frame_rate (30) frames a second. The server sends a client a frame no
+// sooner than 0.9 of a frame period after its previous one, so the frames sent within a window of
+// W s number at most 1 + W * 30 / 0.9; the bound below, 2 + 40 W, is above that. The window is
+// the test's own, from before the connection to after the last frame read: it holds every send
+// counted, so a slow machine widens it and loosens the bound, never tightens it. Without the cap
+// a client gets a new frame every poll, about 100 a second (and the source's rate at most).
+TEST_F(ViewerServerTest, EachStreamGetsAtMostTheFrameRateHoweverFastFramesCome) {
+  frames_->SetFrameRate(200.0);
+  const ViewerOptions options = Options();
+  const int port = StartServer(options);
+  const double bound_rate = 40.0;
+  ASSERT_LT(options.frame_rate / 0.9, bound_rate);  // the bound holds at the server's cap
+  // 60 frames (2 s at the cap), waited for up to 20 s, ten times as long.
+  constexpr int kFrames = 60;
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  struct Count {
+    int frames = 0;
+    std::uint64_t first = 0, last = 0;
+    double window = 0.0;
+  };
+  const auto report = [&](const char* what, const Count& c) {
+    std::cout << what << ": " << c.frames << " frames in " << c.window << " s ("
+              << c.frames / c.window << " a second; the bound lets " << 2.0 + bound_rate * c.window
+              << " through); the source made " << c.last - c.first + 1
+              << " frames from the first sent to the last\n";
+  };
+
+  Count ws_count;
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    WsClient ws(port);
+    ASSERT_TRUE(ws.ok());
+    while (ws_count.frames < kFrames && seconds_since(t0) < 20.0) {
+      auto m = ws.Read();
+      ASSERT_TRUE(m.has_value());
+      if (m->opcode != 2) continue;
+      ASSERT_GT(m->payload.size(), 32u);
+      std::uint64_t sequence = 0;
+      std::memcpy(&sequence, m->payload.data() + 24, 8);
+      if (ws_count.frames == 0) ws_count.first = sequence;
+      ws_count.last = sequence;
+      ++ws_count.frames;
+    }
+    ws_count.window = seconds_since(t0);
+  }
+  report("WebSocket", ws_count);
+  ASSERT_EQ(ws_count.frames, kFrames);
+  EXPECT_LE(ws_count.frames, 2.0 + bound_rate * ws_count.window);
+
+  Count mjpeg_count;
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    testing::Socket s(port);
+    std::string head;
+    ASSERT_TRUE(s.Send("GET /stream.mjpg HTTP/1.1\r\nHost: x\r\n\r\n"));
+    ASSERT_TRUE(s.ReadUntil("\r\n\r\n", head));
+    ASSERT_EQ(testing::ParseHead(head).status, 200);
+    while (mjpeg_count.frames < kFrames && seconds_since(t0) < 20.0) {
+      const std::optional<std::uint64_t> sequence = NextMjpegFrame(s);
+      ASSERT_TRUE(sequence.has_value());
+      if (mjpeg_count.frames == 0) mjpeg_count.first = *sequence;
+      mjpeg_count.last = *sequence;
+      ++mjpeg_count.frames;
+    }
+    mjpeg_count.window = seconds_since(t0);
+  }
+  report("MJPEG", mjpeg_count);
+  ASSERT_EQ(mjpeg_count.frames, kFrames);
+  EXPECT_LE(mjpeg_count.frames, 2.0 + bound_rate * mjpeg_count.window);
 }
 
 TEST_F(ViewerServerTest, WebSocketCommands) {
@@ -388,7 +532,32 @@ TEST_F(ViewerServerTest, PushesEndWhenTheSocketCloses) {
   EXPECT_TRUE(WaitFor([&] { return State(port)["active_pushes"].get<int>() == 0; }, 1.0));
 }
 
+// The force of every tick's pushes, written by the sim thread into preallocated slots.
+struct ForceTrace {
+  static constexpr std::size_t kCapacity = 40000;  // 80 s at 2 ms
+  std::vector<double> t = std::vector<double>(kCapacity);
+  std::vector<double> force = std::vector<double>(kCapacity);
+  std::atomic<std::size_t> count{0};
+
+  void Attach(hri::LiveSession& session) {
+    session.AddTickObserver([this](const hri::Session& s) {
+      const std::size_t i = count.load(std::memory_order_relaxed);
+      if (i >= kCapacity) return;
+      t[i] = s.last().t;
+      force[i] = s.last().push_force.norm();
+      count.store(i + 1, std::memory_order_release);
+    });
+  }
+};
+
 TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
+  // A session of its own, whose ticks are traced from the start.
+  session_->Stop();
+  session_ = std::make_unique<hri::LiveSession>(LoadScenario("ideal_tracking"));
+  frames_ = std::make_unique<FakeFrameSource>(session_.get());
+  ForceTrace trace;
+  trace.Attach(*session_);
+  session_->Start(true);
   PickedPoint pick;
   pick.link = "link_4";
   pick.point_link = Eigen::Vector3d(0.0, 0.0, 0.1);
@@ -422,20 +591,56 @@ TEST_F(ViewerServerTest, DragPullsTheGrabbedLink) {
             before["joint_error_norm"].get<double>() + 0.01)
       << "before: " << before.dump() << "\nduring: " << during.dump();
   EXPECT_LT(during["position_error"].get<double>(), 0.01);
+  const double t_end = session_->Latest()->sim_time;  // before the end: the fade starts later
   ASSERT_TRUE(ws.SendText(R"({"cmd":"drag","phase":"end"})"));
   ASSERT_TRUE(ws.ReadType("result").has_value());
-  // Released: the force fades from the last one to zero over drag_release (0.4 s), then ends.
-  Sleep(0.2);
-  const json fading = State(port);
-  ASSERT_EQ(fading["active_pushes"].get<int>(), 1) << fading.dump();
+  // Released: the force fades from the last one to zero over at least drag_release (0.4 s) and at
+  // most drag_release_max (3 s) of sim time, then the push ends. Waited for over ten times the
+  // longest fade.
+  const ViewerOptions options = Options();
+  ASSERT_TRUE(WaitFor([&] { return State(port)["active_pushes"].get<int>() == 0; },
+                      10.0 * options.drag_release_max));
+  const std::size_t n = trace.count.load(std::memory_order_acquire);
   const auto norm = [](const json& v) {
     return std::hypot(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
   };
   const double last_force = norm(last["force"]);
-  const double fading_force = norm(fading["pushes"][0]["force_world"]);
-  EXPECT_LT(fading_force, 0.9 * last_force);
-  EXPECT_GT(fading_force, 0.1 * last_force);
-  EXPECT_TRUE(WaitFor([&] { return State(port)["active_pushes"].get<int>() == 0; }, 1.0));
+  // From the end command on: the last move's force, held, then falling to zero and staying there.
+  // (The fade's push replaces the last move's; queued one after the other, a tick may fall
+  // between them and see no force at all, so the fall is checked over the ticks with a force.)
+  std::size_t i = 0;
+  while (i < n && trace.t[i] < t_end) ++i;
+  ASSERT_LT(i, n);
+  std::size_t last_nonzero = i;
+  for (std::size_t k = i; k < n; ++k) {
+    if (trace.force[k] > 0.0) last_nonzero = k;
+  }
+  ASSERT_LT(last_nonzero + 1, n) << "the push never ended";
+  const double dt = LoadScenario("ideal_tracking").control_period;
+  const double zero_at = trace.t[last_nonzero + 1];
+  double rise = 0.0, previous = trace.force[i], fading_from = -1.0;
+  int between = 0;  // ticks with the force between a tenth and nine tenths of the last
+  for (std::size_t k = i; k <= last_nonzero; ++k) {
+    if (trace.force[k] == 0.0) continue;
+    rise = std::max(rise, trace.force[k] - previous);
+    previous = trace.force[k];
+    if (fading_from < 0.0 && trace.force[k] < 0.999 * last_force) fading_from = trace.t[k];
+    between += trace.force[k] > 0.1 * last_force && trace.force[k] < 0.9 * last_force;
+  }
+  std::cout << "released at " << t_end << " s with " << last_force << " N: below 99.9 % at "
+            << fading_from << " s, zero from " << zero_at << " s; " << between
+            << " ticks between 10 and 90 % of the last force\n";
+  EXPECT_NEAR(trace.force[i], last_force, 1e-9);  // the last move's pull, held to the release
+  EXPECT_LE(rise, 1e-9);                          // then it only falls
+  ASSERT_GE(fading_from, 0.0);
+  // The raised cosine falls below 99.9 % of its start within 2 % of its length and reaches zero
+  // at its end: from the one to the other lasts at least 0.98 of the shortest fade and no more
+  // than the longest.
+  EXPECT_GE(zero_at - fading_from, 0.98 * options.drag_release - dt);
+  EXPECT_LE(zero_at - fading_from, options.drag_release_max + dt);
+  // A fade, not a step: it spends over half of its length between a tenth and nine tenths (a
+  // raised cosine: 0.6 of it).
+  EXPECT_GT(between * dt, 0.5 * (zero_at - fading_from));
   RecordProperty("joint4_error", std::to_string(e4));
 }
 
@@ -672,7 +877,15 @@ TEST_F(ViewerServerTest, AStalledClientDoesNotSlowTheOthers) {
   testing::Socket stalled_mjpeg(port, 5.0, 4096);
   ASSERT_TRUE(stalled.ok());
   ASSERT_TRUE(stalled_mjpeg.Send("GET /stream.mjpg HTTP/1.1\r\nHost: x\r\n\r\n"));
-  Sleep(1.0);  // their socket buffers fill up
+  // Stalled: the server is writing to both, more than their buffers hold (a frame is ~300 kB).
+  const auto unread = [](int fd) {
+    int n = 0;
+    return ::ioctl(fd, FIONREAD, &n) == 0 ? n : 0;
+  };
+  ASSERT_TRUE(WaitFor([&] {
+    return unread(stalled.socket().fd()) > 0 && unread(stalled_mjpeg.fd()) > 0 &&
+           server_->stream_count() == 2;
+  }));
   const double sim_before = session_->Latest()->sim_time;
   WsClient reader(port);
   ASSERT_TRUE(reader.ok());
@@ -745,9 +958,11 @@ DragErrors DragAndRelease(double drag_release) {
       WsCommand(ws, R"({"cmd":"drag","phase":"start","u":0.5,"v":0.5,"aspect":1.333})")["type"],
       "result");
   json last;
-  for (int i = 0; i < 15; ++i) {  // 1.5 s of dragging, a twentieth of the picture up and left
+  // 1.5 s of dragging, a twentieth of the picture up and left, a move every 0.1 s of sim time
+  // (each waited for up to 5 s of wall clock).
+  for (int i = 0; i < 15; ++i) {
     last = WsCommand(ws, R"({"cmd":"drag","phase":"move","u":0.45,"v":0.45})");
-    Sleep(0.1);
+    EXPECT_TRUE(WaitFor([&] { return session.Latest()->sim_time >= t_start + 0.1 * (i + 1); }));
   }
   const double t_release = session.Latest()->sim_time;
   EXPECT_EQ(WsCommand(ws, R"({"cmd":"drag","phase":"end"})")["type"], "result");
@@ -787,9 +1002,15 @@ TEST(ViewerDrag, AReleasedDragFadesAndTheToolStaysOnItsPath) {
             << "\nreleased at once: " << describe(abrupt) << "\n";
   RecordProperty("fade", describe(fade));
   RecordProperty("abrupt", describe(abrupt));
-  EXPECT_GT(fade.release_force, 5.0);      // a real drag: the spring pulled with several newtons
+  EXPECT_GT(fade.release_force, 5.0);  // a real drag: the spring pulled with several newtons
+  EXPECT_GT(abrupt.release_force, 5.0);
   EXPECT_LT(fade.after_position, 0.0025);  // 0.73 mm measured: over three times that
   EXPECT_LT(fade.after_orientation, 1.0 * M_PI / 180);
+  // The fade is what keeps the release gentle: the same drag let go at once jolts the tool more
+  // in the second after it (measured 0.81 to 0.82 mm against the fade's 0.73 mm, 0.89 to 0.90 of
+  // it). Two drags let go alike differ by up to 2 % (their moves go at the same sim times, but
+  // reach the sim thread at the wall clock's), so the fade must save at least 5 %.
+  EXPECT_LT(fade.after_position, 0.95 * abrupt.after_position);
 }
 
 TEST(ViewerServerBind, WarnsWhenNotLoopback) {

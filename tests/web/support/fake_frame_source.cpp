@@ -116,14 +116,14 @@ std::shared_ptr<const EncodedFrame> FakeFrameSource::Latest() const {
   const double now = WallSeconds();
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (latest_ && now - last_wall_ < 1.0 / 30.0) return latest_;
+    if (latest_ && now - last_wall_ < min_interval_) return latest_;
   }
   std::shared_ptr<const hri::Snapshot> s = session_ ? session_->Latest() : nullptr;
   std::uint64_t sequence = 0;
   int width = 0, height = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (latest_ && now - last_wall_ < 1.0 / 30.0) return latest_;
+    if (latest_ && now - last_wall_ < min_interval_) return latest_;
     sequence = latest_ ? latest_->sequence + 1 : 1;
     last_wall_ = now;
     width = width_;

@@ -1,5 +1,6 @@
 // A FrameSource for tests: small JPEG side views of the arm (link origins as a stick figure) made
-// on demand at up to 30 fps from the session's snapshots, and a fixed pick answer.
+// on demand at up to 30 fps (SetFrameRate changes it) from the session's snapshots, and a fixed
+// pick answer.
 #pragma once
 
 #include <atomic>
@@ -33,6 +34,11 @@ class FakeFrameSource : public FrameSource {
   }
   /// Number of Pick calls so far.
   int pick_count() const { return picks_; }
+  /// Frames to come are made at most `hz` times a second (30 until set), on demand.
+  void SetFrameRate(double hz) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    min_interval_ = 1.0 / hz;
+  }
 
  private:
   std::vector<unsigned char> Draw(const hri::Snapshot* snapshot, std::uint64_t sequence, int w,
@@ -44,6 +50,7 @@ class FakeFrameSource : public FrameSource {
   mutable std::mutex mutex_;
   mutable std::shared_ptr<const EncodedFrame> latest_;
   mutable double last_wall_ = 0.0;
+  double min_interval_ = 1.0 / 30.0;  ///< s between two frames at least
   CameraPose camera_;
   std::optional<PickedPoint> pick_;
   mutable std::atomic<int> picks_{0};
