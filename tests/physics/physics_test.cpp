@@ -239,20 +239,44 @@ TEST_F(PhysicsTest, PushWrenchGivesExternalTorqueAndMotion) {
   const Eigen::Vector3d point(0.0, 0.05, 0.1), force(10.0, -5.0, 30.0), torque(0.5, 1.0, -0.3);
   const Eigen::Vector3d p0 = world.LinkPose(link) * point;
 
+  // A twin world takes the same step without the wrench.
+  BulletWorld twin(Options(false));
   world.SetJointTorques(Gravity(q0));
   world.AddWrench(link, point, force, torque);
   world.Step();
-  hrisim::control::ForwardKinematics(model_, data_, q0);
-  const hrisim::control::Matrix6x7 jac = hrisim::control::PointJacobian(model_, data_, link, point);
-  hrisim::control::Vector6 wrench;
-  wrench << force, torque;
-  const Vector7 expected = -jac.transpose() * wrench;
-  EXPECT_LT((world.external_torque() - expected).norm(), 1e-12);
-  // The wrench reached Bullet at the right point: B ddq = -tau_ext from rest under compensation.
-  const Vector7 plant = world.dq() / 1e-3;
-  const Vector7 ours =
-      hrisim::control::ForwardDynamics(model_, data_, q0, Vector7::Zero(), Gravity(q0) - expected);
-  EXPECT_LT((plant - ours).norm() / ours.norm(), 1e-8);
+  twin.SetJointTorques(Gravity(q0));
+  twin.Step();
+  const Vector7 tau_ext = world.external_torque();
+  // tau_ext = -J^T [F; T], computed here without a Jacobian, by virtual work on the model's
+  // forward kinematics: joint i's share is F . dp/dq_i + T . w_i, the point's velocity and the
+  // link's angular velocity per unit speed of joint i, from central differences (h = 1e-6 rad:
+  // truncation about 1e-12, rounding about 1e-10 of the 33 N force's torques).
+  Vector7 virtual_work;
+  const double h = 1e-6;
+  for (int i = 0; i < 7; ++i) {
+    Vector7 plus = q0, minus = q0;
+    plus[i] += h;
+    minus[i] -= h;
+    hrisim::control::ForwardKinematics(model_, data_, plus);
+    const Eigen::Isometry3d pose_plus = data_.link_pose_world[link];
+    hrisim::control::ForwardKinematics(model_, data_, minus);
+    const Eigen::Isometry3d pose_minus = data_.link_pose_world[link];
+    const Eigen::Vector3d velocity = (pose_plus * point - pose_minus * point) / (2.0 * h);
+    const Eigen::AngleAxisd turn(pose_plus.linear() * pose_minus.linear().transpose());
+    const Eigen::Vector3d angular = turn.angle() * turn.axis() / (2.0 * h);
+    virtual_work[i] = force.dot(velocity) + torque.dot(angular);
+  }
+  std::printf("tau_ext of the wrench: |tau_ext + virtual work| = %.2e of %.2f N m\n",
+              (tau_ext + virtual_work).norm(), virtual_work.norm());
+  EXPECT_LT((tau_ext + virtual_work).norm(), 1e-7 * virtual_work.norm());
+  EXPECT_GT(virtual_work.norm(), 1.0);  // a wrench that loads the joints
+  // And Bullet's response to the wrench agrees: from rest under gravity compensation, one step of
+  // semi-implicit Euler changes dq by dt B^-1 (-tau_ext) against the twin's step.
+  hrisim::control::ComputeMassMatrix(model_, data_, q0);
+  const Vector7 response = data_.mass_matrix * (world.dq() - twin.dq()) / Options(false).step_dt;
+  std::printf("Bullet's response: |B ddq + tau_ext| = %.2e of %.2f N m\n",
+              (response + tau_ext).norm(), tau_ext.norm());
+  EXPECT_LT((response + tau_ext).norm(), 1e-8 * tau_ext.norm());
 
   // Wrenches last one step only.
   world.SetJointTorques(Gravity(world.q()));
