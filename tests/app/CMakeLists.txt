@@ -1,6 +1,7 @@
 # The hrisim command end to end: `hrisim model` and `hrisim run`, exit codes and messages.
 hrisim_add_test(model_command_test model_command_test.cpp)
 add_dependencies(model_command_test hrisim)
+target_link_libraries(model_command_test PRIVATE hrisim_control)  # the values it prints, checked
 hrisim_add_test(run_command_test run_command_test.cpp)
 add_dependencies(run_command_test hrisim)
 target_compile_definitions(run_command_test PRIVATE HRISIM_TEST_VERSION="${PROJECT_VERSION}")
