@@ -8,7 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hrisim/hri/scenarios/spelling.h"
 
@@ -514,48 +517,84 @@ TEST(ScenarioErrors, FileErrorsAreTheParserErrors) {
   std::filesystem::remove(path);
 }
 
-// Nothing crashes, whatever the node types: every key with every kind of value.
-TEST(ScenarioErrors, NeverCrashesOnWrongNodeTypes) {
+// Every key with every kind of value: each is either taken (those listed below, where the value
+// has the key's type and range) or refused with a ScenarioError whose message starts with the
+// key's path, never with another exception. The nested wrong types are refused at their own path.
+TEST(ScenarioErrors, WrongNodeTypesAreRefusedNamingTheirKey) {
   const char* values[] = {"~",  "1",  "-3",     "abc",   "[1, 2, 3]",
                           "[]", "{}", "{a: 1}", "[[1]]", "true"};
   const char* keys[] = {"name",  "description", "duration", "control_period", "physics_substeps",
                         "plant", "robot",       "task",     "controller",     "trajectory",
                         "scene", "pushes",      "expect"};
+  // What is taken: a scalar as a string; a positive number of seconds or substeps in range; an
+  // empty (or absent) block, whose defaults stand.
+  const std::set<std::string> taken = {"name: 1",          "name: -3",
+                                       "name: abc",        "name: true",
+                                       "description: 1",   "description: -3",
+                                       "description: abc", "description: true",
+                                       "duration: 1",      "physics_substeps: 1",
+                                       "task: ~",          "task: {}",
+                                       "controller: ~",    "controller: {}",
+                                       "trajectory: ~",    "trajectory: {}",
+                                       "scene: ~",         "scene: {}",
+                                       "pushes: ~",        "pushes: []",
+                                       "expect: ~",        "expect: {}"};
+  const auto names_key = [](const std::string& message, const std::string& key) {
+    return message.size() > key.size() && message.compare(0, key.size(), key) == 0 &&
+           std::string(":.[").find(message[key.size()]) != std::string::npos;
+  };
+  std::set<std::string> parsed;
+  int refused = 0;
   for (const char* key : keys) {
     for (const char* value : values) {
-      std::string yaml = std::string(key) + ": " + value + "\n";
+      const std::string entry = std::string(key) + ": " + value;
+      std::string yaml = entry + "\n";
       if (std::string(key) != "name") yaml += "name: n\n";
       if (std::string(key) != "duration") yaml += "duration: 2\n";
       if (std::string(key) != "robot") yaml += "robot: {initial_q: [0, 0, 0, 0, 0, 0, 0]}\n";
       try {
         ParseScenario(yaml);
-      } catch (const ScenarioError&) {
+        parsed.insert(entry);
+      } catch (const ScenarioError& e) {
+        ++refused;
+        EXPECT_TRUE(names_key(e.what(), key)) << entry << " -> " << e.what();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << entry << ": not a ScenarioError: " << e.what();
       }
     }
   }
-  const char* nested[] = {"robot: {initial_q: {a: 1}}",
-                          "robot: {initial_q: [[0], 0, 0, 0, 0, 0, 0]}",
-                          "robot: {urdf: [a], initial_q: [0, 0, 0, 0, 0, 0, 0]}",
-                          "task: {axes: [[x]]}",
-                          "task: {axes: {x: 1}}",
-                          "controller: {Dv: [[1], 1, 1, 1, 1]}",
-                          "trajectory: {position: [1]}",
-                          "trajectory: {orientation: {to: {w: 1}}}",
-                          "scene: {obstacles: [[1]]}",
-                          "scene: {obstacles: [~]}",
-                          "scene: {obstacles: [{shape: [box]}]}",
-                          "pushes: [~]",
-                          "pushes: [{link: [1], duration: 1, force: [1, 0, 0]}]",
-                          "expect: {max_position_error: [1]}",
-                          "? [a]\n: 1",
-                          "&a [*a]"};
-  for (const char* extra : nested) {
-    try {
-      ParseScenario(With(std::string(extra) + "\n"));
-    } catch (const ScenarioError&) {
-    }
+  EXPECT_EQ(parsed, taken);
+  EXPECT_EQ(refused, 13 * 10 - static_cast<int>(taken.size()));
+
+  // Wrong types below the top level, each in a scenario that is otherwise valid, and the path the
+  // message must start with.
+  const std::string name_duration = "name: n\nduration: 2\n";
+  const std::string robot = "robot: {initial_q: [0, 0, 0, 0, 0, 0, 0]}\n";
+  const std::vector<std::pair<std::string, std::string>> nested = {
+      {name_duration + "robot: {initial_q: {a: 1}}\n", "robot.initial_q:"},
+      {name_duration + "robot: {initial_q: [[0], 0, 0, 0, 0, 0, 0]}\n", "robot.initial_q"},
+      {name_duration + "robot: {urdf: [a], initial_q: [0, 0, 0, 0, 0, 0, 0]}\n", "robot.urdf:"},
+      {name_duration + robot + "task: {axes: [[x]]}\n", "task.axes[0]:"},
+      {name_duration + robot + "task: {axes: {x: 1}}\n", "task.axes:"},
+      {name_duration + robot + "controller: {Dv: [[1], 1, 1, 1, 1]}\n", "controller.Dv[0]:"},
+      {name_duration + robot + "trajectory: {position: [1]}\n", "trajectory.position:"},
+      {name_duration + robot + "trajectory: {orientation: {to: {w: 1}}}\n",
+       "trajectory.orientation.to:"},
+      {name_duration + robot + "scene: {obstacles: [[1]]}\n", "scene.obstacles[0]:"},
+      {name_duration + robot + "scene: {obstacles: [~]}\n", "scene.obstacles[0]:"},
+      {name_duration + robot + "scene: {obstacles: [{shape: [box]}]}\n",
+       "scene.obstacles[0].shape:"},
+      {name_duration + robot + "pushes: [~]\n", "pushes[0]:"},
+      {name_duration + robot + "pushes: [{link: [1], duration: 1, force: [1, 0, 0]}]\n",
+       "pushes[0].link:"},
+      {name_duration + robot + "expect: {max_position_error: [1]}\n", "expect.max_position_error:"},
+      {name_duration + robot + "? [a]\n: 1\n", "(top level): keys must be plain strings"},
+      {name_duration + robot + "&a [*a]\n", "(top level): YAML syntax error"},
+  };
+  for (const auto& [yaml, path] : nested) {
+    const std::string message = ErrorOf(yaml);
+    EXPECT_TRUE(StartsWith(message, path)) << yaml << " -> " << message;
   }
-  SUCCEED();
 }
 
 }  // namespace
