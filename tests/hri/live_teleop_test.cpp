@@ -42,6 +42,7 @@ struct TickTrace {
   std::vector<Eigen::Vector3d> desired = std::vector<Eigen::Vector3d>(kCapacity);
   std::vector<Eigen::Vector3d> tool = std::vector<Eigen::Vector3d>(kCapacity);
   std::vector<char> live = std::vector<char>(kCapacity);
+  std::vector<char> has_target = std::vector<char>(kCapacity);
   std::atomic<std::size_t> count{0};
 
   void Attach(LiveSession& session) {
@@ -52,6 +53,7 @@ struct TickTrace {
       desired[i] = s.last().desired_position;
       tool[i] = s.last().position;
       live[i] = s.teleop().live ? 1 : 0;
+      has_target[i] = s.teleop().target.has_value() ? 1 : 0;
       count.store(i + 1, std::memory_order_release);
     });
   }
@@ -199,6 +201,8 @@ TEST(LiveTeleop, TakingControlMidMotionContinuesTheReferenceWithoutAJump) {
 
 // A second source is refused while the first owns the target; when the owner goes (End), the
 // reference comes to rest within the limits short of its target, and the other source may drive.
+// The owner renews its target until it goes, so that neither its ownership (0.5 s after its last
+// sample) nor its target lapses by itself: only End lets go.
 TEST(LiveTeleop, TheOwnerGoesAndTheReferenceComesToRestWithoutAJump) {
   const Scenario scenario = IdealTracking();
   LiveSession live(scenario);
@@ -213,20 +217,41 @@ TEST(LiveTeleop, TheOwnerGoesAndTheReferenceComesToRestWithoutAJump) {
   EXPECT_EQ(busy.verdict, TeleopVerdict::kBusy);
   EXPECT_EQ(live.teleop_ownership().owner, "owner");
   EXPECT_EQ(live.teleop_ownership().counters.busy, 1u);
-  // Let it cruise, then the owner goes.
-  ASSERT_TRUE(WaitFor([&] { return (live.Latest()->desired_position - start).z() > 0.08; }, 3.0));
+  // Let it cruise (0.08 m, at full speed: 0.25 m/s), renewing its target, then the owner goes.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        EXPECT_EQ(live.SubmitTeleop(Target("owner", far)).verdict, TeleopVerdict::kAccepted);
+        return (live.Latest()->desired_position - start).z() > 0.08;
+      },
+      30.0));  // 0.4 s at the limits; ten times the ownership timeout and more
   live.EndTeleopClient("owner");
-  EXPECT_EQ(live.teleop_ownership().owner, "");
-  ASSERT_TRUE(WaitFor([&] { return live.Latest()->teleop.at_rest; }, 3.0));
+  EXPECT_EQ(live.teleop_ownership().owner, "");  // at once: its last sample was just taken
+  ASSERT_TRUE(WaitFor([&] { return live.Latest()->teleop.at_rest; }, 30.0));
   const std::shared_ptr<const Snapshot> rest = live.Latest();
   EXPECT_FALSE(rest->teleop.target.has_value());
   const double stopped_at = (rest->desired_position - start).z();
-  std::cout << "the owner went at about 0.08 m; the reference stopped " << stopped_at
-            << " m from its start (its target was 0.25 m away)\n";
-  EXPECT_LT(stopped_at, 0.2);  // it stopped short of the target
+  // The tick that took the End: the first whose target is gone.
+  const std::size_t n = trace.count.load(std::memory_order_acquire);
+  std::size_t end_tick = n;
+  bool had_target = false;
+  for (std::size_t i = 0; i < n && end_tick == n; ++i) {
+    if (trace.has_target[i]) had_target = true;
+    if (had_target && !trace.has_target[i]) end_tick = i;
+  }
+  ASSERT_TRUE(had_target);
+  ASSERT_LT(end_tick, n) << "the target was never let go of";
+  const double went_at = (trace.desired[end_tick] - start).z();
+  // From full speed v = 0.25 m/s the generator brakes at a = 1 m/s^2 after a jerk ramp of
+  // a / j = 25 ms (j = 40 m/s^3): it stops within v^2 / (2 a) + v a / j = 37.5 mm.
+  const double braking = 0.25 * 0.25 / 2.0 + 0.25 * 1.0 / 40.0;
+  std::cout << "the owner went at " << went_at << " m (t = " << trace.t[end_tick]
+            << " s); the reference stopped " << stopped_at
+            << " m from its start, its target 0.25 m away\n";
+  EXPECT_GT(went_at, 0.08);
+  EXPECT_LT(stopped_at - went_at, braking);
+  EXPECT_GT(stopped_at - went_at, 0.0);
   // No jump anywhere: the reference's acceleration stays within the limit.
   const double dt = scenario.control_period;
-  const std::size_t n = trace.count.load(std::memory_order_acquire);
   double max_accel = 0.0;
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Eigen::Vector3d a =
@@ -273,11 +298,15 @@ TEST(LiveTeleop, AFullSpeedTwistOutwardStopsBeforeTheArmIsStretched) {
   twist.kind = TeleopSample::Kind::kTwist;
   twist.linear = Eigen::Vector3d(0.25, 0.0, 0.0);
   twist.client_id = "stick";
-  const auto end = std::chrono::steady_clock::now() + 3s;  // 0.75 m: far beyond the reach
-  while (std::chrono::steady_clock::now() < end) {
+  // 3 s of sim time (0.75 m: far beyond the reach), a twist every 20 ms of wall clock (each holds
+  // 100 ms); the sim time waited for up to 30 s.
+  const double t0 = live.Latest()->sim_time;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (live.Latest()->sim_time < t0 + 3.0 && std::chrono::steady_clock::now() < deadline) {
     ASSERT_EQ(live.SubmitTeleop(twist).verdict, TeleopVerdict::kAccepted);
-    std::this_thread::sleep_for(50ms);
+    std::this_thread::sleep_for(20ms);
   }
+  ASSERT_GE(live.Latest()->sim_time, t0 + 3.0);
   const std::shared_ptr<const Snapshot> s = live.Latest();
   ASSERT_TRUE(s->teleop.live);
   EXPECT_FALSE(s->reflex.has_value()) << s->reflex->name;
