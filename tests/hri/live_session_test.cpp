@@ -6,10 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 #include <vector>
+
+#include "reflex_scenario.h"
 
 namespace hrisim::hri {
 namespace {
@@ -48,11 +53,43 @@ TEST(LiveSession, TheFirstSnapshotIsTheStateAtTimeZero) {
   EXPECT_LT(s->position_error, 1e-12);
 }
 
+// The restarts of a looping session, as the sim thread saw them: the sim time of the last tick
+// before each (the time drops back to 0 at a restart), and the wall clock from the first tick at
+// or past the end and hold to the restart's first tick.
+struct RestartTrace {
+  static constexpr int kCapacity = 16;
+  std::array<double, kCapacity> before{};   // s of sim time
+  std::array<double, kCapacity> latency{};  // s of wall time
+  std::atomic<int> count{0};
+  double previous = -1.0, due_wall = -1.0;
+
+  void Attach(LiveSession& live, double end_and_hold) {
+    live.AddTickObserver([this, end_and_hold](const Session& s) {
+      const double t = s.last().t;
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+              .count();
+      const int i = count.load(std::memory_order_relaxed);
+      if (t < previous && i < kCapacity) {
+        before[i] = previous;
+        latency[i] = due_wall >= 0.0 ? wall - due_wall : -1.0;
+        count.store(i + 1, std::memory_order_release);
+        due_wall = -1.0;
+      }
+      if (due_wall < 0.0 && t >= end_and_hold - 1e-9) due_wall = wall;
+      previous = t;
+    });
+  }
+};
+
 TEST(LiveSession, ALoopingSessionRestartsAfterItsEndAndHolds) {
   Scenario scenario = Load("ideal_tracking");
   scenario.duration = 0.5;
   LiveSession live(scenario);
-  live.SetLoop(true, /*hold=*/0.3);
+  const double hold = 0.3;
+  RestartTrace trace;
+  trace.Attach(live, scenario.duration + hold);
+  live.SetLoop(true, hold);
   live.Start(/*realtime=*/true);
   // Finished after 0.5 s; it holds to 0.8 s and then starts again from t = 0.
   ASSERT_TRUE(WaitFor([&] { return live.Latest()->finished; }, 10.0));
@@ -66,18 +103,72 @@ TEST(LiveSession, ALoopingSessionRestartsAfterItsEndAndHolds) {
   EXPECT_LT(restarted->sim_time, 0.5);
   EXPECT_FALSE(restarted->finished);
   EXPECT_EQ(restarted->scenario, scenario.name);
-  // One restart per end: the second comes only after the second run's end and hold.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(live.Latest()->restarts, 1u);
   ASSERT_TRUE(WaitFor([&] { return live.Latest()->restarts >= 2; }, 10.0));
-  // Paused at the end, it holds: a paused or stopped arm is never restarted.
+  // One restart per end, each after the end and the hold: every run reached 0.8 s of sim time
+  // before the next began (a second restart for one end would cut a run short of it).
+  ASSERT_TRUE(WaitFor([&] { return trace.count.load() >= 2; }, 10.0));
+  const int seen = trace.count.load(std::memory_order_acquire);
+  double slowest = 0.0;  // s of wall time from a restart being due to its first tick
+  for (int i = 0; i < seen; ++i) {
+    std::printf("restart %d after the tick at %.3f s, %.1f ms after it was due\n", i + 1,
+                trace.before[i], 1e3 * trace.latency[i]);
+    EXPECT_GE(trace.before[i], scenario.duration + hold - 1e-9) << "restart " << i + 1;
+    slowest = std::max(slowest, trace.latency[i]);
+  }
+  EXPECT_EQ(live.Latest()->restarts, static_cast<std::uint64_t>(seen));
+  // Paused in its hold, it holds: the hold is sim time, which stands still while paused. The window
+  // is therefore the wall clock's: ten times the slowest restart above (and at least ten of the
+  // loop thread's 20 ms looks).
   ASSERT_TRUE(WaitFor([&] { return live.Latest()->finished; }, 10.0));
   live.SetPaused(true);
   ASSERT_TRUE(WaitFor([&] { return live.Latest()->mode == SessionMode::kPaused; }, 5.0));
   const std::uint64_t paused_restarts = live.Latest()->restarts;
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  std::this_thread::sleep_for(std::chrono::duration<double>(std::max(10.0 * slowest, 0.2)));
   EXPECT_EQ(live.Latest()->restarts, paused_restarts);
   EXPECT_TRUE(live.Latest()->finished);
+  live.Stop();
+}
+
+// Stopped by a reflex, a looping session is never restarted, though its sim time runs on past the
+// end and the hold: over 1 s of sim time beyond them (50 of the loop thread's looks).
+TEST(LiveSession, AReflexStoppedSessionIsNotRestarted) {
+  Scenario scenario = hrisim::testing::WithJointSpeedOverrun(Load("ideal_tracking"));
+  scenario.duration = 0.5;  // the reflex trips at about 0.26 s
+  LiveSession live(scenario);
+  live.SetLoop(true, 0.3);
+  live.Start(/*realtime=*/true);
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const std::shared_ptr<const Snapshot> s = live.Latest();
+        return s->sim_time >= 0.8 + 1.0 || s->restarts > 0;
+      },
+      18.0));
+  const std::shared_ptr<const Snapshot> s = live.Latest();
+  EXPECT_EQ(s->restarts, 0u);
+  EXPECT_GE(s->sim_time, 0.8 + 1.0);
+  EXPECT_EQ(s->mode, SessionMode::kReflex);
+  EXPECT_TRUE(s->finished);
+  live.Stop();
+}
+
+// The default hold, the demo's (README: "2 s later the demo starts it again"): a scenario that
+// ends at 0.3 s restarts after its tick at 2.3 s of sim time, no sooner, and before 3.3 s (a hold
+// of 3 s would not have restarted it by then; the loop thread looks every 20 ms).
+TEST(LiveSession, ByDefaultALoopRestartsTwoSecondsAfterTheEnd) {
+  Scenario scenario = Load("ideal_tracking");
+  scenario.duration = 0.3;
+  LiveSession live(scenario);
+  RestartTrace trace;
+  trace.Attach(live, scenario.duration + 2.0);
+  live.SetLoop(true);
+  live.Start(/*realtime=*/true);
+  // 2.3 s of sim time, paced to the wall clock: waited for up to ten times as long.
+  ASSERT_TRUE(WaitFor([&] { return trace.count.load() >= 1; }, 23.0));
+  std::printf("restarted after the tick at %.3f s, %.1f ms after it was due\n", trace.before[0],
+              1e3 * trace.latency[0]);
+  EXPECT_GE(trace.before[0], scenario.duration + 2.0 - 1e-9);
+  EXPECT_LT(trace.before[0], scenario.duration + 3.0);
+  EXPECT_EQ(live.Latest()->restarts, 1u);
   live.Stop();
 }
 
@@ -139,11 +230,22 @@ TEST(LiveSession, TheRunsPushCountsSumEverySession) {
   for (int session = 0; session < 3; ++session) {
     if (session == 1) live.Reset();
     if (session == 2) live.ChangeScenario(Load("ideal_push_kq5"));
-    ASSERT_TRUE(WaitFor([&] { return live.Latest()->segment == static_cast<std::uint64_t>(session); },
-                        30.0));
+    ASSERT_TRUE(WaitFor(
+        [&] { return live.Latest()->segment == static_cast<std::uint64_t>(session); }, 30.0));
     ASSERT_EQ(live.SubmitPush(push).verdict, PushVerdict::kAccepted);
     ASSERT_EQ(live.SubmitPush(bad).verdict, PushVerdict::kUnknownLink);
-    ASSERT_TRUE(WaitFor([&] { return live.Latest()->push_counters.applied >= 1; }, 30.0));
+    // Until the session has taken this push in: its count of accepted pushes holds it (and the
+    // scripted ones, counted when the session is built). A push admitted but still queued when the
+    // session stops is not counted, and ideal_push_kq5's own push, applied at 1 s, could meet the
+    // wait for an applied push first.
+    const std::uint64_t own = session == 2 ? Load("ideal_push_kq5").pushes.size() : 0;
+    ASSERT_TRUE(WaitFor(
+        [&] {
+          const auto s = live.Latest();
+          return s->segment == static_cast<std::uint64_t>(session) &&
+                 s->push_counters.accepted >= 1 + own && s->push_counters.applied >= 1;
+        },
+        30.0));
   }
   const std::uint64_t scripted = Load("ideal_push_kq5").pushes.size();
   live.Stop();

@@ -156,7 +156,7 @@ TEST(PushArbiter, FadeOutClientFadesPushesInForceAndDropsThoseToCome) {
   EXPECT_NEAR(script_force(1.75), 20.0, 1e-9);
   EXPECT_NEAR(script_force(1.99), 40.0 * 0.5 * (1.0 + std::cos(M_PI * 0.98)), 1e-9);
   EXPECT_NEAR(script_force(2.0), 0.0, 1e-9);
-  EXPECT_EQ(arbiter.active_count(), 1u);  // the other client's
+  EXPECT_EQ(arbiter.active_count(), 1u);      // the other client's
   EXPECT_NEAR(script_force(5.5), 0.0, 1e-9);  // the push to come was dropped
   EXPECT_EQ(arbiter.active_count(), 0u);
   EXPECT_EQ(arbiter.counters().applied, 2u);
@@ -186,6 +186,33 @@ TEST(PushArbiter, CapsClientsAndRatePerClient) {
   EXPECT_EQ(limited, 100 - accepted);
   EXPECT_LE(accepted, 20);
   EXPECT_GE(accepted, 15);
+}
+
+// With the default limits (README, "Limits": 16 clients pushing at once): 16 clients with pushes
+// in force are taken, the 17th is refused with the reason and the cap in its message, and it is
+// taken once one of the 16 has no push in force any more.
+TEST(PushArbiter, SixteenClientsPushAtOnceByDefault) {
+  EXPECT_EQ(PushLimits{}.max_clients, 16u);
+  PushArbiter arbiter(Model());
+  for (int i = 0; i < 16; ++i) {
+    Push p = Valid();  // from t = 1 s to 3 s
+    p.client_id = "c" + std::to_string(i);
+    if (i == 0) p.duration = 0.5;  // c0's push is over at 1.5 s
+    EXPECT_EQ(arbiter.Submit(p, 0.0).verdict, PushVerdict::kAccepted) << p.client_id;
+  }
+  Push seventeenth = Valid();
+  seventeenth.client_id = "c16";
+  const SubmitResult refused = arbiter.Submit(seventeenth, 0.5);
+  EXPECT_EQ(refused.verdict, PushVerdict::kTooManyClients);
+  EXPECT_EQ(refused.message, "at most 16 clients may push at once");
+  EXPECT_STREQ(VerdictName(refused.verdict), "too_many_clients");
+  EXPECT_EQ(arbiter.counters().rejected[static_cast<int>(PushVerdict::kTooManyClients)], 1u);
+  // An existing client may push again while at the cap.
+  Push again = Valid();
+  again.client_id = "c5";
+  EXPECT_EQ(arbiter.Submit(again, 0.5).verdict, PushVerdict::kAccepted);
+  // c0's push is over at 1.5 s: the 17th client takes its place.
+  EXPECT_EQ(arbiter.Submit(seventeenth, 1.6).verdict, PushVerdict::kAccepted);
 }
 
 // The bucket refills at max_rate_per_client (200/s by default): emptied at t = 0, it gives one push

@@ -501,6 +501,50 @@ TEST_F(ViewerLimitsTest, StreamsHaveAPoolOfTheirOwnWithAShareForEachAddress) {
   EXPECT_EQ(server_->stream_count(), 3u);
 }
 
+// The defaults themselves (README, "Limits": 32 viewer streams in all, 503 beyond; 16 per
+// address, 429 beyond): 16 streams from one address, the 17th refused with 429; 16 more from a
+// second address; the 33rd, from a third address, refused with 503, as a WebSocket and as MJPEG,
+// while that address is still served its requests.
+TEST_F(ViewerLimitsTest, TheDefaultsAreThirtyTwoStreamsSixteenPerAddress) {
+  const ViewerOptions o = Options();
+  EXPECT_EQ(o.max_streams, 32u);
+  EXPECT_EQ(o.max_streams_per_peer, 16u);
+  const int port = StartServer(o);
+  std::vector<std::unique_ptr<Peer>> open;
+  for (int i = 0; i < 16; ++i) {
+    open.push_back(std::make_unique<Peer>("127.0.0.21", port));
+    ASSERT_EQ(OpenWebSocket(*open.back()), 101) << "stream " << i + 1 << " of 127.0.0.21";
+  }
+  Peer seventeenth("127.0.0.21", port);
+  EXPECT_EQ(OpenWebSocket(seventeenth), 429);
+  EXPECT_EQ(Get("127.0.0.21", port, "/stream.mjpg").status, 429);
+  for (int i = 0; i < 16; ++i) {
+    open.push_back(std::make_unique<Peer>("127.0.0.22", port));
+    Peer& peer = *open.back();
+    if (i % 2 == 0) {
+      ASSERT_EQ(OpenWebSocket(peer), 101) << "stream " << i + 1 << " of 127.0.0.22";
+    } else {
+      std::string head;
+      ASSERT_TRUE(peer.Send("GET /stream.mjpg HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"));
+      ASSERT_TRUE(peer.ReadUntil("\r\n\r\n", head));
+      ASSERT_EQ(StatusOf(head), 200) << "stream " << i + 1 << " of 127.0.0.22";
+    }
+  }
+  EXPECT_EQ(server_->stream_count(), 32u);
+  Peer thirty_third("127.0.0.23", port);
+  EXPECT_EQ(OpenWebSocket(thirty_third), 503);
+  const Answer mjpeg = Get("127.0.0.23", port, "/stream.mjpg");
+  EXPECT_EQ(mjpeg.status, 503);
+  EXPECT_NE(mjpeg.head.find("Retry-After"), std::string::npos) << mjpeg.head;
+  EXPECT_EQ(Get("127.0.0.23", port, "/api/state").status, 200);
+  EXPECT_EQ(server_->stream_count(), 32u);
+  // One stream let go makes room for the next.
+  open.pop_back();
+  ASSERT_TRUE(WaitFor([&] { return server_->stream_count() == 31u; }, 10.0));
+  Peer next("127.0.0.23", port);
+  EXPECT_EQ(OpenWebSocket(next), 101);
+}
+
 // 30 clients (15 WebSocket, 15 MJPEG, at two addresses) that stop reading, with 4 KiB receive
 // buffers and frames of about 300 kB: they hold their streams, and still the sim time advances
 // and another viewer keeps getting new frames.
