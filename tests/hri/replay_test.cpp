@@ -12,17 +12,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <set>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/simulation/live_session.h"
+#include "run_command.h"
 
 namespace hrisim::hri {
 namespace {
@@ -280,9 +281,10 @@ TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
 
   const Recording rec = LoadRecording(bag_dir.string());
   ASSERT_EQ(rec.segments.size(), 3u);
-  std::printf("recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
-              "and teleoperation past the end:\n",
-              reflex_time);
+  std::printf(
+      "recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
+      "and teleoperation past the end:\n",
+      reflex_time);
   EXPECT_GT(static_cast<double>(rec.segments[0].ticks) * scenario.control_period, 26.1);
   EXPECT_GT(static_cast<double>(rec.segments[2].ticks) * scenario.control_period, 26.5);
   ExpectSessionsBecomeScenarios(rec);
@@ -340,8 +342,8 @@ TEST(Replay, AFormat1RecordingIsCheckedWithItsOwnHashBasis) {
   EXPECT_EQ(now.format, kRecordingFormat);
   TrajectoryHash old(kFormat1HashBasis);
   Replayer replayer(now);
-  replayer.Run(nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); },
-               nullptr);
+  replayer.Run(
+      nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); }, nullptr);
   ASSERT_EQ(replayer.trajectory_hash(), *now.trajectory_hash);
   EXPECT_NE(old.value(), *now.trajectory_hash);
   const std::string urdf = now.segments[0].scenario->robot.urdf;
@@ -424,6 +426,87 @@ TEST(Replay, BadRecordingsAreRefusedWithWhatIsWrong) {
   }
   EXPECT_TRUE(std::regex_search(LoadError(good / "nowhere"), std::regex("not a folder")));
   fs::remove_all(good);
+}
+
+// The replay's report of a recording: replay.json as `hrisim replay` writes it, and its exit code.
+struct ReplayReport {
+  int exit_code = -1;
+  std::string output, json;
+};
+ReplayReport ReplayCommand(const fs::path& bag, const std::string& name) {
+  const fs::path out = TempDir(name);
+  ReplayReport r;
+  const hrisim::testing::CommandResult c = hrisim::testing::RunHrisim(
+      "replay " + bag.string() + " --out " + out.string() + " --no-figures");
+  r.exit_code = c.exit_code;
+  r.output = c.output;
+  std::ifstream in(out / "replay.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  r.json = text.str();
+  fs::remove_all(out);
+  return r;
+}
+
+// A recording whose journal lost inputs is marked `exact: false` in its metadata, and the replay
+// reports it (`recording_exact`): here 41 pauses and resumes at one tick, into a journal that
+// holds 8. They change no tick, so the replay is still identical; only the flag tells.
+TEST(Replay, ARecordingThatLostInputsIsNotExact) {
+  const fs::path bag_dir = TempDir("lost");
+  {
+    LiveSession live(LoadScenarioFile(ResolveAssetPath("scenarios/ideal_tracking.yaml")));
+    live.EnableJournal(8);  // LiveBag's own (32768) is not made once a journal exists
+    LiveBag bag(live, bag_dir.string(), false, "test");
+    for (int i = 0; i < 40; ++i) live.SetPaused(i % 2 == 0);
+    live.SetPaused(false);  // all queued before the sim thread starts: its first tick takes them
+    live.Start(/*realtime=*/false);
+    ASSERT_TRUE(
+        WaitFor([&] { return live.journal_lost() > 0 && live.Latest()->sim_time > 0.5; }, 30.0));
+    live.Stop();
+    std::printf("journal: %llu inputs lost\n",
+                static_cast<unsigned long long>(live.journal_lost()));
+    bag.Stop();
+  }
+  const BagReader reader(bag_dir.string());
+  ASSERT_TRUE(reader.custom().count("exact"));
+  EXPECT_EQ(reader.custom().at("exact"), "false");
+  ASSERT_TRUE(reader.custom().count("inputs"));
+  EXPECT_LT(std::stoi(reader.custom().at("inputs")), 41 + 1);  // the 41 and the end: some lost
+  const Recording rec = LoadRecording(bag_dir.string());
+  EXPECT_FALSE(rec.exact);
+  const ReplayReport replay = ReplayCommand(bag_dir, "lost_out");
+  std::printf("hrisim replay exited %d:\n%s%s", replay.exit_code, replay.output.c_str(),
+              replay.json.c_str());
+  EXPECT_NE(replay.json.find("\"recording_exact\": false"), std::string::npos) << replay.json;
+  fs::remove_all(bag_dir);
+}
+
+// A bag stopped while its session still runs has no end: `exact: false` and no trajectory hash;
+// the replay reports it, cannot compare, and exits 1 saying why.
+TEST(Replay, ARecordingStoppedBeforeItsSessionIsNotExact) {
+  const fs::path bag_dir = TempDir("unended");
+  {
+    LiveSession live(LoadScenarioFile(ResolveAssetPath("scenarios/ideal_tracking.yaml")));
+    LiveBag bag(live, bag_dir.string(), false, "test");
+    live.Start(/*realtime=*/false);
+    WaitSim(live, 0.5);
+    bag.Stop();  // before the session's end reaches the journal
+    live.Stop();
+  }
+  const BagReader reader(bag_dir.string());
+  EXPECT_EQ(reader.custom().at("exact"), "false");
+  EXPECT_EQ(reader.custom().count("trajectory_hash"), 0u);
+  const Recording rec = LoadRecording(bag_dir.string());
+  EXPECT_FALSE(rec.exact);
+  EXPECT_FALSE(rec.trajectory_hash.has_value());
+  const ReplayReport replay = ReplayCommand(bag_dir, "unended_out");
+  EXPECT_EQ(replay.exit_code, 1) << replay.output;
+  EXPECT_NE(replay.output.find("the recording has no hash (it did not end normally)"),
+            std::string::npos)
+      << replay.output;
+  EXPECT_NE(replay.json.find("\"recording_exact\": false"), std::string::npos) << replay.json;
+  EXPECT_NE(replay.json.find("\"identical\": false"), std::string::npos) << replay.json;
+  fs::remove_all(bag_dir);
 }
 
 TEST(Replay, AJournalWhoseReaderFallsBehindCountsWhatItLost) {
