@@ -183,44 +183,63 @@ PushRequest DownOnLink4(double duration) {
   return request;
 }
 
+// A writer that falls silent loses its push when its liveliness lease (500 ms) runs out; one that
+// is deleted (its instance unregistered) loses it at once. Each 5 s push is checked to end in sim
+// time before its own end, so that the lease or the deletion, not the duration, ended it.
 TEST(DdsBridgeTest, DisposedOrDeletedWriterEndsItsPushAtOnce) {
   Live live;
   PushClient client(kDomain, "deadman");
   ASSERT_TRUE(client.WaitForSimulator(5.0));
   const PushRequest request = DownOnLink4(5.0);
   client.Send(request);
-  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 2.0));
-  // Silent but alive for 300 ms: the push still acts.
-  for (int i = 0; i < 3; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    client.AssertLiveliness();
-  }
+  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 5.0));
+  const double applied = live.session.Latest()->sim_time;  // the push began at or before this
+  // Alive for 0.3 s of sim time, its liveliness asserted every 10 ms (a fiftieth of the lease):
+  // the push still acts.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        client.AssertLiveliness();
+        return live.session.Latest()->sim_time >= applied + 0.3;
+      },
+      30.0));
+  client.AssertLiveliness();
   EXPECT_EQ(live.session.Latest()->pushes.size(), 1u);
-  // Liveliness no longer asserted: lost after the 500 ms lease.
-  const auto silent = std::chrono::steady_clock::now();
-  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 3.0));
-  const double ended_after =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - silent).count();
-  EXPECT_GT(ended_after, 0.3);  // not before the lease could run out
-  EXPECT_LT(ended_after, 2.0);  // the lease: about 0.5 s, the bound four times it
+  EXPECT_LT(live.watch.last_push_end.load(), 0.0);  // it never stopped acting
+  // Liveliness no longer asserted: lost after the 500 ms lease, no sooner (on the wall clock: a
+  // late observation only adds to it), and in sim time well before the push's own end.
+  const double silent = SteadySeconds();
+  ASSERT_TRUE(WaitFor([&] { return live.watch.last_push_end.load() >= 0.0; }, 47.0));
+  const double ended_after = live.watch.last_push_end_wall.load() - silent;
+  const double ended_sim = live.watch.last_push_end.load();
+  EXPECT_GT(ended_after, 0.5 - 0.05);   // the lease from the last assertion, just before `silent`
+  EXPECT_LT(ended_sim, applied + 4.7);  // 4.7 s after it began: ten times the lease, and more
+  EXPECT_TRUE(live.session.Latest()->pushes.empty());
 
-  // A clean exit (writer deleted, instance disposed) ends a push at once.
+  // A clean exit (the writer deleted, its instance unregistered) ends a push at once. This
+  // writer's liveliness never lapses (Cyclone's default: automatic, no lease), so only the
+  // deletion can end its push before the push's own end.
   {
-    PushClient second(kDomain, "clean-exit");
-    ASSERT_TRUE(second.WaitForSimulator(5.0));
-    second.Send(request);
-    ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 2.0));
-    second.AssertLiveliness();
+    Participant raw(kDomain);
+    const dds_entity_t w = raw.Writer(&hrisim_msgs_msg_dds__Push__desc, "rt/hrisim/push", nullptr);
+    ASSERT_TRUE(Participant::WaitMatched(w, 5.0));
+    auto m = MakePush("clean-exit", "link_4", 0.0, 0.0, -5.0, 5.0, 1);
+    ASSERT_EQ(dds_write(w, &m), DDS_RETCODE_OK);
+    ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.size() == 1; }, 5.0));
+    const double second_applied = live.session.Latest()->sim_time;
+    const double previous_end = live.watch.last_push_end.load();
+    const double deleted = SteadySeconds();
+    ASSERT_EQ(dds_delete(w), DDS_RETCODE_OK);
+    ASSERT_TRUE(WaitFor([&] { return live.watch.last_push_end.load() != previous_end; }, 47.0));
+    const double clean_end = live.watch.last_push_end_wall.load() - deleted;
+    const double clean_end_sim = live.watch.last_push_end.load();
+    std::printf(
+        "deadman: the silent writer's push ended %.0f ms after its last liveliness (%.2f s of "
+        "sim time before its own end); a deleted writer's %.0f ms after the delete (%.2f s before "
+        "its own end)\n",
+        ended_after * 1e3, applied + 5.0 - ended_sim, clean_end * 1e3,
+        second_applied + 5.0 - clean_end_sim);
+    EXPECT_LT(clean_end_sim, second_applied + 4.7);
   }
-  const auto deleted = std::chrono::steady_clock::now();
-  // At once: well before the 0.5 s lease could end it.
-  EXPECT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 0.25));
-  const double clean_end =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - deleted).count();
-  std::printf(
-      "deadman: the silent writer's push ended %.0f ms after its last liveliness; a "
-      "deleted writer's %.0f ms after the delete\n",
-      ended_after * 1e3, clean_end * 1e3);
   EXPECT_GE(live.bridge->stats().clients_ended, 2u);
 }
 

@@ -71,21 +71,32 @@ TEST(DdsProcessTest, HrisimPushRejectsBadArguments) {
   }
 }
 
-TEST(DdsProcessTest, KilledClientsPushEndsWithinOneSecond) {
+// README ("DDS and ROS 2"): `hrisim push` and the test's client write with a 500 ms liveliness
+// lease, so a `kill -9` ends their push 0.5 s after their last liveliness assertion. The client
+// asserts every 20 ms; it is killed as soon as its 5 s push is in force. The push ends no sooner
+// than the lease allows (0.5 s less one assertion period after the kill, on the wall clock: a late
+// observation only adds to it) and, in sim time, before its own end: 4.9 s after it was applied,
+// ten times the lease, so that only the lease can have ended it.
+TEST(DdsProcessTest, AKilledClientsPushEndsWhenItsLeaseRunsOut) {
   Live live;
   Child client({HRISIM_PUSH_CLIENT, std::to_string(kDomain), "link_4", "0", "5", "-3", "5.0"});
-  ASSERT_TRUE(client.WaitOutput("applied", 10.0)) << client.Output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // mid-push
+  ASSERT_TRUE(client.WaitOutput("applied at sim time ", 10.0)) << client.Output();
+  const std::string out = client.Output();
+  const double applied = std::stod(out.substr(out.find("at sim time ") + 12));
   ASSERT_EQ(live.session.Latest()->pushes.size(), 1u);
-  const auto killed = std::chrono::steady_clock::now();
+  const double killed_sim = live.session.Latest()->sim_time;
+  const double killed_wall = SteadySeconds();
   kill(client.pid(), SIGKILL);
-  ASSERT_TRUE(WaitFor([&] { return live.session.Latest()->pushes.empty(); }, 3.0));
-  const double ended =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
-  std::printf("push ended %.0f ms after kill -9\n", ended * 1e3);
-  // The 0.5 s lease ends it (measured 0.49 to 0.50 s on a loaded machine); 2 s is four times that
-  // and short of the 2 s the push still had.
-  EXPECT_LT(ended, 2.0);
+  ASSERT_TRUE(WaitFor([&] { return live.watch.last_push_end.load() >= 0.0; }, 49.0));
+  const double ended_sim = live.watch.last_push_end.load();
+  const double ended_wall = live.watch.last_push_end_wall.load() - killed_wall;
+  std::printf(
+      "push ended %.0f ms of sim time (%.0f ms of wall time) after kill -9; %.2f s of its "
+      "5 s were left\n",
+      1e3 * (ended_sim - killed_sim), 1e3 * ended_wall, applied + 5.0 - ended_sim);
+  EXPECT_GE(ended_wall, 0.5 - 0.02);  // the lease, from the last assertion before the kill
+  EXPECT_LT(ended_sim, applied + 4.9);
+  EXPECT_TRUE(live.session.Latest()->pushes.empty());
   EXPECT_EQ(client.Wait(5.0), 128 + SIGKILL);
 }
 

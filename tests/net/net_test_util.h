@@ -15,8 +15,8 @@
 
 #include "Geometry.h"
 #include "HrisimMsgs.h"
-#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
 #include "hrisim/net/dds_client.h"
 
@@ -36,6 +36,11 @@ inline bool WaitFor(const std::function<bool()>& done, double timeout) {
   return done();
 }
 
+/// The steady clock's time, s since its epoch.
+inline double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 /// What the sim thread saw, recorded by a tick observer (atomics: read from the test thread).
 struct TickWatch {
   std::atomic<double> max_position_error{0.0};
@@ -43,7 +48,12 @@ struct TickWatch {
   std::atomic<double> max_elbow_move{0.0};  ///< |q_d - q|: how far the arm was pushed, rad
   std::atomic<double> max_push_force{0.0};
   std::atomic<long> ticks{0};
+  /// The last tick whose push force fell to zero: its sim time (s) and the steady clock's time
+  /// then (s since its epoch); -1 before any.
+  std::atomic<double> last_push_end{-1.0};
+  std::atomic<double> last_push_end_wall{-1.0};
   double q4_0 = 0.0;
+  double previous_force = 0.0;  // the sim thread's own
 
   void Attach(hri::LiveSession& session, const hri::Scenario& scenario) {
     q4_0 = scenario.robot.initial_q[3];
@@ -57,6 +67,12 @@ struct TickWatch {
       Max(max_orientation_error, r.orientation_error);
       Max(max_elbow_move, r.joint_error.norm());
       Max(max_push_force, r.push_force.norm());
+      const double force = r.push_force.norm();
+      if (previous_force > 0.0 && force == 0.0) {
+        last_push_end_wall.store(SteadySeconds(), std::memory_order_relaxed);
+        last_push_end.store(r.t, std::memory_order_release);
+      }
+      previous_force = force;
       ticks.fetch_add(1, std::memory_order_relaxed);
     });
   }

@@ -1,6 +1,6 @@
 // A tiny DDS push client for the tests: sends one push with the deadman QoS (again under the same
-// seq until a status acknowledges it), prints "applied" once the simulator reports it, then asserts
-// its liveliness until killed.
+// seq until a status acknowledges it), prints "applied at sim time T" once the simulator reports
+// it, then asserts its liveliness every 20 ms until killed.
 // Usage: dds_push_client DOMAIN LINK FX FY FZ DURATION
 #include <unistd.h>
 
@@ -36,11 +36,15 @@ int main(int argc, char** argv) {
       sent = std::chrono::steady_clock::now();
     }
     if (auto status = client.TakeStatus(); status && !applied) {
+      double applied_at = 0.0;
       for (const auto& ack : status->acks) {
-        if (ack.client_id == client.client_id() && ack.seq == seq && ack.applied) applied = true;
+        if (ack.client_id == client.client_id() && ack.seq == seq && ack.applied) {
+          applied = true;
+          applied_at = ack.applied_sim_time;
+        }
       }
       if (applied) {
-        std::printf("applied\n");
+        std::printf("applied at sim time %.6f\n", applied_at);
         std::fflush(stdout);
       }
     }
