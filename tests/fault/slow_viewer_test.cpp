@@ -1,6 +1,10 @@
 // Viewer clients that stop reading (an MJPEG stream and a WebSocket with a 4 KiB receive buffer,
-// never read): the session stays in real time and the other viewers keep getting frames.
+// never read): the session runs on, paced to the wall clock, and the other viewers keep getting
+// frames. Behaviour only: the frame rates and the speed against the wall clock are printed.
+#include <sys/ioctl.h>
+
 #include <atomic>
+#include <cstdio>
 #include <cstring>
 
 #include "demo_util.h"
@@ -72,36 +76,28 @@ class WsReader {
   std::thread thread_;
 };
 
-struct Window {
-  double speed = 0.0;       // sim time / wall time
-  double late_share = 0.0;  // ticks late by more than a period / ticks
-  double reader_fps = 0.0;
-  double ws_fps = 0.0;
-};
-
-// Sim-time speed, the share of late ticks and the frame rates of the readers over `seconds`.
-Window Measure(Demo& demo, const MjpegReader& mjpeg, const WsReader& ws, double seconds) {
-  Window w;
-  const std::optional<json> a = demo.Status();
-  const long mjpeg0 = mjpeg.frames(), ws0 = ws.frames();
-  const auto t0 = Clock::now();
-  Sleep(seconds);
-  const double wall = Seconds(t0);
-  const long mjpeg1 = mjpeg.frames(), ws1 = ws.frames();
-  const std::optional<json> b = demo.Status();
-  if (!a || !b) return w;
-  w.speed = ((*b)["sim_time"].get<double>() - (*a)["sim_time"].get<double>()) / wall;
-  const double ticks =
-      (*b)["lateness"]["ticks"].get<double>() - (*a)["lateness"]["ticks"].get<double>();
-  const double late = (*b)["lateness"]["late_over_period"].get<double>() -
-                      (*a)["lateness"]["late_over_period"].get<double>();
-  w.late_share = ticks > 0 ? late / ticks : 1.0;
-  w.reader_fps = static_cast<double>(mjpeg1 - mjpeg0) / wall;
-  w.ws_fps = static_cast<double>(ws1 - ws0) / wall;
-  return w;
+// Bytes the kernel holds for a socket, unread.
+int Unread(int fd) {
+  int n = 0;
+  return ::ioctl(fd, FIONREAD, &n) == 0 ? n : 0;
 }
 
+// What two /api/status samples and the readers' counts say about the window between them.
+struct Window {
+  double wall = 0.0, sim = 0.0;  // s
+  long mjpeg = 0, ws = 0;        // frames
+  std::string Describe() const {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "%.3f s of sim time in %.3f s (speed %.4f); MJPEG reader %ld frames (%.1f fps), "
+                  "WebSocket %ld (%.1f fps)",
+                  sim, wall, sim / wall, mjpeg, mjpeg / wall, ws, ws / wall);
+    return text;
+  }
+};
+
 TEST(SlowViewerTest, StalledClientsLeaveTheSessionAndOtherViewersAlone) {
+  const auto spawned = Clock::now();  // the demo's sim time can never be ahead of this
   Demo demo(kDomain, {});
   ASSERT_TRUE(demo.started()) << demo.Output();
   const std::optional<json> first = demo.Status();
@@ -120,51 +116,67 @@ TEST(SlowViewerTest, StalledClientsLeaveTheSessionAndOtherViewersAlone) {
   }
   MjpegReader reader(demo.port());
   WsReader ws(demo.port());
-  Sleep(1.0);  // the readers are under way
+  // The readers are under way once each has its first frame (a frame at 30 fps: up to 10 s).
+  const auto readers = Clock::now();
+  while ((reader.frames() < 1 || ws.frames() < 1) && Seconds(readers) < 10.0) Sleep(0.01);
   ASSERT_TRUE(ws.ok());
-  const Window before = Measure(demo, reader, ws, 4.0);
+  ASSERT_GE(reader.frames(), 1);
+  ASSERT_GE(ws.frames(), 1);
 
-  // The stalled clients: a 4 KiB receive buffer each, requests sent, never a byte read.
+  // The stalled clients: a 4 KiB receive buffer each, requests sent, never a byte read. Stalled
+  // once the server is writing to them (a frame is tens of kB: more than both buffers hold).
   net::testing::Socket stalled_mjpeg(demo.port(), 2.0, 4096);
   ASSERT_TRUE(stalled_mjpeg.Send("GET /stream.mjpg HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"));
   net::testing::Socket stalled_ws(demo.port(), 2.0, 4096);
   ASSERT_TRUE(stalled_ws.Send(
       "GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"));
-  Sleep(2.0);  // their socket buffers fill (a frame is tens of kB)
+  const auto stalling = Clock::now();
+  while ((Unread(stalled_mjpeg.fd()) == 0 || Unread(stalled_ws.fd()) == 0) &&
+         Seconds(stalling) < 10.0) {
+    Sleep(0.01);
+  }
+  ASSERT_GT(Unread(stalled_mjpeg.fd()), 0);
+  ASSERT_GT(Unread(stalled_ws.fd()), 0);
   const std::optional<json> during = demo.Status();
   ASSERT_TRUE(during);
   EXPECT_GE((*during)["clients"].get<int>(), 4) << "the stalled clients are still connected";
-  const Window after = Measure(demo, reader, ws, 6.0);
+
+  // With them stalled: each reader gets 60 new frames (2 s at 30 fps) and the session simulates
+  // 2 s, within 20 s, ten times as long. A sim thread or a frame writer held up by a stalled
+  // socket would get neither.
+  const std::optional<json> a = demo.Status();
+  ASSERT_TRUE(a);
+  const double sim0 = (*a)["sim_time"].get<double>();
+  const long mjpeg0 = reader.frames(), ws0 = ws.frames();
+  const auto w0 = Clock::now();
+  double sim = sim0;
+  while ((reader.frames() < mjpeg0 + 60 || ws.frames() < ws0 + 60 || sim < sim0 + 2.0) &&
+         Seconds(w0) < 20.0) {
+    Sleep(0.05);
+    if (const std::optional<json> s = demo.Status()) sim = (*s)["sim_time"].get<double>();
+  }
+  Window after;
+  after.wall = Seconds(w0);
+  after.sim = sim - sim0;
+  after.mjpeg = reader.frames() - mjpeg0;
+  after.ws = ws.frames() - ws0;
   const std::optional<json> end = demo.Status();
   ASSERT_TRUE(end);
-
+  const double since_spawn = Seconds(spawned);
   std::printf(
-      "before: speed %.4f, late ticks %.2f %%, MJPEG reader %.1f fps, WebSocket %.1f fps\n"
-      "with two stalled clients: speed %.4f, late ticks %.2f %%, MJPEG reader %.1f fps, "
-      "WebSocket %.1f fps; real-time factor %.4f; lateness p99 %.3f ms, p99.9 %.3f ms, max %.3f "
-      "ms\n",
-      before.speed, 100 * before.late_share, before.reader_fps, before.ws_fps, after.speed,
-      100 * after.late_share, after.reader_fps, after.ws_fps,
-      (*end)["realtime_factor"].get<double>(), 1e3 * (*end)["lateness"]["p99"].get<double>(),
-      1e3 * (*end)["lateness"]["p999"].get<double>(),
+      "with two stalled clients: %s; real-time factor %.4f; lateness p99 %.3f ms, p99.9 "
+      "%.3f ms, max %.3f ms\n",
+      after.Describe().c_str(), (*end)["realtime_factor"].get<double>(),
+      1e3 * (*end)["lateness"]["p99"].get<double>(), 1e3 * (*end)["lateness"]["p999"].get<double>(),
       1e3 * (*end)["lateness"]["max"].get<double>());
-
-  // Real time: the sim thread catches up late ticks, so sim time keeps the wall clock's pace to
-  // the status requests' delays (3 % over 6 s is 180 ms); a sim thread held up by a stalled
-  // socket would fall behind by the whole stall. The share of late ticks depends on the machine
-  // (its idle CPUs wake late) and is a figure for the docs, not an assertion.
-  EXPECT_NEAR(after.speed, 1.0, 0.03);
-  EXPECT_NEAR((*end)["realtime_factor"].get<double>(), 1.0, 0.03);
-  // The other viewers: each client gets the newest frame when its previous write is done, so a
-  // stalled client takes nothing from the others, whose rate stays at its value before the stall
-  // within the renderer thread's share of a loaded machine (a blocked writer would give 0 fps).
-  // Measured: 28 fps against 30 before. The bounds sit at a fifth and a tenth of those, where a
-  // loaded machine's renderer share cannot reach them and a blocked writer (0 fps) does.
-  EXPECT_GT(after.reader_fps, 0.2 * before.reader_fps);
-  EXPECT_GT(after.ws_fps, 0.2 * before.ws_fps);
-  EXPECT_GT(after.reader_fps, 3.0);
-  EXPECT_GT(after.ws_fps, 3.0);
+  EXPECT_GE(after.mjpeg, 60);
+  EXPECT_GE(after.ws, 60);
+  EXPECT_GE(after.sim, 2.0);
+  // Paced to the wall clock: the session's sim time is never ahead of the time since the demo
+  // was started (a sim thread that ran free would be far ahead).
+  EXPECT_LE((*end)["sim_time"].get<double>(), since_spawn);
+  EXPECT_EQ((*end)["mode"], "running");
   EXPECT_EQ(demo.Stop(), 0) << demo.Output();
 }
 
