@@ -1,7 +1,7 @@
 // End-to-end test of teleoperation from the viewer page in headless Chromium: Take control makes
-// this page the owner (the state's teleop.active and you_own), ArrowUp held for 1.5 s moves the
-// tool in +x through 20 Hz twists (and hardly in y and z), the tool comes to rest once the key is
-// let go, every twist sent is finite, the tool wrench is shown as a number, the page keeps control
+// this page the owner (the state's teleop.active and you_own), ArrowUp held moves the tool 50 mm
+// in +x through twists of 0.1 m/s (and hardly in y and z), the tool comes to rest once the key is
+// let go (the reference's at_rest, then 0.2 s of sim time), every twist sent is finite, the tool wrench is shown as a number, the page keeps control
 // while it sends nothing, Release gives it up; another source (POST /api/target) owning the target
 // is shown, a key then gets a "busy" message, a clipped target shows its clip message; Reset gives
 // the scenario back its script; the layout still fits 1280x720.
@@ -95,18 +95,33 @@ async function main() {
     }
     if (!p0) fail('the tool did not settle after take_control');
 
-    // ArrowUp held for 1.5 s: +x at 0.1 m/s.
+    // ArrowUp held until the tool has moved 50 mm in +x (at 0.1 m/s about 0.5 s), waited for up to
+    // 10 s. A twist holds 0.1 s, at 0.1 m/s at most 10 mm of motion, and the reference brakes
+    // within 5 mm once the last one runs out: 50 mm take at least 4 twists, whatever the timers.
     await page.locator('#view-box').click({ position: { x: 5, y: 300 }, button: 'right' }); // page focus
     const twistsBefore = sent.filter((x) => x.m.cmd === 'twist').length;
     const down = Date.now();
     await page.keyboard.down('ArrowUp');
-    await sleep(1500);
+    let pHeld = p0;
+    while (Date.now() - down < 10000 && pHeld[0] - p0[0] < 0.05) {
+      await sleep(20);
+      pHeld = (await state(port)).tool_position;
+    }
     await page.keyboard.up('ArrowUp');
     const up = Date.now();
-    await sleep(800);
-    const p1 = (await state(port)).tool_position;
-    await sleep(200);
-    const s2 = await state(port);
+    // At rest: the reference rests (teleop.at_rest), waited for up to 10 s; then the tool moves
+    // less than 1 mm over 0.2 s of sim time (waited for up to 2 s).
+    let s1 = await state(port);
+    while (!(s1.teleop && s1.teleop.at_rest) && Date.now() - up < 10000) {
+      await sleep(20);
+      s1 = await state(port);
+    }
+    const p1 = s1.tool_position;
+    let s2 = s1;
+    while (s2.sim_time < s1.sim_time + 0.2 && Date.now() - up < 12000) {
+      await sleep(20);
+      s2 = await state(port);
+    }
     const p2 = s2.tool_position;
     const d = sub(p1, p0);
     const rest = norm(sub(p2, p1));
@@ -119,19 +134,25 @@ async function main() {
     const gaps = heldTimes.slice(1).map((t, i) => t - heldTimes[i]);
     const maxGap = gaps.length ? Math.round(Math.max(...gaps)) : Infinity;
     const last = twists[twists.length - 1];
-    console.log(`keyboard: ArrowUp 1.5 s moved the tool dx ${mm(d[0])} mm, dy ${mm(d[1])} mm, ` +
-      `dz ${mm(d[2])} mm; ${held.length} twists while held (${rate.toFixed(1)} Hz, longest gap ` +
+    console.log(`keyboard: ArrowUp held ${((up - down) / 1000).toFixed(2)} s moved the tool dx ${mm(d[0])} mm, ` +
+      `dy ${mm(d[1])} mm, dz ${mm(d[2])} mm; ${held.length} twists while held (${rate.toFixed(1)} Hz, longest gap ` +
       `${maxGap} ms), speed ${held.length ? norm(held[0].m.linear) : NaN} m/s; the last twist ` +
       `${last ? JSON.stringify(last.m.linear) : 'none'}`);
-    console.log(`rest: moved ${(1000 * rest).toFixed(3)} mm in the 0.2 s from 0.8 s after the key ` +
-      `went up; at_rest ${s2.teleop && s2.teleop.at_rest}`);
-    // 0.1 m/s for 1.5 s less the ramps: 114 mm measured; the bound is a third of that.
-    if (!(d[0] >= 0.035)) fail(`the tool moved ${mm(d[0])} mm in +x, less than 35 mm`);
+    console.log(`rest: at_rest ${s1.teleop && s1.teleop.at_rest}; moved ${(1000 * rest).toFixed(3)} mm from ` +
+      `sim time ${s1.sim_time.toFixed(3)} to ${s2.sim_time.toFixed(3)} s`);
+    if (!(d[0] >= 0.05)) fail(`the tool moved ${mm(d[0])} mm in +x, less than 50 mm in 10 s`);
     if (!(Math.abs(d[1]) < 0.02 && Math.abs(d[2]) < 0.02)) fail(`the tool moved ${mm(d[1])} mm in y, ${mm(d[2])} mm in z`);
-    if (!(rest < 1e-3)) fail(`the tool is not at rest: ${(1000 * rest).toFixed(3)} mm in 0.2 s`);
+    if (!(s1.teleop && s1.teleop.at_rest)) fail('the reference did not come to rest within 10 s of the key going up');
+    if (!(s2.sim_time >= s1.sim_time + 0.2)) fail('the sim time did not advance 0.2 s');
+    if (!(rest < 1e-3)) fail(`the tool is not at rest: ${(1000 * rest).toFixed(3)} mm in 0.2 s of sim time`);
     // The twists' rate and gaps are the page's timers on a loaded machine: printed above, not
-    // asserted; the tool's motion above is what they must achieve. Twists were sent while held:
-    if (held.length < 3) fail(`${held.length} twists while the key was held`);
+    // asserted. What each twist says is the page's: +x at 0.1 m/s.
+    if (held.length < 4) fail(`${held.length} twists while the key was held, for 50 mm`);
+    for (const { m } of held) {
+      if (!(Math.abs(m.linear[0] - 0.1) < 1e-9 && m.linear[1] === 0 && m.linear[2] === 0)) {
+        fail(`a twist while ArrowUp was held: ${JSON.stringify(m.linear)}`);
+      }
+    }
     for (const { m } of sent) {
       const values = [].concat(m.linear || [], m.angular || [], m.position || [], m.orientation || []);
       if (!values.every((x) => typeof x === 'number' && isFinite(x))) fail(`not finite: ${JSON.stringify(m)}`);
@@ -141,22 +162,41 @@ async function main() {
     if (firstTake < 0 || firstTake > firstTwist) fail('a twist went before take_control');
     console.log(`sent: ${sent.length} teleoperation commands, all finite; take_control first`);
 
-    // The gamepad: the left stick pulled back 60 % for 1 s drives the tool along -x (inwards, away
-    // from the workspace's edge the keys drove it to).
+    // The gamepad: the left stick pulled back 60 % drives the tool along -x (inwards, away from the
+    // workspace's edge the keys drove it to), held until the tool has moved 50 mm (waited for up
+    // to 10 s). The stick maps to (0.6 - 0.15) / 0.85 of 0.25 m/s: 0.132 m/s, in every twist.
     await page.evaluate(() => window.dispatchEvent(new Event('gamepadconnected')));
     await page.waitForFunction(() => /test pad/.test(document.getElementById('gamepad').textContent));
     const g0 = (await state(port)).tool_position;
+    const padTwistsBefore = sent.filter((x) => x.m.cmd === 'twist').length;
     await page.evaluate(() => { window.fakePad.axes = [0, 0.6, 0, 0]; });
-    await sleep(1000);
+    const stick = Date.now();
+    let gHeld = g0;
+    while (Date.now() - stick < 10000 && g0[0] - gHeld[0] < 0.05) {
+      await sleep(20);
+      gHeld = (await state(port)).tool_position;
+    }
     await page.evaluate(() => { window.fakePad.axes = [0, 0, 0, 0]; });
-    await sleep(800);
-    const g1 = (await state(port)).tool_position;
-    const gd = sub(g1, g0);
-    console.log(`gamepad: "${await page.textContent('#gamepad')}"; the left stick 60 % back for 1 s ` +
-      `moved the tool dx ${mm(gd[0])} mm, dy ${mm(gd[1])} mm, dz ${mm(gd[2])} mm`);
-    // (0.6 - 0.15) / 0.85 of 0.25 m/s is 0.13 m/s: about 0.13 m, less the ramps.
-    if (!(gd[0] < -0.08 && gd[0] > -0.16)) fail(`the gamepad moved the tool ${mm(gd[0])} mm in x`);
+    const padTwists = sent.filter((x) => x.m.cmd === 'twist').slice(padTwistsBefore)
+      .filter((x) => norm(x.m.linear) > 0);
+    let g = await state(port);
+    while (!(g.teleop && g.teleop.at_rest) && Date.now() - stick < 20000) {
+      await sleep(20);
+      g = await state(port);
+    }
+    const gd = sub(g.tool_position, g0);
+    const speed = (0.6 - 0.15) / 0.85 * 0.25;
+    console.log(`gamepad: "${await page.textContent('#gamepad')}"; the left stick 60 % back ` +
+      `${((Date.now() - stick) / 1000).toFixed(2)} s moved the tool dx ${mm(gd[0])} mm, dy ${mm(gd[1])} mm, ` +
+      `dz ${mm(gd[2])} mm; ${padTwists.length} twists, the first ${padTwists.length ? JSON.stringify(padTwists[0].m.linear) : 'none'}`);
+    if (!(gd[0] <= -0.05)) fail(`the gamepad moved the tool ${mm(gd[0])} mm in x, not 50 mm in -x in 10 s`);
     if (!(Math.abs(gd[1]) < 0.01 && Math.abs(gd[2]) < 0.01)) fail('the gamepad moved the tool off -x');
+    if (padTwists.length < 1) fail('the gamepad sent no twist');
+    for (const { m } of padTwists) {
+      if (!(Math.abs(m.linear[0] + speed) < 1e-9 && m.linear[1] === 0 && m.linear[2] === 0)) {
+        fail(`a gamepad twist ${JSON.stringify(m.linear)}, not ${(-speed).toFixed(4)} m/s along x`);
+      }
+    }
 
     // The tool wrench is shown as a number (N) beside its arrow.
     const wrench = await page.textContent('#wrench-force');
