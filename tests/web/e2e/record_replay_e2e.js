@@ -73,6 +73,7 @@ async function decodeBag() {
     fs.rmSync(bagDir, { recursive: true, force: true });
     fs.rmSync(replayDir, { recursive: true, force: true });
     fs.rmSync(scenarioFile, { force: true });
+    const spawned = Date.now();  // before the recording's start
     demo = spawn(hrisim, ['demo', 'case1', '--port', String(port), '--domain', domain, '--msaa', '1',
                           '--record', bagDir], { stdio: ['ignore', 'pipe', 'inherit'] });
     let output = '';
@@ -122,13 +123,22 @@ async function decodeBag() {
       if (r.status !== 0) fail(`hrisim push exited ${r.status}`);
     }
 
-    // 3. A DDS twist stream at 50 Hz (x at 30 mm/s), then its client killed.
+    // 3. A DDS twist stream at 50 Hz (x at 30 mm/s), until the session has taken 25 of its twists
+    // (half a second at 50 Hz; waited for up to 10 s), then its client killed.
+    const acceptedBefore = (await state(port)).teleop.accepted;
     teleop = spawn(teleopClient, [domain, '0.03', '0', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
     let teleopOut = '';
     teleop.stdout.on('data', (d) => { teleopOut += d.toString(); });
     for (let i = 0; i < 100 && !/owner/.test(teleopOut); ++i) await sleep(100);
     if (!/owner/.test(teleopOut)) fail(`the teleoperation client never owned the target: ${teleopOut}`);
-    await sleep(1000);
+    let acceptedAt = acceptedBefore;
+    const streaming = Date.now();
+    while (acceptedAt - acceptedBefore < 25 && Date.now() - streaming < 10000) {
+      await sleep(20);
+      acceptedAt = (await state(port)).teleop.accepted;
+    }
+    const twistsTaken = acceptedAt - acceptedBefore;
+    if (twistsTaken < 25) fail(`the session took ${twistsTaken} twists of the stream in 10 s`);
     teleop.kill('SIGKILL');
     teleop = null;
     for (let i = 0; i < 30 && (await state(port)).teleop.owner; ++i) await sleep(100);
@@ -149,7 +159,8 @@ async function decodeBag() {
     demo.kill('SIGINT');
     const code = await new Promise((r) => demo.on('exit', r));
     demo = null;
-    const seconds = (Date.now() - started) / 1000;
+    const seconds = (Date.now() - started) / 1000;  // within the recording
+    const recorded = (Date.now() - spawned) / 1000;  // the recording and more
     if (code !== 0) fail(`hrisim demo exited ${code}:\n${output}`);
     if (last.reflex) fail(`a reflex stopped the arm: ${JSON.stringify(last.reflex)}`);
 
@@ -164,15 +175,22 @@ async function decodeBag() {
       if (!kinds[kind]) fail(`no ${kind} input recorded`);
     }
     if (kinds.push < dragged + 3) fail(`${kinds.push} pushes recorded, ${dragged} dragged + 3 from DDS`);
-    // The streams are recorded at their rates (measured: 56 to 59 twists of the 1 s stream at 50 Hz,
-    // the status at 20 Hz and the joint states at 90 of their 100 Hz of wall time); the bounds are
-    // a third of those or less: a loaded machine's late timers cannot fail them, a stream that is
-    // not recorded does.
-    if (kinds.twist < 15) fail(`${kinds.twist} twists recorded from a 50 Hz stream over 1 s`);
+    // Every twist the session took is recorded (the state counted them while the stream ran).
+    if (kinds.twist < twistsTaken) fail(`${kinds.twist} twists recorded, ${twistsTaken} taken by the session`);
+    // The status (20 Hz) and the joint states (100 Hz of wall time) are recorded all along: more
+    // than a tenth of their rate over the time the test saw the recording run (a loaded machine's
+    // late timers cannot fail that, a stream that is not recorded does), and no more than their
+    // rate allows over the time from before the recording's start to after its end.
     const status = byTopic['/hrisim/status'];
-    if (!(status.length > 20 * seconds / 3)) fail(`${status.length} status messages in ${seconds} s at 20 Hz`);
+    const joints = counts['/hrisim/joint_states'];
+    console.log(`recorded over ${seconds.toFixed(1)} to ${recorded.toFixed(1)} s: ${status.length} status ` +
+                `messages (${(status.length / seconds).toFixed(1)} a second), ${joints} joint states ` +
+                `(${(joints / seconds).toFixed(1)} a second), ${kinds.twist} twists of ${twistsTaken} taken`);
+    if (!(status.length > 2 * seconds)) fail(`${status.length} status messages in ${seconds} s at 20 Hz`);
+    if (!(status.length <= 20 * recorded + 10)) fail(`${status.length} status messages in ${recorded} s at 20 Hz`);
     if (!status.some((s) => s.message.teleop_live)) fail('no status shows the teleoperation');
-    if (!(counts['/hrisim/joint_states'] > 25 * seconds)) fail('joint states missing');  // 90 per second measured
+    if (!(joints > 10 * seconds)) fail(`${joints} joint states in ${seconds} s at 100 Hz`);
+    if (!(joints <= 100 * recorded + 20)) fail(`${joints} joint states in ${recorded} s at 100 Hz`);
     const end = byTopic['/hrisim/inputs'].at(-1).message;
     if (end.kind !== 'end') fail(`the last input is ${end.kind}`);
 
