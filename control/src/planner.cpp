@@ -62,10 +62,6 @@ void TrapezoidalTiming::Evaluate(double t, double& s, double& ds, double& dds) c
   }
 }
 
-Eigen::Quaterniond QuaternionProduct(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return a * b;  // Eigen's product is the Hamilton product: R(a b) = R(a) R(b)
-}
-
 PoseTrajectory::PoseTrajectory(const Eigen::Vector3d& initial_position,
                                const Eigen::Quaterniond& initial_rotation)
     : initial_position_(initial_position), initial_rotation_(initial_rotation.normalized()) {}

@@ -358,12 +358,4 @@ RobotModel RobotModel::WithDriveInertiaScale(double scale) const {
   return scaled;
 }
 
-bool WithinPositionLimits(const RobotModel& model, const Vector7& q) {
-  for (int i = 0; i < kDof; ++i) {
-    const JointLimits& lim = model.joints()[i].limits;
-    if (!(q[i] >= lim.lower && q[i] <= lim.upper)) return false;
-  }
-  return true;
-}
-
 }  // namespace hrisim::control

@@ -267,8 +267,6 @@ void PushArbiter::FadeOutClient(const std::string& client_id, double now, double
   }
 }
 
-void PushArbiter::Clear() { entries_.clear(); }
-
 void PushArbiter::Collect(double t, std::vector<ActiveWrench>& wrenches) {
   wrenches.clear();
   entries_.erase(

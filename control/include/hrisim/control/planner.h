@@ -81,7 +81,4 @@ class PoseTrajectory {
   double orientation_start_ = 0.0;
 };
 
-/// Hamilton product a (x) b of unit quaternions (w, x, y, z) = R(a) R(b).
-Eigen::Quaterniond QuaternionProduct(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
-
 }  // namespace hrisim::control

@@ -215,7 +215,5 @@ void IntegrateRk4(const RobotModel& model, ModelData& data, Vector7& q, Vector7&
 double KineticEnergy(const RobotModel& model, ModelData& data, const Vector7& q, const Vector7& dq);
 /// Potential energy of the moving links in the gravity field (zero at z = 0), J.
 double PotentialEnergy(const RobotModel& model, ModelData& data, const Vector7& q);
-/// True when every joint of q lies within its position limits.
-bool WithinPositionLimits(const RobotModel& model, const Vector7& q);
 
 }  // namespace hrisim::control

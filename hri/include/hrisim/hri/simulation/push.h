@@ -159,8 +159,6 @@ class PushArbiter {
   /// Ends the pushes of `client_id` gently at sim time `now`: those not started are dropped, those
   /// in force fade to zero over `fade` s (half a cosine) and end.
   void FadeOutClient(const std::string& client_id, double now, double fade);
-  /// Ends every push.
-  void Clear();
   /// The wrenches acting at sim time t (expired pushes are dropped).
   void Collect(double t, std::vector<ActiveWrench>& wrenches);
   /// Number of pushes active at the last Collect.
