@@ -1,0 +1,175 @@
+// The headless renderer's state (Renderer::Impl), shared by its units: renderer.cpp (set-up, the
+// frame's draw, the public API), shaders.cpp (the GLSL programs), render_targets.cpp (the
+// framebuffers, resolve and read-back), gpu_scene.cpp (meshes on the GPU, the robot's parts, the
+// scene's items), shadow_pass.cpp (the shadow map) and overlays.cpp (arrows, gizmo, trace, grid,
+// frames, ghost).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "egl_context.h"
+#include "hrisim/render/renderer.h"
+#include "jpeg_encoder.h"
+#include "mesh_geometry.h"
+#include "picking.h"
+
+namespace hrisim::render {
+namespace detail {
+
+inline const Eigen::Vector3f kBackground(0.80f, 0.84f, 0.89f);
+inline constexpr int kShadowMapSize = 1024;  // texels per side (about 1.3 mm each over the arm)
+
+}  // namespace detail
+
+struct Renderer::Impl {
+  struct GpuMesh {
+    GLuint vao = 0;
+    GLuint vbo = 0;
+    int count = 0;               // vertices (triangle list)
+    Eigen::AlignedBox3d bounds;  // m, mesh frame
+  };
+
+  // A framebuffer with a colour, an object ID (optional) and a depth renderbuffer.
+  struct Target {
+    GLuint fbo = 0, colour = 0, id = 0, depth = 0;
+  };
+
+  // A robot visual: mesh, the link it moves with and its fixed offset from that link's frame.
+  struct Part {
+    int mesh = 0;   // index into meshes_
+    int link = -1;  // -1 base, 0..6
+    Eigen::Isometry3d link_to_visual = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d scale = Eigen::Vector3d::Ones();  // primitives only
+    Eigen::Vector3f colour = Eigen::Vector3f(0.6f, 0.6f, 0.6f);
+    bool tool = false;  // drawn again as the ghost
+  };
+
+  // One opaque draw of the last picture, replayed by the pick pass.
+  struct PickDraw {
+    int mesh = 0;
+    Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
+    unsigned id = detail::kIdOverlay;
+  };
+
+  // A static scene item (table, obstacle).
+  struct Item {
+    int mesh = 0;
+    Eigen::Matrix4d model = Eigen::Matrix4d::Identity();
+    Eigen::Vector3f colour;
+    unsigned id = detail::kIdTable;
+  };
+
+  RenderOptions options;
+  std::unique_ptr<detail::EglContext> context;  // destroyed after the GL objects below
+  detail::GlApi gl;
+
+  // With samples > 1 a picture is drawn into `msaa` (colour, depth), its colour resolved into
+  // `resolved` when read, and the IDs and depth for picking drawn into `resolved` by a
+  // single-sample pick pass on the first Pick after the Draw; with 1 sample everything is drawn
+  // straight into `resolved`.
+  int samples = 1;
+  Target msaa, resolved;
+  bool colour_resolved = true, pick_resolved = true;  // `resolved` holds the last Draw's
+  std::vector<PickDraw> pick_draws;                   // the last Draw's opaque meshes
+  bool record_picks = false;
+  bool trace_drawn = false;  // by the last Draw
+  GLuint id_program = 0;
+  GLint u_pick_model = -1, u_pick_view_proj = -1, u_pick_id = -1;
+  GLuint program = 0;
+  GLint u_model = -1, u_view_proj = -1, u_normal_matrix = -1, u_colour = -1, u_alpha = -1,
+        u_id = -1, u_lit = -1, u_shine = -1, u_light_dir = -1, u_sun_dir = -1, u_eye = -1,
+        u_shadows = -1, u_shadow_matrix = -1, u_shadow_texel = -1, u_shadow_bias = -1,
+        u_shadow_map = -1;
+  GLuint depth_program = 0;
+  GLint u_depth_model = -1, u_depth_view_proj = -1;
+  GLuint shadow_fbo = 0, shadow_texture = 0;
+  Eigen::Vector3d light = Eigen::Vector3d::UnitZ();  // unit, world, towards the light
+  Eigen::Matrix4d shadow_view_proj = Eigen::Matrix4d::Identity();
+  std::vector<Eigen::Matrix4d> shadow_models;  // caster models of the map's last pass
+  bool shadow_valid = false;
+
+  std::vector<GpuMesh> meshes;
+  int box = 0, cylinder = 0, cone = 0, sphere = 0, shaft = 0;
+  GpuMesh trace_mesh, grid_mesh;
+  std::vector<Part> parts;
+  std::map<std::string, int> mesh_cache;  // obstacle mesh file + scale -> meshes index
+
+  std::shared_ptr<const hri::Scenario> scene;
+  bool scene_built = false;
+  bool scene_table = false;
+  std::vector<Item> items;
+  std::string scene_error;
+
+  std::deque<Eigen::Vector3f> trace;
+  double last_sim_time = -1.0;
+
+  // State of the last Draw, for Pick, EncodeJpeg.
+  bool drawn = false;
+  Eigen::Matrix4d view_proj = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d inverse_view_proj = Eigen::Matrix4d::Identity();
+  std::array<Eigen::Isometry3d, control::kDof> link_poses;
+  double sim_time = 0.0;
+  std::uint64_t sequence = 0;
+  int triangles = 0;
+
+  std::unique_ptr<detail::JpegEncoder> jpeg;
+  std::vector<unsigned char> rgba;  // the last read picture, bottom row first
+
+  // renderer.cpp: set-up and the frame's draw.
+  ~Impl();
+  bool CreateContext(std::string* error);
+  bool PartModel(const Part& part, const hri::Snapshot& snapshot, Eigen::Matrix4d& model) const;
+  void DrawMesh(int mesh, const Eigen::Matrix4d& model, const Eigen::Vector3f& colour, unsigned id);
+  void Draw(const hri::Snapshot& snapshot, const Camera& camera);
+  void MakeCurrent() const { context->MakeCurrent(); }
+
+  // shaders.cpp: the programs and their uniforms.
+  GLuint Compile(GLenum type, const char* source, std::string* error);
+  GLuint Link(const char* vertex, const char* fragment, std::string* error);
+  bool CreatePrograms(std::string* error);
+
+  // render_targets.cpp: the framebuffers at the current size, resolve and read-back.
+  void DeleteTarget(Target& t);
+  bool CreateTarget(Target& t, int n, bool with_id, std::string* error);
+  void DrawBoth();
+  void DrawColourOnly();
+  bool CreateTargets(std::string* error);
+  void ClearTargets();
+  bool CreateFramebuffers(std::string* error);
+  void Resize(int width, int height);
+  void Resolve(bool pick);
+  void ReadBottomUp();
+  Target& DrawTarget() { return samples > 1 ? msaa : resolved; }
+
+  // gpu_scene.cpp: meshes on the GPU, the robot's parts and the scene's items.
+  void Delete(GpuMesh& m);
+  int Upload(const std::vector<detail::Vertex>& vertices, GLenum usage = GL_STATIC_DRAW);
+  bool LoadRobot(std::string* error);
+  void BuildScene();
+
+  // shadow_pass.cpp: the shadow map.
+  void DrawShadowMap(const hri::Snapshot& snapshot);
+
+  // overlays.cpp: arrows, the gizmo, the trace, the grid, frames and the ghost.
+  void BuildGrid();
+  void DrawRod(const Eigen::Vector3d& from, const Eigen::Vector3d& direction, double length,
+               double radius, const Eigen::Vector3f& colour);
+  void DrawTriad(const Eigen::Isometry3d& pose, double length, double radius);
+  void DrawArrow(const hri::PushView& push);
+  void DrawGizmo(const hri::Snapshot& snapshot);
+  void UpdateTrace(const hri::Snapshot& snapshot);
+  void SetIdentityModel();
+  void DrawTrace();
+  void DrawGrid();
+  static bool DesiredPose(const hri::Snapshot& snapshot, Eigen::Isometry3d& pose);
+  void DrawGhost(const hri::Snapshot& snapshot, const Eigen::Isometry3d& desired);
+};
+
+}  // namespace hrisim::render
