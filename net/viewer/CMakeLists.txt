@@ -5,7 +5,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(hrisim_net_viewer STATIC src/viewer_server.cpp src/viewer_core.cpp
-            src/peer_table.cpp src/view_geometry.cpp src/viewer_auth.cpp)
+            src/static_files.cpp src/request_json.cpp src/state_json.cpp src/viewer_commands.cpp
+            src/viewer_drag.cpp src/plot_history.cpp src/peer_table.cpp src/view_geometry.cpp
+            src/viewer_auth.cpp)
 target_include_directories(hrisim_net_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(hrisim_net_viewer SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})

@@ -106,7 +106,7 @@ class ViewerCore {
   CameraPose camera() const;
 
  private:
-  // One page command as its handler sees it (defined in viewer_core.cpp).
+  // One page command as its handler sees it (viewer_commands.h).
   struct CommandCall;
   Reply Command(std::string_view text, ClientState& client);
   // The handlers of the command table, one per "cmd" (pause and resume share one).
