@@ -1,9 +1,8 @@
-// The Boost.Beast transport of the viewer server (the only file that includes Beast): an acceptor
-// and two io threads; per connection a strand; streaming clients poll the newest frame and send
-// it when their previous write is done (a one-slot mailbox: older frames are dropped, never
-// queued), so a slow client only slows itself. Every connection is counted in the peer table
-// (peer_table.h) from its accept; one refused there is answered 429 or 503 without being read.
-// Each request's token decides what it may do (viewer_auth.h): without a valid one, requests
+// The Boost.Beast transport of the viewer server (Beast only here and in viewer_streams.cpp): an
+// acceptor and two io threads; per connection a strand; plain HTTP here, MJPEG and the WebSocket in
+// viewer_streams.cpp, the shared state in viewer_transport.h. Every connection is counted in the
+// peer table (peer_table.h) from its accept; one refused there is answered 429 or 503 without being
+// read. Each request's token decides what it may do (viewer_auth.h): without a valid one, requests
 // other than GET and HEAD get 403 and a WebSocket is view-only.
 #include "hrisim/net/viewer_server.h"
 
@@ -12,21 +11,14 @@
 // clang-format on
 
 #include <array>
-#include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <cctype>
 #include <chrono>
-#include <cstdio>
-#include <cstring>
-#include <deque>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -36,6 +28,8 @@
 #include "peer_table.h"
 #include "viewer_auth.h"
 #include "viewer_core.h"
+#include "viewer_options.h"
+#include "viewer_transport.h"
 
 namespace hrisim::net {
 namespace {
@@ -47,13 +41,9 @@ namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
-constexpr auto kPollPeriod = std::chrono::milliseconds(10);
-constexpr auto kWriteTimeout = std::chrono::seconds(10);
 constexpr auto kRefusalTimeout = std::chrono::seconds(1);  // to answer a refused connection
 constexpr int kMaxRefusing = 256;  // refused connections being answered; beyond, closed unanswered
-constexpr std::size_t kMaxReplies = 64;
 constexpr std::size_t kReadChunk = 4096;
-constexpr const char* kBoundary = "hrisimframe";
 
 Clock::duration Duration(double seconds) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
@@ -72,91 +62,6 @@ std::string PeerKey(const asio::ip::address& address) {
 
 }  // namespace
 
-namespace detail {
-
-// A connection waiting for a request, which its peer's next connection may close (Evict).
-struct Waiting {
-  virtual ~Waiting() = default;
-  /// Closes the connection if it is still waiting under `key` (on its own strand).
-  virtual void Evict(std::uint64_t key) = 0;
-};
-
-// Everything the connections share.
-struct ServerState {
-  ServerState(hri::LiveSession& s, FrameSource* f, ViewerOptions o)
-      : session(s),
-        frames(f),
-        options(std::move(o)),
-        peers(options),
-        auth(options.auth_failures, options.auth_window, options.auth_block) {}
-
-  hri::LiveSession& session;
-  FrameSource* frames;
-  ViewerOptions options;
-  PeerTable peers;     // outlives every connection (they are destroyed with ioc)
-  AuthLimiter auth;    // wrong tokens per peer
-  std::string cookie;  // the token cookie's name (hrisim_token_<port>), set before serving
-  std::unique_ptr<detail::ViewerCore> core;
-  std::unique_ptr<asio::io_context> ioc;
-  std::unique_ptr<tcp::acceptor> acceptor;
-  std::unique_ptr<asio::steady_timer> history_timer;  // samples the plot history
-  std::vector<std::thread> threads;
-  std::atomic<int> refusing{0};
-  std::atomic<std::uint64_t> next_client{1};
-  std::atomic<bool> running{false};
-  int port = 0;
-
-  // Connections waiting for a request (a keep-alive wait, or a request not yet read whole), by
-  // peer and then in the order they began to wait.
-  std::mutex waiting_mutex;
-  std::map<std::string, std::map<std::uint64_t, std::weak_ptr<Waiting>>> waiting;
-  std::uint64_t next_wait = 1;
-
-  /// Registers a wait: its key.
-  std::uint64_t StartWaiting(const std::string& peer, std::weak_ptr<Waiting> connection) {
-    std::lock_guard<std::mutex> lock(waiting_mutex);
-    const std::uint64_t key = next_wait++;
-    waiting[peer].emplace(key, std::move(connection));
-    return key;
-  }
-  /// Ends a wait that StartWaiting registered.
-  void StopWaiting(const std::string& peer, std::uint64_t key) {
-    std::lock_guard<std::mutex> lock(waiting_mutex);
-    const auto it = waiting.find(peer);
-    if (it == waiting.end()) return;
-    it->second.erase(key);
-    if (it->second.empty()) waiting.erase(it);
-  }
-  /// Closes the peer's connection that has waited longest: false when it has none.
-  bool EvictOldest(const std::string& peer) {
-    std::shared_ptr<Waiting> connection;  // released after the lock: its destructor takes it
-    std::uint64_t key = 0;
-    {
-      std::lock_guard<std::mutex> lock(waiting_mutex);
-      const auto it = waiting.find(peer);
-      if (it == waiting.end()) return false;
-      while (!connection && !it->second.empty()) {
-        const auto oldest = it->second.begin();
-        connection = oldest->second.lock();
-        key = oldest->first;
-        it->second.erase(oldest);
-      }
-      if (it->second.empty()) waiting.erase(it);
-    }
-    if (!connection) return false;
-    connection->Evict(key);
-    return true;
-  }
-
-  void Accept();
-  void SampleHistory();
-  std::size_t ClientCount() const {
-    return peers.count(PeerPool::kRequest) + peers.count(PeerPool::kStream);
-  }
-};
-
-}  // namespace detail
-
 struct ViewerServer::Impl : detail::ServerState {
   using ServerState::ServerState;
 };
@@ -165,7 +70,10 @@ namespace {
 
 using Impl = detail::ServerState;
 
-using Slot = std::unique_ptr<detail::PeerSlot>;
+using detail::Access;
+using detail::CheckOptions;
+using detail::kWriteTimeout;
+using detail::Slot;
 
 // Counts a connection of `peer` in `pool` (see PeerTable::Admit): the slot, or null with the
 // refusal's status in `status`.
@@ -198,15 +106,6 @@ Response Error(int status, const std::string& message, unsigned version, bool ke
   }
   return Json(status, "{\"error\":\"" + escaped + "\"}", version, keep_alive);
 }
-
-// What a request may do, from the token it carries (ViewerOptions::token).
-struct Access {
-  bool can_drive = false;     // a valid token, or none is needed
-  std::string reason;         // otherwise: no_token, wrong_token or rate_limited
-  int retry_after = 0;        // s, when rate_limited
-  bool set_cookie = false;    // a valid ?token: the answer sets the cookie
-  bool clear_cookie = false;  // a wrong token in the cookie: the answer removes it
-};
 
 // Decides a request's access; a wrong token counts against its peer, and a blocked peer's token
 // is not compared at all.
@@ -316,244 +215,6 @@ class RefusedSession : public std::enable_shared_from_this<RefusedSession> {
   Impl* impl_;
   Response response_;
   std::array<char, 1024> scratch_{};
-};
-
-double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-// Sends the newest frame as an MJPEG part whenever the previous part has been written.
-class MjpegSession : public std::enable_shared_from_this<MjpegSession> {
- public:
-  MjpegSession(beast::tcp_stream stream, Impl* impl, Slot slot)
-      : stream_(std::move(stream)),
-        timer_(stream_.get_executor()),
-        impl_(impl),
-        slot_(std::move(slot)) {}
-
-  void Run() {
-    head_ = std::string("HTTP/1.1 200 OK\r\nServer: hrisim\r\nCache-Control: no-store\r\n") +
-            "Connection: close\r\nContent-Type: multipart/x-mixed-replace; boundary=" + kBoundary +
-            "\r\n\r\n";
-    stream_.expires_after(kWriteTimeout);
-    asio::async_write(stream_, asio::buffer(head_),
-                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                        if (ec) return self->Close();
-                        self->Watch();
-                        self->Pump();
-                      });
-  }
-
- private:
-  // Reads (and ignores) anything the client sends, to notice when it goes away.
-  void Watch() {
-    stream_.socket().async_read_some(
-        asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-          if (ec) return self->Close();
-          self->Watch();
-        });
-  }
-  void Close() {
-    if (closed_) return;
-    closed_ = true;
-    timer_.cancel();
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
-    stream_.socket().close(ec);
-  }
-  void Wait() {
-    if (closed_) return;
-    timer_.expires_after(kPollPeriod);
-    timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
-      if (!ec) self->Pump();
-    });
-  }
-  void Pump() {
-    if (closed_) return;
-    const double period = 1.0 / std::max(1.0, impl_->options.frame_rate);
-    std::shared_ptr<const EncodedFrame> frame = impl_->frames->Latest();
-    const auto now = Clock::now();
-    if (!frame || (sent_any_ && frame->sequence == last_sequence_) ||
-        (sent_any_ && Seconds(now - last_send_) < 0.9 * period)) {
-      return Wait();
-    }
-    frame_ = std::move(frame);
-    last_send_ = now;
-    std::ostringstream part;
-    part.precision(17);
-    part << "--" << kBoundary
-         << "\r\nContent-Type: image/jpeg\r\nContent-Length: " << frame_->jpeg.size()
-         << "\r\nX-Sim-Time: " << frame_->sim_time << "\r\nX-Capture-Time: " << frame_->capture_time
-         << "\r\nX-Frame-Sequence: " << frame_->sequence << "\r\n\r\n";
-    part_head_ = part.str();
-    const std::array<asio::const_buffer, 3> buffers{
-        asio::buffer(part_head_), asio::buffer(frame_->jpeg), asio::buffer("\r\n", 2)};
-    stream_.expires_after(kWriteTimeout);
-    asio::async_write(stream_, buffers,
-                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                        if (ec) return self->Close();
-                        self->sent_any_ = true;
-                        self->last_sequence_ = self->frame_->sequence;
-                        self->frame_.reset();
-                        self->Wait();
-                      });
-  }
-
-  beast::tcp_stream stream_;
-  asio::steady_timer timer_;
-  Impl* impl_;
-  Slot slot_;
-  std::string head_, part_head_;
-  std::shared_ptr<const EncodedFrame> frame_;
-  std::array<char, 512> scratch_{};
-  std::uint64_t last_sequence_ = 0;
-  bool sent_any_ = false;
-  bool closed_ = false;
-  Clock::time_point last_send_{};
-};
-
-// The page's WebSocket: replies, state (JSON) and frames (binary, see viewer_server.h) out,
-// one write at a time; commands in.
-class WsSession : public std::enable_shared_from_this<WsSession> {
- public:
-  WsSession(tcp::socket socket, Impl* impl, Slot slot, const Access& access)
-      : ws_(std::move(socket)), timer_(ws_.get_executor()), impl_(impl), slot_(std::move(slot)) {
-    client_.id = "browser-" + std::to_string(impl_->next_client++);
-    client_.can_drive = access.can_drive;
-    client_.view_only_reason = access.reason;
-  }
-  ~WsSession() { impl_->core->EndClient(client_); }
-
-  void Run(http::request<http::string_body> req) {
-    websocket::stream_base::timeout timeout{};
-    timeout.handshake_timeout = std::chrono::seconds(10);
-    timeout.idle_timeout = std::chrono::seconds(20);
-    timeout.keep_alive_pings = true;
-    ws_.set_option(timeout);
-    ws_.read_message_max(impl_->options.max_ws_message_bytes);
-    ws_.set_option(websocket::stream_base::decorator(
-        [](websocket::response_type& res) { res.set(http::field::server, "hrisim"); }));
-    req_ = std::move(req);
-    ws_.async_accept(req_, [self = shared_from_this()](beast::error_code ec) {
-      if (ec) return;
-      self->replies_.push_back(self->Hello());
-      self->Read();
-      self->Tick();
-    });
-  }
-
- private:
-  // The first message: the connection's client id and whether its commands are taken.
-  std::string Hello() const {
-    std::string hello =
-        "{\"type\":\"hello\",\"client_id\":\"" + client_.id +
-        "\",\"token_required\":" + (impl_->options.token.empty() ? "false" : "true") +
-        ",\"can_drive\":" + (client_.can_drive ? "true" : "false");
-    if (!client_.can_drive) hello += ",\"reason\":\"" + client_.view_only_reason + "\"";
-    return hello + "}";
-  }
-  void Read() {
-    ws_.async_read(read_buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      if (ec) {
-        self->closed_ = true;
-        self->timer_.cancel();
-        return;
-      }
-      std::string reply;
-      if (self->ws_.got_text()) {
-        const std::string text = beast::buffers_to_string(self->read_buffer_.data());
-        reply = self->impl_->core->HandleText(text, self->client_);
-      } else {
-        reply = "{\"type\":\"error\",\"message\":\"binary messages are not commands\"}";
-      }
-      self->read_buffer_.consume(self->read_buffer_.size());
-      if (self->replies_.size() < kMaxReplies) self->replies_.push_back(std::move(reply));
-      self->Pump();
-      self->Read();
-    });
-  }
-  void Tick() {
-    if (closed_) return;
-    Pump();
-    timer_.expires_after(kPollPeriod);
-    timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
-      if (!ec) self->Tick();
-    });
-  }
-  void Pump() {
-    if (writing_ || closed_) return;
-    const auto now = Clock::now();
-    if (!replies_.empty()) {
-      text_ = std::move(replies_.front());
-      replies_.pop_front();
-      return WriteText();
-    }
-    const double state_period = 1.0 / std::max(1.0, impl_->options.state_rate);
-    if (!sent_state_ || Seconds(now - last_state_) >= 0.95 * state_period) {
-      last_state_ = now;
-      sent_state_ = true;
-      text_ = impl_->core->StateJson(true, impl_->ClientCount(), client_.id);
-      return WriteText();
-    }
-    if (!impl_->frames) return;
-    const double frame_period = 1.0 / std::max(1.0, impl_->options.frame_rate);
-    std::shared_ptr<const EncodedFrame> frame = impl_->frames->Latest();
-    if (!frame || (sent_frame_ && frame->sequence == last_sequence_) ||
-        (sent_frame_ && Seconds(now - last_frame_) < 0.9 * frame_period)) {
-      return;
-    }
-    last_frame_ = now;
-    frame_ = std::move(frame);
-    std::memcpy(header_.data(), "HRF1", 4);
-    const std::uint32_t size = 32;
-    std::memcpy(header_.data() + 4, &size, 4);  // x86-64 and ARM are little-endian
-    std::memcpy(header_.data() + 8, &frame_->sim_time, 8);
-    std::memcpy(header_.data() + 16, &frame_->capture_time, 8);
-    std::memcpy(header_.data() + 24, &frame_->sequence, 8);
-    const std::array<asio::const_buffer, 2> buffers{asio::buffer(header_),
-                                                    asio::buffer(frame_->jpeg)};
-    writing_ = true;
-    ws_.binary(true);
-    ws_.async_write(buffers, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->writing_ = false;
-      if (ec) {
-        self->closed_ = true;
-        self->timer_.cancel();
-        return;
-      }
-      self->sent_frame_ = true;
-      self->last_sequence_ = self->frame_->sequence;
-      self->frame_.reset();
-      self->Pump();
-    });
-  }
-  void WriteText() {
-    writing_ = true;
-    ws_.text(true);
-    ws_.async_write(asio::buffer(text_),
-                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                      self->writing_ = false;
-                      if (ec) {
-                        self->closed_ = true;
-                        self->timer_.cancel();
-                        return;
-                      }
-                      self->Pump();
-                    });
-  }
-
-  websocket::stream<beast::tcp_stream> ws_;
-  asio::steady_timer timer_;
-  Impl* impl_;
-  Slot slot_;
-  detail::ClientState client_;
-  http::request<http::string_body> req_;
-  beast::flat_buffer read_buffer_;
-  std::deque<std::string> replies_;
-  std::string text_;
-  std::array<unsigned char, 32> header_{};
-  std::shared_ptr<const EncodedFrame> frame_;
-  bool writing_ = false, closed_ = false, sent_state_ = false, sent_frame_ = false;
-  std::uint64_t last_sequence_ = 0;
-  Clock::time_point last_state_{}, last_frame_{};
 };
 
 // Plain HTTP on one connection (keep-alive); hands over to MJPEG or WebSocket sessions. Each
@@ -666,8 +327,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
       if (!stream_slot) return Send(StreamRefusal(status, req));
       slot_.reset();  // the connection moves to the stream pool
       stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), impl_, std::move(stream_slot), access)
-          ->Run(std::move(req));
+      detail::StartWebSocket(stream_.release_socket(), impl_, std::move(stream_slot), access,
+                             std::move(req));
       return;
     }
     if (path == "/stream.mjpg" && req.method() == http::verb::get) {
@@ -679,7 +340,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public det
       if (!stream_slot) return Send(StreamRefusal(status, req));
       slot_.reset();
       stream_.expires_never();
-      std::make_shared<MjpegSession>(std::move(stream_), impl_, std::move(stream_slot))->Run();
+      detail::StartMjpeg(std::move(stream_), impl_, std::move(stream_slot));
       return;
     }
     Response res = Handle(req, access);
@@ -846,96 +507,7 @@ void detail::ServerState::Accept() {
   });
 }
 
-namespace {
-
-// Throws std::invalid_argument naming the first option out of its range.
-void CheckOptions(const ViewerOptions& o) {
-  const auto count = [](const char* name, std::size_t value) {
-    if (value < 1 || value > 100000) {
-      throw std::invalid_argument(std::string("viewer: ") + name + " must be in [1, 100000], got " +
-                                  std::to_string(value));
-    }
-  };
-  count("max_streams", o.max_streams);
-  count("max_streams_per_peer", o.max_streams_per_peer);
-  count("max_requests", o.max_requests);
-  count("max_requests_per_peer", o.max_requests_per_peer);
-  const auto range = [](const char* name, double value, double low, double high, const char* unit) {
-    if (!(value > low && value <= high)) {  // also refuses NaN
-      std::ostringstream message;
-      message << "viewer: " << name << " must be in (" << low << ", " << high << "] " << unit
-              << ", got " << value;
-      throw std::invalid_argument(message.str());
-    }
-  };
-  range("requests_per_second", o.requests_per_second, 0.0, 1e6, "per second");
-  if (!(o.request_burst >= 1.0 && o.request_burst <= 1e6)) {
-    std::ostringstream message;
-    message << "viewer: request_burst must be in [1, 1e+06] requests, got " << o.request_burst;
-    throw std::invalid_argument(message.str());
-  }
-  range("header_timeout", o.header_timeout, 0.0, 3600.0, "s");
-  range("body_timeout", o.body_timeout, 0.0, 3600.0, "s");
-  range("idle_timeout", o.idle_timeout, 0.0, 3600.0, "s");
-  count("auth_failures", o.auth_failures);
-  range("auth_window", o.auth_window, 0.0, 86400.0, "s");
-  range("auth_block", o.auth_block, 0.0, 86400.0, "s");
-  if (!o.token.empty()) {
-    if (const std::string error = CheckViewerToken(o.token); !error.empty()) {
-      throw std::invalid_argument("viewer: token: " + error);
-    }
-  } else if (!IsLoopbackBind(o.bind)) {
-    throw std::invalid_argument("viewer: token: needed on " + o.bind +
-                                ", which is not a loopback address (127.0.0.0/8, ::1, localhost)");
-  }
-}
-
-}  // namespace
-
-std::string MakeViewerToken() {
-  std::ifstream urandom("/dev/urandom", std::ios::binary);
-  std::array<unsigned char, 24> bytes{};
-  if (!urandom.read(reinterpret_cast<char*>(bytes.data()), bytes.size())) {
-    throw std::runtime_error("viewer: cannot read /dev/urandom for the token");
-  }
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string token;
-  for (const unsigned char b : bytes) {
-    token.push_back(kHex[b >> 4]);
-    token.push_back(kHex[b & 15]);
-  }
-  return token;
-}
-
-std::string CheckViewerToken(const std::string& token) {
-  const std::string form = "expected 16 to 256 characters of A-Z, a-z, 0-9, '_' and '-'";
-  if (token.size() < 16 || token.size() > 256) {
-    return form + ", got " + std::to_string(token.size()) + " characters";
-  }
-  for (std::size_t i = 0; i < token.size(); ++i) {
-    const unsigned char c = static_cast<unsigned char>(token[i]);
-    if (std::isalnum(c) || c == '_' || c == '-') continue;
-    char shown[8];
-    if (c > 32 && c < 127) {
-      std::snprintf(shown, sizeof shown, "'%c'", c);
-    } else {
-      std::snprintf(shown, sizeof shown, "\\x%02x", c);
-    }
-    return form + ", got " + shown + " at position " + std::to_string(i + 1);
-  }
-  return "";
-}
-
-bool IsLoopbackBind(const std::string& bind) {
-  if (bind == "localhost") return true;
-  beast::error_code ec;
-  const asio::ip::address address = asio::ip::make_address(bind, ec);
-  if (ec) return false;
-  if (address.is_v4()) return address.to_v4().is_loopback();
-  const asio::ip::address_v6 v6 = address.to_v6();
-  if (v6.is_v4_mapped()) return asio::ip::make_address_v4(asio::ip::v4_mapped, v6).is_loopback();
-  return v6.is_loopback();
-}
+namespace {}  // namespace
 
 ViewerServer::ViewerServer(hri::LiveSession& session, FrameSource* frames, ViewerOptions options)
     : impl_(std::make_unique<Impl>(session, frames, std::move(options))) {
