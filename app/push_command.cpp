@@ -169,18 +169,13 @@ int RunPushCommand(const PushOptions& options) {
       }
       client.AssertLiveliness();
       if (std::optional<net::StatusView> status = client.TakeStatus()) {
-        for (const net::PushAckView& ack : status->acks) {
-          // An ack of any of this push's samples is its answer (a late one stops the resending).
-          if (ack.client_id != client.client_id() || ack.seq != seq) {
-            continue;
-          }
-          acknowledged = true;
-          if (ack.verdict != "accepted") {
-            std::cerr << "hrisim push: rejected by the simulator: " << ack.verdict << "\n";
-            return 1;
-          }
-          if (ack.applied) applied = ack;
+        const net::PushAnswer answer = net::AnswerOf(*status, client.client_id(), seq);
+        if (answer.state != net::PushAnswer::State::kNone) acknowledged = true;
+        if (answer.state == net::PushAnswer::State::kRejected) {
+          std::cerr << "hrisim push: rejected by the simulator: " << answer.ack.verdict << "\n";
+          return 1;
         }
+        if (answer.state == net::PushAnswer::State::kApplied) applied = answer.ack;
       }
     }
     const double latency_ms = 1e-6 * static_cast<double>(applied->applied_wall_ns - sent_ns);

@@ -19,21 +19,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kResendPeriod = 0.2;  // s: well inside the 0.5 s ownership timeout
-constexpr int kRefusedStatuses = 6;    // 0.3 s of 20 Hz statuses naming another owner
-constexpr double kSamePoint = 1e-5;    // m: a reference or clipped target on the goal
-constexpr double kSameAngle = 1e-4;    // rad
-
-// Geodesic angle (rad) between two unit quaternions (w, x, y, z).
-double AngleBetween(const std::array<double, 4>& a, const std::array<double, 4>& b) {
-  double dot = 0.0;
-  for (int i = 0; i < 4; ++i) dot += a[i] * b[i];
-  return 2.0 * std::acos(std::min(1.0, std::abs(dot)));
-}
-
-double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                   (a[2] - b[2]) * (a[2] - b[2]));
-}
 
 }  // namespace
 
@@ -135,59 +120,43 @@ int RunTargetCommand(const TargetOptions& options) {
       return 1;
     }
     const std::array<double, 4> keep{0.0, 0.0, 0.0, 0.0};  // (0, 0, 0, 0): keep the orientation
+    net::TargetWatch watch(client.client_id(), position, orientation, tolerance, angle_tolerance);
     double last_send = -1.0;
-    int refused = 0;
-    bool owned = false, clip_reported = false;
-    double distance = -1.0, angle = 0.0;
     while (true) {
       if (last_send < 0.0 || elapsed() - last_send >= kResendPeriod) {
         client.SendTarget(position, orientation.value_or(keep));
         last_send = elapsed();
       }
       if (std::optional<net::StatusView> s = client.TakeStatus()) {
-        if (s->mode == "reflex") {
+        std::string note;
+        const net::TargetWatch::State state = watch.Update(*s, note);
+        if (!note.empty()) std::cout << "hrisim target: " << note << "\n" << std::flush;
+        if (state == net::TargetWatch::State::kReflex) {
           std::cerr << "hrisim target: refused: a reflex (" << s->reflex
                     << ") has stopped the arm; reset the session first\n";
           return 1;
         }
-        if (s->teleop_owner == client.client_id() && s->teleop_target) {
-          owned = true;
-          refused = 0;
-          // The simulator clips a target out of reach to the nearest point it can reach, the
-          // same point for every resend: the tool goes there, and the command says so.
-          const std::array<double, 3>& goal = *s->teleop_target;
-          const bool clipped = Distance(goal, position) > kSamePoint;
-          if (clipped && !clip_reported) {
-            std::cout << "hrisim target: " << s->teleop_message << "\n" << std::flush;
-            clip_reported = true;
-          }
-          distance = Distance(s->tool_position, goal);
-          angle = orientation ? AngleBetween(s->tool_orientation, *orientation) : 0.0;
-          // Done when the tool is within the tolerances and the reference rests on the goal:
-          // the simulator then holds the goal after this client's ownership lapses.
-          const bool reference_there =
-              s->teleop_at_rest && Distance(s->desired_position, goal) <= kSamePoint &&
-              (!orientation || AngleBetween(s->desired_orientation, *orientation) <= kSameAngle);
-          if (reference_there && distance <= tolerance && angle <= angle_tolerance) {
-            std::cout << "hrisim target: the tool reached (" << goal[0] << ", " << goal[1] << ", "
-                      << goal[2] << ") m"
-                      << (clipped ? ", the reachable point nearest the target," : "") << " within "
-                      << distance * 1e3 << " mm and " << angle * 180.0 / kPi << " deg after "
-                      << elapsed() << " s (sim time " << s->sim_time
-                      << " s); the reference rests there\n";
-            return 0;
-          }
-        } else if (!s->teleop_owner.empty() && ++refused >= kRefusedStatuses && !owned) {
+        if (state == net::TargetWatch::State::kBusy) {
           std::cerr << "hrisim target: refused: " << s->teleop_owner
                     << " owns the target (it lets go 0.5 s after its last sample)\n";
           return 1;
         }
+        if (state == net::TargetWatch::State::kReached) {
+          const std::array<double, 3>& goal = watch.goal();
+          std::cout << "hrisim target: the tool reached (" << goal[0] << ", " << goal[1] << ", "
+                    << goal[2] << ") m"
+                    << (watch.clipped() ? ", the reachable point nearest the target," : "")
+                    << " within " << watch.distance() * 1e3 << " mm and "
+                    << watch.angle() * 180.0 / kPi << " deg after " << elapsed() << " s (sim time "
+                    << s->sim_time << " s); the reference rests there\n";
+          return 0;
+        }
       }
       if (elapsed() >= timeout) {
         std::cerr << "hrisim target: timeout after " << timeout << " s";
-        if (distance >= 0.0) {
-          std::cerr << ": the tool is " << distance * 1e3 << " mm and " << angle * 180.0 / kPi
-                    << " deg from the target";
+        if (watch.distance() >= 0.0) {
+          std::cerr << ": the tool is " << watch.distance() * 1e3 << " mm and "
+                    << watch.angle() * 180.0 / kPi << " deg from the target";
         } else {
           std::cerr << ": the simulator never reported this client as the target's owner";
         }

@@ -9,7 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
-targets="${HRISIM_FUZZ_TARGETS:-scenario push http ws}"
+targets="${HRISIM_FUZZ_TARGETS:-scenario push http ws bag teleop status urdf}"
 
 HRISIM_SANITIZER_SKIP_TESTS=1 bash scripts/run_sanitizer_tests.sh
 source scripts/sanitizer_env.sh

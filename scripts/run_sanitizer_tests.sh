@@ -25,7 +25,8 @@ CC=clang CXX=clang++ cmake -S . -B build-asan -G "$(hrisim_generator build-asan)
   -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON -DHRISIM_BUILD_BENCHMARKS=OFF \
   -DHRISIM_UBSAN_CHECKS="${HRISIM_UBSAN_CHECKS:-undefined}"
 if [ "${HRISIM_SANITIZER_SKIP_TESTS:-0}" = 1 ]; then  # scripts/fuzz.sh: the fuzz targets only
-  cmake --build build-asan -j"$jobs" --target fuzz_scenario fuzz_push fuzz_ws fuzz_http
+  cmake --build build-asan -j"$jobs" --target fuzz_scenario fuzz_push fuzz_ws fuzz_http fuzz_bag \
+    fuzz_teleop fuzz_status fuzz_urdf
   exit 0
 fi
 # Only what the tests that do not measure timing need: their executables (a test named like a

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "hrisim/control/urdf_pose.h"
@@ -107,12 +108,8 @@ double DriveAttribute(const tinyxml2::XMLElement& drive, const std::string& join
 
 // The <drive reflected_inertia="..." coulomb_friction="..." viscous_friction="..."/> element of
 // each joint. Throws ModelError on a malformed value.
-std::vector<DriveElement> ReadDrives(const std::string& urdf_xml) {
+std::vector<DriveElement> ReadDrives(const tinyxml2::XMLDocument& doc) {
   std::vector<DriveElement> drives;
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS) {
-    return drives;  // urdfdom reports the parse error itself
-  }
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (!robot) return drives;
   for (const tinyxml2::XMLElement* joint = robot->FirstChildElement("joint"); joint;
@@ -134,6 +131,47 @@ std::vector<DriveElement> ReadDrives(const std::string& urdf_xml) {
   return drives;
 }
 
+// Refuses joints that make a loop (a link its own ancestor) or give a link two parents, as urdfdom
+// reads them: each joint of <robot> links its <parent link> to its <child link>. urdfdom would
+// build a loop into shared pointers that are never freed, and the walk from the tip to the root
+// would not end.
+void CheckJointTree(const tinyxml2::XMLDocument& doc) {
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;                                                    // urdfdom says so
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child: parent, joint
+  for (const tinyxml2::XMLElement* joint = robot->FirstChildElement("joint"); joint;
+       joint = joint->NextSiblingElement("joint")) {
+    const tinyxml2::XMLElement* parent = joint->FirstChildElement("parent");
+    const tinyxml2::XMLElement* child = joint->FirstChildElement("child");
+    const char* parent_link = parent ? parent->Attribute("link") : nullptr;
+    const char* child_link = child ? child->Attribute("link") : nullptr;
+    if (!parent_link || !child_link) continue;  // urdfdom says so
+    const std::string name = joint->Attribute("name") ? joint->Attribute("name") : "";
+    const auto [it, added] = parent_of.emplace(child_link, std::make_pair(parent_link, name));
+    if (!added) {
+      throw ModelError("joint " + name + ": link " + child_link + " already hangs from joint " +
+                       it->second.second + " (a link has one parent joint)");
+    }
+  }
+  std::map<std::string, int> state;  // 1: on the walk in progress, 2: leads to a root
+  for (const auto& [start, unused] : parent_of) {
+    std::vector<std::string> walk;
+    std::string link = start;
+    while (state[link] == 0) {
+      state[link] = 1;
+      walk.push_back(link);
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.first;
+      if (state[link] == 1) {
+        throw ModelError("joint " + parent_of.at(walk.back()).second + ": link " + link +
+                         " is its own ancestor (the joints make a loop)");
+      }
+    }
+    for (const std::string& l : walk) state[l] = 2;
+  }
+}
+
 }  // namespace
 
 RobotModel RobotModel::FromUrdfFile(const std::string& path, const std::string& tip_frame) {
@@ -149,7 +187,16 @@ RobotModel RobotModel::FromUrdfFile(const std::string& path, const std::string& 
 }
 
 RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::string& tip_frame) {
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_xml);
+  // tinyxml2 reads the text once; urdfdom (its own XML parser) reads it as tinyxml2 prints it
+  // back, so that the joint tree checked here is the one urdfdom builds.
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS) {
+    throw ModelError(std::string("not a valid URDF (not well-formed XML: ") + doc.ErrorStr() + ")");
+  }
+  CheckJointTree(doc);
+  tinyxml2::XMLPrinter printed;
+  doc.Print(&printed);
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(printed.CStr());
   if (!urdf) throw ModelError("not a valid URDF (urdfdom could not parse it)");
   const auto root = urdf->getRoot();
   if (!root) throw ModelError("URDF has no root link");
@@ -166,7 +213,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
     if (!link) throw ModelError("joint " + joint->name + ": unknown parent link");
   }
 
-  const std::vector<DriveElement> drives = ReadDrives(urdf_xml);
+  const std::vector<DriveElement> drives = ReadDrives(doc);
   RobotModel model;
   model.base_link_name_ = root->name;
   model.tip_frame_name_ = tip_frame;

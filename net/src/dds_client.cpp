@@ -2,10 +2,14 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <thread>
 
 #include "dds_common.h"
+#include "dds_samples.h"
 
 namespace hrisim::net {
 
@@ -92,61 +96,6 @@ void PushClient::AssertLiveliness() { dds_assert_liveliness(impl_->writer); }
 
 namespace {
 
-StatusView ToStatusView(const hrisim_msgs_msg_dds__Status_& status) {
-  const hrisim_msgs_msg_dds__Status_* s = &status;
-  StatusView v;
-  v.scenario = s->scenario ? s->scenario : "";
-  v.mode = s->mode ? s->mode : "";
-  v.reflex = s->reflex ? s->reflex : "";
-  v.reflex_time = s->reflex_time;
-  v.reflex_joint = s->reflex_joint;
-  v.reflex_value = s->reflex_value;
-  v.reflex_limit = s->reflex_limit;
-  v.sim_time = s->sim_time;
-  v.tool_position = {s->tool_pose.position.x, s->tool_pose.position.y, s->tool_pose.position.z};
-  v.tool_orientation = {s->tool_pose.orientation.w, s->tool_pose.orientation.x,
-                        s->tool_pose.orientation.y, s->tool_pose.orientation.z};
-  v.desired_position = {s->desired_pose.position.x, s->desired_pose.position.y,
-                        s->desired_pose.position.z};
-  v.desired_orientation = {s->desired_pose.orientation.w, s->desired_pose.orientation.x,
-                           s->desired_pose.orientation.y, s->desired_pose.orientation.z};
-  v.position_error = s->position_error;
-  v.orientation_error = s->orientation_error;
-  v.joint_error_norm = s->joint_error_norm;
-  for (int j = 0; j < 7; ++j) v.gamma[j] = s->gamma[j];
-  v.active_pushes = s->active_pushes;
-  v.pushes_accepted = s->pushes_accepted;
-  v.pushes_applied = s->pushes_applied;
-  v.pushes_rejected = s->pushes_rejected;
-  v.rejected_by = {s->rejected_non_finite,       s->rejected_unknown_link,
-                   s->rejected_point_too_far,    s->rejected_bad_duration,
-                   s->rejected_oversized_string, s->rejected_too_many_clients,
-                   s->rejected_rate_limited};
-  v.force_clamped = s->force_clamped;
-  v.torque_clamped = s->torque_clamped;
-  v.realtime_factor = s->realtime_factor;
-  for (uint32_t k = 0; k < s->recent_acks._length; ++k) {
-    const hrisim_msgs_msg_dds__PushAck_& a = s->recent_acks._buffer[k];
-    v.acks.push_back(PushAckView{a.client_id ? a.client_id : "", a.seq, a.verdict ? a.verdict : "",
-                                 a.applied, a.applied_sim_time, FromStamp(a.applied_stamp)});
-  }
-  v.teleop_live = s->teleop_live;
-  v.teleop_owner = s->teleop_owner ? s->teleop_owner : "";
-  v.teleop_busy = s->teleop_busy;
-  v.teleop_dropped = s->teleop_dropped;
-  v.teleop_clipped = s->teleop_clipped;
-  v.teleop_message = s->teleop_message ? s->teleop_message : "";
-  if (s->teleop_has_target) {
-    const auto& t = s->teleop_target;
-    v.teleop_target = std::array<double, 3>{t.position.x, t.position.y, t.position.z};
-    v.teleop_target_orientation = {t.orientation.w, t.orientation.x, t.orientation.y,
-                                   t.orientation.z};
-  }
-  v.teleop_at_rest = s->teleop_at_rest;
-  v.recording = s->recording ? s->recording : "";
-  return v;
-}
-
 // The newest valid status in `reader` (taken), if any.
 std::optional<StatusView> TakeNewestStatus(dds_entity_t reader) {
   std::optional<StatusView> newest;
@@ -157,7 +106,8 @@ std::optional<StatusView> TakeNewestStatus(dds_entity_t reader) {
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
-      newest = ToStatusView(*static_cast<const hrisim_msgs_msg_dds__Status_*>(samples[i]));
+      newest =
+          detail::StatusFromSample(*static_cast<const hrisim_msgs_msg_dds__Status_*>(samples[i]));
     }
     dds_return_loan(reader, samples, n);
     if (n < 8) break;
@@ -261,5 +211,87 @@ std::optional<StatusView> TeleopClient::TakeStatus() {
 }
 
 const std::string& TeleopClient::client_id() const { return impl_->client_id; }
+
+PushAnswer AnswerOf(const StatusView& status, const std::string& client_id, std::uint32_t seq) {
+  PushAnswer answer;
+  for (const PushAckView& ack : status.acks) {
+    // An ack of any of this push's samples is its answer (a late one stops the resending).
+    if (ack.client_id != client_id || ack.seq != seq) continue;
+    if (ack.verdict != "accepted") return PushAnswer{PushAnswer::State::kRejected, ack};
+    if (ack.applied) {
+      answer = PushAnswer{PushAnswer::State::kApplied, ack};
+    } else if (answer.state == PushAnswer::State::kNone) {
+      answer = PushAnswer{PushAnswer::State::kAccepted, ack};
+    }
+  }
+  return answer;
+}
+
+namespace {
+
+constexpr int kRefusedStatuses = 6;  // 0.3 s of 20 Hz statuses naming another owner
+constexpr double kSamePoint = 1e-5;  // m: a reference or clipped target on the goal
+constexpr double kSameAngle = 1e-4;  // rad
+
+double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+}  // namespace
+
+double QuaternionAngle(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+  // A quaternion that is not a rotation (a peer's status may hold anything) is at no angle: NaN,
+  // which no tolerance admits (std::min(1.0, |dot|) would read a NaN or a long one as 0 rad).
+  double dot = 0.0, na = 0.0, nb = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    dot += a[i] * b[i];
+    na += a[i] * a[i];
+    nb += b[i] * b[i];
+  }
+  if (!(std::abs(na - 1.0) <= 1e-6) || !(std::abs(nb - 1.0) <= 1e-6)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return 2.0 * std::acos(std::min(1.0, std::abs(dot)));
+}
+
+TargetWatch::TargetWatch(std::string client_id, const std::array<double, 3>& position,
+                         const std::optional<std::array<double, 4>>& orientation, double tolerance,
+                         double angle_tolerance)
+    : client_id_(std::move(client_id)),
+      position_(position),
+      orientation_(orientation),
+      tolerance_(tolerance),
+      angle_tolerance_(angle_tolerance),
+      goal_(position) {}
+
+TargetWatch::State TargetWatch::Update(const StatusView& s, std::string& note) {
+  if (s.mode == "reflex") return State::kReflex;
+  if (s.teleop_owner == client_id_ && s.teleop_target) {
+    owned_ = true;
+    refused_ = 0;
+    // The simulator clips a target out of reach to the nearest point it can reach, the same
+    // point for every resend: the tool goes there, and the command says so.
+    goal_ = *s.teleop_target;
+    clipped_ = Distance(goal_, position_) > kSamePoint;
+    if (clipped_ && !clip_reported_) {
+      note = s.teleop_message;
+      clip_reported_ = true;
+    }
+    distance_ = Distance(s.tool_position, goal_);
+    angle_ = orientation_ ? QuaternionAngle(s.tool_orientation, *orientation_) : 0.0;
+    // Done when the tool is within the tolerances and the reference rests on the goal: the
+    // simulator then holds the goal after this client's ownership lapses.
+    const bool reference_there =
+        s.teleop_at_rest && Distance(s.desired_position, goal_) <= kSamePoint &&
+        (!orientation_ || QuaternionAngle(s.desired_orientation, *orientation_) <= kSameAngle);
+    if (reference_there && distance_ <= tolerance_ && angle_ <= angle_tolerance_) {
+      return State::kReached;
+    }
+  } else if (!s.teleop_owner.empty() && ++refused_ >= kRefusedStatuses && !owned_) {
+    return State::kBusy;
+  }
+  return State::kWaiting;
+}
 
 }  // namespace hrisim::net

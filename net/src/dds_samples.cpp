@@ -1,6 +1,36 @@
 #include "dds_samples.h"
 
+#include "dds_common.h"
+
 namespace hrisim::net::detail {
+namespace {
+
+// A text field of a status as a client may print it: at most kMaxStatusText bytes (cut before a
+// UTF-8 continuation byte), control characters written as \xNN; null reads as empty.
+std::string StatusText(const char* text) {
+  if (text == nullptr) return "";
+  std::size_t n = 0;
+  while (n < kMaxStatusText && text[n] != '\0') ++n;
+  if (text[n] != '\0') {
+    while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xc0) == 0x80) --n;
+  }
+  std::string out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7f) {
+      static const char* kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 int SampleLinkIndex(const std::vector<std::string>& link_names, const std::string& link) {
   if (link == "tool") return 6;
@@ -77,6 +107,61 @@ std::string TeleopFromTwist(const geometry_msgs_msg_dds__Twist_& t, const char* 
   out.source = hri::PushSource::kDds;
   out.client_id = client_id;
   return "";
+}
+
+StatusView StatusFromSample(const hrisim_msgs_msg_dds__Status_& status) {
+  const hrisim_msgs_msg_dds__Status_* s = &status;
+  StatusView v;
+  v.scenario = StatusText(s->scenario);
+  v.mode = StatusText(s->mode);
+  v.reflex = StatusText(s->reflex);
+  v.reflex_time = s->reflex_time;
+  v.reflex_joint = s->reflex_joint;
+  v.reflex_value = s->reflex_value;
+  v.reflex_limit = s->reflex_limit;
+  v.sim_time = s->sim_time;
+  v.tool_position = {s->tool_pose.position.x, s->tool_pose.position.y, s->tool_pose.position.z};
+  v.tool_orientation = {s->tool_pose.orientation.w, s->tool_pose.orientation.x,
+                        s->tool_pose.orientation.y, s->tool_pose.orientation.z};
+  v.desired_position = {s->desired_pose.position.x, s->desired_pose.position.y,
+                        s->desired_pose.position.z};
+  v.desired_orientation = {s->desired_pose.orientation.w, s->desired_pose.orientation.x,
+                           s->desired_pose.orientation.y, s->desired_pose.orientation.z};
+  v.position_error = s->position_error;
+  v.orientation_error = s->orientation_error;
+  v.joint_error_norm = s->joint_error_norm;
+  for (int j = 0; j < 7; ++j) v.gamma[j] = s->gamma[j];
+  v.active_pushes = s->active_pushes;
+  v.pushes_accepted = s->pushes_accepted;
+  v.pushes_applied = s->pushes_applied;
+  v.pushes_rejected = s->pushes_rejected;
+  v.rejected_by = {s->rejected_non_finite,       s->rejected_unknown_link,
+                   s->rejected_point_too_far,    s->rejected_bad_duration,
+                   s->rejected_oversized_string, s->rejected_too_many_clients,
+                   s->rejected_rate_limited};
+  v.force_clamped = s->force_clamped;
+  v.torque_clamped = s->torque_clamped;
+  v.realtime_factor = s->realtime_factor;
+  for (uint32_t k = 0; k < s->recent_acks._length; ++k) {
+    const hrisim_msgs_msg_dds__PushAck_& a = s->recent_acks._buffer[k];
+    v.acks.push_back(PushAckView{StatusText(a.client_id), a.seq, StatusText(a.verdict), a.applied,
+                                 a.applied_sim_time, FromStamp(a.applied_stamp)});
+  }
+  v.teleop_live = s->teleop_live;
+  v.teleop_owner = StatusText(s->teleop_owner);
+  v.teleop_busy = s->teleop_busy;
+  v.teleop_dropped = s->teleop_dropped;
+  v.teleop_clipped = s->teleop_clipped;
+  v.teleop_message = StatusText(s->teleop_message);
+  if (s->teleop_has_target) {
+    const auto& t = s->teleop_target;
+    v.teleop_target = std::array<double, 3>{t.position.x, t.position.y, t.position.z};
+    v.teleop_target_orientation = {t.orientation.w, t.orientation.x, t.orientation.y,
+                                   t.orientation.z};
+  }
+  v.teleop_at_rest = s->teleop_at_rest;
+  v.recording = StatusText(s->recording);
+  return v;
 }
 
 }  // namespace hrisim::net::detail

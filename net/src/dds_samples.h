@@ -10,6 +10,7 @@
 #include "hrisim/hri/simulation/push.h"
 #include "hrisim/hri/simulation/snapshot.h"
 #include "hrisim/hri/simulation/teleop_input.h"
+#include "hrisim/net/dds_client.h"
 
 namespace hrisim::net::detail {
 
@@ -38,5 +39,14 @@ std::string TeleopFromPose(const geometry_msgs_msg_dds__PoseStamped_& sample,
 /// A twist sample (frame "world", "tool", or "" for world) as a teleoperation twist.
 std::string TeleopFromTwist(const geometry_msgs_msg_dds__Twist_& twist, const char* frame_id,
                             const std::string& client_id, hri::TeleopSample& out);
+
+/// The longest text field of a status a client reads, bytes (the simulator's longest, a recording's
+/// path or a clipped target's message, are far shorter).
+inline constexpr std::size_t kMaxStatusText = 1024;
+
+/// An rt/hrisim/status sample as the clients read it (`hrisim push`, `hrisim target`): text cut at
+/// kMaxStatusText bytes with control characters written as \xNN (the commands print it), null as
+/// empty; numbers copied unchanged.
+StatusView StatusFromSample(const hrisim_msgs_msg_dds__Status_& sample);
 
 }  // namespace hrisim::net::detail

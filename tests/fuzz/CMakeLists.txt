@@ -7,9 +7,11 @@ endif()
 find_package(nlohmann_json REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
-# Coverage feedback from the code under fuzz: the scenario parser and arbiter (hri), the DDS sample
-# conversion (net) and the viewer's HTTP and WebSocket handling (net/viewer).
-foreach(fuzzed hrisim_hri hrisim_net_dds hrisim_net_viewer)
+# Coverage feedback from the code under fuzz: the robot model's URDF reader and the online
+# reference (control), the scenario parser, arbiter, teleoperation admission and bag reader (hri),
+# the DDS sample conversion and the clients' status reading (net) and the viewer's HTTP and
+# WebSocket handling (net/viewer).
+foreach(fuzzed hrisim_control hrisim_hri hrisim_net_dds hrisim_net_viewer)
   target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
@@ -44,3 +46,23 @@ target_link_libraries(fuzz_ws PRIVATE hrisim_net_viewer hrisim_hri nlohmann_json
 hrisim_add_fuzzer(fuzz_http http fuzz_http.cpp)
 target_include_directories(fuzz_http SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
 target_link_libraries(fuzz_http PRIVATE hrisim_net_viewer hrisim_hri)
+
+# The bag reader of `hrisim replay`: bag files (metadata.yaml, the database, CDR payloads) and
+# live inputs round-tripped through a recording and the scenario it becomes.
+hrisim_add_fuzzer(fuzz_bag bag fuzz_bag.cpp)
+target_link_libraries(fuzz_bag PRIVATE hrisim_hri)
+
+# DDS teleoperation samples through the bridge's conversion, the admission and the reference.
+hrisim_add_fuzzer(fuzz_teleop teleop fuzz_teleop.cpp)
+target_include_directories(fuzz_teleop PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
+target_link_libraries(fuzz_teleop PRIVATE hrisim_net_dds hrisim_msgs_types hrisim_hri)
+
+# The clients' reading of rt/hrisim/status (`hrisim push`, `hrisim target`).
+hrisim_add_fuzzer(fuzz_status status fuzz_status.cpp)
+target_include_directories(fuzz_status PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
+target_link_libraries(fuzz_status PRIVATE hrisim_net_dds hrisim_msgs_types)
+
+# URDF text to the robot model.
+find_package(console_bridge REQUIRED)
+hrisim_add_fuzzer(fuzz_urdf urdf fuzz_urdf.cpp)
+target_link_libraries(fuzz_urdf PRIVATE hrisim_control console_bridge::console_bridge)

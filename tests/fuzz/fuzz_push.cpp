@@ -118,7 +118,7 @@ PushVerdict CheckOne(const Push& push, double now) {
                              push.client_id.size() <= limits.max_string_length;
   const bool valid = finite && short_strings &&
                      hrisim::hri::PushableLinkIndex(Model(), push.link) >= 0 &&
-                     push.point.stableNorm() <= limits.max_point_distance && push.duration > 0.0 &&
+                     push.point.norm() <= limits.max_point_distance && push.duration > 0.0 &&
                      push.duration <= limits.max_duration;
   Require((r.verdict == PushVerdict::kAccepted) == valid, "accepted exactly the valid pushes");
   if (r.verdict != PushVerdict::kAccepted) {

@@ -1,9 +1,13 @@
 // CDR (CDR_LE, XCDR1 alignment) encoders and decoders of the recorded message types, and their
 // definitions in the ROS 2 .msg format for the bag's message_definitions table.
+#include <Eigen/Core>
+#include <cmath>
 #include <cstring>
 #include <map>
+#include <sstream>
 
 #include "hrisim/hri/reports/bag.h"
+#include "hrisim/hri/simulation/teleop_input.h"
 
 namespace hrisim::hri::cdr {
 namespace {
@@ -84,6 +88,74 @@ class Reader {
   std::size_t at_ = 0;
 };
 
+constexpr double kMaxTwistHold = 5.0;  // s, as a scenario's twist `hold`
+
+// The 3-vector at v, its norm as a scenario's bounded vectors take it.
+double Norm3(const double* v) { return Eigen::Map<const Eigen::Vector3d>(v).norm(); }
+
+bool Finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+std::string Text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// The bounds of live inputs (README, Limits; a scenario's `inputs` take the same): a recording
+// whose inputs lie beyond them was not made by a live session, and a replay or the scenario it
+// becomes would apply what no session admits. Throws BagError naming the field.
+void CheckInputBounds(const SessionInput& in, const std::string& what) {
+  const PushLimits push_limits;
+  const TeleopLimits teleop;
+  auto fail = [&what](const char* field, const std::string& why) {
+    throw BagError(what + ": " + field + ": " + why);
+  };
+  auto bounded = [&fail](const char* field, const double* v, double limit, const char* unit) {
+    if (!Finite(v, 3)) fail(field, "values must be finite");
+    if (Norm3(v) > limit) {
+      fail(field, "norm " + Text(Norm3(v)) + " " + unit + " is above " + Text(limit) + " " + unit);
+    }
+  };
+  const double* v = in.values.data();
+  switch (in.kind) {
+    case SessionInput::Kind::kPush: {
+      const AdmittedPush& p = in.push;
+      bounded("push_point", p.point.data(), push_limits.max_point_distance, "m");
+      bounded("push_force", p.force.data(), push_limits.max_force, "N");
+      bounded("push_torque", p.torque.data(), push_limits.max_torque, "N m");
+      if (!std::isfinite(p.start)) fail("push_start", "must be finite");
+      if (!(p.duration > 0.0) || p.duration > push_limits.max_duration) {
+        fail("push_duration",
+             Text(p.duration) + " s is outside (0, " + Text(push_limits.max_duration) + "] s");
+      }
+      break;
+    }
+    case SessionInput::Kind::kTarget: {
+      bounded("values", v, teleop.max_target_distance, "m");
+      if (!Finite(v + 3, 4)) fail("values", "the orientation must be finite");
+      const double norm = Eigen::Map<const Eigen::Vector4d>(v + 3).norm();
+      if (norm != 0.0 && std::abs(norm - 1.0) > teleop.max_quaternion_error) {
+        fail("values", "the orientation's norm " + Text(norm) + " is not within " +
+                           Text(teleop.max_quaternion_error) + " of 1 (nor 0: keep it)");
+      }
+      break;
+    }
+    case SessionInput::Kind::kTwist:
+      bounded("values", v, teleop.max_linear_speed, "m/s");
+      bounded("values", v + 3, teleop.max_angular_speed, "rad/s");
+      if (!(in.hold > 0.0) || in.hold > kMaxTwistHold) {
+        fail("hold", Text(in.hold) + " s is outside (0, " + Text(kMaxTwistHold) + "] s");
+      }
+      break;
+    default:
+      break;
+  }
+}
 
 }  // namespace
 
@@ -201,6 +273,7 @@ RecordedInput DecodeInput(const std::vector<std::uint8_t>& data, const std::stri
   if (p.link_index < 0 || p.link_index > 6) {
     throw BagError(what + ": push link_index " + std::to_string(p.link_index) + " is not in 0..6");
   }
+  CheckInputBounds(in, what);
   return out;
 }
 

@@ -26,6 +26,7 @@
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/spelling.h"
 #include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/simulation/teleop_input.h"
 
 namespace hrisim::hri {
 namespace {
@@ -754,13 +755,14 @@ void ParseInputs(const YAML::Node& list, const RobotModel& model, double scenari
           BoundedVector3(g.Require("position"), g.PathOf("position"), 3.0, "m");
       for (int k = 0; k < 3; ++k) in.values[k] = position[k];
       if (g.Has("orientation")) {
-        // Kept as written (not normalised): the live session applied the sample's own numbers.
+        // Kept as written (not normalised): the live session applied the sample's own numbers,
+        // within the admission's tolerance.
         const std::vector<double> q = Numbers(g.Get("orientation"), g.PathOf("orientation"), 4);
-        const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        if (std::abs(norm - 1.0) > 1e-3) {
-          Fail(g.PathOf("orientation"), "norm " + Fmt(norm) +
-                                            " is not within 1e-3 of 1 (a unit quaternion w, x, "
-                                            "y, z)");
+        const double norm = Eigen::Vector4d(q[0], q[1], q[2], q[3]).norm();
+        const double tolerance = TeleopLimits{}.max_quaternion_error;
+        if (!(std::abs(norm - 1.0) <= tolerance)) {
+          Fail(g.PathOf("orientation"), "norm " + Fmt(norm) + " is not within " + Fmt(tolerance) +
+                                            " of 1 (a unit quaternion w, x, y, z)");
         }
         for (int k = 0; k < 4; ++k) in.values[3 + k] = q[k];
       }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -95,6 +96,9 @@ bool ClampNorm(Eigen::Vector3d& v, double limit) {
   const double scaled_norm = scaled.norm();    // in [1, sqrt(3)]
   if (largest <= limit / scaled_norm) return false;
   v = scaled * (limit / scaled_norm);
+  // Rounding may leave the norm an ulp above the limit: shrink it until it is not, so that every
+  // bound that reads the clamped vector back (a recording, the scenario it becomes) holds.
+  while (limit > 0.0 && v.norm() > limit) v *= 1.0 - std::numeric_limits<double>::epsilon();
   return true;
 }
 
@@ -134,8 +138,9 @@ SubmitResult PushAdmission::Admit(const Push& push, double now, AdmittedPush& ad
     return reject(PushVerdict::kUnknownLink,
                   "link: '" + push.link + "' is not a pushable link (link_1..link_7, tool)");
   }
-  // stableNorm: norm() reads inf for finite components above ~1e154.
-  if (push.point.stableNorm() > limits_.max_point_distance) {
+  // norm(), as every reader of the admitted point bounds it (a recording, a scenario); for finite
+  // components above ~1e154 it reads inf, which is beyond the bound too. stableNorm for the words.
+  if (push.point.norm() > limits_.max_point_distance) {
     std::ostringstream msg;
     msg << "point: " << push.point.stableNorm() << " m from the link origin, allowed at most "
         << limits_.max_point_distance << " m";

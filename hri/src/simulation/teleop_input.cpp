@@ -53,7 +53,7 @@ std::string Check(const TeleopSample& s, const TeleopLimits& limits, bool& non_f
                Number(limits.max_target_distance) + " m";
       }
       const double norm = s.orientation.norm();
-      if (norm != 0.0 && std::abs(norm - 1.0) > 0.01) {
+      if (norm != 0.0 && std::abs(norm - 1.0) > limits.max_quaternion_error) {
         return "orientation: a unit quaternion (w, x, y, z) is expected, its norm is " +
                Number(norm);
       }

@@ -120,4 +120,56 @@ class TeleopClient {
 /// Wall clock (CLOCK_REALTIME) in ns, as stamped into headers.
 std::int64_t WallClockNs();
 
+/// What the statuses say of one push so far.
+struct PushAnswer {
+  enum class State { kNone, kAccepted, kApplied, kRejected };
+  State state = State::kNone;
+  PushAckView ack;  ///< the ack that says so (all but kNone)
+};
+
+/// The answer one status gives to the push (`client_id`, `seq`): a rejection of any of its
+/// samples wins, then an application, then an acceptance.
+PushAnswer AnswerOf(const StatusView& status, const std::string& client_id, std::uint32_t seq);
+
+/// Follows one tool target through the simulator's statuses: what `hrisim target` waits for.
+class TargetWatch {
+ public:
+  enum class State {
+    kWaiting,  ///< not there yet
+    kReached,  ///< the tool is within the tolerances and its reference rests on the goal
+    kReflex,   ///< a reflex holds the arm
+    kBusy,     ///< another source owns the target
+  };
+  /// `position` (m), `orientation` (unit quaternion w, x, y, z; none: keep the current one) and
+  /// the tolerances (m, rad) of the target that `client_id` sends.
+  TargetWatch(std::string client_id, const std::array<double, 3>& position,
+              const std::optional<std::array<double, 4>>& orientation, double tolerance,
+              double angle_tolerance);
+  /// Reads one status. `note` gets a line to print once: how the simulator moved a target out of
+  /// reach (left as it is otherwise).
+  State Update(const StatusView& status, std::string& note);
+  /// The point the tool goes to (the target, or the reachable point nearest it).
+  const std::array<double, 3>& goal() const { return goal_; }
+  /// The goal is not the target itself.
+  bool clipped() const { return clipped_; }
+  /// The tool's distance (m; -1 before this client owned the target) and angle (rad) from the goal
+  /// in the newest status that named this client the owner.
+  double distance() const { return distance_; }
+  double angle() const { return angle_; }
+
+ private:
+  std::string client_id_;
+  std::array<double, 3> position_;
+  std::optional<std::array<double, 4>> orientation_;
+  double tolerance_, angle_tolerance_;
+  std::array<double, 3> goal_;
+  int refused_ = 0;
+  bool owned_ = false, clipped_ = false, clip_reported_ = false;
+  double distance_ = -1.0, angle_ = 0.0;
+};
+
+/// Geodesic angle (rad) between two unit quaternions (w, x, y, z); NaN when either is not finite
+/// or not of unit norm within 1e-6.
+double QuaternionAngle(const std::array<double, 4>& a, const std::array<double, 4>& b);
+
 }  // namespace hrisim::net
