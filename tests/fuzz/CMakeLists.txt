@@ -49,8 +49,9 @@ target_link_libraries(fuzz_http PRIVATE hrisim_net_viewer hrisim_hri)
 
 # The bag reader of `hrisim replay`: bag files (metadata.yaml, the database, CDR payloads) and
 # live inputs round-tripped through a recording and the scenario it becomes.
+find_package(SQLite3 REQUIRED)
 hrisim_add_fuzzer(fuzz_bag bag fuzz_bag.cpp)
-target_link_libraries(fuzz_bag PRIVATE hrisim_hri)
+target_link_libraries(fuzz_bag PRIVATE hrisim_hri SQLite::SQLite3)
 
 # DDS teleoperation samples through the bridge's conversion, the admission and the reference.
 hrisim_add_fuzzer(fuzz_teleop teleop fuzz_teleop.cpp)

@@ -3,17 +3,18 @@
 // - a bag's files, parts separated by kSeparator: metadata.yaml's text, then messages, each a tag
 //   byte and its CDR payload ('s' /hrisim/session, 'i' /hrisim/inputs, 'j' /hrisim/joint_states,
 //   'T' "name<TAB>type" adds a topic of any type first), written into a database of rosbag2's
-//   layout by the bag writer; or 'D' and a whole .db3 file's bytes, written as they are. Only a
-//   BagError may come out (what `hrisim replay` catches: exit 2). Every payload also goes to the
-//   decoders directly. A recording that is accepted has its sessions in order, inputs within the
-//   bounds of live inputs, and each session becomes a scenario (`--to-scenario`) that parses back
-//   to the same inputs.
+//   layout (the bag writer's tables); or 'D' and a whole .db3 file's bytes, written as they are.
+//   Only a BagError may come out (what `hrisim replay` catches: exit 2). Every payload also goes to
+//   the decoders directly. A recording that is accepted has its sessions in order, inputs within
+//   the bounds of live inputs, and each session becomes a scenario (`--to-scenario`) that parses
+//   back to the same inputs.
 // - 'R' and a stream of live inputs (pushes and teleoperation samples through their admissions,
 //   as a live session takes them, and the other kinds): each admitted input must encode and decode
 //   unchanged and the session must become a scenario that parses back to the same inputs, since a
 //   replay and `hrisim run` of that scenario take exactly what the live session took.
 // HRISIM_FUZZ_VERBOSE=1 prints why each refused bag was refused.
 #include <fuzzer/FuzzedDataProvider.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -201,18 +202,31 @@ void CheckScenarioFromSegment(const hrisim::hri::RecordedSegment& segment) {
   } catch (const hrisim::hri::ScenarioError& e) {
     Require(false, "a recorded session written as a scenario does not parse:", e.what());
   }
+  // The recorded inputs that acted (before the last tick) and the scenario's own, merged by tick,
+  // the recorded first within a tick (the live session applied them before the tick).
+  const double dt = scenario.control_period;
   std::vector<const SessionInput*> kept;
+  std::size_t j = 0;
+  auto own_tick = [&](std::size_t k) { return std::lround(scenario.inputs[k].t / dt); };
+  auto add_own_until = [&](long tick) {
+    for (; j < scenario.inputs.size() && own_tick(j) < tick; ++j) {
+      if (own_tick(j) < segment.ticks) kept.push_back(&scenario.inputs[j].input);
+    }
+  };
   for (const JournalEntry& e : segment.inputs) {
     if (e.tick >= segment.ticks || e.input.kind == Kind::kPause || e.input.kind == Kind::kResume) {
       continue;
     }
+    add_own_until(e.tick);
     kept.push_back(&e.input);
   }
+  add_own_until(std::numeric_limits<long>::max());
   Require(back.inputs.size() == kept.size(), "the scenario keeps every input",
           std::to_string(back.inputs.size()) + " of " + std::to_string(kept.size()));
   for (std::size_t i = 0; i < kept.size(); ++i) {
     Require(SameInput(*kept[i], back.inputs[i].input), "the scenario's input reads back unchanged",
             std::to_string(i));
+    Require(std::lround(back.inputs[i].t / dt) < segment.ticks, "inputs before the last tick");
   }
 }
 
@@ -246,6 +260,86 @@ void WriteFile(const fs::path& path, std::string_view bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
+// Runs one SQL statement of the harness's own (aborts on failure: not the code under test).
+void Exec(sqlite3* db, const char* sql) {
+  Require(sqlite3_exec(db, sql, nullptr, nullptr, nullptr) == SQLITE_OK, "harness SQL:", sql);
+}
+
+// A .db3 file of rosbag2's layout (as BagWriter makes it) with the parts' topics and messages,
+// made in memory: the reader's input without the writer's thread and journal.
+std::string Database(const std::vector<std::string_view>& parts) {
+  sqlite3* db = nullptr;
+  Require(sqlite3_open(":memory:", &db) == SQLITE_OK, "harness database");
+  Exec(db,
+       "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
+       "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
+       "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp "
+       "INTEGER NOT NULL, data BLOB NOT NULL);"
+       "CREATE INDEX timestamp_idx ON messages (timestamp ASC);"
+       "CREATE TABLE message_definitions(id INTEGER PRIMARY KEY, topic_type TEXT NOT NULL, "
+       "encoding TEXT NOT NULL, encoded_message_definition TEXT NOT NULL, "
+       "type_description_hash TEXT NOT NULL);");
+  std::map<std::string, int> topics;
+  auto topic = [&](const std::string& name, const std::string& type) {
+    const auto found = topics.find(name);
+    if (found != topics.end()) return found->second;
+    const int id = static_cast<int>(topics.size()) + 1;
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db,
+                       "INSERT INTO topics (id, name, type, serialization_format, "
+                       "offered_qos_profiles) VALUES (?, ?, ?, 'cdr', '')",
+                       -1, &stmt, nullptr);
+    sqlite3_bind_int(stmt, 1, id);
+    sqlite3_bind_text(stmt, 2, name.data(), static_cast<int>(name.size()), SQLITE_TRANSIENT);
+    sqlite3_bind_text(stmt, 3, type.data(), static_cast<int>(type.size()), SQLITE_TRANSIENT);
+    Require(sqlite3_step(stmt) == SQLITE_DONE, "harness topic");
+    sqlite3_finalize(stmt);
+    return topics[name] = id;
+  };
+  sqlite3_stmt* insert = nullptr;
+  sqlite3_prepare_v2(db, "INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)", -1,
+                     &insert, nullptr);
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    if (parts[i].empty()) continue;
+    const std::string_view payload = parts[i].substr(1);
+    int id = 0;
+    switch (parts[i][0]) {
+      case 's':
+        id = topic("/hrisim/session", "std_msgs/msg/String");
+        break;
+      case 'i':
+        id = topic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput");
+        break;
+      case 'j':
+        id = topic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
+        break;
+      case 'T': {
+        const std::size_t tab = payload.find('\t');
+        if (tab != std::string_view::npos) {
+          topic(std::string(payload.substr(0, tab)), std::string(payload.substr(tab + 1)));
+        }
+        break;
+      }
+      default:
+        break;
+    }
+    if (id == 0) continue;
+    sqlite3_reset(insert);
+    sqlite3_bind_int(insert, 1, id);
+    sqlite3_bind_int64(insert, 2, static_cast<sqlite3_int64>(i));
+    sqlite3_bind_blob(insert, 3, payload.data(), static_cast<int>(payload.size()), SQLITE_STATIC);
+    Require(sqlite3_step(insert) == SQLITE_DONE, "harness message");
+  }
+  sqlite3_finalize(insert);
+  sqlite3_int64 size = 0;
+  unsigned char* bytes = sqlite3_serialize(db, "main", &size, 0);
+  Require(bytes != nullptr, "harness serialize");
+  std::string file(reinterpret_cast<const char*>(bytes), static_cast<std::size_t>(size));
+  sqlite3_free(bytes);
+  sqlite3_close(db);
+  return file;
+}
+
 void FuzzFiles(std::string_view data) {
   std::vector<std::string_view> parts;
   while (true) {
@@ -269,7 +363,7 @@ void FuzzFiles(std::string_view data) {
     } catch (const BagError&) {
     }
   }
-  // The bag's files: the database first (the writer replaces metadata.yaml), then metadata.yaml.
+  // The bag's files: the database and metadata.yaml.
   const fs::path dir = Scratch() / "bag";
   std::error_code ec;
   fs::remove_all(dir, ec);
@@ -281,45 +375,8 @@ void FuzzFiles(std::string_view data) {
       has_raw = true;
     }
   }
-  if (has_raw) {
-    fs::create_directories(dir);
-    WriteFile(dir / "bag_0.db3", raw);
-  } else {
-    hrisim::hri::BagWriter writer(dir.string(), true);
-    std::map<std::string, int> topics;
-    auto topic = [&](const std::string& name, const std::string& type) {
-      const auto found = topics.find(name);
-      if (found != topics.end()) return found->second;
-      return topics[name] = writer.AddTopic(name, type);
-    };
-    for (std::size_t i = 1; i < parts.size(); ++i) {
-      if (parts[i].empty()) continue;
-      const std::string_view payload = parts[i].substr(1);
-      switch (parts[i][0]) {
-        case 's':
-          writer.Write(topic("/hrisim/session", "std_msgs/msg/String"), 0, Bytes(payload));
-          break;
-        case 'i':
-          writer.Write(topic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput"),
-                       static_cast<std::int64_t>(i), Bytes(payload));
-          break;
-        case 'j':
-          writer.Write(topic("/hrisim/joint_states", "sensor_msgs/msg/JointState"),
-                       static_cast<std::int64_t>(i), Bytes(payload));
-          break;
-        case 'T': {
-          const std::size_t tab = payload.find('\t');
-          if (tab != std::string_view::npos) {
-            topic(std::string(payload.substr(0, tab)), std::string(payload.substr(tab + 1)));
-          }
-          break;
-        }
-        default:
-          break;
-      }
-    }
-    writer.Close();
-  }
+  fs::create_directories(dir);
+  WriteFile(dir / "bag_0.db3", has_raw ? raw : Database(parts));
   if (parts[0] != "-") WriteFile(dir / "metadata.yaml", parts[0]);  // "-": none
   try {
     CheckRecording(hrisim::hri::LoadRecording(dir.string()));

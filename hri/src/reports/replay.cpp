@@ -192,7 +192,7 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
     root["run_until"] = Scalar(Number(run_time));
   }
   // The recorded inputs, at their ticks' times.
-  YAML::Node inputs(YAML::NodeType::Sequence);
+  std::vector<std::pair<long, YAML::Node>> recorded;  // the journal's inputs, with their ticks
   const control::RobotModel model = control::RobotModel::FromUrdfFile(scenario.robot.urdf);
   for (const JournalEntry& e : segment.inputs) {
     if (e.tick >= segment.ticks) continue;  // after the last tick: it acted on none
@@ -250,8 +250,30 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
       default:
         continue;  // pause and resume change no tick
     }
-    inputs.push_back(item);
+    recorded.emplace_back(e.tick, item);
   }
+  // The scenario's own `inputs` (a session of a scenario written this way) acted too: they stay,
+  // each at its tick's time and after the recorded inputs of that tick (the live session applied
+  // those before the tick, the scenario's own within it); those past the last tick acted on none.
+  std::vector<std::pair<long, YAML::Node>> own;
+  if (const YAML::Node list = root["inputs"]; list && list.IsSequence()) {
+    for (std::size_t i = 0; i < list.size() && i < scenario.inputs.size(); ++i) {
+      const long tick = std::lround(scenario.inputs[i].t / dt);
+      if (tick >= segment.ticks) continue;
+      YAML::Node item = YAML::Clone(list[i]);
+      item["t"] = Scalar(Number(static_cast<double>(tick) * dt));
+      own.emplace_back(tick, item);
+    }
+  }
+  YAML::Node inputs(YAML::NodeType::Sequence);
+  for (std::size_t i = 0, j = 0; i < recorded.size() || j < own.size();) {
+    if (j < own.size() && (i == recorded.size() || own[j].first < recorded[i].first)) {
+      inputs.push_back(own[j++].second);
+    } else {
+      inputs.push_back(recorded[i++].second);
+    }
+  }
+  root.remove("inputs");
   if (inputs.size() > 0) root["inputs"] = inputs;
   // Each maximum with the margin, and a floor so that a recorded zero does not demand zero.
   const double up = 1.0 + margin;
@@ -292,10 +314,10 @@ std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics
   std::ostringstream text;
   char margin_text[32];
   std::snprintf(margin_text, sizeof margin_text, "%g", margin * 100.0);
-  text << "# " << source << ": " << segment.ticks << " ticks, " << inputs.size()
-       << " recorded inputs at their ticks' times; expect: the replay's maxima + " << margin_text
-       << " %\n"
-       << out.c_str() << "\n";
+  text << "# " << source << ": " << segment.ticks << " ticks, " << recorded.size()
+       << " recorded inputs at their ticks' times";
+  if (!own.empty()) text << " (and " << own.size() << " of the scenario's own)";
+  text << "; expect: the replay's maxima + " << margin_text << " %\n" << out.c_str() << "\n";
   return text.str();
 }
 

@@ -29,7 +29,7 @@ struct RecordedSegment {
 /// A recording read back and checked.
 struct Recording {
   std::string dir;
-  std::string version;  ///< hrisim version that recorded it
+  std::string version;            ///< hrisim version that recorded it
   int format = kRecordingFormat;  ///< custom_data.hrisim_recording
   /// The basis its hashes start from (format 1: kFormat1HashBasis).
   std::uint64_t hash_basis() const { return format == 1 ? kFormat1HashBasis : kFnv1aBasis; }
@@ -67,9 +67,11 @@ class Replayer {
 };
 
 /// Turns one recorded segment into scenario YAML: its scenario with `duration` set to the ticks it
-/// ran, its inputs as `inputs` at their tick times, scripted pushes and commands past the end left
-/// out, and an `expect` block from `metrics` (the segment's replay) with `margin` (relative, e.g.
-/// 0.1) on each maximum. `source` names where it came from in the file's first comment.
+/// ran, its inputs as `inputs` at their tick times (after the scenario's own `inputs` of earlier
+/// ticks, before those of the same tick, as the session applied them), scripted pushes and
+/// commands past the end left out, and an `expect` block from `metrics` (the segment's replay) with
+/// `margin` (relative, e.g. 0.1) on each maximum. `source` names where it came from in the file's
+/// first comment.
 std::string ScenarioFromSegment(const RecordedSegment& segment, const RunMetrics& metrics,
                                 double margin, const std::string& source);
 
