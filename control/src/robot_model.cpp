@@ -23,6 +23,27 @@ bool AllFinite(std::initializer_list<double> values) {
   return true;
 }
 
+// Bounds that keep every product of the model finite (a 7-joint arm is far inside them).
+constexpr double kMaxOffset = 100.0;  // m, each component of an <origin xyz>
+constexpr double kMaxMass = 1e6;      // kg
+constexpr double kMaxInertia = 1e6;   // kg m^2, each component of an <inertia>
+
+// Throws unless the <origin> of `what` is finite with its offset within kMaxOffset.
+void CheckOrigin(const urdf::Pose& pose, const std::string& what) {
+  const urdf::Vector3& p = pose.position;
+  double x = 0.0, y = 0.0, z = 0.0, w = 1.0;
+  pose.rotation.getQuaternion(x, y, z, w);
+  if (!AllFinite({p.x, p.y, p.z, x, y, z, w})) {
+    throw ModelError(what + " <origin>: xyz and rpy must be finite");
+  }
+  if (std::abs(p.x) > kMaxOffset || std::abs(p.y) > kMaxOffset || std::abs(p.z) > kMaxOffset) {
+    std::ostringstream msg;
+    msg << what << " <origin xyz>: (" << p.x << ", " << p.y << ", " << p.z
+        << ") m; each component must lie within " << kMaxOffset << " m";
+    throw ModelError(msg.str());
+  }
+}
+
 // Adds `body` (already expressed in the accumulating frame) to `sum` (parallel-axis theorem).
 void AccumulateInertia(RigidBodyInertia& sum, const RigidBodyInertia& body) {
   const double total = sum.mass + body.mass;
@@ -43,9 +64,22 @@ RigidBodyInertia LinkInertia(const urdf::Link& link, const Eigen::Isometry3d& fr
   RigidBodyInertia body;
   if (!link.inertial) return body;
   const urdf::Inertial& in = *link.inertial;
-  if (!AllFinite({in.mass, in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) || in.mass < 0.0) {
-    throw ModelError("link " + link.name + ": inertial mass and inertia must be finite, mass >= 0");
+  if (!AllFinite({in.mass, in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) || in.mass < 0.0 ||
+      in.mass > kMaxMass) {
+    std::ostringstream msg;
+    msg << "link " << link.name << ": inertial mass " << in.mass << " kg must be finite, in [0, "
+        << kMaxMass << "] kg, and its inertia finite";
+    throw ModelError(msg.str());
   }
+  for (double i : {in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) {
+    if (std::abs(i) > kMaxInertia) {
+      std::ostringstream msg;
+      msg << "link " << link.name << ": <inertia> component " << i << " kg m^2 is beyond "
+          << kMaxInertia << " kg m^2";
+      throw ModelError(msg.str());
+    }
+  }
+  CheckOrigin(in.origin, "link " + link.name + " <inertial>");
   Eigen::Matrix3d inertia;
   inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   if (in.mass > 0.0 && inertia.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() <= 0.0) {
@@ -74,6 +108,7 @@ void FoldFixedSubtree(const urdf::Link& link, const Eigen::Isometry3d& frame_to_
       if (candidate->name == joint->child_link_name) child = candidate;
     }
     if (!child) continue;
+    CheckOrigin(joint->parent_to_joint_origin_transform, "joint " + joint->name);
     FoldFixedSubtree(*child, frame_to_link * ToIsometry(joint->parent_to_joint_origin_transform),
                      nullptr, sum);
   }
@@ -226,6 +261,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
     RigidBodyInertia& sum = current >= 0 ? model.joints_[current].link_inertia : base_sum;
     FoldFixedSubtree(*link, frame_to_link, next, sum);
     if (!next) break;
+    CheckOrigin(next->parent_to_joint_origin_transform, "joint " + next->name);
     const Eigen::Isometry3d origin = ToIsometry(next->parent_to_joint_origin_transform);
     if (next->type == urdf::Joint::FIXED) {
       frame_to_link = frame_to_link * origin;
@@ -245,7 +281,9 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
         throw ModelError(msg.str());
       }
       const Eigen::Vector3d axis(next->axis.x, next->axis.y, next->axis.z);
-      if (!axis.allFinite() || axis.norm() < 1e-9) {
+      // stableNorm: norm() of (0, 0, 1e200) overflows, and dividing by it would give a zero axis.
+      const double axis_norm = axis.allFinite() ? axis.stableNorm() : 0.0;
+      if (!(axis_norm >= 1e-9) || !std::isfinite(axis_norm)) {
         throw ModelError("joint " + next->name + ": axis must be a non-zero finite vector");
       }
       ++current;
@@ -253,7 +291,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
       joint.name = next->name;
       joint.link_name = next->child_link_name;
       joint.parent_to_joint = frame_to_link * origin;
-      joint.axis = axis.normalized();
+      joint.axis = axis / axis_norm;
       joint.limits = {lim.lower, lim.upper, lim.velocity, lim.effort};
       for (const DriveElement& d : drives) {
         if (d.joint != joint.name) continue;

@@ -288,7 +288,10 @@ TargetWatch::State TargetWatch::Update(const StatusView& s, std::string& note) {
     if (reference_there && distance_ <= tolerance_ && angle_ <= angle_tolerance_) {
       return State::kReached;
     }
-  } else if (!s.teleop_owner.empty() && ++refused_ >= kRefusedStatuses && !owned_) {
+  } else if (!s.teleop_owner.empty() && s.teleop_owner != client_id_ &&
+             ++refused_ >= kRefusedStatuses && !owned_) {
+    // Another source owns the target. (This client named the owner before its target is in
+    // place, as while the session is paused, is not refused.)
     return State::kBusy;
   }
   return State::kWaiting;

@@ -100,10 +100,10 @@ bool SameArray(const std::array<double, N>& a, const std::array<double, N>& b) {
   return true;
 }
 
+// The norms the readers take (Eigen's).
 double Norm(const double* v, int n) {
-  double s = 0.0;
-  for (int i = 0; i < n; ++i) s += v[i] * v[i];
-  return std::sqrt(s);
+  return n == 3 ? Eigen::Map<const Eigen::Vector3d>(v).norm()
+                : Eigen::Map<const Eigen::Vector4d>(v).norm();
 }
 
 bool AllFinite(const double* v, int n) {
@@ -133,8 +133,9 @@ void CheckLiveBounds(const SessionInput& in, const std::string& where) {
     case Kind::kTarget: {
       Require(AllFinite(v, 7), "target values finite", where);
       Require(Norm(v, 3) <= 3.0, "target within 3 m", where);
-      const double q = Norm(v + 3, 4);
-      Require(q == 0.0 || std::abs(q - 1.0) <= 0.01, "target orientation unit or zero", where);
+      const bool keep = v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 && v[6] == 0.0;
+      Require(keep || std::abs(Norm(v + 3, 4) - 1.0) <= 0.01, "target orientation unit or zero",
+              where);
       break;
     }
     case Kind::kTwist:

@@ -113,9 +113,9 @@ bool Valid(const TeleopSample& s, const hrisim::hri::TeleopLimits& limits) {
       return true;
     case TeleopSample::Kind::kTarget: {
       if (!s.position.allFinite() || !s.orientation.allFinite()) return false;
-      const double n = s.orientation.norm();
+      const bool keep = (s.orientation.array() == 0.0).all();
       return s.position.norm() <= limits.max_target_distance &&
-             (n == 0.0 || std::abs(n - 1.0) <= 0.01);
+             (keep || std::abs(s.orientation.norm() - 1.0) <= 0.01);
     }
     case TeleopSample::Kind::kTwist:
       return s.linear.allFinite() && s.angular.allFinite() &&
@@ -140,9 +140,11 @@ struct Reference {
 
   void Target(const TeleopSample& s, const hrisim::control::Workspace& w) {
     const Eigen::Quaterniond keep(online.reference().rotation);
+    // As ApplySessionInput and Session::ApplyTarget read the journalled values.
     const Eigen::Vector4d& o = s.orientation;
+    const bool any = o[0] != 0.0 || o[1] != 0.0 || o[2] != 0.0 || o[3] != 0.0;
     const Eigen::Quaterniond wanted =
-        o.squaredNorm() > 0.0 ? Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized() : keep;
+        any ? Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized() : keep;
     const std::optional<hrisim::control::TargetResult> r = online.SetTarget(s.position, wanted);
     Require(r.has_value(), "an admitted target is taken");
     Require(InWorkspace(w, r->position, 1e-9), "the target used lies in the workspace");
@@ -298,7 +300,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // What LiveSession::SubmitTeleop reports and the session then applies.
       const Eigen::Vector4d& o = sample.orientation;
       const Eigen::Matrix3d rotation =
-          o.squaredNorm() > 0.0
+          !(o.array() == 0.0).all()
               ? Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix()
               : reference.online.reference().rotation;
       std::string message;

@@ -138,8 +138,9 @@ void CheckInputBounds(const SessionInput& in, const std::string& what) {
     case SessionInput::Kind::kTarget: {
       bounded("values", v, teleop.max_target_distance, "m");
       if (!Finite(v + 3, 4)) fail("values", "the orientation must be finite");
+      const bool keep = v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 && v[6] == 0.0;
       const double norm = Eigen::Map<const Eigen::Vector4d>(v + 3).norm();
-      if (norm != 0.0 && std::abs(norm - 1.0) > teleop.max_quaternion_error) {
+      if (!keep && !(std::abs(norm - 1.0) <= teleop.max_quaternion_error)) {
         fail("values", "the orientation's norm " + Text(norm) + " is not within " +
                            Text(teleop.max_quaternion_error) + " of 1 (nor 0: keep it)");
       }

@@ -174,7 +174,7 @@ TeleopResult LiveSession::SubmitTeleop(const TeleopSample& sample) {
     // The orientation the target will have: its own, else the current reference's.
     Eigen::Matrix3d rotation =
         now ? now->desired_orientation.toRotationMatrix() : Eigen::Matrix3d::Identity();
-    if (sample.orientation.squaredNorm() > 0.0) {
+    if (!(sample.orientation.array() == 0.0).all()) {  // else: keep the orientation
       const Eigen::Vector4d& o = sample.orientation;
       rotation = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
     }
@@ -286,7 +286,7 @@ void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scen
                                    std::memory_order_relaxed);
   }
   teleop_admission_.ResetCounters();  // the busy and dropped counts are the new session's
-  handover.release();  // the queue owns it now
+  handover.release();                 // the queue owns it now
 }
 
 namespace {

@@ -52,8 +52,11 @@ std::string Check(const TeleopSample& s, const TeleopLimits& limits, bool& non_f
         return "position: " + Number(distance) + " m from the origin is beyond " +
                Number(limits.max_target_distance) + " m";
       }
+      // (0, 0, 0, 0) keeps the current orientation; anything else must be a unit quaternion (a
+      // tiny one, whose norm underflows to 0, is neither).
+      const bool keep = (s.orientation.array() == 0.0).all();
       const double norm = s.orientation.norm();
-      if (norm != 0.0 && std::abs(norm - 1.0) > limits.max_quaternion_error) {
+      if (!keep && !(std::abs(norm - 1.0) <= limits.max_quaternion_error)) {
         return "orientation: a unit quaternion (w, x, y, z) is expected, its norm is " +
                Number(norm);
       }
