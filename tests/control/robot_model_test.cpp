@@ -6,6 +6,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "kdl_oracle.h"
 #include "random_state.h"
@@ -408,6 +410,56 @@ TEST(RobotModelErrors, BadUrdfsAreRejectedWithTheReason) {
   const std::string no_limit_arm = R"(<robot name="a"><link name="b"/><link name="l"/>
     <joint name="j" type="continuous"><parent link="b"/><child link="l"/></joint></robot>)";
   EXPECT_THROW(RobotModel::FromUrdfString(no_limit_arm, "l"), ModelError);
+}
+
+// The shipped URDF with one attribute replaced (the n-th match of `pattern`, 0 first).
+std::string EditedUrdf(const std::string& pattern, const std::string& replacement, int n) {
+  std::ifstream in(kUrdf);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  std::size_t at = 0;
+  for (int i = 0; i <= n; ++i) {
+    at = urdf.find(pattern, i == 0 ? 0 : at + 1);
+    if (at == std::string::npos) return "";
+  }
+  return urdf.replace(at, pattern.size(), replacement);
+}
+
+std::string ModelMessage(const std::string& urdf) {
+  try {
+    RobotModel::FromUrdfString(urdf);
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Joint loops (urdfdom would leak them, and the walk to the root would not end), a link with two
+// parents, and values whose products overflow are refused by name; an axis whose norm overflows is
+// still normalised.
+TEST(RobotModelErrors, LoopsAndOverflowingValuesAreRefused) {
+  const std::string loop =  // link_1 hangs from link_3: link_1, link_2, link_3, link_1, ...
+      ModelMessage(EditedUrdf(R"(<parent link="base_link"/>)", R"(<parent link="link_3"/>)", 0));
+  EXPECT_NE(loop.find("is its own ancestor (the joints make a loop)"), std::string::npos) << loop;
+  EXPECT_EQ(ModelMessage(EditedUrdf(R"(<child link="link_5"/>)", R"(<child link="link_4"/>)", 0)),
+            "joint joint_5: link link_4 already hangs from joint joint_4 (a link has one parent "
+            "joint)");
+  EXPECT_NE(ModelMessage(EditedUrdf(R"(<child link="link_3"/>)", R"(<child link="link_5"/>)", 0))
+                .find("link link_5 already hangs from joint"),
+            std::string::npos);
+  EXPECT_NE(ModelMessage(EditedUrdf(R"(<origin xyz="0 0 0.2)", R"(<origin xyz="1e200 0 0.2)", 0))
+                .find("each component must lie within 100 m"),
+            std::string::npos)
+      << ModelMessage(EditedUrdf(R"(<origin xyz="0 0 0.2)", R"(<origin xyz="1e200 0 0.2)", 0));
+  EXPECT_NE(ModelMessage(EditedUrdf(R"(<mass value="2.3034"/>)", R"(<mass value="1e300"/>)", 0))
+                .find("link link_1: inertial mass 1e+300 kg must be finite, in [0, 1e+06] kg"),
+            std::string::npos);
+  const RobotModel huge_axis = RobotModel::FromUrdfString(
+      EditedUrdf(R"(<axis xyz="0 0 1"/>)", R"(<axis xyz="0 0 1e200"/>)", 0));
+  EXPECT_EQ(huge_axis.joints()[0].axis, Eigen::Vector3d::UnitZ());
+  EXPECT_NE(ModelMessage("<robot name='x'><link name='a'>"), "");  // not XML: refused, says so
+  EXPECT_EQ(ModelMessage("<robot name='x'><link name='a'>").rfind("not a valid URDF", 0), 0u);
 }
 
 TEST(RobotModelErrors, MassErrorScalesDynamicsOnly) {

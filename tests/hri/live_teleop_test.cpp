@@ -130,6 +130,25 @@ TEST(TeleopAdmission, NonFiniteAndOversizedSamplesAreDroppedAndCounted) {
   EXPECT_EQ(admission.Owner(0.0), "");  // a dropped sample owns nothing
 }
 
+// (0, 0, 0, 0) keeps the orientation; a quaternion so small that its norm underflows to 0 is not
+// that, and no rotation either (the session would drop it after the admission took it).
+TEST(TeleopAdmission, OnlyAnExactZeroQuaternionKeepsTheOrientation) {
+  TeleopAdmission admission;
+  TeleopSample s = Target("a", Eigen::Vector3d(0.5, 0, 0.4));
+  EXPECT_EQ(admission.Admit(s, 0.0).verdict, TeleopVerdict::kAccepted);
+  s.orientation = Eigen::Vector4d(-0.0, 0.0, -0.0, 0.0);
+  EXPECT_EQ(admission.Admit(s, 0.0).verdict, TeleopVerdict::kAccepted);
+  s.orientation = Eigen::Vector4d(1e-300, 0, 0, 0);
+  ASSERT_EQ(s.orientation.norm(), 0.0);
+  const TeleopResult r = admission.Admit(s, 0.0);
+  EXPECT_EQ(r.verdict, TeleopVerdict::kOversized);
+  EXPECT_NE(r.message.find("its norm is 0"), std::string::npos) << r.message;
+  s.orientation = Eigen::Vector4d(0.0, 1.009, 0.0, 0.0);  // within the 0.01 tolerance
+  EXPECT_EQ(admission.Admit(s, 0.0).verdict, TeleopVerdict::kAccepted);
+  s.orientation = Eigen::Vector4d(0.0, 1.011, 0.0, 0.0);
+  EXPECT_EQ(admission.Admit(s, 0.0).verdict, TeleopVerdict::kOversized);
+}
+
 // Taking control of ideal_tracking in the middle of its 0.3 m line: the reference goes on from
 // where the plan was, with the velocity it had, and comes to rest within the limits; the scenario
 // never counts as finished afterwards, and Reset gives the script back.

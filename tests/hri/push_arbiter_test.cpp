@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "hrisim/hri/simulation/push.h"
@@ -91,6 +92,30 @@ TEST(PushArbiter, ClampsForceAndTorqueToTheLimits) {
 }
 
 // Found by tests/fuzz/fuzz_push: norm() of such a force is inf, and the clamp made it zero.
+// A clamped vector is never longer than the limit, not even by rounding (several clamps in a
+// hundred came out an ulp above it), so that a recorded push reads back within the bounds.
+TEST(PushArbiter, AClampedVectorIsNeverLongerThanTheLimit) {
+  std::uint64_t state = 12345;
+  auto uniform = [&state] {  // xorshift64*, in [-1000, 1000)
+    state ^= state >> 12;
+    state ^= state << 25;
+    state ^= state >> 27;
+    return static_cast<double>((state * 2685821657736338717ull) >> 11) * 0x1.0p-53 * 2000.0 -
+           1000.0;
+  };
+  int clamped = 0;
+  for (int i = 0; i < 100000; ++i) {
+    Eigen::Vector3d v(uniform(), uniform(), uniform());
+    const Eigen::Vector3d before = v;
+    if (!ClampNorm(v, 150.0)) continue;
+    ++clamped;
+    ASSERT_LE(v.norm(), 150.0) << before.transpose();
+    ASSERT_GT(v.norm(), 150.0 * (1.0 - 1e-15)) << before.transpose();
+    ASSERT_GT(v.normalized().dot(before.normalized()), 1.0 - 1e-15);
+  }
+  EXPECT_GT(clamped, 90000);  // nearly all of the cube lies outside the 150 N ball
+}
+
 TEST(PushArbiter, ClampsHugeFiniteForcesAlongTheirDirection) {
   PushArbiter arbiter(Model());
   Push p = Valid();
@@ -156,7 +181,7 @@ TEST(PushArbiter, FadeOutClientFadesPushesInForceAndDropsThoseToCome) {
   EXPECT_NEAR(script_force(1.75), 20.0, 1e-9);
   EXPECT_NEAR(script_force(1.99), 40.0 * 0.5 * (1.0 + std::cos(M_PI * 0.98)), 1e-9);
   EXPECT_NEAR(script_force(2.0), 0.0, 1e-9);
-  EXPECT_EQ(arbiter.active_count(), 1u);  // the other client's
+  EXPECT_EQ(arbiter.active_count(), 1u);      // the other client's
   EXPECT_NEAR(script_force(5.5), 0.0, 1e-9);  // the push to come was dropped
   EXPECT_EQ(arbiter.active_count(), 0u);
   EXPECT_EQ(arbiter.counters().applied, 2u);

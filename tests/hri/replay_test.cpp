@@ -12,12 +12,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <set>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -280,9 +281,10 @@ TEST(Replay, SessionsThatCrossTheirEndInAnyPhaseBecomeScenarios) {
 
   const Recording rec = LoadRecording(bag_dir.string());
   ASSERT_EQ(rec.segments.size(), 3u);
-  std::printf("recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
-              "and teleoperation past the end:\n",
-              reflex_time);
+  std::printf(
+      "recording with a pause, a hold after the end, a loop restart, a reflex at %.3f s "
+      "and teleoperation past the end:\n",
+      reflex_time);
   EXPECT_GT(static_cast<double>(rec.segments[0].ticks) * scenario.control_period, 26.1);
   EXPECT_GT(static_cast<double>(rec.segments[2].ticks) * scenario.control_period, 26.5);
   ExpectSessionsBecomeScenarios(rec);
@@ -340,8 +342,8 @@ TEST(Replay, AFormat1RecordingIsCheckedWithItsOwnHashBasis) {
   EXPECT_EQ(now.format, kRecordingFormat);
   TrajectoryHash old(kFormat1HashBasis);
   Replayer replayer(now);
-  replayer.Run(nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); },
-               nullptr);
+  replayer.Run(
+      nullptr, [&](const Session& s, std::size_t) { old.Add(s.last().q, s.last().dq); }, nullptr);
   ASSERT_EQ(replayer.trajectory_hash(), *now.trajectory_hash);
   EXPECT_NE(old.value(), *now.trajectory_hash);
   const std::string urdf = now.segments[0].scenario->robot.urdf;
@@ -424,6 +426,99 @@ TEST(Replay, BadRecordingsAreRefusedWithWhatIsWrong) {
   }
   EXPECT_TRUE(std::regex_search(LoadError(good / "nowhere"), std::regex("not a folder")));
   fs::remove_all(good);
+}
+
+// An input of a bag beyond the bounds of live inputs is refused naming its field: a replay (and
+// the scenario it becomes) never applies what no live session admits.
+TEST(Replay, InputsBeyondTheLiveBoundsAreRefusedByField) {
+  auto error = [](const SessionInput& in) {
+    JournalEntry e;
+    e.tick = 5;
+    e.input = in;
+    try {
+      cdr::DecodeInput(cdr::Input(e, ""), "m");
+    } catch (const BagError& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  };
+  SessionInput push;
+  push.kind = SessionInput::Kind::kPush;
+  push.push.duration = 1.0;
+  push.push.force = {90.0, 120.0, 0.0};  // 150 N: the clamp's limit
+  EXPECT_EQ(error(push), "");
+  push.push.force = {90.0, 120.0, 1.0};
+  EXPECT_EQ(error(push).rfind("m: push_force: norm 150.003 N is above 150 N", 0), 0u)
+      << error(push);
+  push.push.force = {0.0, 0.0, 0.0};
+  push.push.point = {0.0, 0.0, 0.31};
+  EXPECT_EQ(error(push).rfind("m: push_point: norm 0.31 m is above 0.3 m", 0), 0u);
+  push.push.point = {0.0, 0.0, 0.0};
+  push.push.duration = 0.0;
+  EXPECT_EQ(error(push).rfind("m: push_duration: 0 s is outside (0, 5] s", 0), 0u);
+  push.push.duration = 1.0;
+  push.push.start = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(error(push).rfind("m: push_start: must be finite", 0), 0u);
+
+  SessionInput target;
+  target.kind = SessionInput::Kind::kTarget;
+  target.values = {0.5, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0};  // (0, 0, 0, 0): keep the orientation
+  EXPECT_EQ(error(target), "");
+  target.values[3] = 1e-300;  // no rotation, though its norm underflows to 0
+  EXPECT_NE(error(target).find("values: the orientation's norm 0 is not within 0.01 of 1"),
+            std::string::npos)
+      << error(target);
+  target.values = {3.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+  EXPECT_NE(error(target).find("values: norm 3.5 m is above 3 m"), std::string::npos);
+
+  SessionInput twist;
+  twist.kind = SessionInput::Kind::kTwist;
+  twist.values = {0.1, 0.0, 0.0, 0.0, 0.0, 7.0, 0.0};
+  EXPECT_NE(error(twist).find("values: norm 7 rad/s is above 6.28319 rad/s"), std::string::npos)
+      << error(twist);
+  twist.values[5] = 0.1;
+  twist.hold = -0.1;
+  EXPECT_NE(error(twist).find("hold: -0.1 s is outside (0, 5] s"), std::string::npos);
+}
+
+// A session of a scenario that has `inputs` of its own (one written by --to-scenario, run live
+// again) becomes a scenario with both: the recorded inputs of a tick before the scenario's own of
+// that tick, as the live session applied them, and none past the last tick.
+TEST(Replay, AScenariosOwnInputsStayInTheScenarioItsSessionBecomes) {
+  const std::string text = R"(name: own_inputs
+duration: 1.0
+plant: ideal
+robot:
+  initial_q: [0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0]
+inputs:
+  - {t: 0.0101, take_control: true}
+  - {t: 0.02, target: {id: 7, position: [0.5, 0.0, 0.4]}}
+  - {t: 0.5, teleop_stop: true}
+)";
+  RecordedSegment segment;
+  segment.scenario = std::make_shared<const Scenario>(ParseScenario(text));
+  segment.ticks = 100;  // 0.2 s: the teleop_stop at 0.5 s acted on none
+  JournalEntry twist;
+  twist.tick = 5;  // the same tick as the scenario's take_control (0.0101 s / 2 ms rounds to 5)
+  twist.input.kind = SessionInput::Kind::kTwist;
+  twist.input.values = {0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0};
+  twist.input.teleop_id = 3;
+  segment.inputs.push_back(twist);
+  JournalEntry pause = twist;
+  pause.tick = 20;
+  pause.input = SessionInput{};
+  pause.input.kind = SessionInput::Kind::kPause;
+  segment.inputs.push_back(pause);
+  const RunMetrics metrics(*segment.scenario);
+  const Scenario back = ParseScenario(ScenarioFromSegment(segment, metrics, 0.1, "test"));
+  ASSERT_EQ(back.inputs.size(), 3u);
+  EXPECT_EQ(back.inputs[0].input.kind, SessionInput::Kind::kTwist);
+  EXPECT_EQ(back.inputs[0].input.teleop_id, 3u);
+  EXPECT_EQ(back.inputs[1].input.kind, SessionInput::Kind::kTakeControl);
+  EXPECT_EQ(std::lround(back.inputs[1].t / 0.002), 5);  // at its tick's time, 0.01 s
+  EXPECT_EQ(back.inputs[2].input.kind, SessionInput::Kind::kTarget);
+  EXPECT_EQ(back.inputs[2].input.teleop_id, 7u);
+  EXPECT_DOUBLE_EQ(back.inputs[2].input.values[0], 0.5);
 }
 
 TEST(Replay, AJournalWhoseReaderFallsBehindCountsWhatItLost) {

@@ -608,6 +608,13 @@ TEST(ScenarioErrors, RecordedInputs) {
   EXPECT_ERROR_STARTS_WITH(
       With("inputs: [{t: 1, target: {position: [0.5, 0, 0.4], orientation: [1, 1, 0, 0]}}]\n"),
       "inputs[0].target.orientation: norm 1.41");
+  // The live admission's tolerance (0.01): a target it took reads back from the scenario it
+  // became.
+  EXPECT_NO_THROW(ParseScenario(With(
+      "inputs: [{t: 1, target: {position: [0.5, 0, 0.4], orientation: [1.009, 0, 0, 0]}}]\n")));
+  EXPECT_ERROR_STARTS_WITH(
+      With("inputs: [{t: 1, target: {position: [0.5, 0, 0.4], orientation: [1.011, 0, 0, 0]}}]\n"),
+      "inputs[0].target.orientation: norm 1.011 is not within 0.01 of 1");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, twist: {linear: [3, 0, 0]}}]\n"),
                            "inputs[0].twist.linear:");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, end_client: -3}]\n"),

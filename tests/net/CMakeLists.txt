@@ -25,6 +25,11 @@ function(hrisim_add_net_test name domain)
                        RESOURCE_LOCK hrisim_realtime TIMEOUT 120 LABELS timing)
 endfunction()
 
+# The clients' reading of the status, without a participant (no timing: the sanitizer run has it).
+hrisim_add_test(status_reading_test status_reading_test.cpp)
+target_include_directories(status_reading_test PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
+target_link_libraries(status_reading_test PRIVATE hrisim_net_dds hrisim_msgs_types)
+
 hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)
 hrisim_add_net_test(dds_process_test 62 dds_process_test.cpp)
 hrisim_add_net_test(dds_two_hosts_test 63 dds_two_hosts_test.cpp)
