@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
+#include <sstream>
 
 namespace {
 
@@ -160,7 +162,8 @@ TEST(Cli, BareVersionAndUnknownCommands) {
   EXPECT_NE(r.output.find("hrisim " HRISIM_TEST_VERSION), std::string::npos) << r.output;
   r = RunHrisim("foo");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("unknown command 'foo'; the commands are model, run, demo, replay, push, target"),
+  EXPECT_NE(r.output.find(
+                "unknown command 'foo'; the commands are model, run, demo, replay, push, target"),
             std::string::npos)
       << r.output;
   r = RunHrisim("replay /nonexistent/bag");
@@ -253,7 +256,8 @@ TEST(ReplayCommand, OneUlpOfAForceChangedGivesAnotherHashAndExitOne) {
   const std::string written = "12.000000000000000", one_ulp_up = "12.000000000000002";
   ASSERT_EQ(std::strtod(one_ulp_up.c_str(), nullptr), std::nextafter(12.0, 13.0));
   const std::string scenario = WriteScenario(
-      "replay_ulp", kScenario + "pushes:\n  - {start: 0.5, duration: 1.0, link: link_4, force: [0, " +
+      "replay_ulp", kScenario +
+                        "pushes:\n  - {start: 0.5, duration: 1.0, link: link_4, force: [0, " +
                         written + ", 0]}\n");
   CommandResult r = RunHrisim("run " + scenario + " --no-figures --out " + (dir / "run").string() +
                               " --record " + (dir / "bag").string());
@@ -305,7 +309,8 @@ TEST(ReplayCommand, ARunBagReplaysInRealTimeAndABrokenOneExitsTwo) {
   const auto start = std::chrono::steady_clock::now();
   r = RunHrisim("replay " + (dir / "bag").string() + " --realtime --no-figures --out " +
                 (dir / "replay").string());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("identical to the recording"), std::string::npos) << r.output;
   EXPECT_GE(wall, 1.9) << "2 s of sim time paced to the wall clock";
@@ -324,5 +329,139 @@ TEST(ReplayCommand, ARunBagReplaysInRealTimeAndABrokenOneExitsTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("database disk image is malformed"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "replay2"));
+  fs::remove_all(dir);
+}
+
+namespace {
+
+std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The number after `key: ` in a text, NaN when absent.
+double ValueAfter(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find(key + ": ");
+  return at == std::string::npos ? std::nan("")
+                                 : std::strtod(text.c_str() + at + key.size() + 2, nullptr);
+}
+
+}  // namespace
+
+// README: `--to-scenario` writes recorded session N with an `expect` block of the replay's maxima
+// plus `--margin` per cent, and `hrisim run FILE.yaml` reproduces that session with the same
+// trajectory_hash; a session beyond the recorded ones is refused (exit 2) before anything runs.
+TEST(ReplayCommand, ToScenarioWritesTheSessionWithItsMarginAndItRunsWithTheSameHash) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "hrisim_replay_to_scenario";
+  fs::remove_all(dir);
+  const std::string scenario = WriteScenario(
+      "to_scenario", kScenario +
+                         "trajectory:\n  position: {delta: [0, 0.1, 0], start: 0.2, acceleration: "
+                         "1.0, duration: 1.0}\npushes:\n  - {start: 0.5, duration: 0.5, link: "
+                         "link_4, force: [0, 0, 20]}\n");
+  CommandResult r = RunHrisim("run " + scenario + " --no-figures --out " + (dir / "run").string() +
+                              " --record " + (dir / "bag").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string bag = (dir / "bag").string();
+  r = RunHrisim("replay " + bag + " --no-figures --out " + (dir / "r0").string() +
+                " --to-scenario " + (dir / "m0.yaml").string() + " --margin 0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunHrisim("replay " + bag + " --no-figures --out " + (dir / "r100").string() +
+                " --to-scenario " + (dir / "m100.yaml").string() + " --margin 100 --segment 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string m0 = ReadText(dir / "m0.yaml"), m100 = ReadText(dir / "m100.yaml");
+  for (const char* key :
+       {"max_position_error", "max_final_position_error", "max_observer_error_rms"}) {
+    const double a = ValueAfter(m0, key), b = ValueAfter(m100, key);
+    ASSERT_TRUE(std::isfinite(a) && a > 1e-6) << key << " in\n" << m0;
+    EXPECT_NEAR(b, 2.0 * a, 2.0 * a * 1e-5) << key;  // each written to 6 digits
+  }
+  r = RunHrisim("run " + (dir / "m100.yaml").string() + " --no-figures --out " +
+                (dir / "rerun").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;  // its own expect block, 100 % above the replay, passes
+  const auto hash_of = [](const std::string& json) {
+    const std::size_t at = json.find("\"trajectory_hash\": \"");
+    return at == std::string::npos ? std::string() : json.substr(at + 20, 16);
+  };
+  const std::string recorded = hash_of(ReadText(dir / "run" / "summary.json"));
+  EXPECT_EQ(recorded.size(), 16u);
+  EXPECT_EQ(hash_of(ReadText(dir / "rerun" / "summary.json")), recorded);
+  r = RunHrisim("replay " + bag + " --no-figures --out " + (dir / "r2").string() +
+                " --to-scenario " + (dir / "m2.yaml").string() + " --segment 2");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--segment: 2 is not in 1..1 (the recorded sessions)"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "r2"));
+  EXPECT_FALSE(fs::exists(dir / "m2.yaml"));
+  fs::remove_all(dir);
+}
+
+// README, "Run outputs": log.csv's header row names exactly the documented columns, in their
+// order, then one row per control tick; summary.json holds exactly the documented keys.
+TEST(RunCommand, TheLogAndTheSummaryHaveTheDocumentedColumnsAndKeys) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "hrisim_run_outputs";
+  fs::remove_all(dir);
+  const CommandResult r = RunHrisim("run " + WriteScenario("outputs", kScenario) +
+                                    " --no-figures --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string expected = "t";
+  auto seven = [&expected](const std::string& name) {
+    for (int i = 1; i <= 7; ++i) expected += "," + name + std::to_string(i);
+  };
+  seven("q");
+  seven("dq");
+  seven("qd");
+  seven("tau");
+  expected +=
+      ",p_x,p_y,p_z,pd_x,pd_y,pd_z,quat_w,quat_x,quat_y,quat_z,e_p_x,e_p_y,e_p_z,e_o_geodesic";
+  seven("e_q");
+  seven("gamma");
+  seven("tau_ext");
+  expected += ",push_fx,push_fy,push_fz,contact";
+  std::ifstream log(dir / "log.csv");
+  std::string header, row;
+  std::getline(log, header);
+  EXPECT_EQ(header, expected);
+  long rows = 0;
+  while (std::getline(log, row)) ++rows;
+  const std::string summary = ReadText(dir / "summary.json");
+  EXPECT_EQ(rows, static_cast<long>(ValueAfter(summary, "\"control_ticks\""))) << summary;
+  std::set<std::string> keys;  // the top-level keys: at two spaces of indentation
+  std::istringstream lines(summary);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  \"", 0) == 0) keys.insert(line.substr(3, line.find('"', 3) - 3));
+  }
+  const std::set<std::string> documented = {"scenario",
+                                            "passed",
+                                            "sim_time_s",
+                                            "wall_time_s",
+                                            "realtime_factor",
+                                            "control_ticks",
+                                            "max_position_error_m",
+                                            "rms_position_error_m",
+                                            "max_orientation_error_deg",
+                                            "final_position_error_m",
+                                            "final_orientation_error_deg",
+                                            "final_joint_error_norm_rad",
+                                            "observer_error_rms_nm",
+                                            "max_push_force_n",
+                                            "pushes_applied",
+                                            "pushes_rejected",
+                                            "pushes_rejected_by_reason",
+                                            "pushes_force_clamped",
+                                            "contact_ticks",
+                                            "tool_contact_ticks",
+                                            "contact_pairs",
+                                            "saturated_ticks",
+                                            "dls_ticks",
+                                            "safe_mode_ticks",
+                                            "reflexes",
+                                            "plant",
+                                            "controller",
+                                            "trajectory_hash",
+                                            "checks"};
+  EXPECT_EQ(keys, documented) << summary;
   fs::remove_all(dir);
 }
