@@ -465,7 +465,8 @@ TEST(Replay, InputsBeyondTheLiveBoundsAreRefusedByField) {
   target.values = {0.5, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0};  // (0, 0, 0, 0): keep the orientation
   EXPECT_EQ(error(target), "");
   target.values[3] = 1e-300;  // no rotation, though its norm underflows to 0
-  EXPECT_NE(error(target).find("values: the orientation's norm 0 is not within 0.01 of 1"),
+  EXPECT_NE(error(target).find("values: the orientation (w, x, y, z) must be all zero (keep it) "
+                               "or of norm within 0.01 of 1; its norm is 0"),
             std::string::npos)
       << error(target);
   target.values = {3.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};

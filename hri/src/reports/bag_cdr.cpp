@@ -74,6 +74,7 @@ class Reader {
     const std::uint32_t n = Get<std::uint32_t>();
     if (n == 0) throw BagError(what_ + ": a string without its terminating zero");
     Need(n);
+    if (bytes_[at_ + n - 1] != 0) throw BagError(what_ + ": a string without its terminating zero");
     std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), n - 1);
     at_ += n;
     return s;
@@ -141,8 +142,9 @@ void CheckInputBounds(const SessionInput& in, const std::string& what) {
       const bool keep = v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 && v[6] == 0.0;
       const double norm = Eigen::Map<const Eigen::Vector4d>(v + 3).norm();
       if (!keep && !(std::abs(norm - 1.0) <= teleop.max_quaternion_error)) {
-        fail("values", "the orientation's norm " + Text(norm) + " is not within " +
-                           Text(teleop.max_quaternion_error) + " of 1 (nor 0: keep it)");
+        fail("values",
+             "the orientation (w, x, y, z) must be all zero (keep it) or of norm within " +
+                 Text(teleop.max_quaternion_error) + " of 1; its norm is " + Text(norm));
       }
       break;
     }
