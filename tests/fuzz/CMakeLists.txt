@@ -7,13 +7,18 @@ endif()
 find_package(nlohmann_json REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
-# Coverage feedback from the code under fuzz: the robot model's URDF reader and the online
-# reference (control), the scenario parser, arbiter, teleoperation admission and bag reader (hri),
-# the DDS sample conversion and the clients' status reading (net) and the viewer's HTTP and
-# WebSocket handling (net/viewer).
-foreach(fuzzed hrisim_control hrisim_hri hrisim_net_dds hrisim_net_viewer)
+# Coverage feedback from the code under fuzz: the scenario parser, arbiter, teleoperation admission
+# and bag reader (hri), the DDS sample conversion and the clients' status reading (net), the
+# viewer's HTTP and WebSocket handling (net/viewer), and of control only the URDF reader and the
+# online reference's workspace clip (the controller's and the dynamics' arithmetic stays at plain
+# sanitizer cost for the tests that share this build).
+foreach(fuzzed hrisim_hri hrisim_net_dds hrisim_net_viewer)
   target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
+set_source_files_properties(
+  ${PROJECT_SOURCE_DIR}/control/src/robot_model.cpp
+  ${PROJECT_SOURCE_DIR}/control/src/online_reference.cpp
+  DIRECTORY ${PROJECT_SOURCE_DIR}/control PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 
 function(hrisim_add_fuzzer name corpus)
   add_executable(${name} ${ARGN})
