@@ -290,8 +290,8 @@ TargetWatch::State TargetWatch::Update(const StatusView& s, std::string& note) {
     }
   } else if (!s.teleop_owner.empty() && s.teleop_owner != client_id_ &&
              ++refused_ >= kRefusedStatuses && !owned_) {
-    // Another source owns the target. (This client named the owner before its target is in
-    // place, as while the session is paused, is not refused.)
+    // Another source owns the target. (A status that names this client before its target is in
+    // place, between the admission and the tick that applies it, is no refusal.)
     return State::kBusy;
   }
   return State::kWaiting;

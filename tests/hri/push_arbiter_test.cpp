@@ -92,8 +92,8 @@ TEST(PushArbiter, ClampsForceAndTorqueToTheLimits) {
 }
 
 // Found by tests/fuzz/fuzz_push: norm() of such a force is inf, and the clamp made it zero.
-// A clamped vector is never longer than the limit, not even by rounding (several clamps in a
-// hundred came out an ulp above it), so that a recorded push reads back within the bounds.
+// A clamped vector is never longer than the limit, not even by rounding (scaling alone leaves
+// several in a hundred an ulp above it), so that a recorded push reads back within the bounds.
 TEST(PushArbiter, AClampedVectorIsNeverLongerThanTheLimit) {
   std::uint64_t state = 12345;
   auto uniform = [&state] {  // xorshift64*, in [-1000, 1000)

@@ -85,8 +85,8 @@ TEST(StatusReading, ATargetIsReachedWithinTheTolerancesOnUnitQuaternionsOnly) {
   EXPECT_EQ(far.Update(Holding(goal, 0.004), note), TargetWatch::State::kReached);
   EXPECT_FALSE(far.clipped());
   EXPECT_EQ(note, "");
-  // A status whose quaternions are not rotations (NaN, or twice the length) reaches nothing:
-  // min(1, |dot|) read both as 0 rad from the target.
+  // A status whose quaternions are not rotations (NaN, or twice the length) reaches nothing
+  // (min(1, |dot|) alone reads both as 0 rad from the target).
   for (const std::array<double, 4>& bad :
        {std::array<double, 4>{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0},
         std::array<double, 4>{0.0, 2.0, 0.0, 0.0}}) {
