@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "hrisim/control/urdf_pose.h"
@@ -20,6 +21,27 @@ bool AllFinite(std::initializer_list<double> values) {
     if (!std::isfinite(v)) return false;
   }
   return true;
+}
+
+// Bounds that keep every product of the model finite (a 7-joint arm is far inside them).
+constexpr double kMaxOffset = 100.0;  // m, each component of an <origin xyz>
+constexpr double kMaxMass = 1e6;      // kg
+constexpr double kMaxInertia = 1e6;   // kg m^2, each component of an <inertia>
+
+// Throws unless the <origin> of `what` is finite with its offset within kMaxOffset.
+void CheckOrigin(const urdf::Pose& pose, const std::string& what) {
+  const urdf::Vector3& p = pose.position;
+  double x = 0.0, y = 0.0, z = 0.0, w = 1.0;
+  pose.rotation.getQuaternion(x, y, z, w);
+  if (!AllFinite({p.x, p.y, p.z, x, y, z, w})) {
+    throw ModelError(what + " <origin>: xyz and rpy must be finite");
+  }
+  if (std::abs(p.x) > kMaxOffset || std::abs(p.y) > kMaxOffset || std::abs(p.z) > kMaxOffset) {
+    std::ostringstream msg;
+    msg << what << " <origin xyz>: (" << p.x << ", " << p.y << ", " << p.z
+        << ") m; each component must lie within " << kMaxOffset << " m";
+    throw ModelError(msg.str());
+  }
 }
 
 // Adds `body` (already expressed in the accumulating frame) to `sum` (parallel-axis theorem).
@@ -42,9 +64,22 @@ RigidBodyInertia LinkInertia(const urdf::Link& link, const Eigen::Isometry3d& fr
   RigidBodyInertia body;
   if (!link.inertial) return body;
   const urdf::Inertial& in = *link.inertial;
-  if (!AllFinite({in.mass, in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) || in.mass < 0.0) {
-    throw ModelError("link " + link.name + ": inertial mass and inertia must be finite, mass >= 0");
+  if (!AllFinite({in.mass, in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) || in.mass < 0.0 ||
+      in.mass > kMaxMass) {
+    std::ostringstream msg;
+    msg << "link " << link.name << ": inertial mass " << in.mass << " kg must be finite, in [0, "
+        << kMaxMass << "] kg, and its inertia finite";
+    throw ModelError(msg.str());
   }
+  for (double i : {in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) {
+    if (std::abs(i) > kMaxInertia) {
+      std::ostringstream msg;
+      msg << "link " << link.name << ": <inertia> component " << i << " kg m^2 is beyond "
+          << kMaxInertia << " kg m^2";
+      throw ModelError(msg.str());
+    }
+  }
+  CheckOrigin(in.origin, "link " + link.name + " <inertial>");
   Eigen::Matrix3d inertia;
   inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   if (in.mass > 0.0 && inertia.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff() <= 0.0) {
@@ -73,6 +108,7 @@ void FoldFixedSubtree(const urdf::Link& link, const Eigen::Isometry3d& frame_to_
       if (candidate->name == joint->child_link_name) child = candidate;
     }
     if (!child) continue;
+    CheckOrigin(joint->parent_to_joint_origin_transform, "joint " + joint->name);
     FoldFixedSubtree(*child, frame_to_link * ToIsometry(joint->parent_to_joint_origin_transform),
                      nullptr, sum);
   }
@@ -109,12 +145,8 @@ double DriveAttribute(const tinyxml2::XMLElement& drive, const std::string& join
 
 // The <drive reflected_inertia="..." coulomb_friction="..." viscous_friction="..."/> element of
 // each joint. Throws ModelError on a malformed value.
-std::vector<DriveElement> ReadDrives(const std::string& urdf_xml) {
+std::vector<DriveElement> ReadDrives(const tinyxml2::XMLDocument& doc) {
   std::vector<DriveElement> drives;
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS) {
-    return drives;  // urdfdom reports the parse error itself
-  }
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (!robot) return drives;
   for (const tinyxml2::XMLElement* joint = robot->FirstChildElement("joint"); joint;
@@ -137,6 +169,47 @@ std::vector<DriveElement> ReadDrives(const std::string& urdf_xml) {
   return drives;
 }
 
+// Refuses joints that make a loop (a link its own ancestor) or give a link two parents, as urdfdom
+// reads them: each joint of <robot> links its <parent link> to its <child link>. urdfdom would
+// build a loop into shared pointers that are never freed, and the walk from the tip to the root
+// would not end.
+void CheckJointTree(const tinyxml2::XMLDocument& doc) {
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;                                                    // urdfdom says so
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child: parent, joint
+  for (const tinyxml2::XMLElement* joint = robot->FirstChildElement("joint"); joint;
+       joint = joint->NextSiblingElement("joint")) {
+    const tinyxml2::XMLElement* parent = joint->FirstChildElement("parent");
+    const tinyxml2::XMLElement* child = joint->FirstChildElement("child");
+    const char* parent_link = parent ? parent->Attribute("link") : nullptr;
+    const char* child_link = child ? child->Attribute("link") : nullptr;
+    if (!parent_link || !child_link) continue;  // urdfdom says so
+    const std::string name = joint->Attribute("name") ? joint->Attribute("name") : "";
+    const auto [it, added] = parent_of.emplace(child_link, std::make_pair(parent_link, name));
+    if (!added) {
+      throw ModelError("joint " + name + ": link " + child_link + " already hangs from joint " +
+                       it->second.second + " (a link has one parent joint)");
+    }
+  }
+  std::map<std::string, int> state;  // 1: on the walk in progress, 2: leads to a root
+  for (const auto& [start, unused] : parent_of) {
+    std::vector<std::string> walk;
+    std::string link = start;
+    while (state[link] == 0) {
+      state[link] = 1;
+      walk.push_back(link);
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.first;
+      if (state[link] == 1) {
+        throw ModelError("joint " + parent_of.at(walk.back()).second + ": link " + link +
+                         " is its own ancestor (the joints make a loop)");
+      }
+    }
+    for (const std::string& l : walk) state[l] = 2;
+  }
+}
+
 }  // namespace
 
 RobotModel RobotModel::FromUrdfFile(const std::string& path, const std::string& tip_frame) {
@@ -152,7 +225,16 @@ RobotModel RobotModel::FromUrdfFile(const std::string& path, const std::string& 
 }
 
 RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::string& tip_frame) {
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_xml);
+  // tinyxml2 reads the text once; urdfdom (its own XML parser) reads it as tinyxml2 prints it
+  // back, so that the joint tree checked here is the one urdfdom builds.
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS) {
+    throw ModelError(std::string("not a valid URDF (not well-formed XML: ") + doc.ErrorStr() + ")");
+  }
+  CheckJointTree(doc);
+  tinyxml2::XMLPrinter printed;
+  doc.Print(&printed);
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(printed.CStr());
   if (!urdf) throw ModelError("not a valid URDF (urdfdom could not parse it)");
   const auto root = urdf->getRoot();
   if (!root) throw ModelError("URDF has no root link");
@@ -169,7 +251,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
     if (!link) throw ModelError("joint " + joint->name + ": unknown parent link");
   }
 
-  const std::vector<DriveElement> drives = ReadDrives(urdf_xml);
+  const std::vector<DriveElement> drives = ReadDrives(doc);
   RobotModel model;
   model.base_link_name_ = root->name;
   model.tip_frame_name_ = tip_frame;
@@ -182,6 +264,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
     RigidBodyInertia& sum = current >= 0 ? model.joints_[current].link_inertia : base_sum;
     FoldFixedSubtree(*link, frame_to_link, next, sum);
     if (!next) break;
+    CheckOrigin(next->parent_to_joint_origin_transform, "joint " + next->name);
     const Eigen::Isometry3d origin = ToIsometry(next->parent_to_joint_origin_transform);
     if (next->type == urdf::Joint::FIXED) {
       frame_to_link = frame_to_link * origin;
@@ -201,7 +284,9 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
         throw ModelError(msg.str());
       }
       const Eigen::Vector3d axis(next->axis.x, next->axis.y, next->axis.z);
-      if (!axis.allFinite() || axis.norm() < 1e-9) {
+      // stableNorm: norm() of (0, 0, 1e200) overflows, and dividing by it would give a zero axis.
+      const double axis_norm = axis.allFinite() ? axis.stableNorm() : 0.0;
+      if (!(axis_norm >= 1e-9) || !std::isfinite(axis_norm)) {
         throw ModelError("joint " + next->name + ": axis must be a non-zero finite vector");
       }
       ++current;
@@ -209,7 +294,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::st
       joint.name = next->name;
       joint.link_name = next->child_link_name;
       joint.parent_to_joint = frame_to_link * origin;
-      joint.axis = axis.normalized();
+      joint.axis = axis / axis_norm;
       joint.limits = {lim.lower, lim.upper, lim.velocity, lim.effort};
       for (const DriveElement& d : drives) {
         if (d.joint != joint.name) continue;

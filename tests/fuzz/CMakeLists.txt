@@ -7,11 +7,18 @@ endif()
 find_package(nlohmann_json REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
-# Coverage feedback from the code under fuzz: the scenario parser and arbiter (hri), the DDS sample
-# conversion (net) and the viewer's HTTP and WebSocket handling (net/viewer).
+# Coverage feedback from the code under fuzz: the scenario parser, arbiter, teleoperation admission
+# and bag reader (hri), the DDS sample conversion and the clients' status reading (net), the
+# viewer's HTTP and WebSocket handling (net/viewer), and of control only the URDF reader and the
+# online reference's workspace clip (the controller's and the dynamics' arithmetic stays at plain
+# sanitizer cost for the tests that share this build).
 foreach(fuzzed hrisim_hri hrisim_net_dds hrisim_net_viewer)
   target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
+set_source_files_properties(
+  ${PROJECT_SOURCE_DIR}/control/src/robot_model.cpp
+  ${PROJECT_SOURCE_DIR}/control/src/online_reference.cpp
+  DIRECTORY ${PROJECT_SOURCE_DIR}/control PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 
 function(hrisim_add_fuzzer name corpus)
   add_executable(${name} ${ARGN})
@@ -44,3 +51,24 @@ target_link_libraries(fuzz_ws PRIVATE hrisim_net_viewer hrisim_hri nlohmann_json
 hrisim_add_fuzzer(fuzz_http http fuzz_http.cpp)
 target_include_directories(fuzz_http SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
 target_link_libraries(fuzz_http PRIVATE hrisim_net_viewer hrisim_hri)
+
+# The bag reader of `hrisim replay`: bag files (metadata.yaml, the database, CDR payloads) and
+# live inputs round-tripped through a recording and the scenario it becomes.
+find_package(SQLite3 REQUIRED)
+hrisim_add_fuzzer(fuzz_bag bag fuzz_bag.cpp)
+target_link_libraries(fuzz_bag PRIVATE hrisim_hri SQLite::SQLite3)
+
+# DDS teleoperation samples through the bridge's conversion, the admission and the reference.
+hrisim_add_fuzzer(fuzz_teleop teleop fuzz_teleop.cpp)
+target_include_directories(fuzz_teleop PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
+target_link_libraries(fuzz_teleop PRIVATE hrisim_net_dds hrisim_msgs_types hrisim_hri)
+
+# The clients' reading of rt/hrisim/status (`hrisim push`, `hrisim target`).
+hrisim_add_fuzzer(fuzz_status status fuzz_status.cpp)
+target_include_directories(fuzz_status PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
+target_link_libraries(fuzz_status PRIVATE hrisim_net_dds hrisim_msgs_types)
+
+# URDF text to the robot model.
+find_package(console_bridge REQUIRED)
+hrisim_add_fuzzer(fuzz_urdf urdf fuzz_urdf.cpp)
+target_link_libraries(fuzz_urdf PRIVATE hrisim_control console_bridge::console_bridge)
