@@ -372,7 +372,7 @@ TEST(ReplayCommand, ToScenarioWritesTheSessionWithItsMarginAndItRunsWithTheSameH
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string m0 = ReadText(dir / "m0.yaml"), m100 = ReadText(dir / "m100.yaml");
   for (const char* key :
-       {"max_position_error", "max_final_position_error", "max_observer_error_rms"}) {
+       {"max_position_error", "max_final_joint_error", "max_observer_error_rms"}) {
     const double a = ValueAfter(m0, key), b = ValueAfter(m100, key);
     ASSERT_TRUE(std::isfinite(a) && a > 1e-6) << key << " in\n" << m0;
     EXPECT_NEAR(b, 2.0 * a, 2.0 * a * 1e-5) << key;  // each written to 6 digits

@@ -1,9 +1,7 @@
 # libFuzzer targets (cmake -DHRISIM_SANITIZE=ON -DHRISIM_FUZZ=ON with clang; scripts/fuzz.sh runs
 # them for a while, scripts/run_sanitizer_tests.sh builds them). ctest replays each seed corpus
-# (corpus/<target>/, regression inputs included) once, under the sanitizers.
-if(NOT HRISIM_FUZZ)
-  return()
-endif()
+# (corpus/<target>/, regression inputs included) once: under the sanitizers in that build, and in
+# every other build through seed_driver.cpp (no libFuzzer), so the README's test command runs them.
 find_package(nlohmann_json REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
@@ -12,18 +10,40 @@ find_package(Boost 1.74 REQUIRED)
 # viewer's HTTP and WebSocket handling (net/viewer), and of control only the URDF reader and the
 # online reference's workspace clip (the controller's and the dynamics' arithmetic stays at plain
 # sanitizer cost for the tests that share this build).
-foreach(fuzzed hrisim_hri hrisim_net_dds hrisim_net_viewer)
-  target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
-endforeach()
-set_source_files_properties(
-  ${PROJECT_SOURCE_DIR}/control/src/robot_model.cpp
-  ${PROJECT_SOURCE_DIR}/control/src/online_reference.cpp
-  DIRECTORY ${PROJECT_SOURCE_DIR}/control PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+if(HRISIM_FUZZ)
+  foreach(fuzzed hrisim_hri hrisim_net_dds hrisim_net_viewer)
+    target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+  set_source_files_properties(
+    ${PROJECT_SOURCE_DIR}/control/src/robot_model.cpp
+    ${PROJECT_SOURCE_DIR}/control/src/online_reference.cpp
+    DIRECTORY ${PROJECT_SOURCE_DIR}/control PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
+
+if(NOT HRISIM_FUZZ)
+  # FuzzedDataProvider.h is a header of clang's (scripts/install_deps.sh installs clang).
+  file(GLOB HRISIM_FUZZER_HEADERS /usr/lib/llvm-*/lib/clang/*/include/fuzzer/FuzzedDataProvider.h)
+  if(NOT HRISIM_FUZZER_HEADERS)
+    message(FATAL_ERROR "fuzzer/FuzzedDataProvider.h not found (clang's; run scripts/install_deps.sh)")
+  endif()
+  # Only that header: clang's other headers (stddef.h, ...) are not for g++.
+  list(GET HRISIM_FUZZER_HEADERS 0 HRISIM_FUZZER_HEADER)
+  set(HRISIM_FUZZER_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
+  file(MAKE_DIRECTORY ${HRISIM_FUZZER_INCLUDE}/fuzzer)
+  file(CREATE_LINK ${HRISIM_FUZZER_HEADER} ${HRISIM_FUZZER_INCLUDE}/fuzzer/FuzzedDataProvider.h
+       SYMBOLIC)
+endif()
 
 function(hrisim_add_fuzzer name corpus)
-  add_executable(${name} ${ARGN})
-  target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS} -fsanitize=fuzzer)
-  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  if(HRISIM_FUZZ)
+    add_executable(${name} ${ARGN})
+    target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS} -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/seed_driver.cpp)
+    target_compile_options(${name} PRIVATE ${HRISIM_WARNINGS})
+    target_include_directories(${name} SYSTEM PRIVATE ${HRISIM_FUZZER_INCLUDE})
+  endif()
   target_compile_definitions(${name} PRIVATE HRISIM_ASSETS_DIR="${HRISIM_ASSETS_DIR}"
                              HRISIM_WEB_ROOT="${PROJECT_SOURCE_DIR}/web_viewer")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
