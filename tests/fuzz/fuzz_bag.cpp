@@ -31,6 +31,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fuzzed_number.h"
 #include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/reports/recorder.h"
 #include "hrisim/hri/reports/replay.h"
@@ -405,20 +406,7 @@ double Number(FuzzedDataProvider& in) {
                                     0.995,
                                     1.005,
                                     6.283185307179586};
-  switch (in.ConsumeIntegralInRange<int>(0, 3)) {
-    case 0: {
-      const std::uint64_t bits = in.ConsumeIntegral<std::uint64_t>();
-      double v;
-      std::memcpy(&v, &bits, sizeof v);
-      return v;
-    }
-    case 1:
-      return in.PickValueInArray(kSpecial);
-    case 2:
-      return in.ConsumeFloatingPointInRange<double>(-1.0, 1.0);
-    default:
-      return in.ConsumeFloatingPointInRange<double>(-400.0, 400.0);
-  }
+  return hrisim::fuzz::FuzzedNumber(in, kSpecial, 400.0);
 }
 
 Eigen::Vector3d Vector(FuzzedDataProvider& in) { return {Number(in), Number(in), Number(in)}; }

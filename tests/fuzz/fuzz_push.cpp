@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dds_samples.h"
+#include "fuzzed_number.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/simulation/push.h"
 #include "viewer_core.h"
@@ -74,20 +75,7 @@ double Number(FuzzedDataProvider& in) {
                                     5.0,
                                     5.0000001,
                                     1.0};
-  switch (in.ConsumeIntegralInRange<int>(0, 3)) {
-    case 0: {
-      const std::uint64_t bits = in.ConsumeIntegral<std::uint64_t>();
-      double v;
-      std::memcpy(&v, &bits, sizeof v);
-      return v;
-    }
-    case 1:
-      return in.PickValueInArray(kSpecial);
-    case 2:
-      return in.ConsumeFloatingPointInRange<double>(-1.0, 1.0);
-    default:
-      return in.ConsumeFloatingPointInRange<double>(-1000.0, 1000.0);
-  }
+  return hrisim::fuzz::FuzzedNumber(in, kSpecial, 1000.0);
 }
 
 std::string Name(FuzzedDataProvider& in) {

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "dds_samples.h"
+#include "fuzzed_number.h"
 #include "hrisim/control/online_reference.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
@@ -81,20 +82,7 @@ double Number(FuzzedDataProvider& in) {
                                     0.99,
                                     1.01,
                                     0.5};
-  switch (in.ConsumeIntegralInRange<int>(0, 3)) {
-    case 0: {
-      const std::uint64_t bits = in.ConsumeIntegral<std::uint64_t>();
-      double v;
-      std::memcpy(&v, &bits, sizeof v);
-      return v;
-    }
-    case 1:
-      return in.PickValueInArray(kSpecial);
-    case 2:
-      return in.ConsumeFloatingPointInRange<double>(-1.0, 1.0);
-    default:
-      return in.ConsumeFloatingPointInRange<double>(-5.0, 5.0);
-  }
+  return hrisim::fuzz::FuzzedNumber(in, kSpecial, 5.0);
 }
 
 std::string Frame(FuzzedDataProvider& in) {
