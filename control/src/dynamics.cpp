@@ -121,13 +121,12 @@ void AddRotorMass(const RobotModel& model, ModelData& data) {
     data.mass_matrix(i, i) += rotor.armature;
     if (rotor.coupling == 0.0) continue;
     const Eigen::Vector3d& z = data.axis_world[i];
+    std::array<double, kDof> c{};
+    for (int j = 0; j < i; ++j) c[j] = z.dot(data.axis_world[j]);
     for (int j = 0; j < i; ++j) {
-      const double cj = z.dot(data.axis_world[j]);
-      data.mass_matrix(i, j) += rotor.coupling * cj;
-      data.mass_matrix(j, i) += rotor.coupling * cj;
-      for (int k = 0; k < i; ++k) {
-        data.mass_matrix(j, k) += rotor.axial_inertia * cj * z.dot(data.axis_world[k]);
-      }
+      data.mass_matrix(i, j) += rotor.coupling * c[j];
+      data.mass_matrix(j, i) += rotor.coupling * c[j];
+      for (int k = 0; k < i; ++k) data.mass_matrix(j, k) += rotor.axial_inertia * c[j] * c[k];
     }
   }
 }
