@@ -4,6 +4,8 @@ add_library(hrisim_control
   src/dynamics.cpp
   src/planner.cpp
   src/controller.cpp
+  src/null_space_compliance.cpp
+  src/impedance_laws.cpp
   src/symmetric_eigen.cpp
   src/task_analysis.cpp
   src/task_rows.cpp

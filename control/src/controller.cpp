@@ -1,69 +1,16 @@
-// The paper's controller, docs/CONTROLLER.md section 5, with the corrections of its section 2.
+// The controller: a law under the supervision every law gets (reflexes, the stop, torque limits).
 #include "hrisim/control/controller.h"
 
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
-#include "symmetric_eigen.h"
-#include "task_rows.h"
+#include "impedance_laws.h"
+#include "null_space_compliance.h"
 
 namespace hrisim::control {
-namespace {
-
-// Solves A X = rhs column by column with a factorisation of A (LLT or LU): for these small
-// matrices the vector solves beat Eigen's blocked matrix solve by a wide margin.
-template <typename Factorisation, typename Rhs>
-auto SolveColumns(const Factorisation& factorisation, const Rhs& rhs) {
-  auto x = rhs.eval();
-  for (int c = 0; c < x.cols(); ++c) x.col(c) = factorisation.solve(x.col(c));
-  return x;
-}
-
-// Inverse of a small symmetric positive-definite matrix (n <= 7) by Cholesky with plain loops;
-// returns false when the matrix is not positive definite. Eigen's blocked solvers cost several
-// times more at these sizes.
-template <typename Matrix>
-bool InverseSpd(const Matrix& a, Matrix& inverse) {
-  const int n = static_cast<int>(a.rows());
-  double l[kDof][kDof] = {};
-  for (int j = 0; j < n; ++j) {
-    double d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-    if (!(d > 0.0)) return false;
-    l[j][j] = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
-      double v = a(i, j);
-      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
-      l[i][j] = v / l[j][j];
-    }
-  }
-  double li[kDof][kDof] = {};  // L^-1, lower triangular
-  for (int j = 0; j < n; ++j) {
-    li[j][j] = 1.0 / l[j][j];
-    for (int i = j + 1; i < n; ++i) {
-      double v = 0.0;
-      for (int k = j; k < i; ++k) v -= l[i][k] * li[k][j];
-      li[i][j] = v / l[i][i];
-    }
-  }
-  inverse.resize(n, n);
-  for (int i = 0; i < n; ++i) {  // A^-1 = L^-T L^-1
-    for (int j = 0; j <= i; ++j) {
-      double v = 0.0;
-      for (int k = i; k < n; ++k) v += li[k][i] * li[k][j];
-      inverse(i, j) = v;
-      inverse(j, i) = v;
-    }
-  }
-  return true;
-}
-
-}  // namespace
 
 Eigen::Quaterniond OrientationErrorQuaternion(const Eigen::Matrix3d& rd,
                                               const Eigen::Matrix3d& re) {
@@ -104,61 +51,114 @@ double GeodesicAngle(const Eigen::Matrix3d& ra, const Eigen::Matrix3d& rb) {
   return 2.0 * std::atan2(e.vec().norm(), std::abs(e.w()));
 }
 
-Controller::Controller(const RobotModel& model, const ControllerOptions& options)
-    : model_(model), options_(options), rows_(options.task.row_indices()) {
-  m_ = static_cast<int>(rows_.size());
-  r_ = kDof - m_;
-  if (m_ < 1) throw std::invalid_argument("task: at least one row is needed");
+ControllerOptions ResolveControllerOptions(const ControllerOptions& options) {
+  ControllerOptions resolved = options;
+  const int m = options.task.rows();
+  const int r = kDof - m;
+  if (m < 1) throw std::invalid_argument("task: at least one row is needed");
   if (!(options.period > 0.0) || !std::isfinite(options.period)) {
     throw std::invalid_argument("control period must be > 0");
   }
-  const ControllerGains& g = options.gains;
-  if (!(g.kp.minCoeff() > 0.0) || !(g.ko > 0.0) || !(g.ki > 0.0) || !(g.kgamma > 0.0) ||
-      !(g.kq >= 0.0) || !(g.dq >= 0.0) || !(g.dlambda > 0.0)) {
-    throw std::invalid_argument("controller gains: kp, ko, ki, kgamma, dlambda > 0; kq, dq >= 0");
-  }
-  if (g.dv.size() != 0 && g.dv.size() != m_) {
-    throw std::invalid_argument("controller.Dv: expected one value per task row");
-  }
-  std::vector<int> free = options.free_joints;
+  std::vector<int>& free = resolved.free_joints;
   if (free.empty()) {
-    for (int j = m_; j < kDof; ++j) free.push_back(j);
+    for (int j = m; j < kDof; ++j) free.push_back(j);
   }
-  if (static_cast<int>(free.size()) != r_) {
-    throw std::invalid_argument("free_joints: expected " + std::to_string(r_) + " joints");
+  if (static_cast<int>(free.size()) != r) {
+    throw std::invalid_argument("free_joints: expected " + std::to_string(r) + " joints");
   }
   std::array<bool, kDof> is_free{};
   for (int j : free) {
     if (j < 0 || j >= kDof || is_free[j]) throw std::invalid_argument("free_joints: bad index");
     is_free[j] = true;
   }
-  int k = 0;
-  for (int j = 0; j < kDof; ++j) {
-    if (!is_free[j]) permutation_[k++] = j;
+  return resolved;
+}
+
+ControlLawRegistry::ControlLawRegistry() {
+  Add("null_space_compliance", [](const RobotModel& model, const ControllerOptions& options) {
+    return std::unique_ptr<ControlLaw>(new NullSpaceComplianceLaw(model, options));
+  });
+  Add("cartesian_impedance", [](const RobotModel& model, const ControllerOptions& options) {
+    return std::unique_ptr<ControlLaw>(new CartesianImpedanceLaw(model, options));
+  });
+  Add("joint_impedance", [](const RobotModel& model, const ControllerOptions& options) {
+    return std::unique_ptr<ControlLaw>(new JointImpedanceLaw(model, options));
+  });
+}
+
+void ControlLawRegistry::Add(std::string name, ControlLawFactory factory) {
+  for (auto& [known, made] : factories_) {
+    if (known == name) {
+      made = std::move(factory);
+      return;
+    }
   }
-  for (int j = 0; j < kDof; ++j) {
-    if (is_free[j]) permutation_[k++] = j;
+  factories_.emplace_back(std::move(name), std::move(factory));
+}
+
+std::unique_ptr<ControlLaw> ControlLawRegistry::Make(std::string_view name, const RobotModel& model,
+                                                     const ControllerOptions& options) const {
+  for (const auto& [known, factory] : factories_) {
+    if (known == name) return factory(model, options);
   }
-  options_.free_joints = free;
+  std::string message = "controller.type: unknown law '" + std::string(name) + "'; known:";
+  for (const auto& entry : factories_) message += " " + entry.first;
+  throw std::invalid_argument(message);
+}
+
+std::vector<std::string> ControlLawRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& entry : factories_) out.push_back(entry.first);
+  return out;
+}
+
+Controller::Controller(const RobotModel& model, const ControllerOptions& options)
+    : Controller(model, options, nullptr) {}
+
+Controller::Controller(const RobotModel& model, const ControllerOptions& options,
+                       std::unique_ptr<ControlLaw> law)
+    : model_(model),
+      options_(ResolveControllerOptions(options)),
+      rows_(options_.task.row_indices()),
+      law_(std::move(law)) {
+  if (!law_) law_ = ControlLawRegistry().Make(options_.law, model_, options_);
   Reset(Vector7::Zero(), Vector7::Zero());
 }
 
+Controller::~Controller() = default;
+
 void Controller::Reset(const Vector7& q0, const Vector7& dq0) {
-  ComputeMassMatrix(model_, data_, q0);
-  momentum0_ = data_.mass_matrix * dq0;
-  integral_i_.setZero();
-  integral_e_.setZero();
-  beta_prev_.setZero();
-  w_prev_.setZero();
-  gamma_prev_.setZero();
-  tau_prev_.setZero();
-  started_ = false;
+  law_->Reset(q0, dq0);
   reflex_.reset();
   holding_ = false;
   ticks_ = 0;
   saturated_time_.setZero();
-  min_eigenvector_.resize(0);
   output_ = ControllerOutput();
+}
+
+namespace {
+const NullSpaceComplianceLaw& PaperLaw(const ControlLaw& law) {
+  const auto* paper = dynamic_cast<const NullSpaceComplianceLaw*>(&law);
+  if (!paper) {
+    throw std::logic_error("null-space terms exist only under null_space_compliance, not " +
+                           std::string(law.name()));
+  }
+  return *paper;
+}
+}  // namespace
+
+const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof>& Controller::null_space_basis()
+    const {
+  return PaperLaw(*law_).null_space_basis();
+}
+
+const Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof>& Controller::null_space_inverse()
+    const {
+  return PaperLaw(*law_).null_space_inverse();
+}
+
+const NullSpaceTerms& Controller::null_space_terms() const {
+  return PaperLaw(*law_).null_space_terms();
 }
 
 const ControllerOutput& Controller::Trip(Reflex reflex, const Vector7& q, const Vector7& dq) {
@@ -188,7 +188,6 @@ const ControllerOutput& Controller::Stop(const Vector7& q, const Vector7& dq) {
   const Vector7 limit = model_.effort_limits();
   output_.saturated = (output_.tau.cwiseAbs().array() > limit.array()).any();
   output_.tau = output_.tau.cwiseMax(-limit).cwiseMin(limit);
-  tau_prev_ = output_.tau;
   ++ticks_;
   return output_;
 }
@@ -211,6 +210,15 @@ std::optional<Reflex> Controller::CheckJointReflexes(const Vector7& q, const Vec
   return std::nullopt;
 }
 
+void Controller::Errors(const Vector7& q, const Reference& reference) {
+  const Eigen::Quaterniond error_q =
+      OrientationErrorQuaternion(reference.pose.rotation, data_.tip_pose_world.linear());
+  output_.error_quaternion << error_q.w(), error_q.x(), error_q.y(), error_q.z();
+  output_.orientation_error = 2.0 * std::atan2(error_q.vec().norm(), std::abs(error_q.w()));
+  output_.position_error = reference.pose.position - data_.tip_pose_world.translation();
+  output_.joint_error = reference.q - q;
+}
+
 const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
                                            const Reference& reference) {
   const PoseReference& pose = reference.pose;
@@ -228,308 +236,16 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
       return Trip(std::move(*tripped), q, dq);
     }
   }
-  // Fixed sizes for the paper's task (x, y and orientation: m = 5), so that Eigen unrolls the
-  // small products; any other m runs the same code with dynamic sizes.
-  switch (m_) {
-    case 5:
-      return UpdateLaw<5>(q, dq, reference);
-    default:
-      return UpdateLaw<Eigen::Dynamic>(q, dq, reference);
-  }
-}
-
-Vector7 Controller::NullSpaceGuard(const Vector7& q, const Vector7& dq, const Vector7& de_q) const {
-  const NullSpaceGuardOptions& guard = options_.guard;
-  Vector7 torque = Vector7::Zero();
-  if (!guard.enabled) return torque;
-  const double dt = options_.period;
-  // Speed guard: extra damping on e_q-dot from guard.speed_start to guard.speed_full of each
-  // joint's speed limit, up to effort / speed limit (the damping that absorbs the joint's full
-  // torque at its speed limit), capped at 0.25 B_ii / dt for the discrete loop's stability.
-  for (int i = 0; i < kDof; ++i) {
-    const JointLimits& joint = model_.joints()[i].limits;
-    const double ratio = std::abs(dq[i]) / joint.velocity;
-    const double ramp =
-        std::clamp((ratio - guard.speed_start) / (guard.speed_full - guard.speed_start), 0.0, 1.0);
-    if (ramp <= 0.0) continue;
-    const double full =
-        std::min(joint.effort / joint.velocity, 0.25 * data_.mass_matrix(i, i) / dt);
-    torque[i] += ramp * ramp * full * de_q[i];
-  }
-  // Limit guard: within guard.limit_zone (rad) of a position limit, a torque away from it that
-  // grows as the square of the depth into the zone, up to the joint's effort at the limit.
-  for (int i = 0; i < kDof; ++i) {
-    const JointLimits& joint = model_.joints()[i].limits;
-    const double to_upper = joint.upper - q[i], to_lower = q[i] - joint.lower;
-    const double depth = guard.limit_zone - std::min(to_upper, to_lower);
-    if (depth <= 0.0) continue;
-    const double s = std::min(depth / guard.limit_zone, 1.0);
-    torque[i] += (to_upper < to_lower ? -1.0 : 1.0) * joint.effort * s * s;
-  }
-  // Tool floor: a spring-damper force on the tool tip along +z below guard.floor_height (world
-  // z, m). Through Z^T it acts only on what the task leaves free (nothing when z is a task row).
-  if (guard.floor_height) {
-    const double depth = *guard.floor_height - data_.tip_pose_world.translation().z();
-    if (depth > 0.0) {
-      const double speed = data_.tip_twist[2];
-      const double force =
-          std::max(0.0, guard.floor_stiffness * depth - guard.floor_damping * speed);
-      torque += data_.tip_jacobian.row(2).transpose() * force;
-    }
-  }
-  return torque;
-}
-
-// The terms of one tick of the law, with the task size M fixed at compile time (Eigen::Dynamic:
-// any m), filled stage by stage.
-template <int M>
-struct Controller::LawTerms {
-  static constexpr int R = M == Eigen::Dynamic ? Eigen::Dynamic : kDof - M;
-  static constexpr int kMaxM = M == Eigen::Dynamic ? kMaxTaskRows : M;
-  static constexpr int kMaxR = R == Eigen::Dynamic ? kDof : R;
-  using TaskMat = Eigen::Matrix<double, M, M, 0, kMaxM, kMaxM>;
-  using TaskVec = Eigen::Matrix<double, M, 1, 0, kMaxM, 1>;
-  using TaskJac = Eigen::Matrix<double, M, kDof, 0, kMaxM, kDof>;
-  using TaskJacT = Eigen::Matrix<double, kDof, M, 0, kDof, kMaxM>;
-  using NullMat = Eigen::Matrix<double, R, R, 0, kMaxR, kMaxR>;
-  using NullVec = Eigen::Matrix<double, R, 1, 0, kMaxR, 1>;
-  using Basis = Eigen::Matrix<double, kDof, R, 0, kDof, kMaxR>;         // Z, Z-dot
-  using BasisInverse = Eigen::Matrix<double, R, kDof, 0, kMaxR, kDof>;  // Z#, dZ#/dt
-  using Coupling = Eigen::Matrix<double, M, R, 0, kMaxM, kMaxR>;
-
-  // Task kinematics: the selected rows of J and dJ/dt (world, or tool frame for the angular rows).
-  Eigen::LLT<Matrix7> b_llt;
-  bool tool_rows = false;
-  TaskJac j, j_dot;
-  // Errors.
-  Eigen::Quaterniond error_q;
-  TaskVec e_t, e_v, dv_d, kv, dv;
-  // Observer.
-  TaskJacT b_inv_jt;
-  Vector7 beta, w, gamma;
-  // Task law and its dynamically consistent inverse.
-  TaskVec u_v;
-  TaskJacT j_sharp;
-  // Null space.
-  Basis z;
-  BasisInverse z_sharp_dot;
-  NullVec u_lambda;
-};
-
-template <int M>
-void Controller::TaskKinematics(const Vector7& q, const Vector7& dq, LawTerms<M>& t) {
   UpdateModel(model_, data_, q, dq);
-  t.b_llt.compute(data_.mass_matrix);
-  t.tool_rows = options_.orientation_rows_in_tool_frame && options_.task.orientation;
-  Matrix6x7 j_full = data_.tip_jacobian, j_dot_full = data_.tip_jacobian_dot;
-  const Eigen::Matrix3d& re = data_.tip_pose_world.linear();
-  const Eigen::Vector3d omega_e = data_.tip_twist.tail<3>();
-  if (t.tool_rows) {  // J_o^e = R_e^T J_o, dJ_o^e = R_e^T (dJ_o - S(w_e) J_o)
-    j_full.bottomRows<3>() = re.transpose() * data_.tip_jacobian.bottomRows<3>();
-    for (int c = 0; c < kDof; ++c) {
-      j_dot_full.col(c).tail<3>() =
-          re.transpose() * (data_.tip_jacobian_dot.col(c).tail<3>() -
-                            omega_e.cross(Eigen::Vector3d(data_.tip_jacobian.col(c).tail<3>())));
-    }
-  }
-  t.j.resize(m_, kDof);
-  t.j_dot.resize(m_, kDof);
-  for (int i = 0; i < m_; ++i) {
-    t.j.row(i) = j_full.row(rows_[i]);
-    t.j_dot.row(i) = j_dot_full.row(rows_[i]);
-  }
+  Errors(q, reference);
+  const LawInput input{q, dq, reference, data_, options_.period};
+  law_->Compute(input, output_);
+  return Saturate(q, dq, output_.tau);
 }
 
-template <int M>
-void Controller::TaskErrors(const Vector7& dq, const Reference& reference, LawTerms<M>& t) {
-  const PoseReference& pose = reference.pose;
-  const ControllerGains& gains = options_.gains;
-  const Eigen::Matrix3d& re = data_.tip_pose_world.linear();
-  const Eigen::Vector3d omega_e = data_.tip_twist.tail<3>();
-  const Eigen::Vector3d pe = data_.tip_pose_world.translation();
-  t.error_q = OrientationErrorQuaternion(pose.rotation, re);
-  const Eigen::Quaterniond& error_q = t.error_q;
-  Eigen::Vector3d eps = error_q.vec();
-  if (options_.paper_orientation_sign) {
-    // The printed paper: vector part of the quaternion of R_d^T R_e, used with +K_o (unstable).
-    Eigen::Quaterniond printed(Eigen::Matrix3d(pose.rotation.transpose() * re));
-    if (printed.w() < 0.0) printed.coeffs() *= -1.0;
-    eps = printed.vec();
-  }
-  output_.error_quaternion << error_q.w(), error_q.x(), error_q.y(), error_q.z();
-  output_.orientation_error = 2.0 * std::atan2(error_q.vec().norm(), std::abs(error_q.w()));
-  output_.position_error = pose.position - pe;
-  Vector6 pose_error, desired_twist, desired_acceleration;
-  pose_error << output_.position_error, eps;
-  desired_twist << pose.velocity, pose.angular_velocity;
-  desired_acceleration << pose.acceleration, pose.angular_acceleration;
-  if (t.tool_rows) {  // eps^e = R_e^T eps, w^e = R_e^T w_d, dv_d = R_e^T (dw_d - S(w_e) w_d)
-    pose_error.tail<3>() = re.transpose() * eps;
-    desired_twist.tail<3>() = re.transpose() * pose.angular_velocity;
-    desired_acceleration.tail<3>() =
-        re.transpose() * (pose.angular_acceleration - omega_e.cross(pose.angular_velocity));
-  }
-  typename LawTerms<M>::TaskVec twist_d(m_);
-  t.e_t.resize(m_);
-  t.dv_d.resize(m_);
-  t.kv.resize(m_);
-  t.dv.resize(m_);
-  const TaskVector dv_all = DampingDiagonal(gains, rows_);
-  const TaskVector kv_all = StiffnessDiagonal(gains, rows_);
-  for (int i = 0; i < m_; ++i) {
-    t.e_t[i] = pose_error[rows_[i]];
-    twist_d[i] = desired_twist[rows_[i]];
-    t.dv_d[i] = desired_acceleration[rows_[i]];
-    t.kv[i] = kv_all[i];
-    t.dv[i] = dv_all[i];
-  }
-  t.e_v = twist_d - t.j * dq;
-  output_.task_velocity_error = t.e_v;
-  double position_energy = 0.0;
-  for (int i = 0; i < m_; ++i) {
-    if (rows_[i] < 3) position_energy += 0.5 * t.kv[i] * t.e_t[i] * t.e_t[i];
-  }
-  output_.task_energy = 0.5 * t.e_v.squaredNorm() + position_energy +
-                        (options_.task.orientation ? 2.0 * gains.ko * (1.0 - error_q.w()) : 0.0);
-}
-
-template <int M>
-void Controller::Observer(const Vector7& dq, LawTerms<M>& t) {
-  const ControllerGains& gains = options_.gains;
+const ControllerOutput& Controller::Saturate(const Vector7& q, const Vector7& dq, Vector7 tau) {
   const double dt = options_.period;
-  t.b_inv_jt = SolveColumns(t.b_llt, t.j.transpose());
-  t.beta = data_.coriolis_matrix.transpose() * dq - data_.gravity_torque;
-  t.w = t.b_inv_jt * t.e_v;
-  const Vector7 momentum = data_.mass_matrix * dq;
-  if (!started_) {
-    t.gamma = gains.ki * (momentum - momentum0_);
-    started_ = true;
-  } else {
-    integral_e_ += 0.5 * dt * (w_prev_ + t.w);
-    const Vector7 predicted =
-        integral_i_ + dt * tau_prev_ + 0.5 * dt * (beta_prev_ + t.beta) + 0.5 * dt * gamma_prev_;
-    t.gamma = (gains.ki * (momentum - momentum0_ - predicted) - integral_e_ / gains.kgamma) /
-              (1.0 + 0.5 * dt * gains.ki);
-    integral_i_ = predicted + 0.5 * dt * t.gamma;
-  }
-  output_.gamma = t.gamma;
-}
-
-template <int M>
-void Controller::TaskInverse(LawTerms<M>& t) {
-  using TaskMat = typename LawTerms<M>::TaskMat;
-  using TaskVec = typename LawTerms<M>::TaskVec;
-  // Task-space law (9).
-  t.u_v = t.dv_d + t.dv.cwiseProduct(t.e_v) + t.kv.cwiseProduct(t.e_t) -
-          t.b_inv_jt.transpose() * t.gamma;
-
-  // Dynamically consistent inverse, damped near singularities (docs/CONTROLLER.md 6.4).
-  TaskMat a = t.j * t.b_inv_jt;
-  const TaskMat jjt = t.j * t.j.transpose();
-  // lambda_min(J J^T) by inverse iteration warm-started from the last tick's eigenvector (the
-  // matrix changes little in 2 ms); the full eigen-solver is 4x slower and runs only on a cold
-  // start.
-  double sigma_min_sq = 0.0;
-  TaskMat jjt_inverse;
-  if (!InverseSpd(jjt, jjt_inverse)) {
-    sigma_min_sq = 0.0;
-  } else {
-    if (min_eigenvector_.size() != m_) {
-      min_eigenvector_ = MinEigenvector(jjt);
-    }
-    TaskVec v = min_eigenvector_;
-    for (int iteration = 0; iteration < 2; ++iteration) {
-      v = (jjt_inverse * v).eval();
-      v.normalize();
-    }
-    min_eigenvector_ = v;
-    sigma_min_sq = v.dot(jjt * v);
-  }
-  const double sigma_min = std::sqrt(std::max(0.0, sigma_min_sq));
-  output_.dls_active = sigma_min < options_.dls_epsilon;
-  if (output_.dls_active) {
-    const double lambda_max = MaxEigenvalue(a);
-    const double ratio = sigma_min / options_.dls_epsilon;
-    a.diagonal().array() += options_.dls_rho_max_ratio * lambda_max * (1.0 - ratio * ratio);
-  }
-  TaskMat a_inverse;
-  if (!InverseSpd(a, a_inverse)) {
-    a_inverse = SymmetricPseudoInverse(a);
-  }
-  t.j_sharp = t.b_inv_jt * a_inverse;
-}
-
-template <int M>
-void Controller::NullSpace(const Vector7& q, const Vector7& dq, const Reference& reference,
-                           LawTerms<M>& t) {
-  using TaskMat = typename LawTerms<M>::TaskMat;
-  using Coupling = typename LawTerms<M>::Coupling;
-  using Basis = typename LawTerms<M>::Basis;
-  using BasisInverse = typename LawTerms<M>::BasisInverse;
-  using NullMat = typename LawTerms<M>::NullMat;
-  using NullVec = typename LawTerms<M>::NullVec;
-  const ControllerGains& gains = options_.gains;
-  // Null space (13) on the partition basis Z (docs/CONTROLLER.md 6.3), analytic derivatives.
-  const Matrix7& b = data_.mass_matrix;
-  TaskMat ja(m_, m_);
-  Coupling jb(m_, r_);
-  for (int c = 0; c < m_; ++c) ja.col(c) = t.j.col(permutation_[c]);
-  for (int c = 0; c < r_; ++c) jb.col(c) = t.j.col(permutation_[m_ + c]);
-  const Eigen::PartialPivLU<TaskMat> ja_lu(ja);
-  const Coupling x = SolveColumns(ja_lu, jb);
-  Basis& z = t.z;
-  z = Basis::Zero(kDof, r_);
-  for (int c = 0; c < m_; ++c) z.row(permutation_[c]) = -x.row(c);
-  for (int c = 0; c < r_; ++c) z(permutation_[m_ + c], c) = 1.0;
-  const Coupling xd = SolveColumns(ja_lu, Coupling(t.j_dot * z));
-  Basis z_dot = Basis::Zero(kDof, r_);
-  for (int c = 0; c < m_; ++c) z_dot.row(permutation_[c]) = -xd.row(c);
-
-  const Basis bz = b * z;
-  const NullMat lambda_matrix = z.transpose() * bz;
-  NullMat lambda_inverse;
-  if (!InverseSpd(lambda_matrix, lambda_inverse)) {
-    lambda_inverse = SymmetricPseudoInverse(lambda_matrix);
-  }
-  const BasisInverse z_sharp = lambda_inverse * bz.transpose();
-  const Matrix7 b_dot = data_.coriolis_matrix + data_.coriolis_matrix.transpose();
-  const NullMat lambda_dot =
-      z_dot.transpose() * bz + z.transpose() * b_dot * z + bz.transpose() * z_dot;
-  t.z_sharp_dot =
-      lambda_inverse * (z_dot.transpose() * b + z.transpose() * b_dot - lambda_dot * z_sharp);
-  const BasisInverse& z_sharp_dot = t.z_sharp_dot;
-  const NullMat mu = z.transpose() * (data_.coriolis_matrix * z + b * z_dot);
-
-  const NullVec lambda = z_sharp * dq;
-  const NullVec lambda_d = z_sharp * reference.dq;
-  const NullVec dlambda_d = z_sharp_dot * reference.dq + z_sharp * reference.ddq;
-  const NullVec e_lambda = lambda_d - lambda;
-  const Vector7 e_q = reference.q - q;
-  const Vector7 de_q = reference.dq - dq;
-  output_.joint_error = e_q;
-  output_.lambda_error = e_lambda;
-  NullMat mu_d = mu;
-  mu_d.diagonal().array() += gains.dlambda;
-  t.u_lambda = dlambda_d + lambda_inverse * (mu_d * e_lambda +
-                                             z.transpose() * (gains.kq * e_q + gains.dq * de_q +
-                                                              NullSpaceGuard(q, dq, de_q)));
-
-  // The null-space quantities stay readable for the tests.
-  z_ = z;
-  z_sharp_ = z_sharp;
-  terms_.z_dot = z_dot;
-  terms_.z_sharp_dot = z_sharp_dot;
-  terms_.lambda_matrix = lambda_matrix;
-  terms_.lambda_dot = lambda_dot;
-  terms_.mu = mu;
-  terms_.j_sharp = t.j_sharp;
-}
-
-template <int M>
-const ControllerOutput& Controller::Saturate(const Vector7& q, const Vector7& dq, Vector7 tau,
-                                             const LawTerms<M>& t) {
-  const double dt = options_.period;
-  if (!tau.allFinite() || !t.gamma.allFinite()) {
+  if (!tau.allFinite() || !output_.gamma.allFinite()) {
     return Trip(Reflex{"non_finite", -1, std::numeric_limits<double>::quiet_NaN(), 0.0}, q, dq);
   }
   const Vector7 limit = model_.effort_limits();
@@ -541,8 +257,8 @@ const ControllerOutput& Controller::Saturate(const Vector7& q, const Vector7& dq
   const ReflexLimits& reflexes = options_.reflexes;
   if (reflexes.enabled) {
     double position_error = 0.0;
-    for (int i = 0; i < m_; ++i) {
-      if (rows_[i] < 3) position_error += t.e_t[i] * t.e_t[i];
+    for (const int row : rows_) {
+      if (row < 3) position_error += output_.position_error[row] * output_.position_error[row];
     }
     position_error = std::sqrt(position_error);
     if (position_error > reflexes.task_position_error) {
@@ -562,26 +278,9 @@ const ControllerOutput& Controller::Saturate(const Vector7& q, const Vector7& dq
   tau = tau.cwiseMax(-limit).cwiseMin(limit);
   output_.tau = tau;
   output_.safe_mode = false;
-  tau_prev_ = tau;
-  beta_prev_ = t.beta;
-  w_prev_ = t.w;
-  gamma_prev_ = t.gamma;
+  law_->Applied(tau);
   ++ticks_;
   return output_;
-}
-
-template <int M>
-const ControllerOutput& Controller::UpdateLaw(const Vector7& q, const Vector7& dq,
-                                              const Reference& reference) {
-  LawTerms<M> t;
-  TaskKinematics(q, dq, t);
-  TaskErrors(dq, reference, t);
-  Observer(dq, t);
-  TaskInverse(t);
-  NullSpace(q, dq, reference, t);
-  const Vector7 u_q = t.j_sharp * (t.u_v - t.j_dot * dq) + t.z * (t.u_lambda - t.z_sharp_dot * dq);
-  const Vector7 tau = data_.mass_matrix * u_q + data_.coriolis_torque + data_.gravity_torque;
-  return Saturate(q, dq, tau, t);
 }
 
 }  // namespace hrisim::control

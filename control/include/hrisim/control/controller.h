@@ -1,16 +1,17 @@
-// The paper's controller (docs/CONTROLLER.md section 5): task-space inverse dynamics with the
-// corrected unit-quaternion orientation error, a momentum observer of the external joint torques,
-// and null-space compliance on a partition basis Z. World frame, SI units, one Update() per control
-// period.
+// The controller: a control law (the paper's, docs/CONTROLLER.md section 5, or a baseline, or a
+// caller's own) under the supervision every law gets (reflexes, the stop, torque limits), with the
+// options, gains and outputs of the laws. World frame, SI units, one Update() per control period.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "hrisim/control/control_law.h"
 #include "hrisim/control/planner.h"
 #include "hrisim/control/robot_model.h"
 
@@ -91,10 +92,33 @@ inline constexpr const char* kReflexNames[] = {
     "non_finite",          "joint_position",         "joint_velocity",
     "task_position_error", "task_orientation_error", "torque_saturation"};
 
+/// Gains of the Cartesian impedance baseline (docs/CONTROLLERS.md): a spring-damper on the task
+/// rows of the tool pose, J^T (K e + D e_v), a joint spring-damper about q_d projected into the
+/// dynamically consistent null space, and C dq + g.
+struct CartesianImpedanceGains {
+  Eigen::Vector3d stiffness = Eigen::Vector3d::Constant(1500.0);  ///< K, N/m per world axis
+  double rotational_stiffness = 60.0;                             ///< K_r, N m/rad
+  Eigen::Vector3d damping = Eigen::Vector3d::Constant(90.0);      ///< D, N s/m per world axis
+  double rotational_damping = 3.0;                                ///< D_r, N m s/rad
+  double null_stiffness = 5.0;                                    ///< K_n, N m/rad
+  double null_damping = 4.5;                                      ///< D_n, N m s/rad
+};
+
+/// Gains of the joint impedance baseline: tau = K (q_d - q) + D (dq_d - dq) + C dq + g.
+struct JointImpedanceGains {
+  Vector7 stiffness = (Vector7() << 400, 400, 150, 150, 20, 20, 5).finished();  ///< N m/rad
+  Vector7 damping = (Vector7() << 50, 50, 20, 20, 3, 3, 1).finished();          ///< N m s/rad
+};
+
 /// Everything fixed before a run.
 struct ControllerOptions {
+  /// The law's registry name (control_law.h): null_space_compliance (the paper's),
+  /// cartesian_impedance, joint_impedance, or one a caller added.
+  std::string law = "null_space_compliance";
   TaskSelection task;
-  ControllerGains gains;
+  ControllerGains gains;  ///< the paper's law
+  CartesianImpedanceGains cartesian;
+  JointImpedanceGains joint;
   double period = 0.002;         ///< s
   std::vector<int> free_joints;  ///< r = 7 - m joint indices (0-based) spanning Z; empty = last r
   bool paper_orientation_sign = false;  ///< the printed (unstable) error, for regression tests only
@@ -114,11 +138,12 @@ struct Reference {
   Vector7 ddq = Vector7::Zero();  ///< rad/s^2
 };
 
-/// What one Update() computed (all world frame).
+/// What one Update() computed (all world frame). The errors are the controller's, the same for
+/// every law; gamma, the task and null-space terms are the law's (zero when it has none).
 struct ControllerOutput {
   Vector7 tau = Vector7::Zero();    ///< commanded joint torque after saturation, N m
   Vector7 gamma = Vector7::Zero();  ///< observer output, tends to -tau_ext, N m
-  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();  ///< p_d - p_e on the task rows, m
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();  ///< p_d - p_e, m
   double orientation_error = 0.0;                            ///< geodesic angle of R_d R_e^T, rad
   Eigen::Vector4d error_quaternion = Eigen::Vector4d(1, 0, 0, 0);     ///< (eta, eps) of R_d R_e^T
   Vector7 joint_error = Vector7::Zero();                              ///< q_d - q, rad
@@ -130,98 +155,80 @@ struct ControllerOutput {
   bool safe_mode = false;  ///< a reflex has stopped the arm (damping, then holding, gravity comp.)
 };
 
-/// The controller with its observer and integrator state. One instance per run.
+/// Z-dot, dZ#/dt, Lambda, its derivative, mu_lambda and J# of the paper's law's last tick.
+struct NullSpaceTerms {
+  Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_dot;
+  Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_dot;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof> lambda_matrix, lambda_dot,
+      mu;
+  Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kMaxTaskRows> j_sharp;
+};
+
+/// A control law under supervision: non-finite inputs, the joint and task reflexes, the stop,
+/// torque saturation and the effort limits, the same for every law. One instance per run.
 class Controller {
  public:
-  /// Uses `model` (kept by reference: it must outlive the controller). Throws
-  /// std::invalid_argument.
+  using NullSpaceTerms = control::NullSpaceTerms;
+  /// The built-in law options.law names, on `model` (kept by reference: it must outlive the
+  /// controller). Throws std::invalid_argument.
   Controller(const RobotModel& model, const ControllerOptions& options);
+  /// A law the caller built (for example from its own ControlLawRegistry).
+  Controller(const RobotModel& model, const ControllerOptions& options,
+             std::unique_ptr<ControlLaw> law);
+  ~Controller();
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
 
   /// The reflex that stopped the arm since the last Reset, if any.
   const std::optional<Reflex>& reflex() const { return reflex_; }
-  /// Starts a run at the measured (q0, dq0): zero integrators, p0 = B(q0) dq0; clears a reflex.
+  /// Starts a run at the measured (q0, dq0): the law's Reset; clears a reflex.
   void Reset(const Vector7& q0, const Vector7& dq0);
   /// One control tick from the measured state and the reference; returns the torque to hold.
+  /// Allocation-free.
   const ControllerOutput& Update(const Vector7& q, const Vector7& dq, const Reference& reference);
 
+  /// The options, with free_joints resolved (r = 7 - m indices).
   const ControllerOptions& options() const { return options_; }
   const ControllerOutput& output() const { return output_; }
+  /// The law that runs.
+  const ControlLaw& law() const { return *law_; }
   /// The model workspace of the last Update (J, B, C, g at the measured state).
   const ModelData& model_data() const { return data_; }
-  /// The null-space basis Z (7 x r) and Z^# (r x 7) of the last Update.
-  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof>& null_space_basis() const {
-    return z_;
-  }
-  const Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof>& null_space_inverse() const {
-    return z_sharp_;
-  }
+  /// The null-space basis Z (7 x r) and Z^# (r x 7) of the paper's law's last Update; throw
+  /// std::logic_error under another law.
+  const Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof>& null_space_basis() const;
+  const Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof>& null_space_inverse() const;
   /// mu_lambda and the analytic Z-dot, dZ#/dt and dLambda/dt of the last Update (for tests).
-  struct NullSpaceTerms {
-    Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_dot;
-    Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_dot;
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kDof, kDof> lambda_matrix, lambda_dot,
-        mu;
-    Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kMaxTaskRows> j_sharp;
-  };
-  const NullSpaceTerms& null_space_terms() const { return terms_; }
+  const NullSpaceTerms& null_space_terms() const;
 
  private:
-  // The control law with the task size M fixed at compile time (Eigen::Dynamic: any m), in the
-  // stages of docs/CONTROLLER.md 6.1, which fill the tick's LawTerms in order.
-  template <int M>
-  struct LawTerms;
-  template <int M>
-  const ControllerOutput& UpdateLaw(const Vector7& q, const Vector7& dq,
-                                    const Reference& reference);
-  // J and dJ/dt of the task rows at the measured state (updates the model workspace).
-  template <int M>
-  void TaskKinematics(const Vector7& q, const Vector7& dq, LawTerms<M>& t);
-  // Pose and velocity errors on the task rows, and the task energy.
-  template <int M>
-  void TaskErrors(const Vector7& dq, const Reference& reference, LawTerms<M>& t);
-  // The momentum observer's gamma (trapezoidal rule).
-  template <int M>
-  void Observer(const Vector7& dq, LawTerms<M>& t);
-  // The task-space law (9) and the dynamically consistent inverse, damped near singularities.
-  template <int M>
-  void TaskInverse(LawTerms<M>& t);
-  // The null-space law (13) on the partition basis.
-  template <int M>
-  void NullSpace(const Vector7& q, const Vector7& dq, const Reference& reference, LawTerms<M>& t);
-  // The task reflexes and the torque limits applied to `tau`; stores the observer's history.
-  template <int M>
-  const ControllerOutput& Saturate(const Vector7& q, const Vector7& dq, Vector7 tau,
-                                   const LawTerms<M>& t);
+  // The task reflexes and the torque limits applied to the law's `tau`.
+  const ControllerOutput& Saturate(const Vector7& q, const Vector7& dq, Vector7 tau);
   // Latches `reflex` (the first one wins) and returns the stop torque.
   const ControllerOutput& Trip(Reflex reflex, const Vector7& q, const Vector7& dq);
   // The stop law: joint damping under gravity compensation, then a hold at the stopped posture.
   const ControllerOutput& Stop(const Vector7& q, const Vector7& dq);
-  // The guard torque of NullSpaceGuardOptions at the measured state (needs the model update).
-  Vector7 NullSpaceGuard(const Vector7& q, const Vector7& dq, const Vector7& de_q) const;
   // The first reflex that the measured state trips before the law runs, if any.
   std::optional<Reflex> CheckJointReflexes(const Vector7& q, const Vector7& dq) const;
+  // The pose and joint errors every law reports (needs the model update).
+  void Errors(const Vector7& q, const Reference& reference);
 
   const RobotModel& model_;
   ControllerOptions options_;
   std::vector<int> rows_;
-  int m_ = 0, r_ = 0;
-  std::array<int, kDof> permutation_{};  // non-free joints first, then the free ones
+  std::unique_ptr<ControlLaw> law_;
   ModelData data_;
   ControllerOutput output_;
-  Eigen::Matrix<double, kDof, Eigen::Dynamic, 0, kDof, kDof> z_;
-  Eigen::Matrix<double, Eigen::Dynamic, kDof, 0, kDof, kDof> z_sharp_;
-  NullSpaceTerms terms_;
-  // observer state (docs/CONTROLLER.md 6.2, trapezoidal)
-  bool started_ = false;
-  Vector7 momentum0_, integral_i_, integral_e_, beta_prev_, w_prev_, gamma_prev_, tau_prev_;
-  TaskVector min_eigenvector_;  // of J J^T, warm start of the inverse iteration
-  // reflexes
   std::optional<Reflex> reflex_;
   bool holding_ = false;  // the stop has ended its braking phase
   long ticks_ = 0;
   Vector7 saturated_time_ = Vector7::Zero();  ///< s each joint's torque has stayed at its limit
   Vector7 hold_q_ = Vector7::Zero();
 };
+
+/// The options with free_joints checked and resolved (empty: the last r joints); throws
+/// std::invalid_argument naming the field.
+ControllerOptions ResolveControllerOptions(const ControllerOptions& options);
 
 /// Quaternion (eta >= 0) of R_d R_e^T by the matrix route; its vector part, in the world frame,
 /// turns the tool frame towards the desired one (docs/CONTROLLER.md 3.1).
