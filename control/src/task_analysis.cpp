@@ -3,6 +3,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <bit>
 #include <limits>
@@ -92,6 +93,36 @@ double ChooseKgamma(const RobotModel& model, const TaskSelection& task, Controll
     if (ok) return k;
   }
   return 1e9;
+}
+
+MatchedImpedanceGains MatchImpedanceGains(const RobotModel& model, const TaskSelection& task,
+                                          const ControllerGains& gains, const Vector7& q0) {
+  ModelData data;
+  ComputeTipJacobian(model, data, q0);
+  ComputeMassMatrix(model, data, q0);
+  const Matrix6x7 j = data.tip_jacobian;
+  const Eigen::Matrix<double, 6, 6> a = j * data.mass_matrix.llt().solve(j.transpose());
+  const Vector6 lambda = a.inverse().diagonal();
+  // Dv of every twist row: the gains' own on the task rows, the defaults elsewhere.
+  Vector6 dv;
+  dv << 20.0, 20.0, 20.0, 10.0, 10.0, 10.0;
+  const std::vector<int> rows = task.row_indices();
+  const TaskVector task_dv = DampingDiagonal(gains, rows);
+  for (std::size_t i = 0; i < rows.size(); ++i) dv[rows[i]] = task_dv[static_cast<int>(i)];
+  MatchedImpedanceGains out;
+  for (int i = 0; i < 3; ++i) {
+    out.cartesian.stiffness[i] = gains.kp[i] * lambda[i];
+    out.cartesian.damping[i] = dv[i] * lambda[i];
+  }
+  const double angular_lambda = lambda.tail<3>().mean();
+  out.cartesian.rotational_stiffness = gains.ko * angular_lambda;
+  out.cartesian.rotational_damping = dv.tail<3>().mean() * angular_lambda;
+  out.cartesian.null_stiffness = gains.kq;
+  out.cartesian.null_damping = gains.dq + gains.dlambda;
+  const Vector7 b = data.mass_matrix.diagonal();
+  out.joint.stiffness = gains.kp.mean() * b;
+  out.joint.damping = dv.head<3>().mean() * b;
+  return out;
 }
 
 }  // namespace hrisim::control

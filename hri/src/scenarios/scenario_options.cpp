@@ -20,10 +20,29 @@ control::ControllerOptions ControllerOptionsOf(const Scenario& scenario,
   options.gains = scenario.controller.gains;
   options.guard.enabled = scenario.controller.null_space_guard;
   if (scenario.scene.table) options.guard.floor_height = kToolFloorAboveTable;
-  options.free_joints = control::ChooseFreeJoints(model, options.task, path);
-  if (scenario.controller.choose_kgamma) {
-    options.gains.kgamma = control::ChooseKgamma(model, options.task, options.gains, path);
+  const ControllerSettings& settings = scenario.controller;
+  options.law = settings.type;
+  if (settings.type == "null_space_compliance") {
+    options.free_joints = control::ChooseFreeJoints(model, options.task, path);
+    if (settings.choose_kgamma) {
+      options.gains.kgamma = control::ChooseKgamma(model, options.task, options.gains, path);
+    }
+    return options;
   }
+  // The baselines: gains matched to the paper's at the start posture, then the scenario's own.
+  const control::MatchedImpedanceGains matched =
+      control::MatchImpedanceGains(model, options.task, options.gains, scenario.robot.initial_q);
+  options.cartesian = matched.cartesian;
+  options.joint = matched.joint;
+  const CartesianImpedanceSettings& c = settings.cartesian;
+  if (c.stiffness) options.cartesian.stiffness = *c.stiffness;
+  if (c.damping) options.cartesian.damping = *c.damping;
+  if (c.rotational_stiffness) options.cartesian.rotational_stiffness = *c.rotational_stiffness;
+  if (c.rotational_damping) options.cartesian.rotational_damping = *c.rotational_damping;
+  if (c.null_stiffness) options.cartesian.null_stiffness = *c.null_stiffness;
+  if (c.null_damping) options.cartesian.null_damping = *c.null_damping;
+  if (settings.joint.stiffness) options.joint.stiffness = *settings.joint.stiffness;
+  if (settings.joint.damping) options.joint.damping = *settings.joint.damping;
   return options;
 }
 

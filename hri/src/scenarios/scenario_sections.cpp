@@ -2,10 +2,13 @@
 // teleop, scene, and expect or regression (scenario_sections.h).
 #include "scenario_sections.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "yaml_fields.h"
 
@@ -104,11 +107,40 @@ void ParseTask(const YAML::Node& node, control::TaskSelection& task) {
   task.orientation = seen[3];
 }
 
-void ParseController(const YAML::Node& node, const control::TaskSelection& task,
+namespace {
+
+// The keys of each law in the controller section, "type" first.
+const std::vector<std::pair<std::string, std::vector<std::string>>>& ControllerKeys() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> keys = {
+      {"null_space_compliance",
+       {"type", "Kp", "Ko", "Dv", "KI", "Kgamma", "Kq", "Dq", "Dlambda", "null_space_guard"}},
+      {"cartesian_impedance", {"type", "K", "Kr", "D", "Dr", "Kn", "Dn"}},
+      {"joint_impedance", {"type", "K", "D"}},
+  };
+  return keys;
+}
+
+// A number for all, or one per entry (`names` says what the entries are).
+template <int N>
+Eigen::Matrix<double, N, 1> PerAxis(const YAML::Node& node, const std::string& path,
+                                    const std::string& names, const std::string& unit) {
+  Eigen::Matrix<double, N, 1> values;
+  const std::string expected =
+      "expected a number or " + std::to_string(N) + " numbers (" + names + ")";
+  if (node.IsSequence()) {
+    if (node.size() != N) Fail(path, expected + ", got " + std::to_string(node.size()));
+    for (int i = 0; i < N; ++i) values[i] = NonNegative(node[i], Index(path, i), unit);
+  } else if (node.IsScalar()) {
+    values.setConstant(NonNegative(node, path, unit));
+  } else {
+    Fail(path, expected + ", got " + Describe(node));
+  }
+  return values;
+}
+
+void ParsePaperGains(const Fields& f, const control::TaskSelection& task,
                      ControllerSettings& settings) {
   control::ControllerGains& gains = settings.gains;
-  const Fields f(node, "controller",
-                 {"Kp", "Ko", "Dv", "KI", "Kgamma", "Kq", "Dq", "Dlambda", "null_space_guard"});
   if (f.Has("Kp")) {
     const std::string p = f.PathOf("Kp");
     const YAML::Node kp = f.Get("Kp");
@@ -152,6 +184,61 @@ void ParseController(const YAML::Node& node, const control::TaskSelection& task,
   if (f.Has("Dlambda")) gains.dlambda = Positive(f.Get("Dlambda"), f.PathOf("Dlambda"));
   if (f.Has("null_space_guard")) {
     settings.null_space_guard = Bool(f.Get("null_space_guard"), f.PathOf("null_space_guard"));
+  }
+}
+
+void ParseCartesianGains(const Fields& f, CartesianImpedanceSettings& gains) {
+  if (f.Has("K")) gains.stiffness = PerAxis<3>(f.Get("K"), f.PathOf("K"), "x, y, z", "N/m");
+  if (f.Has("D")) gains.damping = PerAxis<3>(f.Get("D"), f.PathOf("D"), "x, y, z", "N s/m");
+  if (f.Has("Kr")) gains.rotational_stiffness = NonNegative(f.Get("Kr"), f.PathOf("Kr"), "N m/rad");
+  if (f.Has("Dr")) {
+    gains.rotational_damping = NonNegative(f.Get("Dr"), f.PathOf("Dr"), "N m s/rad");
+  }
+  if (f.Has("Kn")) gains.null_stiffness = NonNegative(f.Get("Kn"), f.PathOf("Kn"), "N m/rad");
+  if (f.Has("Dn")) gains.null_damping = NonNegative(f.Get("Dn"), f.PathOf("Dn"), "N m s/rad");
+}
+
+void ParseJointGains(const Fields& f, JointImpedanceSettings& gains) {
+  const std::string joints = "one per joint";
+  if (f.Has("K")) gains.stiffness = PerAxis<7>(f.Get("K"), f.PathOf("K"), joints, "N m/rad");
+  if (f.Has("D")) gains.damping = PerAxis<7>(f.Get("D"), f.PathOf("D"), joints, "N m s/rad");
+}
+
+}  // namespace
+
+void ParseController(const YAML::Node& node, const control::TaskSelection& task,
+                     ControllerSettings& settings) {
+  const auto& all = ControllerKeys();
+  std::vector<std::string> types;
+  for (const auto& entry : all) types.push_back(entry.first);
+  if (node.IsMap() && node["type"].IsDefined()) {
+    settings.type = types[Enum(node["type"], Child("controller", "type"), types)];
+  }
+  const std::vector<std::string>* keys = nullptr;
+  for (const auto& entry : all) {
+    if (entry.first == settings.type) keys = &entry.second;
+  }
+  if (node.IsMap()) {
+    // A gain of another law is named as such, before the generic unknown-key message.
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) continue;
+      const std::string key = entry.first.Scalar();
+      if (std::find(keys->begin(), keys->end(), key) != keys->end()) continue;
+      for (const auto& [other, other_keys] : all) {
+        if (std::find(other_keys.begin(), other_keys.end(), key) != other_keys.end()) {
+          Fail(Child("controller", key), "a gain of " + other + ", not of " + settings.type +
+                                             " (controller.type); its keys: " + Join(*keys));
+        }
+      }
+    }
+  }
+  const Fields f(node, "controller", *keys);
+  if (settings.type == "null_space_compliance") {
+    ParsePaperGains(f, task, settings);
+  } else if (settings.type == "cartesian_impedance") {
+    ParseCartesianGains(f, settings.cartesian);
+  } else {
+    ParseJointGains(f, settings.joint);
   }
 }
 

@@ -371,9 +371,37 @@ control::Workspace TeleopWorkspace(const Scenario& scenario, const control::Robo
 
 std::string DescribeController(const control::Controller& controller) {
   std::ostringstream out;
-  out << "free joints";
-  for (int j : controller.options().free_joints) out << " " << j + 1;
-  out << ", K_gamma " << controller.options().gains.kgamma;
+  const control::ControllerOptions& options = controller.options();
+  const std::string_view law = controller.law().name();
+  const auto list = [&out](const auto& values) {
+    out << "[";
+    for (Eigen::Index i = 0; i < values.size(); ++i) out << (i ? ", " : "") << values[i];
+    out << "]";
+  };
+  if (law == "null_space_compliance") {
+    out << "free joints";
+    for (int j : options.free_joints) out << " " << j + 1;
+    out << ", K_gamma " << options.gains.kgamma;
+  } else if (law == "cartesian_impedance") {
+    const control::CartesianImpedanceGains& g = options.cartesian;
+    out.precision(4);
+    out << "cartesian_impedance: K ";
+    list(g.stiffness);
+    out << " N/m, D ";
+    list(g.damping);
+    out << " N s/m, Kr " << g.rotational_stiffness << " N m/rad, Dr " << g.rotational_damping
+        << " N m s/rad, Kn " << g.null_stiffness << " N m/rad, Dn " << g.null_damping
+        << " N m s/rad";
+  } else if (law == "joint_impedance") {
+    out.precision(4);
+    out << "joint_impedance: K ";
+    list(options.joint.stiffness);
+    out << " N m/rad, D ";
+    list(options.joint.damping);
+    out << " N m s/rad";
+  } else {
+    out << law;
+  }
   return out.str();
 }
 

@@ -22,4 +22,16 @@ double SlowestTaskRate(const RobotModel& model, const TaskSelection& task,
 double ChooseKgamma(const RobotModel& model, const TaskSelection& task, ControllerGains gains,
                     const std::vector<Vector7>& path, double min_rate = 4.5);
 
+/// Gains of the two baselines with the closed-loop bandwidth of the paper's `gains` at q0 (the
+/// fair tuning of docs/CONTROLLERS.md): per world axis K = Kp Lambda_ii and D = Dv Lambda_ii
+/// (Lambda = (J B^-1 J^T)^-1 of the whole tool pose; angular: Ko and the mean angular Dv times the
+/// mean angular Lambda_ii); K_n = K_q, D_n = D_q + D_lambda; per joint K = mean(Kp) B_jj and
+/// D = mean position Dv B_jj. Rows outside the task take the default Dv (20, 10).
+struct MatchedImpedanceGains {
+  CartesianImpedanceGains cartesian;
+  JointImpedanceGains joint;
+};
+MatchedImpedanceGains MatchImpedanceGains(const RobotModel& model, const TaskSelection& task,
+                                          const ControllerGains& gains, const Vector7& q0);
+
 }  // namespace hrisim::control

@@ -26,7 +26,25 @@ enum class PlantKind { kIdeal, kBullet };
 
 /// The controller as a scenario sets it: the paper's gains (docs/CONTROLLER.md section 4; the
 /// defaults are the paper's) and how K_gamma and the null-space guard are chosen.
+/// Gains a scenario gives the Cartesian impedance baseline; absent ones are matched to the paper's
+/// (control::MatchedImpedanceGains).
+struct CartesianImpedanceSettings {
+  std::optional<Eigen::Vector3d> stiffness, damping;  ///< K (N/m), D (N s/m) per world axis
+  std::optional<double> rotational_stiffness, rotational_damping;  ///< N m/rad, N m s/rad
+  std::optional<double> null_stiffness, null_damping;              ///< N m/rad, N m s/rad
+};
+
+/// Gains a scenario gives the joint impedance baseline; absent ones are matched to the paper's.
+struct JointImpedanceSettings {
+  std::optional<control::Vector7> stiffness, damping;  ///< N m/rad, N m s/rad per joint
+};
+
 struct ControllerSettings {
+  /// The law (control::ControlLawRegistry): null_space_compliance (the paper's),
+  /// cartesian_impedance or joint_impedance.
+  std::string type = "null_space_compliance";
+  CartesianImpedanceSettings cartesian;
+  JointImpedanceSettings joint;
   control::ControllerGains gains;  ///< dv empty: 20 per position row, 10 per angular row
   /// True: K_gamma from the eigenvalue test (docs/CONTROLLER.md 6.5); false: gains.kgamma.
   bool choose_kgamma = true;
