@@ -240,6 +240,9 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
   Errors(q, reference);
   const LawInput input{q, dq, reference, data_, options_.period};
   law_->Compute(input, output_);
+  if (const char* fault = law_->fault()) {
+    return Trip(Reflex{fault, -1, 0.0, 0.0}, q, dq);
+  }
   return Saturate(q, dq, output_.tau);
 }
 

@@ -357,7 +357,7 @@ TEST(ScenarioErrors, OutOfRange) {
   EXPECT_ERROR_STARTS_WITH(
       With("expect: {allow_reflexes: [task_error]}\n"),
       "expect.allow_reflexes[0]: unknown reflex 'task_error' (one of non_finite, "
-      "joint_position, joint_velocity, task_position_error");
+      "joint_position, joint_velocity, controller_timeout, task_position_error");
   EXPECT_ERROR_STARTS_WITH(With("expect: {allow_reflexes: non_finite}\n"),
                            "expect.allow_reflexes: expected a list of reflex names");
   EXPECT_ERROR_STARTS_WITH(With("expect: {max_contact_ticks: -1}\n"),
@@ -673,4 +673,47 @@ TEST(ScenarioErrors, RecordedInputs) {
                            "inputs[0].end_client: expected a whole number >= 0");
   EXPECT_ERROR_STARTS_WITH(With("inputs: [{t: 1, push: {id: 1, link: link_4, duration: 9}}]\n"),
                            "inputs[0].push.duration:");
+}
+
+TEST(ScenarioController, EachLawReadsItsOwnGains) {
+  Scenario s = ParseScenario(kMinimal);
+  EXPECT_EQ(s.controller.type, "null_space_compliance");
+  s =
+      ParseScenario(With("controller: {type: cartesian_impedance, K: [100, 200, 300], Kr: 40, "
+                         "Dn: 3}\n"));
+  EXPECT_EQ(s.controller.type, "cartesian_impedance");
+  ASSERT_TRUE(s.controller.cartesian.stiffness.has_value());
+  EXPECT_EQ(*s.controller.cartesian.stiffness, Eigen::Vector3d(100, 200, 300));
+  EXPECT_EQ(s.controller.cartesian.rotational_stiffness, 40.0);
+  EXPECT_EQ(s.controller.cartesian.null_damping, 3.0);
+  EXPECT_FALSE(s.controller.cartesian.damping.has_value());  // matched to the paper's at run time
+  s = ParseScenario(With("controller: {type: joint_impedance, K: 50, D: [1, 2, 3, 4, 5, 6, 7]}\n"));
+  EXPECT_EQ(s.controller.type, "joint_impedance");
+  EXPECT_EQ(*s.controller.joint.stiffness, hrisim::control::Vector7::Constant(50.0));
+  EXPECT_EQ((*s.controller.joint.damping)[6], 7.0);
+  s = ParseScenario(With("controller: {type: external, timeout: 0.5, max_age: 4}\n"));
+  EXPECT_EQ(s.controller.type, "external");
+  EXPECT_EQ(s.controller.external.timeout, 0.5);
+  EXPECT_EQ(s.controller.external.max_age, 4);
+}
+
+TEST(ScenarioController, AGainOfAnotherLawIsNamedAsSuch) {
+  EXPECT_ERROR_STARTS_WITH(
+      With("controller: {type: joint_impedance, Kp: 100}\n"),
+      "controller.Kp: a gain of null_space_compliance, not of joint_impedance (controller.type); "
+      "its keys: type, K, D");
+  EXPECT_ERROR_STARTS_WITH(With("controller: {Kn: 3}\n"),
+                           "controller.Kn: a gain of cartesian_impedance, not of "
+                           "null_space_compliance");
+  EXPECT_ERROR_STARTS_WITH(With("controller: {type: pid}\n"),
+                           "controller.type: 'pid' is not one of null_space_compliance, "
+                           "cartesian_impedance, joint_impedance, external");
+  EXPECT_ERROR_STARTS_WITH(With("controller: {type: joint_impedance, K: [1, 2]}\n"),
+                           "controller.K: expected a number or 7 numbers (one per joint), got 2");
+  EXPECT_ERROR_STARTS_WITH(With("controller: {type: cartesian_impedance, Kr: -1}\n"),
+                           "controller.Kr: -1 N m/rad must be >= 0");
+  EXPECT_ERROR_STARTS_WITH(With("controller: {type: external, timeout: 0}\n"),
+                           "controller.timeout: 0 is outside (0, 60] s");
+  EXPECT_ERROR_STARTS_WITH(With("controller: {type: cartesian_impedance, bogus: 1}\n"),
+                           "controller.bogus: unknown key");
 }

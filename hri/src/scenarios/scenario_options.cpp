@@ -22,6 +22,7 @@ control::ControllerOptions ControllerOptionsOf(const Scenario& scenario,
   if (scenario.scene.table) options.guard.floor_height = kToolFloorAboveTable;
   const ControllerSettings& settings = scenario.controller;
   options.law = settings.type;
+  options.external = settings.external;
   if (settings.type == "null_space_compliance") {
     options.free_joints = control::ChooseFreeJoints(model, options.task, path);
     if (settings.choose_kgamma) {

@@ -116,6 +116,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ControllerK
        {"type", "Kp", "Ko", "Dv", "KI", "Kgamma", "Kq", "Dq", "Dlambda", "null_space_guard"}},
       {"cartesian_impedance", {"type", "K", "Kr", "D", "Dr", "Kn", "Dn"}},
       {"joint_impedance", {"type", "K", "D"}},
+      {"external", {"type", "timeout", "max_age"}},
   };
   return keys;
 }
@@ -237,8 +238,16 @@ void ParseController(const YAML::Node& node, const control::TaskSelection& task,
     ParsePaperGains(f, task, settings);
   } else if (settings.type == "cartesian_impedance") {
     ParseCartesianGains(f, settings.cartesian);
-  } else {
+  } else if (settings.type == "joint_impedance") {
     ParseJointGains(f, settings.joint);
+  } else {
+    if (f.Has("timeout")) {
+      settings.external.timeout = InRange(Number(f.Get("timeout"), f.PathOf("timeout")),
+                                          f.PathOf("timeout"), 0.0, true, 60.0, false, "s");
+    }
+    if (f.Has("max_age")) {
+      settings.external.max_age = Integer(f.Get("max_age"), f.PathOf("max_age"), 1, 1000);
+    }
   }
 }
 

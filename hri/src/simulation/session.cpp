@@ -14,7 +14,9 @@ constexpr const char* kScriptClient = "script";  // the client id of the scenari
 constexpr double kScriptPushFade = 0.5;          // s a scripted push in force fades out over
 }  // namespace
 
-Session::Session(const Scenario& scenario) : scenario_(scenario) {
+Session::Session(const Scenario& scenario, std::shared_ptr<const control::ControlLawRegistry> laws)
+    : scenario_(scenario),
+      laws_(laws ? std::move(laws) : std::make_shared<const control::ControlLawRegistry>()) {
   try {
     plant_model_ = std::make_shared<const control::RobotModel>(
         control::RobotModel::FromUrdfFile(scenario.robot.urdf)
@@ -91,8 +93,15 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
 
   const control::ControllerOptions options =
       ControllerOptionsOf(scenario, *controller_model_, q_samples);
+  const std::vector<std::string> known = laws_->names();
+  if (std::find(known.begin(), known.end(), options.law) == known.end()) {
+    throw ScenarioError("controller.type: " + options.law +
+                        (options.law == "external"
+                             ? " needs the DDS bridge (hrisim run and hrisim demo provide it)"
+                             : " is not a known law"));
+  }
   try {
-    controller_ = std::make_unique<control::Controller>(*controller_model_, options);
+    controller_ = MakeController(options);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(std::string("controller: ") + e.what());
   }
@@ -104,8 +113,7 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     full.task.orientation = true;
     full.controller.gains.dv = control::TaskVector();  // 20 per position row, 10 per angular
     try {
-      teleop_controller_ = std::make_unique<control::Controller>(
-          *controller_model_, ControllerOptionsOf(full, *controller_model_, q_samples));
+      teleop_controller_ = MakeController(ControllerOptionsOf(full, *controller_model_, q_samples));
     } catch (const std::invalid_argument& e) {
       throw ScenarioError(std::string("controller (teleoperation): ") + e.what());
     }
@@ -264,6 +272,13 @@ void Session::Tick() {
     }
   }
   ++tick_;
+}
+
+std::unique_ptr<control::Controller> Session::MakeController(
+    const control::ControllerOptions& options) const {
+  const control::ControllerOptions resolved = control::ResolveControllerOptions(options);
+  return std::make_unique<control::Controller>(
+      *controller_model_, resolved, laws_->Make(resolved.law, *controller_model_, resolved));
 }
 
 void Session::TakeControl() {

@@ -44,6 +44,10 @@ class ControlLaw {
   virtual void Applied(const Vector7& tau) noexcept { (void)tau; }
   /// True when out.gamma estimates -tau_ext (a momentum observer); false: gamma stays zero.
   virtual bool has_observer() const noexcept { return false; }
+  /// The name of a fault that must stop the arm (the reflex the controller trips, for example
+  /// "controller_timeout" when a law in another process stops answering); nullptr while healthy.
+  /// Read after every Compute.
+  virtual const char* fault() const noexcept { return nullptr; }
 };
 
 /// Builds a law for `model` (kept by reference) from the controller's options; throws

@@ -75,7 +75,8 @@ struct NullSpaceGuardOptions {
 /// A reflex that tripped: which, its value and the limit it crossed (SI units, rad for angles).
 struct Reflex {
   std::string name;  ///< joint_position, joint_velocity, task_position_error,
-                     ///< task_orientation_error, torque_saturation, non_finite
+                     ///< task_orientation_error, torque_saturation, non_finite,
+                     ///< controller_timeout (ControlLaw::fault)
   int joint = -1;    ///< 0-based joint of the position, velocity and saturation reflexes, else -1
   double value = 0.0;
   double limit = 0.0;
@@ -89,7 +90,7 @@ std::string DescribeReflex(const Reflex& reflex);
 
 /// The names a Reflex can carry, in the order the controller checks them.
 inline constexpr const char* kReflexNames[] = {
-    "non_finite",          "joint_position",         "joint_velocity",
+    "non_finite",          "joint_position",         "joint_velocity",   "controller_timeout",
     "task_position_error", "task_orientation_error", "torque_saturation"};
 
 /// Gains of the Cartesian impedance baseline (docs/CONTROLLERS.md): a spring-damper on the task
@@ -110,6 +111,12 @@ struct JointImpedanceGains {
   Vector7 damping = (Vector7() << 50, 50, 20, 20, 3, 3, 1).finished();          ///< N m s/rad
 };
 
+/// A law that runs in another process (hri's "external"): how long to wait for its answers.
+struct ExternalLawOptions {
+  double timeout = 1.0;  ///< wall s a lockstep run waits for the answer to one state
+  int max_age = 2;       ///< ticks a real-time run uses an answer for before it stops the arm
+};
+
 /// Everything fixed before a run.
 struct ControllerOptions {
   /// The law's registry name (control_law.h): null_space_compliance (the paper's),
@@ -119,6 +126,7 @@ struct ControllerOptions {
   ControllerGains gains;  ///< the paper's law
   CartesianImpedanceGains cartesian;
   JointImpedanceGains joint;
+  ExternalLawOptions external;
   double period = 0.002;         ///< s
   std::vector<int> free_joints;  ///< r = 7 - m joint indices (0-based) spanning Z; empty = last r
   bool paper_orientation_sign = false;  ///< the printed (unstable) error, for regression tests only

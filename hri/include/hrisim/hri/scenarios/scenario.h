@@ -41,10 +41,11 @@ struct JointImpedanceSettings {
 
 struct ControllerSettings {
   /// The law (control::ControlLawRegistry): null_space_compliance (the paper's),
-  /// cartesian_impedance or joint_impedance.
+  /// cartesian_impedance, joint_impedance or external (a controller in another process, over DDS).
   std::string type = "null_space_compliance";
   CartesianImpedanceSettings cartesian;
   JointImpedanceSettings joint;
+  control::ExternalLawOptions external;  ///< timeout (wall s), max_age (ticks)
   control::ControllerGains gains;  ///< dv empty: 20 per position row, 10 per angular row
   /// True: K_gamma from the eigenvalue test (docs/CONTROLLER.md 6.5); false: gains.kgamma.
   bool choose_kgamma = true;

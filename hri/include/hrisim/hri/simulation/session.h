@@ -59,7 +59,9 @@ class Session {
  public:
   /// Builds model, plant, planner, IK table and controller; throws ScenarioError naming the key
   /// (an infeasible or unreachable trajectory is refused here, before the run starts).
-  explicit Session(const Scenario& scenario);
+  /// `laws` adds to the built-in laws (the DDS layer's "external"); null: the built-in ones.
+  explicit Session(const Scenario& scenario,
+                   std::shared_ptr<const control::ControlLawRegistry> laws = nullptr);
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -110,6 +112,9 @@ class Session {
   long total_ticks() const { return total_ticks_; }
 
  private:
+  // The controller of `options` with the law from laws_.
+  std::unique_ptr<control::Controller> MakeController(
+      const control::ControllerOptions& options) const;
   Scenario scenario_;
   std::shared_ptr<const control::RobotModel> plant_model_;
   std::unique_ptr<control::RobotModel> controller_model_;
@@ -122,6 +127,7 @@ class Session {
   std::size_t next_input_ = 0;                                 // of scenario_.inputs
   std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last target
   TeleopStatus teleop_;
+  std::shared_ptr<const control::ControlLawRegistry> laws_;
   std::unique_ptr<control::Controller> controller_;
   // The full 6-D task controller an operator gets when the scenario's task leaves axes free
   // (built with the session, swapped in by TakeControl; nullptr when the task is full already).
