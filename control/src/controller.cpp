@@ -166,6 +166,7 @@ const ControllerOutput& Controller::Trip(Reflex reflex, const Vector7& q, const 
     reflex.tick = ticks_;
     reflex_ = std::move(reflex);
     holding_ = false;
+    hold_q_ = q;  // a reflex that trips at rest holds where the arm is
   }
   return Stop(q, dq);
 }
@@ -175,7 +176,11 @@ const ControllerOutput& Controller::Stop(const Vector7& q, const Vector7& dq) {
   output_.tau.setZero();  // nothing sensible can be computed from a non-finite measurement
   if (q.allFinite() && dq.allFinite()) {
     const ReflexLimits& limits = options_.reflexes;
-    if (!holding_ && dq.cwiseAbs().maxCoeff() < limits.stopped_speed) holding_ = true;
+    if (!holding_ && dq.cwiseAbs().maxCoeff() < limits.stopped_speed) {
+      holding_ = true;
+      // The posture of the last tick, or this one when the reflex tripped on a non-finite q.
+      if (!hold_q_.allFinite()) hold_q_ = q;
+    }
     if (!holding_) hold_q_ = q;
     ComputeMassMatrix(model_, data_, q);
     ComputeGravity(model_, data_, q);

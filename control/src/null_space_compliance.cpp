@@ -65,7 +65,9 @@ bool InverseSpd(const Matrix& a, Matrix& inverse) {
 
 NullSpaceComplianceLaw::NullSpaceComplianceLaw(const RobotModel& model,
                                                const ControllerOptions& options)
-    : model_(model), options_(options), rows_(options.task.row_indices()) {
+    : model_(model),
+      options_(ResolveControllerOptions(options)),
+      rows_(options_.task.row_indices()) {
   m_ = static_cast<int>(rows_.size());
   r_ = kDof - m_;
   const ControllerGains& g = options.gains;
@@ -76,11 +78,8 @@ NullSpaceComplianceLaw::NullSpaceComplianceLaw(const RobotModel& model,
   if (g.dv.size() != 0 && g.dv.size() != m_) {
     throw std::invalid_argument("controller.Dv: expected one value per task row");
   }
-  if (static_cast<int>(options.free_joints.size()) != r_) {
-    throw std::invalid_argument("free_joints: expected " + std::to_string(r_) + " joints");
-  }
   std::array<bool, kDof> is_free{};
-  for (int j : options.free_joints) is_free[j] = true;
+  for (int j : options_.free_joints) is_free[j] = true;
   int k = 0;
   for (int j = 0; j < kDof; ++j) {
     if (!is_free[j]) permutation_[k++] = j;
