@@ -11,6 +11,7 @@ add_library(hrisim_app_commands STATIC
   demo_command.cpp
   push_command.cpp
   target_command.cpp
+  compare_command.cpp
   demo_services.cpp
 )
 target_include_directories(hrisim_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

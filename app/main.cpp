@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "compare_command.h"
 #include "demo_command.h"
 #include "hrisim/hri/scenarios/spelling.h"
 #include "model_command.h"
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
   CLI::App* push = hrisim::app::AddPushCommand(app, push_options);
   hrisim::app::TargetOptions target_options;
   CLI::App* target = hrisim::app::AddTargetCommand(app, target_options);
+  hrisim::app::CompareOptions compare_options;
+  CLI::App* compare = hrisim::app::AddCompareCommand(app, compare_options);
   // A bare `hrisim` prints the usage; an unknown command is named, with the nearest one.
   if (argc < 2) {
     std::cout << app.help();
@@ -104,5 +107,6 @@ int main(int argc, char** argv) {
   if (replay->parsed()) return hrisim::app::RunReplayCommand(replay_options);
   if (push->parsed()) return hrisim::app::RunPushCommand(push_options);
   if (target->parsed()) return hrisim::app::RunTargetCommand(target_options);
+  if (compare->parsed()) return hrisim::app::RunCompareCommand(compare_options);
   return 2;
 }

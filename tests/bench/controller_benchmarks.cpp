@@ -14,8 +14,9 @@ using namespace hrisim::control;
 
 const std::string kUrdf = std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf";
 
-// Model update plus the control law with the paper's 5 task rows, at states along a tracking run.
-void BM_ControllerStep(benchmark::State& state) {
+// Model update plus the control law `law` with the paper's 5 task rows, at states along a
+// tracking run.
+void ControllerStep(benchmark::State& state, const char* law) {
   const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
   ModelData data;
   const Vector7 q0 = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
@@ -26,6 +27,7 @@ void BM_ControllerStep(benchmark::State& state) {
                                0.15, 10.0);
   const JointTrajectory joints = JointTrajectory::Generate(model, {}, trajectory, q0, 10.0);
   ControllerOptions options;
+  options.law = law;
   options.free_joints = {2, 5};
   options.gains.kgamma = 100.0;  // what the eigenvalue test picks with the drive inertias
   // The states below jump along the run, so the observer sees nonsense and the torques saturate:
@@ -55,7 +57,16 @@ void BM_ControllerStep(benchmark::State& state) {
   }
   if (controller.reflex()) state.SkipWithError("a reflex tripped: the stop was measured");
 }
+
+// The paper's law (null_space_compliance), through the ControlLaw interface.
+void BM_ControllerStep(benchmark::State& state) { ControllerStep(state, "null_space_compliance"); }
 BENCHMARK(BM_ControllerStep);
+void BM_CartesianImpedanceStep(benchmark::State& state) {
+  ControllerStep(state, "cartesian_impedance");
+}
+BENCHMARK(BM_CartesianImpedanceStep);
+void BM_JointImpedanceStep(benchmark::State& state) { ControllerStep(state, "joint_impedance"); }
+BENCHMARK(BM_JointImpedanceStep);
 
 // One step of the online reference generator while it moves towards a target that jumps between
 // the corners of a 0.2 m square every 0.3 s, turning the tool by 45 degrees and back.
