@@ -116,16 +116,17 @@ RunResult Measure(const RunSpec& spec, bool keep_series) {
       result.tool_contact_ticks += r.tool_contact;
       if (r.new_reflex && result.reflex.empty()) result.reflex = r.new_reflex->name;
       ForwardKinematics(model, data, r.q);
-      double yield_now = 0.0;
+      double yield_now = 0.0;  // of the first push's point, from its start to the run's end
       for (std::size_t i = 0; i < s.pushes.size(); ++i) {
         const hri::ScriptedPush& p = s.pushes[i];
-        if (r.t < p.start || r.t > p.start + p.duration) continue;
+        if (r.t < p.start) continue;
         if (!origin[i]) origin[i] = point_of(p);
         const double force = p.force.norm();
         if (force <= 0.0) continue;
         const double along = (point_of(p) - *origin[i]).dot(p.force / force);
-        largest_yield[i] = std::max(largest_yield[i], along / force);
-        yield_now = along;
+        if (i == 0) yield_now = along;
+        if (r.t <= p.start + p.duration)
+          largest_yield[i] = std::max(largest_yield[i], along / force);
       }
       if (keep_series) {
         result.t.push_back(r.t);
@@ -283,31 +284,52 @@ int RunCompareCommand(const CompareOptions& options) {
   csv << "plant,run,law,max_error_during_mm,rms_error_during_mm,max_error_after_mm,"
          "rms_error_after_mm,max_orientation_error_deg,yield_mm_per_n,recovery_s,contact_ticks,"
          "tool_contact_ticks,reflex,wall_s,error\n";
-  md << "| plant | run | law | max during (mm) | RMS during (mm) | max after (mm) | RMS after (mm) "
-        "| max orientation (deg) | yield (mm/N) | recovery (s) | contact ticks (tool) | reflex |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int failed = 0;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const RunSpec& spec = specs[i];
     const RunResult& r = results[i];
     if (!r.ok) ++failed;
-    const std::string recovery = r.recovery < 0.0 ? "never" : Fixed(r.recovery, 2);
     csv << PlantName(spec.plant) << "," << spec.name << "," << spec.law << "," << r.max_during * 1e3
         << "," << r.rms_during * 1e3 << "," << r.max_after * 1e3 << "," << r.rms_after * 1e3 << ","
         << r.max_orientation << "," << r.yield_per_newton * 1e3 << ","
         << (r.recovery < 0.0 ? std::string("") : Fixed(r.recovery, 3)) << "," << r.contact_ticks
         << "," << r.tool_contact_ticks << "," << r.reflex << "," << r.wall << ",\"" << r.error
         << "\"\n";
-    md << "| " << PlantName(spec.plant) << " | " << spec.name << " | " << spec.law << " | ";
-    if (!r.ok) {
-      md << "error: " << r.error << " |||||||||\n";
-      continue;
+  }
+  // The table: per plant, one row per run, the laws side by side.
+  for (const hri::PlantKind plant : plants) {
+    md << "**" << PlantName(plant) << " plant**: tool position error on the task rows, largest "
+       << "during the pushes and from " << kSettleTime << " s after them (mm); how far the pushed "
+       << "point yields along the push per newton (mm/N); recovery: s after the pushes until the "
+       << "tool stays within " << kRecoveredPosition * 1e3 << " mm and " << kRecoveredOrientation
+       << " deg.\n\n| run |";
+    for (const std::string& law : laws) {
+      md << " " << law << ": max during, after (mm) | yield (mm/N), recovery (s) |";
     }
-    md << Fixed(r.max_during * 1e3, 2) << " | " << Fixed(r.rms_during * 1e3, 2) << " | "
-       << Fixed(r.max_after * 1e3, 2) << " | " << Fixed(r.rms_after * 1e3, 2) << " | "
-       << Fixed(r.max_orientation, 2) << " | " << Fixed(r.yield_per_newton * 1e3, 3) << " | "
-       << recovery << " | " << r.contact_ticks << " (" << r.tool_contact_ticks << ") | "
-       << (r.reflex.empty() ? "-" : r.reflex) << " |\n";
+    md << "\n|---|";
+    for (std::size_t k = 0; k < laws.size(); ++k) md << "---|---|";
+    md << "\n";
+    for (const auto& base : bases) {
+      md << "| " << base.first << " |";
+      for (const std::string& law : laws) {
+        for (std::size_t i = 0; i < specs.size(); ++i) {
+          const RunSpec& spec = specs[i];
+          if (spec.plant != plant || spec.name != base.first || spec.law != law) continue;
+          const RunResult& r = results[i];
+          if (!r.ok) {
+            md << " error: " << r.error << " | |";
+            continue;
+          }
+          md << " " << Fixed(r.max_during * 1e3, 2) << ", " << Fixed(r.max_after * 1e3, 2);
+          if (r.contact_ticks > 0) md << "; " << r.contact_ticks << " contact ticks";
+          if (!r.reflex.empty()) md << "; reflex " << r.reflex;
+          md << " | " << Fixed(r.yield_per_newton * 1e3, 3) << ", "
+             << (r.recovery < 0.0 ? std::string("never") : Fixed(r.recovery, 2)) << " |";
+        }
+      }
+      md << "\n";
+    }
+    md << "\n";
   }
   csv.close();
   md.close();
@@ -333,7 +355,7 @@ int RunCompareCommand(const CompareOptions& options) {
     }
     data.close();
     std::ofstream gp(out_dir + "/figure.gp");
-    gp << "set terminal pngcairo size 1200,480 font 'sans,11'\n"
+    gp << "set terminal pngcairo noenhanced size 1200,480 font 'sans,11'\n"
        << "set output 'comparison.png'\n"
        << "set multiplot layout 1,2 title '" << kFigureRun << " on the held arm ("
        << PlantName(plants.front()) << "), push from " << kPushStart << " to "

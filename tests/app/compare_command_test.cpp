@@ -72,7 +72,8 @@ TEST(CompareCommand, TwoLawsOnTheIdealPlant) {
   std::ifstream md(out + "/comparison.md");
   std::stringstream table;
   table << md.rdbuf();
-  EXPECT_NE(table.str().find("| ideal | elbow 50 N step | joint_impedance |"), std::string::npos);
+  EXPECT_NE(table.str().find("**ideal plant**"), std::string::npos);
+  EXPECT_NE(table.str().find("| elbow 50 N step |"), std::string::npos);
 }
 
 TEST(CompareCommand, BadArgumentsAreNamed) {
