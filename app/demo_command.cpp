@@ -86,6 +86,12 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->check(CLI::Range(0, 232))
       ->type_name("N");
   cmd->add_flag("--no-render", options.no_render, "run without the renderer");
+  cmd->add_option("--controller", options.controller,
+                  "the control law of every scenario: null_space_compliance, "
+                  "cartesian_impedance, joint_impedance or external (default: the scenario's)")
+      ->type_name("TYPE")
+      ->check(CLI::IsMember(
+          {"null_space_compliance", "cartesian_impedance", "joint_impedance", "external"}));
   cmd->add_flag("--no-loop", options.no_loop,
                 "hold at the end of the scenario (default: restart it 2 s after its end)");
   cmd->add_flag("--idle-poll", options.idle_poll,
@@ -157,6 +163,7 @@ int RunDemoCommand(const DemoOptions& options) {
   std::unique_ptr<hri::LiveSession> session;
   try {
     scenario = hri::LoadScenarioFile(path);
+    if (!options.controller.empty()) scenario.controller.type = options.controller;
     session = std::make_unique<hri::LiveSession>(scenario);
   } catch (const hri::ScenarioError& e) {
     std::cerr << "hrisim demo: " << path << ": " << e.what() << "\n";

@@ -36,6 +36,8 @@ struct DemoOptions {
   std::string twist_topic;  ///< ROS 2 topic of unstamped twists ("" for none)
   std::string record;       ///< a ROS 2 bag folder to record the session into ("" for none)
   bool force = false;       ///< replace an existing bag folder
+  /// The control law of every scenario the session runs (controller.type); "" keeps each one's.
+  std::string controller;
 };
 
 /// Something that runs beside the live session during a demo (the renderer, the viewer server).

@@ -88,12 +88,15 @@ class ViewerService final : public DemoService {
       }
     }
     std::sort(options.scenario_names.begin(), options.scenario_names.end());
-    options.load_scenario = [folder](const std::string& name) -> std::optional<hri::Scenario> {
+    options.load_scenario =
+        [folder, law = demo.controller](const std::string& name) -> std::optional<hri::Scenario> {
       const std::filesystem::path path = folder / (name + ".yaml");
       if (name.find('/') != std::string::npos || !std::filesystem::exists(path)) {
         return std::nullopt;
       }
-      return hri::LoadScenarioFile(path.string());
+      hri::Scenario scenario = hri::LoadScenarioFile(path.string());
+      if (!law.empty()) scenario.controller.type = law;  // hrisim demo --controller
+      return scenario;
     };
     server_ = std::make_unique<net::ViewerServer>(session, frames, options);
     server_->Start();

@@ -63,6 +63,12 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
       ->type_name("DIR");
   cmd->add_flag("--force", options.force,
                 "replace the bag in an existing --record folder, or an existing --video file");
+  cmd->add_option("--controller", options.controller,
+                  "the control law instead of the scenario's: null_space_compliance, "
+                  "cartesian_impedance, joint_impedance or external")
+      ->type_name("TYPE")
+      ->check(CLI::IsMember(
+          {"null_space_compliance", "cartesian_impedance", "joint_impedance", "external"}));
   AddVideoOptions(cmd, options.video);
   return cmd;
 }
@@ -78,6 +84,7 @@ int RunRunCommand(const RunOptions& options) {
   }
   try {
     scenario = hri::LoadScenarioFile(path);
+    if (!options.controller.empty()) scenario.controller.type = options.controller;
     session = std::make_unique<hri::Session>(scenario);
   } catch (const hri::ScenarioError& e) {
     std::cerr << "hrisim run: " << options.scenario << ": " << e.what() << "\n";

@@ -23,6 +23,7 @@ struct RunOptions {
   std::string record;  ///< a ROS 2 bag folder to record into ("" for none)
   bool force = false;  ///< replace an existing bag folder or video file
   VideoArguments video;
+  std::string controller;  ///< overrides the scenario's controller.type ("" keeps it)
 };
 
 /// Adds the `run` subcommand to `app`.
