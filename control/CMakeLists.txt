@@ -1,5 +1,6 @@
 # control: the robot model, the paper's controller, planner and inverse kinematics (Eigen + urdfdom only).
 add_library(hrisim_control
+  src/robot_description.cpp
   src/robot_model.cpp
   src/dynamics.cpp
   src/planner.cpp

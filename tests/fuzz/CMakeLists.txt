@@ -15,6 +15,7 @@ if(HRISIM_FUZZ)
     target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
   set_source_files_properties(
+    ${PROJECT_SOURCE_DIR}/control/src/robot_description.cpp
     ${PROJECT_SOURCE_DIR}/control/src/robot_model.cpp
     ${PROJECT_SOURCE_DIR}/control/src/online_reference.cpp
     DIRECTORY ${PROJECT_SOURCE_DIR}/control PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)

@@ -86,13 +86,19 @@ struct Joint {
   GearedRotor rotor;
 };
 
+class RobotDescription;
+
 /// The constant model of a 7-joint serial arm from its base link to an end-effector frame.
 class RobotModel {
  public:
-  /// Reads a URDF file; the chain runs from the root link to `tip_frame`. Throws ModelError.
+  /// The chain of `robot` from its root link to `tip_frame`, with every link fixed to a moving
+  /// one merged into it. Throws ModelError unless it is a serial chain of 7 revolute joints.
+  static RobotModel FromDescription(const RobotDescription& robot,
+                                    const std::string& tip_frame = "tool_tip");
+  /// Reads a URDF file (RobotDescription::FromUrdfFile), then FromDescription. Throws ModelError.
   static RobotModel FromUrdfFile(const std::string& path,
                                  const std::string& tip_frame = "tool_tip");
-  /// Parses URDF text; the chain runs from the root link to `tip_frame`. Throws ModelError.
+  /// Parses URDF text (RobotDescription::FromUrdfString), then FromDescription. Throws ModelError.
   static RobotModel FromUrdfString(const std::string& urdf_xml,
                                    const std::string& tip_frame = "tool_tip");
 
@@ -147,6 +153,8 @@ class RobotModel {
   Eigen::Isometry3d last_link_to_tip_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d gravity_{0.0, 0.0, -9.81};
   DriveModel drive_model_ = DriveModel::kGeared;
+  static RobotModel BuildFromDescription(const RobotDescription& robot,
+                                         const std::string& tip_frame);
   void UpdateJointInertias();
 };
 
