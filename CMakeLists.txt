@@ -67,6 +67,7 @@ find_package(tinyxml2 REQUIRED)
 set(HRISIM_ASSETS_DIR ${PROJECT_SOURCE_DIR}/assets)
 
 add_subdirectory(control)
+add_subdirectory(mesh)
 add_subdirectory(physics)
 add_subdirectory(hri)
 add_subdirectory(net)

@@ -1,8 +1,8 @@
 // BulletWorld: the URDF arm as a fixed-base btMultiBody, built by hand (Debian packages no URDF
-// importer). The joint chain and the merged inertias (tool folded into link 7) come from our own
-// RobotModel, which reads the same URDF through urdfdom; the colliders come from the URDF's
-// collision elements read here through urdfdom. Each Bullet link frame sits at the link's centre
-// of mass on its principal axes (setupRevolute wants a diagonal inertia).
+// importer) from one RobotDescription: the joint chain and the merged inertias (tool folded into
+// link 7) from the RobotModel built from it, the colliders from its collision geometry (mesh
+// files through hrisim_mesh). Each Bullet link frame sits at the link's centre of mass on its
+// principal axes (setupRevolute wants a diagonal inertia).
 #include "hrisim/physics/bullet_world.h"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -10,21 +10,17 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <assimp/Importer.hpp>
 #include <cmath>
-#include <filesystem>
 #include <stdexcept>
 
-#include "hrisim/control/urdf_pose.h"
+#include "hrisim/control/robot_description.h"
+#include "hrisim/mesh/mesh_file.h"
 
 static_assert(sizeof(btScalar) == 8, "hrisim_physics needs Bullet built with double precision");
 
@@ -56,43 +52,25 @@ Eigen::Isometry3d ToEigen(const btTransform& t) {
   return out;
 }
 
-using control::ToIsometry;
-
 // The vertices of every mesh in a file (node transforms applied), scaled; throws when unreadable.
 std::vector<Eigen::Vector3d> LoadMeshVertices(const std::string& path, const Eigen::Vector3d& scale,
                                               const std::string& what) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw std::runtime_error(what + ": mesh file '" + path + "' does not exist");
-  }
-  Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
-  if (scene == nullptr || scene->mRootNode == nullptr || scene->mNumMeshes == 0) {
-    throw std::runtime_error(what + ": cannot read mesh file '" + path +
-                             "': " + importer.GetErrorString());
-  }
-  std::vector<Eigen::Vector3d> vertices;
-  struct Walker {
-    const aiScene* scene;
-    std::vector<Eigen::Vector3d>& out;
-    const Eigen::Vector3d& scale;
-    void Visit(const aiNode* node, const aiMatrix4x4& parent) const {
-      const aiMatrix4x4 transform = parent * node->mTransformation;
-      for (unsigned m = 0; m < node->mNumMeshes; ++m) {
-        const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
-        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-          const aiVector3D p = transform * mesh->mVertices[v];
-          out.push_back(scale.cwiseProduct(Eigen::Vector3d(p.x, p.y, p.z)));
-        }
-      }
-      for (unsigned c = 0; c < node->mNumChildren; ++c) Visit(node->mChildren[c], transform);
-    }
-  };
-  Walker{scene, vertices, scale}.Visit(scene->mRootNode, aiMatrix4x4());
-  if (vertices.size() < 4) {
+  mesh::MeshFile file;
+  std::string error;
+  if (!mesh::LoadMeshFile(path, scale, file, &error)) throw std::runtime_error(what + ": " + error);
+  if (file.vertices.size() < 4) {
     throw std::runtime_error(what + ": mesh file '" + path + "' has fewer than 4 vertices");
   }
-  return vertices;
+  return std::move(file.vertices);
+}
+
+// A convex hull through `vertices`.
+btConvexHullShape* HullShape(const std::vector<Eigen::Vector3d>& vertices) {
+  auto* hull = new btConvexHullShape();
+  for (const auto& v : vertices) hull->addPoint(ToBt(v), false);
+  hull->recalcLocalAabb();
+  hull->optimizeConvexHull();
+  return hull;
 }
 
 // Principal frame of a rigid body: rotation (columns = principal axes, det +1) and the moments.
@@ -123,6 +101,7 @@ struct BulletWorld::Impl {
   };
 
   WorldOptions options;
+  std::shared_ptr<const control::RobotDescription> robot;
   control::RobotModel model;
   control::ModelData data;  // our model at q (the start state of the next step)
   // The links Bullet carries: the model's with each rotor folded into its link. In the geared
@@ -165,7 +144,8 @@ struct BulletWorld::Impl {
 
   explicit Impl(const WorldOptions& opts)
       : options(opts),
-        model(LoadModel(opts.urdf_path, opts.drive_inertia_scale, opts.drive_model)),
+        robot(opts.robot ? opts.robot : ReadDescription(opts.urdf_path)),
+        model(LoadModel(*robot, opts.drive_inertia_scale, opts.drive_model)),
         tree_model(model.WithDriveModel(control::DriveModel::kFolded)),
         geared(opts.drive_model == control::DriveModel::kGeared &&
                model.drive_inertias().maxCoeff() > 0.0) {}
@@ -178,10 +158,20 @@ struct BulletWorld::Impl {
     if (body) world->removeMultiBody(body.get());
   }
 
-  static control::RobotModel LoadModel(const std::string& path, double drive_inertia_scale,
+  static std::shared_ptr<const control::RobotDescription> ReadDescription(const std::string& path) {
+    try {
+      return std::make_shared<const control::RobotDescription>(
+          control::RobotDescription::FromUrdfFile(path));
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("BulletWorld: ") + e.what());
+    }
+  }
+
+  static control::RobotModel LoadModel(const control::RobotDescription& robot,
+                                       double drive_inertia_scale,
                                        control::DriveModel drive_model) {
     try {
-      return control::RobotModel::FromUrdfFile(path)
+      return control::RobotModel::FromDescription(robot)
           .WithDriveInertiaScale(drive_inertia_scale)
           .WithDriveModel(drive_model);
     } catch (const std::exception& e) {
@@ -194,39 +184,25 @@ struct BulletWorld::Impl {
     return shape;
   }
 
-  // A convex Bullet shape for a URDF geometry; mesh paths are relative to the URDF's folder.
-  btCollisionShape* UrdfShape(const urdf::Geometry& geometry, const std::string& link_name) {
+  // A convex Bullet shape for a collision geometry of link `link_name`.
+  btCollisionShape* CollisionShape(const control::GeometryDescription& geometry,
+                                   const std::string& link_name) {
     btCollisionShape* shape = nullptr;
-    switch (geometry.type) {
-      case urdf::Geometry::BOX: {
-        const auto& box = static_cast<const urdf::Box&>(geometry);
-        shape = new btBoxShape(btVector3(box.dim.x, box.dim.y, box.dim.z) * 0.5);
+    const Eigen::Vector3d& size = geometry.size;
+    switch (geometry.shape) {
+      case control::GeometryShape::kBox:
+        shape = new btBoxShape(btVector3(size.x(), size.y(), size.z()) * 0.5);
         break;
-      }
-      case urdf::Geometry::CYLINDER: {
-        const auto& cyl = static_cast<const urdf::Cylinder&>(geometry);
-        shape = new btCylinderShapeZ(btVector3(cyl.radius, cyl.radius, cyl.length * 0.5));
+      case control::GeometryShape::kCylinder:
+        shape = new btCylinderShapeZ(btVector3(size.x(), size.y(), size.z() * 0.5));
         break;
-      }
-      case urdf::Geometry::SPHERE:
-        shape = new btSphereShape(static_cast<const urdf::Sphere&>(geometry).radius);
+      case control::GeometryShape::kSphere:
+        shape = new btSphereShape(size.x());
         break;
-      case urdf::Geometry::MESH: {
-        const auto& mesh = static_cast<const urdf::Mesh&>(geometry);
-        std::filesystem::path file(mesh.filename);
-        if (file.is_relative())
-          file = std::filesystem::path(options.urdf_path).parent_path() / file;
-        auto* hull = new btConvexHullShape();
-        for (const auto& v : LoadMeshVertices(
-                 file.string(), Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z),
-                 "link " + link_name + " collision")) {
-          hull->addPoint(ToBt(v), false);
-        }
-        hull->recalcLocalAabb();
-        hull->optimizeConvexHull();
-        shape = hull;
+      case control::GeometryShape::kMesh:
+        shape = HullShape(
+            LoadMeshVertices(geometry.mesh_file, size, "link " + link_name + " collision"));
         break;
-      }
     }
     if (shape == nullptr)
       throw std::runtime_error("link " + link_name + ": unknown collision shape");
@@ -234,24 +210,25 @@ struct BulletWorld::Impl {
     return Own(shape);
   }
 
-  // Adds the collision elements of `link` and of every link fixed to it (not `skip`'s subtree) to
-  // `compound`; frame_to_link is the pose of `link` in the frame the compound is expressed in.
-  void AddColliders(const urdf::ModelInterface& urdf_model, const urdf::Link& link,
-                    const Eigen::Isometry3d& frame_to_link, const std::string& skip_child,
+  // Adds the collision geometry of link `link` and of every link fixed to it (not the chain's
+  // next link `skip_child` and its subtree) to `compound`; frame_to_link is the pose of `link` in
+  // the frame the compound is expressed in.
+  void AddColliders(int link, const Eigen::Isometry3d& frame_to_link, const std::string& skip_child,
                     bool is_descendant, btCompoundShape& compound, BodyInfo& info) {
-    for (const auto& collision : link.collision_array) {
-      if (!collision || !collision->geometry) continue;
-      compound.addChildShape(ToBt(frame_to_link * ToIsometry(collision->origin)),
-                             UrdfShape(*collision->geometry, link.name));
+    const control::LinkDescription& l = robot->links()[link];
+    for (const control::GeometryDescription& collision : l.collisions) {
+      compound.addChildShape(ToBt(frame_to_link * collision.origin),
+                             CollisionShape(collision, l.name));
       info.child_is_tool.push_back(is_descendant);
     }
-    for (const auto& joint : link.child_joints) {
-      if (joint->type != urdf::Joint::FIXED || joint->child_link_name == skip_child) continue;
-      const auto child = urdf_model.getLink(joint->child_link_name);
-      if (!child) continue;
-      AddColliders(urdf_model, *child,
-                   frame_to_link * ToIsometry(joint->parent_to_joint_origin_transform), skip_child,
-                   true, compound, info);
+    for (const int j : l.child_joints) {
+      const control::JointDescription& joint = robot->joints()[j];
+      if (joint.type != control::JointType::kFixed ||
+          robot->links()[joint.child_link].name == skip_child) {
+        continue;
+      }
+      AddColliders(joint.child_link, frame_to_link * joint.origin, skip_child, true, compound,
+                   info);
     }
   }
 
@@ -259,11 +236,6 @@ struct BulletWorld::Impl {
     const double dt = options.step_dt;
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::runtime_error("BulletWorld: step_dt must be > 0");
-    const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDFFile(options.urdf_path);
-    if (!urdf_model) {
-      throw std::runtime_error("BulletWorld: URDF file " + options.urdf_path +
-                               ": cannot be parsed");
-    }
 
     config = std::make_unique<btDefaultCollisionConfiguration>();
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
@@ -323,8 +295,8 @@ struct BulletWorld::Impl {
     if (colliders) {
       for (int i = -1; i < kDof; ++i) {
         const std::string name = i < 0 ? model.base_link_name() : model.joints()[i].link_name;
-        const auto link = urdf_model->getLink(name);
-        if (!link) throw std::runtime_error("BulletWorld: URDF has no link " + name);
+        const int link = robot->FindLink(name);
+        if (link < 0) throw std::runtime_error("BulletWorld: URDF has no link " + name);
         const std::string next = i + 1 < kDof ? model.joints()[i + 1].link_name : std::string();
         BodyInfo& info = bodies[i + 1];
         info.name = name;
@@ -332,7 +304,7 @@ struct BulletWorld::Impl {
         Own(compound);
         const Eigen::Isometry3d p_to_link =
             i < 0 ? Eigen::Isometry3d::Identity() : principal_to_link[i];
-        AddColliders(*urdf_model, *link, p_to_link, next, false, *compound, info);
+        AddColliders(link, p_to_link, next, false, *compound, info);
         if (compound->getNumChildShapes() == 0) continue;
         auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), i);
         collider->setCollisionShape(compound);
@@ -418,13 +390,8 @@ struct BulletWorld::Impl {
         break;
       case ObstacleShape::kMesh: {
         if (!(ob.scale > 0.0)) throw std::runtime_error(what + ": mesh scale must be positive");
-        const auto vertices =
-            LoadMeshVertices(ob.mesh_file, Eigen::Vector3d::Constant(ob.scale), what);
-        auto* hull = new btConvexHullShape();
-        for (const auto& v : vertices) hull->addPoint(ToBt(v), false);
-        hull->recalcLocalAabb();
-        hull->optimizeConvexHull();
-        shape = hull;
+        shape =
+            HullShape(LoadMeshVertices(ob.mesh_file, Eigen::Vector3d::Constant(ob.scale), what));
         break;
       }
     }

@@ -12,11 +12,18 @@
 #include "hrisim/control/robot_model.h"
 #include "hrisim/physics/scene.h"
 
+namespace hrisim::control {
+class RobotDescription;
+}
+
 namespace hrisim::physics {
 
 /// What the world is built from.
 struct WorldOptions {
-  std::string urdf_path;
+  /// The robot: its links, inertias, drives, limits and collision geometry (read from urdf_path
+  /// when not given).
+  std::shared_ptr<const control::RobotDescription> robot;
+  std::string urdf_path;  ///< the robot's URDF when `robot` is not given
   /// Factor on the URDF's drive inertias (0: bare links); the model() carries the same.
   double drive_inertia_scale = 1.0;
   /// The drives as geared rotors on the parent links (each a rotor link held to its joint by a
@@ -80,7 +87,7 @@ class BulletWorld {
   /// (B ddq + C dq + g = tau - tau_ext): the sum of -J_p^T [F; T] over the wrenches and contact
   /// forces on the robot, J_p at the joint positions at the start of that step. No joint friction.
   const control::Vector7& external_torque() const;
-  /// The controller-side model built from the same URDF.
+  /// The controller-side model built from the same description.
   const control::RobotModel& model() const;
 
  private:
