@@ -66,12 +66,14 @@ find_package(tinyxml2 REQUIRED)
 
 set(HRISIM_ASSETS_DIR ${PROJECT_SOURCE_DIR}/assets)
 
+add_subdirectory(view)
 add_subdirectory(control)
 add_subdirectory(mesh)
 add_subdirectory(physics)
 add_subdirectory(hri)
 add_subdirectory(net)
 add_subdirectory(render)
+add_subdirectory(scene_adapter)
 add_subdirectory(app)
 
 if(HRISIM_BUILD_TESTS OR HRISIM_BUILD_BENCHMARKS)

@@ -16,7 +16,7 @@ add_library(hrisim_app_commands STATIC
 target_include_directories(hrisim_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hrisim_app_commands PUBLIC hrisim_control hrisim_hri CLI11::CLI11
                       PRIVATE nlohmann_json::nlohmann_json hrisim_physics hrisim_net_dds hrisim_net_viewer
-                              hrisim_render)
+                              hrisim_render hrisim_scene_adapter)
 target_compile_definitions(hrisim_app_commands PRIVATE
                            HRISIM_WEB_ROOT="${PROJECT_SOURCE_DIR}/web_viewer"
                            HRISIM_VERSION="${PROJECT_VERSION}")

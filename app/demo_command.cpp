@@ -17,7 +17,7 @@
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
 #include "hrisim/net/viewer_server.h"
-#include "hrisim/render/camera.h"
+#include "hrisim/view/camera.h"
 
 namespace hrisim::app {
 namespace {
@@ -59,8 +59,8 @@ bool ParsePictureSize(const std::string& text, int& width, int& height) {
   if (x > 4 || text.size() - x - 1 > 4) return false;
   width = std::stoi(text.substr(0, x));
   height = std::stoi(text.substr(x + 1));
-  return width >= render::kMinPictureWidth && width <= render::kMaxPictureWidth &&
-         height >= render::kMinPictureHeight && height <= render::kMaxPictureHeight;
+  return width >= view::kMinPictureWidth && width <= view::kMaxPictureWidth &&
+         height >= view::kMinPictureHeight && height <= view::kMaxPictureHeight;
 }
 
 CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {

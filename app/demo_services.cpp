@@ -6,20 +6,25 @@
 #include <optional>
 
 #include "demo_command.h"
+#include "hrisim/control/robot_description.h"
+#include "hrisim/hri/realtime/realtime.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/viewer_server.h"
 #include "hrisim/render/render_service.h"
+#include "hrisim/scene_adapter/render_scene.h"
 
 namespace hrisim::app {
 namespace {
 
-// The render service as the viewer's frame source: its JPEGs as net::EncodedFrame, its picks
-// with link names.
+// The render service as the viewer's frame source: it draws the session's snapshots as scenes
+// (scene_adapter), its JPEGs become net::EncodedFrame and its picks get link names.
 class RenderFrames final : public DemoService, public net::FrameSource {
  public:
   RenderFrames(hri::LiveSession& session, const render::RenderServiceOptions& options)
-      : session_(session), service_(session, options) {}
+      : session_(session), service_(scene_adapter::LiveSceneSource(session), options) {
+    session_.SetRendererStatus(service_.status());
+  }
 
   bool ok() const { return service_.ok(); }
   std::string Describe() const override {
@@ -120,7 +125,13 @@ std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& se
   RenderFrames* frames = nullptr;
   if (!options.no_render) {
     render::RenderServiceOptions render;
-    render.render.urdf_path = session.model_urdf();
+    render.thread_setup = [] { hri::TryThreadNice(hri::kRenderThreadNice); };
+    try {
+      render.render.robot = std::make_shared<const control::RobotDescription>(
+          control::RobotDescription::FromUrdfFile(session.model_urdf()));
+    } catch (const control::ModelError&) {
+      render.render.robot = nullptr;  // the renderer then says it has no robot to draw
+    }
     ParsePictureSize(options.size, render.render.width, render.render.height);
     render.render.samples = options.msaa;
     render.render.jpeg_quality = options.jpeg_quality;

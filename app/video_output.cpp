@@ -7,9 +7,11 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "hrisim/control/robot_description.h"
 #include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/snapshot.h"
 #include "hrisim/render/video.h"
+#include "hrisim/scene_adapter/render_scene.h"
 
 namespace hrisim::app {
 
@@ -38,7 +40,6 @@ std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, 
   options.path = arguments.path;
   options.fps = arguments.fps;
   options.force = force;
-  options.urdf_path = urdf;
   if (arguments.quality != "fast" && arguments.quality != "full") {
     std::cerr << command << ": --video-quality: '" << arguments.quality
               << "' is not fast or full\n";
@@ -57,6 +58,13 @@ std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, 
               << ".." << render::kMaxVideoFps << "\n";
     return nullptr;
   }
+  try {
+    options.robot = std::make_shared<const control::RobotDescription>(
+        control::RobotDescription::FromUrdfFile(urdf));
+  } catch (const control::ModelError& e) {
+    std::cerr << command << ": --video: " << e.what() << "\n";
+    return nullptr;
+  }
   // Offline, the renderer has the machine to itself: two rasteriser threads (unless the
   // environment chose), while the encoder runs on a thread of its own.
   setenv("LP_NUM_THREADS", "2", /*overwrite=*/0);
@@ -73,6 +81,7 @@ std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, 
     *exit_code = 1;
     return nullptr;
   }
+  out->scenes_ = std::make_unique<scene_adapter::SceneBuilder>();
   out->path_ = arguments.path;
   out->command_ = command;
   out->fps_ = arguments.fps;
@@ -99,7 +108,7 @@ void VideoOutput::Offer(const hri::Session& session, double time_offset) {
   const std::shared_ptr<hri::Snapshot> snapshot = hri::MakeSnapshot(session, scene_);
   while (next_ < total_ && t + half_tick >= static_cast<double>(next_) / fps_) {
     snapshot->sequence = static_cast<std::uint64_t>(next_ + 1);
-    recorder_->AddFrame(*snapshot);
+    recorder_->AddFrame(scenes_->Build(*snapshot));
     ++next_;
   }
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -15,6 +15,10 @@ namespace hrisim::render {
 class VideoRecorder;
 }
 
+namespace hrisim::scene_adapter {
+class SceneBuilder;
+}
+
 namespace hrisim::app {
 
 /// The video options of a command.
@@ -52,7 +56,8 @@ class VideoOutput {
  private:
   VideoOutput() = default;
   std::unique_ptr<render::VideoRecorder> recorder_;
-  const hri::Session* session_ = nullptr;  // the session scene_ is of
+  std::unique_ptr<scene_adapter::SceneBuilder> scenes_;  // snapshots to scenes, the tool's path
+  const hri::Session* session_ = nullptr;                // the session scene_ is of
   std::shared_ptr<const hri::Scenario> scene_;
   std::string path_, command_, size_, quality_;
   int fps_ = 30;

@@ -42,7 +42,7 @@ if(HRISIM_BUILD_BENCHMARKS)
   add_executable(hrisim_benchmarks ${HRISIM_BENCH_SOURCES})
   target_link_libraries(hrisim_benchmarks PRIVATE hrisim_control hrisim_kdl_oracle
                         benchmark::benchmark_main)
-  foreach(lib hrisim_hri hrisim_physics hrisim_render hrisim_net_dds)
+  foreach(lib hrisim_hri hrisim_physics hrisim_render hrisim_scene_adapter hrisim_net_dds)
     if(TARGET ${lib})
       target_link_libraries(hrisim_benchmarks PRIVATE ${lib})
     endif()

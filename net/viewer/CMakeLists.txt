@@ -11,7 +11,7 @@ add_library(hrisim_net_viewer STATIC src/viewer_server.cpp src/viewer_streams.cp
 target_include_directories(hrisim_net_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(hrisim_net_viewer SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
-target_link_libraries(hrisim_net_viewer PUBLIC hrisim_hri hrisim_render_camera Eigen3::Eigen
+target_link_libraries(hrisim_net_viewer PUBLIC hrisim_hri hrisim_view Eigen3::Eigen
                       PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(hrisim_net_viewer PRIVATE BOOST_ASIO_NO_DEPRECATED)
 target_compile_options(hrisim_net_viewer PRIVATE ${HRISIM_WARNINGS})

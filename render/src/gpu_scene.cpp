@@ -1,10 +1,9 @@
-// The renderer's meshes on the GPU: uploads, the robot's parts from its URDF visuals and the
-// scene's items (table, obstacles) from the scenario.
+// The renderer's meshes on the GPU: uploads, the robot's parts from its description's visuals and
+// the static scene's items (table, obstacles).
 #include <algorithm>
 #include <map>
 #include <string>
 
-#include "hrisim/hri/scenarios/scenario.h"
 #include "renderer_impl.h"
 #include "robot_visuals.h"
 
@@ -48,10 +47,12 @@ int Renderer::Impl::Upload(const std::vector<Vertex>& vertices, GLenum usage) {
 }
 
 bool Renderer::Impl::LoadRobot(std::string* error) {
-  const std::string path = options.urdf_path.empty() ? hri::ResolveAssetPath("lwr4/lwr4.urdf")
-                                                     : hri::ResolveAssetPath(options.urdf_path);
+  if (!options.robot) {
+    *error = "no robot description to draw";
+    return false;
+  }
   std::vector<detail::RobotVisual> visuals;
-  if (!detail::LoadRobotVisuals(path, visuals, error)) return false;
+  if (!detail::RobotVisuals(*options.robot, visuals, error)) return false;
   std::map<std::string, int> file_meshes;
   for (const detail::RobotVisual& visual : visuals) {
     Part part;
@@ -61,7 +62,7 @@ bool Renderer::Impl::LoadRobot(std::string* error) {
     part.scale = visual.size;
     part.tool = visual.link == control::kDof - 1 && visual.fixed_child;
     switch (visual.shape) {
-      case detail::VisualShape::kMesh: {
+      case control::GeometryShape::kMesh: {
         const std::string key = visual.mesh_file + "|" + std::to_string(visual.size.x()) + "," +
                                 std::to_string(visual.size.y()) + "," +
                                 std::to_string(visual.size.z());
@@ -75,13 +76,13 @@ bool Renderer::Impl::LoadRobot(std::string* error) {
         part.scale = Eigen::Vector3d::Ones();  // scaled in the vertices
         break;
       }
-      case detail::VisualShape::kBox:
+      case control::GeometryShape::kBox:
         part.mesh = box;
         break;
-      case detail::VisualShape::kCylinder:
+      case control::GeometryShape::kCylinder:
         part.mesh = cylinder;
         break;
-      case detail::VisualShape::kSphere:
+      case control::GeometryShape::kSphere:
         part.mesh = sphere;
         break;
     }
@@ -97,41 +98,44 @@ bool Renderer::Impl::LoadRobot(std::string* error) {
 void Renderer::Impl::BuildScene() {
   items.clear();
   scene_error.clear();
-  const hri::Scene default_scene;
-  const hri::Scene& s = scene ? scene->scene : default_scene;
   auto affine = [](const Eigen::Vector3d& position, const Eigen::Vector3d& scale) {
     Eigen::Affine3d a = Eigen::Affine3d::Identity();
     a.translate(position);
     a.scale(scale);
     return a.matrix();
   };
-  scene_table = s.table;
-  if (s.table)
-    items.push_back(
-        {box, affine(physics::TableCentre(), physics::TableSize()), kTableColour, kIdTable});
+  const std::optional<SceneItem> table = statics ? statics->table : std::nullopt;
+  scene_table = table.has_value();
+  if (table) {
+    items.push_back({box, affine(table->position, table->size), kTableColour, kIdTable});
+    const Eigen::Vector2d half = 0.5 * table->size.head<2>();
+    table_top =
+        Eigen::AlignedBox2d(table->position.head<2>() - half, table->position.head<2>() + half);
+  }
   unsigned id = kIdTable + 1;
-  for (const physics::ObstacleDesc& o : s.obstacles) {
+  static const std::vector<SceneItem> kNone;
+  for (const SceneItem& o : statics ? statics->obstacles : kNone) {
     Item item{box, Eigen::Matrix4d::Identity(), kObstacleColour, id++};
     switch (o.shape) {
-      case physics::ObstacleShape::kBox:
+      case ItemShape::kBox:
         item.model = affine(o.position, o.size);
         break;
-      case physics::ObstacleShape::kCylinder:
+      case ItemShape::kCylinder:
         item.mesh = cylinder;
-        item.model = affine(o.position, Eigen::Vector3d(o.radius, o.radius, o.length));
+        item.model = affine(o.position, o.size);
         break;
-      case physics::ObstacleShape::kSphere:
+      case ItemShape::kSphere:
         item.mesh = sphere;
-        item.model = affine(o.position, Eigen::Vector3d::Constant(o.radius));
+        item.model = affine(o.position, o.size);
         break;
-      case physics::ObstacleShape::kMesh: {
-        const std::string key = o.mesh_file + "|" + std::to_string(o.scale);
+      case ItemShape::kMesh: {
+        const std::string key = o.mesh_file + "|" + std::to_string(o.size.x()) + "," +
+                                std::to_string(o.size.y()) + "," + std::to_string(o.size.z());
         auto it = mesh_cache.find(key);
         if (it == mesh_cache.end()) {
           std::vector<Vertex> vertices;
           std::string error;
-          if (detail::LoadMeshFile(o.mesh_file, Eigen::Vector3d::Constant(o.scale), vertices,
-                                   &error)) {
+          if (detail::LoadMeshFile(o.mesh_file, o.size, vertices, &error)) {
             it = mesh_cache.emplace(key, Upload(vertices)).first;
           } else {
             scene_error = error;  // drawn as a 10 cm cube instead

@@ -1,14 +1,12 @@
 #include "mesh_geometry.h"
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-
 #include <Eigen/Geometry>
 #include <array>
-#include <assimp/Importer.hpp>
 #include <cmath>
 #include <map>
 #include <numbers>
+
+#include "hrisim/mesh/mesh_file.h"
 
 namespace hrisim::render::detail {
 
@@ -121,50 +119,21 @@ void ComputeCreaseNormals(std::vector<Vertex>& v) {
 
 bool LoadMeshFile(const std::string& path, const Eigen::Vector3d& scale, std::vector<Vertex>& out,
                   std::string* error) {
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_SortByPType);
-  if (scene == nullptr) {
-    *error = "cannot read mesh " + path + ": " + importer.GetErrorString();
-    return false;
-  }
+  mesh::MeshFile file;
   out.clear();
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k) {
-        const aiVector3D& p = mesh->mVertices[face.mIndices[k]];
-        Push(out, Eigen::Vector3d(p.x * scale.x(), p.y * scale.y(), p.z * scale.z()),
-             Eigen::Vector3d::Zero());
-      }
+  if (!mesh::LoadMeshFile(path, scale, file, error)) return false;
+  out.reserve(3 * file.triangles.size());
+  for (const std::array<int, 3>& triangle : file.triangles) {
+    for (const int corner : triangle) {
+      Push(out, file.vertices[static_cast<size_t>(corner)], Eigen::Vector3d::Zero());
     }
   }
   if (out.empty()) {
-    *error = "mesh " + path + " has no triangles";
+    *error = "mesh file '" + path + "' has no triangles";
     return false;
   }
   ComputeCreaseNormals(out);
   return true;
-}
-
-std::string ResolveMeshPath(const std::string& filename, const std::filesystem::path& urdf_dir) {
-  namespace fs = std::filesystem;
-  std::string name = filename;
-  if (name.rfind("file://", 0) == 0) name = name.substr(7);
-  if (name.rfind("package://", 0) == 0) {
-    std::string rest = name.substr(10);
-    const size_t slash = rest.find('/');
-    rest = slash == std::string::npos ? rest : rest.substr(slash + 1);
-    for (fs::path dir = urdf_dir; !dir.empty(); dir = dir.parent_path()) {
-      if (fs::exists(dir / rest)) return (dir / rest).string();
-      if (dir == dir.parent_path()) break;
-    }
-    return (urdf_dir / rest).string();
-  }
-  const fs::path p(name);
-  return p.is_absolute() ? name : (urdf_dir / p).string();
 }
 
 }  // namespace hrisim::render::detail

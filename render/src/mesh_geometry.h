@@ -1,9 +1,8 @@
-// Triangle soups for the renderer: the unit primitives, mesh files read with assimp, and URDF
-// mesh paths. Positions in the mesh's own frame (m), unit normals.
+// Triangle soups for the renderer: the unit primitives and mesh files (read by hrisim_mesh).
+// Positions in the mesh's own frame (m), unit normals.
 #pragma once
 
 #include <Eigen/Core>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,8 +29,5 @@ void ComputeCreaseNormals(std::vector<Vertex>& v);
 /// `*error` when it cannot be read or has no triangles.
 bool LoadMeshFile(const std::string& path, const Eigen::Vector3d& scale, std::vector<Vertex>& out,
                   std::string* error);
-/// A URDF mesh filename as a path: package:// and file:// prefixes dropped, relative paths against
-/// the URDF's folder (package://pkg/rest tries rest there, then in the parent folders).
-std::string ResolveMeshPath(const std::string& filename, const std::filesystem::path& urdf_dir);
 
 }  // namespace hrisim::render::detail

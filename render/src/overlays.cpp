@@ -1,4 +1,4 @@
-// The renderer's overlays: push arrows, the target gizmo, the tool's trace, the floor or table
+// The renderer's overlays: push arrows, the target gizmo, the tool's path, the floor or table
 // grid, the world and tool frames and the ghost of the desired tool pose.
 #include <algorithm>
 #include <cmath>
@@ -30,9 +30,8 @@ constexpr double kGridStep = 0.1;  // m
 void Renderer::Impl::BuildGrid() {
   Eigen::Vector2d lo(-1.0, -1.2), hi(1.5, 1.2);
   if (scene_table) {
-    const Eigen::Vector3d c = physics::TableCentre(), half = 0.5 * physics::TableSize();
-    lo = c.head<2>() - half.head<2>();
-    hi = c.head<2>() + half.head<2>();
+    lo = table_top.min();
+    hi = table_top.max();
   }
   const float z = 0.001f;
   std::vector<Vertex> v;
@@ -73,16 +72,16 @@ void Renderer::Impl::DrawTriad(const Eigen::Isometry3d& pose, double length, dou
   }
 }
 
-void Renderer::Impl::DrawArrow(const hri::PushView& push) {
-  const double force = push.force_world.norm();
-  if (!(force > 1e-9) || !push.point_world.allFinite()) return;
-  const Eigen::Vector3d d = push.force_world / force;
+void Renderer::Impl::DrawArrow(const SceneArrow& arrow) {
+  const double force = arrow.force.norm();
+  if (!(force > 1e-9) || !std::isfinite(force) || !arrow.point.allFinite()) return;
+  const Eigen::Vector3d d = arrow.force / force;
   const double length =
       std::clamp(force * options.arrow_metres_per_newton, 0.03, options.arrow_max_length);
   const double head = std::min(0.06, 0.4 * length), head_radius = 0.022, shaft_radius = 0.008;
   const Eigen::Matrix3d r =
       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
-  const Eigen::Vector3d tip = push.point_world, head_base = tip - head * d;
+  const Eigen::Vector3d tip = arrow.point, head_base = tip - head * d;
   const Eigen::Vector3d tail = tip - length * d;
   gl.Uniform1f(u_lit, 0.6f);  // partly self-lit: arrows stay vivid from every side
   DrawRod(tail, d, length - head, shaft_radius, kArrowColour);
@@ -92,12 +91,9 @@ void Renderer::Impl::DrawArrow(const hri::PushView& push) {
   gl.Uniform1f(u_lit, 1.0f);
 }
 
-// The target gizmo under teleoperation, at the target (else the reference): arrows along world
-// x, y, z to move it and rings about them to turn it, opaque and pickable (IDs detail::kIdGizmo0
-// + h).
-void Renderer::Impl::DrawGizmo(const hri::Snapshot& snapshot) {
-  if (!snapshot.teleop.live) return;
-  const Eigen::Vector3d centre = snapshot.teleop.target.value_or(snapshot.desired_position);
+// The target gizmo at `centre`: arrows along world x, y, z to move it and rings about them to turn
+// it, opaque and pickable (IDs detail::kIdGizmo0 + h).
+void Renderer::Impl::DrawGizmo(const Eigen::Vector3d& centre) {
   if (!centre.allFinite()) return;
   constexpr double kArrowStart = 0.035, kArrowLength = 0.10, kRing = 0.075;
   constexpr int kRingSegments = 24;
@@ -138,18 +134,6 @@ void Renderer::Impl::DrawGizmo(const hri::Snapshot& snapshot) {
   gl.Uniform1f(u_lit, 1.0f);
 }
 
-void Renderer::Impl::UpdateTrace(const hri::Snapshot& snapshot) {
-  if (options.trace_length <= 0) return;
-  if (snapshot.sim_time < last_sim_time - 1e-9) trace.clear();  // a new session
-  last_sim_time = snapshot.sim_time;
-  const Eigen::Vector3d p = snapshot.tool_pose.translation();
-  if (!p.allFinite()) return;
-  const Eigen::Vector3f pf = p.cast<float>();
-  if (!trace.empty() && (trace.back() - pf).norm() < 5e-4f) return;
-  trace.push_back(pf);
-  while (static_cast<int>(trace.size()) > options.trace_length) trace.pop_front();
-}
-
 void Renderer::Impl::SetIdentityModel() {
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
   const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
@@ -157,21 +141,26 @@ void Renderer::Impl::SetIdentityModel() {
   gl.UniformMatrix3fv(u_normal_matrix, 1, GL_FALSE, identity3.data());
 }
 
-void Renderer::Impl::DrawTrace() {
-  trace_drawn = trace.size() >= 2;
-  if (!trace_drawn) return;
+// The tool's path as a line strip through its finite points.
+void Renderer::Impl::DrawPath(const std::vector<Eigen::Vector3d>& path) {
   std::vector<Vertex> v;
-  v.reserve(trace.size());
-  for (const Eigen::Vector3f& p : trace) v.push_back({{p.x(), p.y(), p.z()}, {0, 0, 1}});
-  gl.BindBuffer(GL_ARRAY_BUFFER, trace_mesh.vbo);
+  v.reserve(path.size());
+  for (const Eigen::Vector3d& p : path) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3f pf = p.cast<float>();
+    v.push_back({{pf.x(), pf.y(), pf.z()}, {0, 0, 1}});
+  }
+  path_drawn = v.size() >= 2;
+  if (!path_drawn) return;
+  gl.BindBuffer(GL_ARRAY_BUFFER, path_mesh.vbo);
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(),
                 GL_STREAM_DRAW);
-  trace_mesh.count = static_cast<int>(v.size());
+  path_mesh.count = static_cast<int>(v.size());
   SetIdentityModel();
   gl.Uniform3fv(u_colour, 1, kTraceColour.data());
   gl.Uniform1ui(u_id, kIdOverlay);
   gl.Uniform1f(u_lit, 0.0f);
-  gl.BindVertexArray(trace_mesh.vao);
+  gl.BindVertexArray(path_mesh.vao);
   gl.LineWidth(2.0f);
   gl.DrawArrays(GL_LINE_STRIP, 0, static_cast<GLsizei>(v.size()));
   gl.GetError();  // a driver without wide lines refuses the width; the line is still drawn
@@ -187,24 +176,11 @@ void Renderer::Impl::DrawGrid() {
   gl.DrawArrays(GL_LINES, 0, grid_mesh.count);
 }
 
-// The desired tool pose, false when the snapshot has none (desired_position exactly zero).
-bool Renderer::Impl::DesiredPose(const hri::Snapshot& snapshot, Eigen::Isometry3d& pose) {
-  if (snapshot.desired_position.isZero(0.0) || !snapshot.desired_position.allFinite() ||
-      !snapshot.desired_orientation.coeffs().allFinite() ||
-      !(snapshot.desired_orientation.norm() > 1e-9)) {
-    return false;
-  }
-  pose = Eigen::Isometry3d::Identity();
-  pose.translate(snapshot.desired_position);
-  pose.rotate(snapshot.desired_orientation.normalized());
-  return true;
-}
-
 // The tool parts moved from the tool pose to the desired pose, translucent; behind coincident
 // surfaces of the real tool (polygon offset), so a tool on target shows no ghost.
-void Renderer::Impl::DrawGhost(const hri::Snapshot& snapshot, const Eigen::Isometry3d& desired) {
-  if (!snapshot.tool_pose.matrix().allFinite()) return;
-  const Eigen::Matrix4d shift = (desired * snapshot.tool_pose.inverse()).matrix();
+void Renderer::Impl::DrawGhost(const Scene& scene, const Eigen::Isometry3d& desired) {
+  if (!scene.tool_pose.matrix().allFinite() || !desired.matrix().allFinite()) return;
+  const Eigen::Matrix4d shift = (desired * scene.tool_pose.inverse()).matrix();
   gl.Enable(GL_BLEND);
   gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   gl.Enable(GL_POLYGON_OFFSET_FILL);
@@ -213,7 +189,7 @@ void Renderer::Impl::DrawGhost(const hri::Snapshot& snapshot, const Eigen::Isome
   gl.Uniform1f(u_shine, 0.3f);
   for (const Part& part : parts) {
     Eigen::Matrix4d model;
-    if (!part.tool || !PartModel(part, snapshot, model)) continue;
+    if (!part.tool || !PartModel(part, scene, model)) continue;
     DrawMesh(part.mesh, shift * model, kGhostColour, kIdOverlay);
   }
   gl.Uniform1f(u_alpha, 1.0f);

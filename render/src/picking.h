@@ -11,7 +11,7 @@
 namespace hrisim::render::detail {
 
 inline constexpr unsigned kIdBackground = 0;
-inline constexpr unsigned kIdOverlay = 1;  ///< arrows and the trace: not pickable
+inline constexpr unsigned kIdOverlay = 1;  ///< arrows, the path and the ghost: not pickable
 inline constexpr unsigned kIdBase = 2;
 inline constexpr unsigned kIdLink0 = 3;      ///< link index i has kIdLink0 + i
 inline constexpr unsigned kIdTable = 10;     ///< the table; obstacle k has kIdTable + 1 + k

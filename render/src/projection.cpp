@@ -35,7 +35,7 @@ Eigen::Matrix4d Perspective(double fov_y_rad, double aspect, double near, double
   return m;
 }
 
-Eigen::Matrix4d ViewProjection(const Camera& camera, int width, int height) {
+Eigen::Matrix4d ViewProjection(const view::Camera& camera, int width, int height) {
   const double fov = std::clamp(camera.fov_y_deg, 1.0, 170.0) * std::numbers::pi / 180.0;
   const double distance = std::max(camera.distance, 1e-3);
   const double near = std::clamp(distance * 0.01, 0.005, 0.05);

@@ -16,7 +16,7 @@ Eigen::Matrix4d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target
 /// Perspective projection, vertical field of view in rad, near and far planes in m.
 Eigen::Matrix4d Perspective(double fov_y_rad, double aspect, double near, double far);
 /// Projection times view for `camera` on a width x height picture (near and far from its distance).
-Eigen::Matrix4d ViewProjection(const Camera& camera, int width, int height);
+Eigen::Matrix4d ViewProjection(const view::Camera& camera, int width, int height);
 /// The world point (m) under pixel (x, y) (origin top-left, y down; the pixel's centre) at
 /// window depth `depth` in [0, 1], from the inverse of ViewProjection.
 Eigen::Vector3d UnprojectPixel(const Eigen::Matrix4d& inverse_view_proj, int x, int y, double depth,

@@ -9,7 +9,6 @@
 #include <thread>
 #include <vector>
 
-#include "hrisim/hri/realtime/realtime.h"
 #include "projection.h"
 
 namespace hrisim::render {
@@ -26,7 +25,7 @@ std::pair<int, int> UnpackSize(std::uint64_t packed) {
   return {static_cast<int>(packed >> 32), static_cast<int>(packed & 0xffffffffu)};
 }
 
-bool SameView(const Camera& a, const Camera& b) {
+bool SameView(const view::Camera& a, const view::Camera& b) {
   return a.target == b.target && a.azimuth == b.azimuth && a.elevation == b.elevation &&
          a.distance == b.distance && a.fov_y_deg == b.fov_y_deg;
 }
@@ -40,34 +39,34 @@ struct PickRequest {
 
 // Shared by the render thread and the callers; `mutex` guards everything below it.
 struct RenderService::State {
-  hri::LiveSession& session;
+  SceneSource source;
   RenderServiceOptions options;
   std::string status;
   std::atomic<std::uint64_t> size;  // PackSize of the frames to come
   mutable std::mutex mutex;
   mutable std::condition_variable wake;
   bool running = true;
-  Camera camera;
+  view::Camera camera;
   std::shared_ptr<const Frame> frame;
   mutable std::vector<std::shared_ptr<PickRequest>> picks;
   std::thread thread;
 
-  State(hri::LiveSession& s, const RenderServiceOptions& o)
-      : session(s), options(o), size(PackSize(o.render.width, o.render.height)) {}
+  State(SceneSource s, const RenderServiceOptions& o)
+      : source(std::move(s)), options(o), size(PackSize(o.render.width, o.render.height)) {}
 
   // The render loop: picks as they come, a frame in each slot of the steady frame clock when the
-  // snapshot, the camera or the size is new.
+  // scene, the camera or the size is new.
   void Loop(Renderer& renderer) {
     const double rate = std::clamp(options.frame_rate, 1.0, 120.0);
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
     auto next = Clock::now();
     std::uint64_t drawn = 0;
-    Camera drawn_view;
+    view::Camera drawn_view;
     bool any = false;
     while (true) {
       std::vector<std::shared_ptr<PickRequest>> pending;
-      Camera view;
+      view::Camera view;
       {
         std::unique_lock<std::mutex> lock(mutex);
         wake.wait_until(lock, next, [this] { return !running || !picks.empty(); });
@@ -85,13 +84,13 @@ struct RenderService::State {
       const auto [width, height] = UnpackSize(size.load());
       const bool resized = width != renderer.width() || height != renderer.height();
       if (resized) renderer.Resize(width, height);
-      const std::shared_ptr<const hri::Snapshot> snapshot = session.Latest();
-      if (!snapshot) continue;
-      if (any && snapshot->sequence == drawn && !resized && SameView(view, drawn_view)) continue;
-      drawn = snapshot->sequence;
+      const std::shared_ptr<const Scene> scene = source ? source() : nullptr;
+      if (!scene) continue;
+      if (any && scene->sequence == drawn && !resized && SameView(view, drawn_view)) continue;
+      drawn = scene->sequence;
       drawn_view = view;
       any = true;
-      renderer.Draw(*snapshot, view);
+      renderer.Draw(*scene, view);
       auto encoded = std::make_shared<Frame>(renderer.EncodeJpeg());
       encoded->capture_time =
           std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
@@ -102,21 +101,21 @@ struct RenderService::State {
   }
 };
 
-RenderService::RenderService(hri::LiveSession& session, const RenderServiceOptions& options)
-    : state_(std::make_unique<State>(session, options)) {
+RenderService::RenderService(SceneSource source, const RenderServiceOptions& options)
+    : state_(std::make_unique<State>(std::move(source), options)) {
   std::promise<std::string> started;
   std::future<std::string> status = started.get_future();
   State* state = state_.get();
   state->thread = std::thread([state, promise = std::move(started)]() mutable {
     std::string error;
-    // Before the context exists: llvmpipe's rasteriser threads start from this one and inherit it.
-    hri::TryThreadNice(hri::kRenderThreadNice);
+    // Before the context exists: llvmpipe's rasteriser threads start from this one and inherit
+    // what it sets.
+    if (state->options.thread_setup) state->options.thread_setup();
     std::unique_ptr<Renderer> renderer = Renderer::Create(state->options.render, &error);
     promise.set_value(renderer ? "ok" : error);
     if (renderer) state->Loop(*renderer);
   });
   state->status = status.get();
-  session.SetRendererStatus(state->status);
   if (state->status != "ok") {
     state->running = false;
     state->thread.join();
@@ -141,12 +140,12 @@ std::shared_ptr<const Frame> RenderService::Latest() const {
   return state_->frame;
 }
 
-void RenderService::SetCamera(const Camera& camera) {
+void RenderService::SetCamera(const view::Camera& camera) {
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->camera = camera;
 }
 
-Camera RenderService::camera() const {
+view::Camera RenderService::camera() const {
   std::lock_guard<std::mutex> lock(state_->mutex);
   return state_->camera;
 }

@@ -155,7 +155,7 @@ void Renderer::Impl::Resize(int width, int height) {
 }
 
 // Makes `resolved` hold the last Draw's colour (a multisample resolve) or, for `pick`, its IDs
-// and depth (the opaque meshes and the trace drawn again, one sample per pixel centre).
+// and depth (the opaque meshes and the path drawn again, one sample per pixel centre).
 void Renderer::Impl::Resolve(bool pick) {
   bool& done = pick ? pick_resolved : colour_resolved;
   if (done) return;
@@ -190,13 +190,13 @@ void Renderer::Impl::Resolve(bool pick) {
     gl.BindVertexArray(m.vao);
     gl.DrawArrays(GL_TRIANGLES, 0, m.count);
   }
-  if (trace_drawn) {  // trace_mesh still holds the last Draw's trace
+  if (path_drawn) {  // path_mesh still holds the last Draw's path
     const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
     gl.UniformMatrix4fv(u_pick_model, 1, GL_FALSE, identity.data());
     gl.Uniform1ui(u_pick_id, kIdOverlay);
-    gl.BindVertexArray(trace_mesh.vao);
+    gl.BindVertexArray(path_mesh.vao);
     gl.LineWidth(2.0f);
-    gl.DrawArrays(GL_LINE_STRIP, 0, trace_mesh.count);
+    gl.DrawArrays(GL_LINE_STRIP, 0, path_mesh.count);
     gl.GetError();
   }
   gl.BindVertexArray(0);

@@ -26,7 +26,7 @@ Renderer::Impl::~Impl() {
   if (context) {
     MakeCurrent();
     for (GpuMesh& m : meshes) Delete(m);
-    Delete(trace_mesh);
+    Delete(path_mesh);
     Delete(grid_mesh);
     for (GLuint p : {program, depth_program, id_program}) {
       if (p != 0) gl.DeleteProgram(p);
@@ -45,12 +45,11 @@ bool Renderer::Impl::CreateContext(std::string* error) {
   return true;
 }
 
-// The world model of a robot part in `snapshot`, false when its link pose is not finite.
-bool Renderer::Impl::PartModel(const Part& part, const hri::Snapshot& snapshot,
-                               Eigen::Matrix4d& model) const {
+// The world model of a robot part in `scene`, false when its link pose is not finite.
+bool Renderer::Impl::PartModel(const Part& part, const Scene& scene, Eigen::Matrix4d& model) const {
   Eigen::Isometry3d carrier = Eigen::Isometry3d::Identity();  // base: the world origin
   if (part.link >= 0) {
-    carrier = snapshot.link_poses[static_cast<size_t>(part.link)];
+    carrier = scene.link_poses[static_cast<size_t>(part.link)];
     if (!carrier.matrix().allFinite()) return false;
   }
   model = (carrier * part.link_to_visual).matrix();
@@ -73,15 +72,14 @@ void Renderer::Impl::DrawMesh(int mesh, const Eigen::Matrix4d& model, const Eige
   if (record_picks) pick_draws.push_back({mesh, model_f, id});
 }
 
-void Renderer::Impl::Draw(const hri::Snapshot& snapshot, const Camera& camera) {
+void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   MakeCurrent();
-  if (!scene_built || snapshot.scene != scene) {
-    scene = snapshot.scene;
+  if (!scene_built || scene.statics != statics) {
+    statics = scene.statics;
     BuildScene();
   }
-  UpdateTrace(snapshot);
   triangles = 0;
-  if (options.shadows) DrawShadowMap(snapshot);
+  if (options.shadows) DrawShadowMap(scene);
 
   Target& target = DrawTarget();
   gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo);
@@ -131,22 +129,22 @@ void Renderer::Impl::Draw(const hri::Snapshot& snapshot, const Camera& camera) {
     gl.BindTexture(GL_TEXTURE_2D, shadow_texture);
   }
 
-  link_poses = snapshot.link_poses;
+  link_poses = scene.link_poses;
   pick_draws.clear();
   record_picks = true;
   gl.Uniform1f(u_shine, 0.18f);
   for (const Part& part : parts) {
     Eigen::Matrix4d model;
-    if (!PartModel(part, snapshot, model)) continue;
+    if (!PartModel(part, scene, model)) continue;
     const unsigned id = part.link < 0 ? kIdBase : kIdLink0 + static_cast<unsigned>(part.link);
     DrawMesh(part.mesh, model, part.colour, id);
   }
   gl.Uniform1f(u_shine, 0.05f);
   for (const Item& item : items) DrawMesh(item.mesh, item.model, item.colour, item.id);
   gl.Uniform1f(u_shine, 0.18f);
-  for (const hri::PushView& push : snapshot.pushes) DrawArrow(push);
-  DrawTrace();
-  if (options.gizmo) DrawGizmo(snapshot);
+  for (const SceneArrow& arrow : scene.arrows) DrawArrow(arrow);
+  DrawPath(scene.path);
+  if (options.gizmo && scene.gizmo) DrawGizmo(*scene.gizmo);
   record_picks = false;
 
   // Decorations: seen where nothing stands in front of them, but they neither hide what lies
@@ -158,27 +156,26 @@ void Renderer::Impl::Draw(const hri::Snapshot& snapshot, const Camera& camera) {
   gl.Uniform1f(u_lit, 0.6f);
   if (options.frames) {
     DrawTriad(Eigen::Isometry3d::Identity(), 0.15, 0.004);
-    DrawTriad(snapshot.tool_pose, 0.08, 0.003);
+    DrawTriad(scene.tool_pose, 0.08, 0.003);
   }
-  Eigen::Isometry3d desired;
-  const bool ghost = options.ghost && DesiredPose(snapshot, desired);
-  if (ghost) DrawTriad(desired, 0.05, 0.0025);
+  const bool ghost = options.ghost && scene.ghost.has_value();
+  if (ghost) DrawTriad(*scene.ghost, 0.05, 0.0025);
   gl.Uniform1f(u_lit, 1.0f);
-  if (ghost) DrawGhost(snapshot, desired);
+  if (ghost) DrawGhost(scene, *scene.ghost);
   gl.DepthMask(GL_TRUE);
   DrawBoth();
   gl.BindVertexArray(0);
   gl.BindTexture(GL_TEXTURE_2D, 0);
 
   colour_resolved = pick_resolved = samples == 1;
-  sim_time = snapshot.sim_time;
-  sequence = snapshot.sequence;
+  sim_time = scene.time;
+  sequence = scene.sequence;
   drawn = true;
 }
 
 std::pair<int, int> ClampRenderSize(int width, int height) {
-  return {std::clamp(width, kMinPictureWidth, kMaxPictureWidth),
-          std::clamp(height, kMinPictureHeight, kMaxPictureHeight)};
+  return {std::clamp(width, view::kMinPictureWidth, view::kMaxPictureWidth),
+          std::clamp(height, view::kMinPictureHeight, view::kMaxPictureHeight)};
 }
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -205,7 +202,7 @@ std::unique_ptr<Renderer> Renderer::Create(const RenderOptions& options, std::st
   impl->shaft = impl->Upload(detail::MakeCylinder(12, 0.0, 1.0));
   impl->cone = impl->Upload(detail::MakeCone(16));
   impl->sphere = impl->Upload(detail::MakeSphere(12, 24));
-  for (Impl::GpuMesh* owned : {&impl->trace_mesh, &impl->grid_mesh}) {
+  for (Impl::GpuMesh* owned : {&impl->path_mesh, &impl->grid_mesh}) {
     *owned = impl->meshes[static_cast<size_t>(impl->Upload({}, GL_STREAM_DRAW))];
     impl->meshes.pop_back();  // owned separately
   }
@@ -219,9 +216,7 @@ std::unique_ptr<Renderer> Renderer::Create(const RenderOptions& options, std::st
   return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
 }
 
-void Renderer::Draw(const hri::Snapshot& snapshot, const Camera& camera) {
-  impl_->Draw(snapshot, camera);
-}
+void Renderer::Draw(const Scene& scene, const view::Camera& camera) { impl_->Draw(scene, camera); }
 
 Frame Renderer::EncodeJpeg() {
   Frame frame;
@@ -272,12 +267,11 @@ PickResult Renderer::Pick(int x, int y) const {
   return detail::ClassifyPick(id, point, impl.link_poses);
 }
 
-Eigen::Vector2d Renderer::Project(const Eigen::Vector3d& world, const Camera& camera) const {
+Eigen::Vector2d Renderer::Project(const Eigen::Vector3d& world, const view::Camera& camera) const {
   const int w = impl_->options.width, h = impl_->options.height;
   return detail::ProjectToPixel(detail::ViewProjection(camera, w, h), world, w, h);
 }
 
-void Renderer::ClearTrace() { impl_->trace.clear(); }
 void Renderer::Resize(int width, int height) { impl_->Resize(width, height); }
 int Renderer::width() const { return impl_->options.width; }
 int Renderer::height() const { return impl_->options.height; }

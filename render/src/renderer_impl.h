@@ -1,14 +1,13 @@
 // The headless renderer's state (Renderer::Impl), shared by its units: renderer.cpp (set-up, the
 // frame's draw, the public API), shaders.cpp (the GLSL programs), render_targets.cpp (the
 // framebuffers, resolve and read-back), gpu_scene.cpp (meshes on the GPU, the robot's parts, the
-// scene's items), shadow_pass.cpp (the shadow map) and overlays.cpp (arrows, gizmo, trace, grid,
+// scene's items), shadow_pass.cpp (the shadow map) and overlays.cpp (arrows, gizmo, path, grid,
 // frames, ghost).
 #pragma once
 
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -79,7 +78,7 @@ struct Renderer::Impl {
   bool colour_resolved = true, pick_resolved = true;  // `resolved` holds the last Draw's
   std::vector<PickDraw> pick_draws;                   // the last Draw's opaque meshes
   bool record_picks = false;
-  bool trace_drawn = false;  // by the last Draw
+  bool path_drawn = false;  // by the last Draw
   GLuint id_program = 0;
   GLint u_pick_model = -1, u_pick_view_proj = -1, u_pick_id = -1;
   GLuint program = 0;
@@ -97,18 +96,16 @@ struct Renderer::Impl {
 
   std::vector<GpuMesh> meshes;
   int box = 0, cylinder = 0, cone = 0, sphere = 0, shaft = 0;
-  GpuMesh trace_mesh, grid_mesh;
+  GpuMesh path_mesh, grid_mesh;
   std::vector<Part> parts;
   std::map<std::string, int> mesh_cache;  // obstacle mesh file + scale -> meshes index
 
-  std::shared_ptr<const hri::Scenario> scene;
+  std::shared_ptr<const StaticScene> statics;  // what `items` were built from
   bool scene_built = false;
   bool scene_table = false;
+  Eigen::AlignedBox2d table_top;  // x, y of the table's top face, m
   std::vector<Item> items;
   std::string scene_error;
-
-  std::deque<Eigen::Vector3f> trace;
-  double last_sim_time = -1.0;
 
   // State of the last Draw, for Pick, EncodeJpeg.
   bool drawn = false;
@@ -125,9 +122,9 @@ struct Renderer::Impl {
   // renderer.cpp: set-up and the frame's draw.
   ~Impl();
   bool CreateContext(std::string* error);
-  bool PartModel(const Part& part, const hri::Snapshot& snapshot, Eigen::Matrix4d& model) const;
+  bool PartModel(const Part& part, const Scene& scene, Eigen::Matrix4d& model) const;
   void DrawMesh(int mesh, const Eigen::Matrix4d& model, const Eigen::Vector3f& colour, unsigned id);
-  void Draw(const hri::Snapshot& snapshot, const Camera& camera);
+  void Draw(const Scene& scene, const view::Camera& camera);
   void MakeCurrent() const { context->MakeCurrent(); }
 
   // shaders.cpp: the programs and their uniforms.
@@ -155,21 +152,19 @@ struct Renderer::Impl {
   void BuildScene();
 
   // shadow_pass.cpp: the shadow map.
-  void DrawShadowMap(const hri::Snapshot& snapshot);
+  void DrawShadowMap(const Scene& scene);
 
-  // overlays.cpp: arrows, the gizmo, the trace, the grid, frames and the ghost.
+  // overlays.cpp: arrows, the gizmo, the path, the grid, frames and the ghost.
   void BuildGrid();
   void DrawRod(const Eigen::Vector3d& from, const Eigen::Vector3d& direction, double length,
                double radius, const Eigen::Vector3f& colour);
   void DrawTriad(const Eigen::Isometry3d& pose, double length, double radius);
-  void DrawArrow(const hri::PushView& push);
-  void DrawGizmo(const hri::Snapshot& snapshot);
-  void UpdateTrace(const hri::Snapshot& snapshot);
+  void DrawArrow(const SceneArrow& arrow);
+  void DrawGizmo(const Eigen::Vector3d& centre);
   void SetIdentityModel();
-  void DrawTrace();
+  void DrawPath(const std::vector<Eigen::Vector3d>& path);
   void DrawGrid();
-  static bool DesiredPose(const hri::Snapshot& snapshot, Eigen::Isometry3d& pose);
-  void DrawGhost(const hri::Snapshot& snapshot, const Eigen::Isometry3d& desired);
+  void DrawGhost(const Scene& scene, const Eigen::Isometry3d& desired);
 };
 
 }  // namespace hrisim::render

@@ -1,18 +1,18 @@
-// The visuals of a URDF robot as the renderer draws them: each one's geometry, the moving link
-// that carries it (through fixed joints) and its fixed offset from that link's frame.
+// The visuals of a robot description as the renderer draws them: each one's geometry, the moving
+// link that carries it (through fixed joints) and its fixed offset from that link's frame.
 #pragma once
 
 #include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
+#include "hrisim/control/robot_description.h"
+
 namespace hrisim::render::detail {
 
-enum class VisualShape { kMesh, kBox, kCylinder, kSphere };
-
-/// One <visual> of the URDF.
+/// One <visual> of the robot.
 struct RobotVisual {
-  VisualShape shape = VisualShape::kBox;
+  control::GeometryShape shape = control::GeometryShape::kBox;
   std::string mesh_file;  ///< resolved path (kMesh)
   /// Mesh scale per axis (kMesh), box edges, cylinder (radius, radius, length), sphere radius x 3;
   /// m.
@@ -23,9 +23,9 @@ struct RobotVisual {
   bool fixed_child = false;  ///< on a link fixed to its carrier (e.g. the tool on link_7)
 };
 
-/// The visuals of the URDF at `urdf_path` carried by the base or the first seven moving links;
-/// false with `*error` when it cannot be parsed or has none.
-bool LoadRobotVisuals(const std::string& urdf_path, std::vector<RobotVisual>& visuals,
-                      std::string* error);
+/// The visuals of `robot` carried by the base or the first seven moving links, link by link in
+/// name order; false with `*error` when there are none.
+bool RobotVisuals(const control::RobotDescription& robot, std::vector<RobotVisual>& visuals,
+                  std::string* error);
 
 }  // namespace hrisim::render::detail

@@ -26,13 +26,13 @@ Eigen::AlignedBox3d Transformed(const Eigen::AlignedBox3d& box, const Eigen::Mat
 
 // The shadow map of the robot and the obstacles (the table only receives); redrawn only when a
 // caster moved or the scene changed.
-void Renderer::Impl::DrawShadowMap(const hri::Snapshot& snapshot) {
+void Renderer::Impl::DrawShadowMap(const Scene& scene) {
   std::vector<Eigen::Matrix4d> models;
   std::vector<int> mesh_of;
   Eigen::AlignedBox3d casters, receivers;
   for (const Part& part : parts) {
     Eigen::Matrix4d model;
-    if (!PartModel(part, snapshot, model)) continue;
+    if (!PartModel(part, scene, model)) continue;
     models.push_back(model);
     mesh_of.push_back(part.mesh);
     casters.extend(Transformed(meshes[static_cast<size_t>(part.mesh)].bounds, model));

@@ -14,9 +14,9 @@
 #include <utility>
 #include <vector>
 
-#include "hrisim/render/camera.h"
 #include "hrisim/render/renderer.h"
 #include "hrisim/render/video.h"
+#include "hrisim/view/camera.h"
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -92,8 +92,8 @@ bool ParseVideoSize(const std::string& text, int& width, int& height) {
   if (x == std::string::npos) return false;
   int w = 0, h = 0;
   if (!ParseInt(text.substr(0, x), w) || !ParseInt(text.substr(x + 1), h)) return false;
-  if (w < kMinPictureWidth || w > kMaxPictureWidth || h < kMinPictureHeight ||
-      h > kMaxPictureHeight || w % 2 != 0 || h % 2 != 0) {
+  if (w < view::kMinPictureWidth || w > view::kMaxPictureWidth || h < view::kMinPictureHeight ||
+      h > view::kMaxPictureHeight || w % 2 != 0 || h % 2 != 0) {
     return false;
   }
   width = w;
@@ -102,8 +102,8 @@ bool ParseVideoSize(const std::string& text, int& width, int& height) {
 }
 
 void ValidateVideoFormat(int width, int height, int fps) {
-  CheckDimension("width", width, kMinPictureWidth, kMaxPictureWidth);
-  CheckDimension("height", height, kMinPictureHeight, kMaxPictureHeight);
+  CheckDimension("width", width, view::kMinPictureWidth, view::kMaxPictureWidth);
+  CheckDimension("height", height, view::kMinPictureHeight, view::kMaxPictureHeight);
   if (fps < kMinVideoFps || fps > kMaxVideoFps) {
     throw VideoError("video fps " + std::to_string(fps) + ": must be " +
                      std::to_string(kMinVideoFps) + ".." + std::to_string(kMaxVideoFps) +
@@ -435,7 +435,7 @@ std::unique_ptr<VideoRecorder> VideoRecorder::Create(const VideoOptions& options
   render.height = options.height;
   render.samples = options.samples;
   render.shadows = options.shadows;
-  render.urdf_path = options.urdf_path;
+  render.robot = options.robot;
   std::string reason;
   std::unique_ptr<Renderer> renderer = Renderer::Create(render, &reason);
   if (renderer == nullptr) {
@@ -447,8 +447,8 @@ std::unique_ptr<VideoRecorder> VideoRecorder::Create(const VideoOptions& options
   return std::unique_ptr<VideoRecorder>(new VideoRecorder(std::move(renderer), std::move(writer)));
 }
 
-void VideoRecorder::AddFrame(const hri::Snapshot& snapshot) {
-  renderer_->Draw(snapshot, Camera{});
+void VideoRecorder::AddFrame(const Scene& scene) {
+  renderer_->Draw(scene, view::Camera{});
   renderer_->ReadRgb(rgb_);
   writer_->AddRgbFrame(rgb_);
 }

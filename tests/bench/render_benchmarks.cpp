@@ -14,25 +14,38 @@
 #include <string>
 #include <vector>
 
+#include "hrisim/control/robot_description.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/render/renderer.h"
 #include "hrisim/render/video.h"
+#include "hrisim/scene_adapter/render_scene.h"
 
 namespace {
 
-// The case-1 scene at the scenario's initial pose with one push; q1 sweeps so the trace grows.
+// The shipped arm's description.
+std::shared_ptr<const hrisim::control::RobotDescription> Lwr4() {
+  static const auto robot = std::make_shared<const hrisim::control::RobotDescription>(
+      hrisim::control::RobotDescription::FromUrdfFile(std::string(HRISIM_ASSETS_DIR) +
+                                                      "/lwr4/lwr4.urdf"));
+  return robot;
+}
+
+// The case-1 scene at the scenario's initial pose with one push; q1 sweeps so the path grows.
+// Snapshots become scenes as in `hrisim demo` (scene_adapter).
 struct RenderFixture {
   std::unique_ptr<hrisim::render::Renderer> renderer;
   std::string error;
-  hrisim::control::RobotModel model =
-      hrisim::control::RobotModel::FromUrdfFile(std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf");
+  hrisim::control::RobotModel model = hrisim::control::RobotModel::FromDescription(*Lwr4());
   hrisim::control::ModelData data;
   hrisim::hri::Snapshot snapshot;
+  hrisim::scene_adapter::SceneBuilder scenes;
+  hrisim::render::Scene scene;
   hrisim::control::Vector7 q;
   int step = 0;
 
-  explicit RenderFixture(const hrisim::render::RenderOptions& options = {}) {
+  explicit RenderFixture(hrisim::render::RenderOptions options = {}) {
+    options.robot = Lwr4();
     renderer = hrisim::render::Renderer::Create(options, &error);
     q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;
     auto scenario = std::make_shared<hrisim::hri::Scenario>();
@@ -62,6 +75,7 @@ struct RenderFixture {
     push.point_world = data.link_pose_world[3].translation() + Eigen::Vector3d(0, 0, 0.06);
     push.force_world = Eigen::Vector3d(0, 0, -20);
     snapshot.pushes = {push};
+    scene = scenes.Build(snapshot);
     ++step;
   }
 };
@@ -83,7 +97,7 @@ void BM_RenderAndEncode(benchmark::State& state) {
   std::size_t bytes = 0;
   for (auto _ : state) {
     f.Next();
-    f.renderer->Draw(f.snapshot, hrisim::render::Camera{});
+    f.renderer->Draw(f.scene, hrisim::view::Camera{});
     const hrisim::render::Frame frame = f.renderer->EncodeJpeg();
     bytes = frame.jpeg.size();
     benchmark::DoNotOptimize(frame.jpeg.data());
@@ -118,7 +132,7 @@ void BM_RenderReadback(benchmark::State& state) {
   std::vector<unsigned char> rgb;
   for (auto _ : state) {
     f.Next();
-    f.renderer->Draw(f.snapshot, hrisim::render::Camera{});
+    f.renderer->Draw(f.scene, hrisim::view::Camera{});
     f.renderer->ReadRgb(rgb);
     benchmark::DoNotOptimize(rgb.data());
   }
@@ -133,9 +147,9 @@ void BM_RenderPick(benchmark::State& state) {
     return;
   }
   f.Next();
-  f.renderer->Draw(f.snapshot, hrisim::render::Camera{});
+  f.renderer->Draw(f.scene, hrisim::view::Camera{});
   const Eigen::Vector2d p =
-      f.renderer->Project(f.data.link_pose_world[3].translation(), hrisim::render::Camera{});
+      f.renderer->Project(f.data.link_pose_world[3].translation(), hrisim::view::Camera{});
   for (auto _ : state) {
     benchmark::DoNotOptimize(
         f.renderer->Pick(static_cast<int>(p.x()), static_cast<int>(p.y())).link_index);
@@ -164,6 +178,7 @@ void BM_VideoFrame(benchmark::State& state) {
   options.height = 720;
   options.samples = static_cast<int>(state.range(0));
   options.shadows = state.range(1) != 0;
+  options.robot = Lwr4();
   std::string error;
   std::unique_ptr<hrisim::render::VideoRecorder> recorder;
   try {
@@ -180,7 +195,7 @@ void BM_VideoFrame(benchmark::State& state) {
   const auto start = std::chrono::steady_clock::now();
   for (auto _ : state) {
     f.Next();
-    recorder->AddFrame(f.snapshot);
+    recorder->AddFrame(f.scene);
   }
   recorder->Close();
   const double wall =
@@ -210,7 +225,7 @@ void BM_VideoEncode(benchmark::State& state) {
   std::vector<std::vector<unsigned char>> pictures(30);
   for (auto& rgb : pictures) {
     f.Next();
-    f.renderer->Draw(f.snapshot, hrisim::render::Camera{});
+    f.renderer->Draw(f.scene, hrisim::view::Camera{});
     f.renderer->ReadRgb(rgb);
   }
   ScratchVideo scratch;

@@ -20,7 +20,7 @@ TEST(Projection, UnprojectInvertsProjectAtThePixelCentre) {
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   const int width = 640, height = 480;
   for (int trial = 0; trial < 200; ++trial) {
-    Camera camera;
+    view::Camera camera;
     camera.azimuth = 3.0 * uniform(rng);
     camera.elevation = 1.2 * uniform(rng);
     camera.distance = 1.5 + 0.5 * uniform(rng);
@@ -50,7 +50,7 @@ TEST(Projection, UnprojectInvertsProjectAtThePixelCentre) {
 }
 
 TEST(Projection, TheTargetIsAtThePictureCentre) {
-  Camera camera;
+  view::Camera camera;
   const Eigen::Vector2d centre =
       ProjectToPixel(ViewProjection(camera, 800, 600), camera.target, 800, 600);
   EXPECT_NEAR(centre.x(), 400.0, 1e-9);

@@ -19,9 +19,10 @@
 #include <thread>
 #include <vector>
 
+#include "hrisim/control/robot_description.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/scenarios/scenario.h"
-#include "hrisim/hri/simulation/snapshot.h"
+#include "hrisim/scene_adapter/render_scene.h"
 #include "render_skip.h"
 
 namespace hrisim::render {
@@ -29,6 +30,24 @@ namespace {
 
 const std::string kAssets = HRISIM_ASSETS_DIR;
 const std::string kOutputDir = HRISIM_TEST_OUTPUT_DIR;
+
+using view::Camera;
+using view::kMaxPictureHeight;
+using view::kMinPictureWidth;
+
+// The shipped arm's description, read once.
+std::shared_ptr<const control::RobotDescription> Lwr4() {
+  static const auto robot = std::make_shared<const control::RobotDescription>(
+      control::RobotDescription::FromUrdfFile(kAssets + "/lwr4/lwr4.urdf"));
+  return robot;
+}
+
+// The default options with the shipped arm.
+RenderOptions Lwr4Options() {
+  RenderOptions options;
+  options.robot = Lwr4();
+  return options;
+}
 
 struct Triangle {
   Eigen::Vector3d a, b, c;
@@ -155,7 +174,7 @@ class RendererTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     std::string error;
-    renderer_ = Renderer::Create(RenderOptions{}, &error).release();
+    renderer_ = Renderer::Create(Lwr4Options(), &error).release();
     if (renderer_ == nullptr) skip_reason_ = new std::string(error);
   }
   static void TearDownTestSuite() {
@@ -165,7 +184,8 @@ class RendererTest : public ::testing::Test {
   void SetUp() override {
     if (renderer_ == nullptr) {
       if (std::getenv("HRISIM_REQUIRE_RENDER") != nullptr) FAIL() << *skip_reason_;
-      if (!hrisim::testing::NoEglDisplay(*skip_reason_)) FAIL() << "the renderer failed: " << *skip_reason_;
+      if (!hrisim::testing::NoEglDisplay(*skip_reason_))
+        FAIL() << "the renderer failed: " << *skip_reason_;
       GTEST_SKIP() << "no EGL display: " << *skip_reason_;
     }
     model_ = std::make_unique<control::RobotModel>(
@@ -174,21 +194,20 @@ class RendererTest : public ::testing::Test {
     control::Vector7 q;
     q << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0;
     control::ForwardKinematics(*model_, data, q);
-    auto scenario = std::make_shared<hri::Scenario>();
-    scenario->scene.table = true;
+    hri::Scene statics;  // the table and a box, as a scenario gives them
+    statics.table = true;
     physics::ObstacleDesc box;
     box.name = "box";
     box.shape = physics::ObstacleShape::kBox;
     box.size = Eigen::Vector3d(0.08, 0.08, 0.16);
     box.position = Eigen::Vector3d(0.55, 0.35, 0.08);
-    scenario->scene.obstacles.push_back(box);
-    snapshot_.sequence = 42;
-    snapshot_.sim_time = 1.25;
-    snapshot_.q = q;
-    snapshot_.link_poses = data.link_pose_world;
-    snapshot_.tool_pose = data.tip_pose_world;
-    snapshot_.scene = scenario;
-    renderer_->ClearTrace();
+    statics.obstacles.push_back(box);
+    q_ = q;
+    scene_.sequence = 42;
+    scene_.time = 1.25;
+    scene_.link_poses = data.link_pose_world;
+    scene_.tool_pose = data.tip_pose_world;
+    scene_.statics = scene_adapter::MakeStaticScene(statics);
   }
 
   // Pixel of a world point (must lie inside the picture).
@@ -214,10 +233,10 @@ class RendererTest : public ::testing::Test {
   void ExpectPickMatchesOracle(const Eigen::Vector3d& world, const Camera& camera,
                                int expected_link, const char* what) {
     SCOPED_TRACE(what);
-    renderer_->Draw(snapshot_, camera);
+    renderer_->Draw(scene_, camera);
     const auto [x, y] = PixelOf(world, camera);
     const PickResult pick = renderer_->Pick(x, y);
-    const Oracle oracle(snapshot_.link_poses);
+    const Oracle oracle(scene_.link_poses);
     const std::optional<OracleHit> expected = oracle.Cast(camera.Eye(), RayThrough(camera, world));
     ASSERT_TRUE(expected.has_value());
     EXPECT_EQ(expected->link, expected_link);
@@ -227,7 +246,7 @@ class RendererTest : public ::testing::Test {
         << "pick " << pick.point_world.transpose() << " oracle " << expected->point.transpose();
     if (pick.link_index >= 0) {
       const Eigen::Vector3d back =
-          snapshot_.link_poses[static_cast<size_t>(pick.link_index)] * pick.point_link;
+          scene_.link_poses[static_cast<size_t>(pick.link_index)] * pick.point_link;
       EXPECT_LT((back - pick.point_world).norm(), 1e-9);
     }
     std::vector<unsigned char> rgb;
@@ -240,7 +259,8 @@ class RendererTest : public ::testing::Test {
   static Renderer* renderer_;
   static std::string* skip_reason_;
   std::unique_ptr<control::RobotModel> model_;
-  hri::Snapshot snapshot_;
+  control::Vector7 q_;
+  Scene scene_;
 };
 
 Renderer* RendererTest::renderer_ = nullptr;
@@ -267,8 +287,8 @@ TEST_F(RendererTest, DescribesItsContext) {
 }
 
 TEST_F(RendererTest, ToolTipAndElbowAreRobotPixelsWhereKinematicsPutsThem) {
-  const Eigen::Vector3d tool_point = snapshot_.tool_pose * Eigen::Vector3d(0, 0, -0.01);
-  const Eigen::Vector3d elbow = snapshot_.link_poses[3].translation();
+  const Eigen::Vector3d tool_point = scene_.tool_pose * Eigen::Vector3d(0, 0, -0.01);
+  const Eigen::Vector3d elbow = scene_.link_poses[3].translation();
   for (const Camera& camera : {Camera{}, FrontLeft(), FrontRight()}) {
     ExpectPickMatchesOracle(tool_point, camera, 6, "tool tip");
   }
@@ -278,8 +298,8 @@ TEST_F(RendererTest, ToolTipAndElbowAreRobotPixelsWhereKinematicsPutsThem) {
 
 TEST_F(RendererTest, ElbowPickGivesLink4AndItsSurfacePoint) {
   const Camera camera = FrontLeft();
-  renderer_->Draw(snapshot_, camera);
-  const auto [x, y] = PixelOf(snapshot_.link_poses[3].translation(), camera);
+  renderer_->Draw(scene_, camera);
+  const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), camera);
   const PickResult pick = renderer_->Pick(x, y);
   ASSERT_TRUE(pick.hit);
   EXPECT_EQ(pick.link_index, 3);
@@ -294,7 +314,7 @@ TEST_F(RendererTest, ElbowPickGivesLink4AndItsSurfacePoint) {
 
 TEST_F(RendererTest, BackgroundTableAndObstacle) {
   const Camera camera = FrontRight();
-  renderer_->Draw(snapshot_, camera);
+  renderer_->Draw(scene_, camera);
   EXPECT_FALSE(renderer_->Pick(2, 2).hit);
   EXPECT_FALSE(renderer_->Pick(-1, 10).hit);
   EXPECT_FALSE(renderer_->Pick(640, 10).hit);
@@ -322,19 +342,18 @@ TEST_F(RendererTest, BackgroundTableAndObstacle) {
 TEST_F(RendererTest, PushDrawsAnArrowAlongItsForce) {
   const Camera camera = FrontLeft();
   std::vector<unsigned char> without, with;
-  renderer_->Draw(snapshot_, camera);
+  renderer_->Draw(scene_, camera);
   renderer_->ReadRgb(without);
-  hri::PushView push;
-  push.link_index = 3;
-  push.point_world = snapshot_.link_poses[3].translation() + Eigen::Vector3d(0, 0, 0.06);
-  push.force_world = Eigen::Vector3d(0, 0, -40);  // 40 N down: a 0.4 m arrow (capped)
-  snapshot_.pushes.push_back(push);
-  renderer_->Draw(snapshot_, camera);
+  SceneArrow push;
+  push.point = scene_.link_poses[3].translation() + Eigen::Vector3d(0, 0, 0.06);
+  push.force = Eigen::Vector3d(0, 0, -40);  // 40 N down: a 0.4 m arrow (capped)
+  scene_.arrows.push_back(push);
+  renderer_->Draw(scene_, camera);
   renderer_->ReadRgb(with);
-  const Eigen::Vector3d tail = push.point_world + Eigen::Vector3d(0, 0, 0.4);
+  const Eigen::Vector3d tail = push.point + Eigen::Vector3d(0, 0, 0.4);
   int changed = 0, red = 0, samples = 0;
   for (double s = 0.05; s < 0.85; s += 0.05, ++samples) {  // along the shaft
-    const auto [x, y] = PixelOf(tail + s * (push.point_world - tail), camera);
+    const auto [x, y] = PixelOf(tail + s * (push.point - tail), camera);
     const auto a = Rgb(without, x, y), b = Rgb(with, x, y);
     changed += std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > 60;
     red += b[0] > 100 && b[0] > 3 * b[1] && b[0] > 3 * b[2];
@@ -348,24 +367,23 @@ TEST_F(RendererTest, PushDrawsAnArrowAlongItsForce) {
 }
 
 TEST_F(RendererTest, JpegDecodesToTheRightSizeAndSavesAPicture) {
-  // A short motion for the trace, a push, the default camera: the picture to look at.
+  // A short motion for the tool's path, a push, the default camera: the picture to look at.
   control::ModelData data;
   for (int k = 0; k <= 20; ++k) {
-    control::Vector7 q = snapshot_.q;
+    control::Vector7 q = q_;
     q[0] = 0.02 * k;
     control::ForwardKinematics(*model_, data, q);
-    snapshot_.sim_time = 0.1 * k;
-    snapshot_.tool_pose = data.tip_pose_world;
-    snapshot_.link_poses = data.link_pose_world;
-    renderer_->Draw(snapshot_, Camera{});
+    scene_.time = 0.1 * k;
+    scene_.tool_pose = data.tip_pose_world;
+    scene_.link_poses = data.link_pose_world;
+    scene_.path.push_back(data.tip_pose_world.translation());
+    renderer_->Draw(scene_, Camera{});
   }
-  hri::PushView push;
-  push.link_index = 3;
-  push.point_world =
-      snapshot_.link_poses[3] * Eigen::Vector3d(0, 0, 0.12) + Eigen::Vector3d(0, -0.06, 0);
-  push.force_world = Eigen::Vector3d(0, 25, 0);
-  snapshot_.pushes = {push};
-  renderer_->Draw(snapshot_, Camera{});
+  SceneArrow push;
+  push.point = scene_.link_poses[3] * Eigen::Vector3d(0, 0, 0.12) + Eigen::Vector3d(0, -0.06, 0);
+  push.force = Eigen::Vector3d(0, 25, 0);
+  scene_.arrows = {push};
+  renderer_->Draw(scene_, Camera{});
   const Frame frame = renderer_->EncodeJpeg();
   EXPECT_EQ(frame.sequence, 42u);
   EXPECT_DOUBLE_EQ(frame.sim_time, 2.0);
@@ -398,7 +416,7 @@ TEST_F(RendererTest, JpegDecodesToTheRightSizeAndSavesAPicture) {
       .write(reinterpret_cast<const char*>(frame.jpeg.data()),
              static_cast<std::streamsize>(frame.jpeg.size()));
   WritePng(kOutputDir + "/render.png", decoded, 640, 480);  // what the JPEG holds
-  renderer_->Draw(snapshot_, FrontLeft());
+  renderer_->Draw(scene_, FrontLeft());
   renderer_->ReadRgb(rgb);
   WritePng(kOutputDir + "/render_front_left.png", rgb, 640, 480);
   std::cout << "wrote " << kOutputDir << "/render.jpg (" << frame.jpeg.size() << " bytes), "
@@ -411,12 +429,12 @@ TEST_F(RendererTest, RenderersOnTheirOwnThreadsAndSideBySide) {
   Frame frame;
   std::string error;
   std::thread worker([&] {
-    RenderOptions options;
+    RenderOptions options = Lwr4Options();
     options.width = 320;
     options.height = 240;
     auto own = Renderer::Create(options, &error);
     if (!own) return;
-    own->Draw(snapshot_, Camera{});
+    own->Draw(scene_, Camera{});
     frame = own->EncodeJpeg();
   });
   worker.join();
@@ -424,12 +442,12 @@ TEST_F(RendererTest, RenderersOnTheirOwnThreadsAndSideBySide) {
   EXPECT_EQ(frame.width, 320);
   EXPECT_GT(frame.jpeg.size(), 1000u);
 
-  auto second = Renderer::Create(RenderOptions{}, &error);
+  auto second = Renderer::Create(Lwr4Options(), &error);
   ASSERT_NE(second, nullptr) << error;
   const Camera camera = FrontLeft();
-  second->Draw(snapshot_, Camera{});
-  renderer_->Draw(snapshot_, camera);
-  const auto [x, y] = PixelOf(snapshot_.link_poses[3].translation(), camera);
+  second->Draw(scene_, Camera{});
+  renderer_->Draw(scene_, camera);
+  const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), camera);
   EXPECT_EQ(renderer_->Pick(x, y).link_index, 3);
   EXPECT_GT(second->EncodeJpeg().jpeg.size(), 1000u);
   EXPECT_EQ(renderer_->Pick(x, y).link_index, 3);
@@ -443,13 +461,12 @@ std::unique_ptr<Renderer> MakeRenderer(const RenderOptions& options) {
   return renderer;
 }
 
-// Only the robot and the scene: no grid, frames, ghost or trace.
+// Only the robot and the scene: no grid, frames or ghost (and the scenes here have no path).
 RenderOptions Plain() {
-  RenderOptions options;
+  RenderOptions options = Lwr4Options();
   options.grid = false;
   options.frames = false;
   options.ghost = false;
-  options.trace_length = 0;
   return options;
 }
 
@@ -496,10 +513,10 @@ TEST_F(RendererTest, ElbowShadowFallsOnTheTableWhereTheDefaultCameraSeesIt) {
     ASSERT_TRUE(scenario->scene.table);
     control::ModelData data;
     control::ForwardKinematics(*model_, data, scenario->robot.initial_q);
-    hri::Snapshot snapshot;
+    Scene snapshot;  // what scene_adapter makes of the scenario at its start
     snapshot.link_poses = data.link_pose_world;
     snapshot.tool_pose = data.tip_pose_world;
-    snapshot.scene = scenario;
+    snapshot.statics = scene_adapter::MakeStaticScene(scenario->scene);
 
     const Eigen::Vector3d elbow = data.link_pose_world[3].translation();
     ASSERT_GT(elbow.z(), 0.2);
@@ -605,13 +622,11 @@ TEST_F(RendererTest, MultisamplingSmoothsTheArmsSilhouette) {
   ASSERT_TRUE(one && four);
   EXPECT_EQ(one->samples(), 1);
   EXPECT_GT(four->samples(), 1);
-  auto empty = std::make_shared<hri::Scenario>();
-  empty->scene.table = false;  // the arm against the background only
-  snapshot_.scene = empty;
+  scene_.statics = std::make_shared<StaticScene>();  // the arm against the background only
   std::vector<unsigned char> rgb_one, rgb_four;
-  one->Draw(snapshot_, FrontLeft());
+  one->Draw(scene_, FrontLeft());
   one->ReadRgb(rgb_one);
-  four->Draw(snapshot_, FrontLeft());
+  four->Draw(scene_, FrontLeft());
   four->ReadRgb(rgb_four);
   WritePng(kOutputDir + "/edges_1x.png", rgb_one, 640, 480);
   WritePng(kOutputDir + "/edges_4x.png", rgb_four, 640, 480);
@@ -622,21 +637,21 @@ TEST_F(RendererTest, MultisamplingSmoothsTheArmsSilhouette) {
   EXPECT_GT(f4, 0.5);
   EXPECT_GT(f4, f1 + 0.3);
   // Picking reads one sample per pixel: the elbow is still link_4.
-  const auto [x, y] = PixelOf(snapshot_.link_poses[3].translation(), FrontLeft());
+  const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), FrontLeft());
   EXPECT_EQ(four->Pick(x, y).link_index, 3);
   EXPECT_EQ(one->Pick(x, y).link_index, 3);
 }
 
 TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {
-  auto renderer = MakeRenderer(RenderOptions{});
+  auto renderer = MakeRenderer(Lwr4Options());
   ASSERT_TRUE(renderer);
   const Camera camera = FrontLeft();
-  renderer->Draw(snapshot_, camera);
+  renderer->Draw(scene_, camera);
   renderer->Resize(1024, 576);
   EXPECT_EQ(renderer->width(), 1024);
   EXPECT_EQ(renderer->height(), 576);
   EXPECT_FALSE(renderer->Pick(10, 10).hit);  // nothing drawn at this size yet
-  renderer->Draw(snapshot_, camera);
+  renderer->Draw(scene_, camera);
   std::vector<unsigned char> rgb;
   renderer->ReadRgb(rgb);
   EXPECT_EQ(rgb.size(), 1024u * 576u * 3u);
@@ -654,20 +669,20 @@ TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {
   const Eigen::Vector2d centre = renderer->Project(camera.target, camera);
   EXPECT_NEAR(centre.x(), 512.0, 1e-6);
   EXPECT_NEAR(centre.y(), 288.0, 1e-6);
-  const Eigen::Vector2d elbow = renderer->Project(snapshot_.link_poses[3].translation(), camera);
+  const Eigen::Vector2d elbow = renderer->Project(scene_.link_poses[3].translation(), camera);
   const PickResult pick =
       renderer->Pick(static_cast<int>(std::floor(elbow.x())), static_cast<int>(elbow.y()));
   ASSERT_TRUE(pick.hit);
   EXPECT_EQ(pick.link_index, 3);
   const Eigen::Vector2d tip =
-      renderer->Project(snapshot_.tool_pose * Eigen::Vector3d(0, 0, -0.01), camera);
+      renderer->Project(scene_.tool_pose * Eigen::Vector3d(0, 0, -0.01), camera);
   EXPECT_EQ(renderer->Pick(static_cast<int>(tip.x()), static_cast<int>(tip.y())).link_index, 6);
   EXPECT_FALSE(renderer->Pick(1023, 575).hit || renderer->Pick(1024, 10).hit);
   // Out-of-range sizes are clamped.
   renderer->Resize(10, 5000);
   EXPECT_EQ(renderer->width(), kMinPictureWidth);
   EXPECT_EQ(renderer->height(), kMaxPictureHeight);
-  renderer->Draw(snapshot_, camera);
+  renderer->Draw(scene_, camera);
   EXPECT_EQ(renderer->EncodeJpeg().width, kMinPictureWidth);
 }
 
@@ -675,12 +690,12 @@ TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {
 // in a picture without it.
 TEST_F(RendererTest, GhostIsDrawnButNotPickable) {
   const Camera camera = FrontLeft();
-  snapshot_.desired_position = snapshot_.tool_pose.translation() + Eigen::Vector3d(0, -0.25, 0);
-  snapshot_.desired_orientation = Eigen::Quaterniond(snapshot_.tool_pose.linear());
   const Eigen::Isometry3d desired =
-      Eigen::Translation3d(snapshot_.desired_position) * snapshot_.desired_orientation;
-  hri::Snapshot no_ghost = snapshot_;
-  no_ghost.desired_position.setZero();
+      Eigen::Translation3d(scene_.tool_pose.translation() + Eigen::Vector3d(0, -0.25, 0)) *
+      Eigen::Quaterniond(scene_.tool_pose.linear());
+  scene_.ghost = desired;
+  Scene no_ghost = scene_;
+  no_ghost.ghost.reset();
   int seen = 0;
   for (const double along : {-0.02, -0.04, -0.06, -0.08}) {  // inside the ghost's stick
     const Eigen::Vector3d point = desired * Eigen::Vector3d(0, 0, along);
@@ -689,7 +704,7 @@ TEST_F(RendererTest, GhostIsDrawnButNotPickable) {
     renderer_->ReadRgb(without);
     const auto [x, y] = PixelOf(point, camera);
     const PickResult behind = renderer_->Pick(x, y);
-    renderer_->Draw(snapshot_, camera);
+    renderer_->Draw(scene_, camera);
     renderer_->ReadRgb(with);
     const PickResult pick = renderer_->Pick(x, y);
     EXPECT_EQ(pick.hit, behind.hit);
@@ -709,12 +724,10 @@ TEST_F(RendererTest, GhostIsDrawnButNotPickable) {
 // along world x, y, z and its rings as the turn handles; without teleoperation nothing is there.
 TEST_F(RendererTest, TheTargetGizmoIsDrawnAndItsHandlesPick) {
   Camera camera = FrontLeft();
-  const Eigen::Vector3d target = snapshot_.tool_pose.translation() + Eigen::Vector3d(0, -0.2, 0.1);
-  snapshot_.desired_position = target;
-  snapshot_.desired_orientation = Eigen::Quaterniond(snapshot_.tool_pose.linear());
-  snapshot_.teleop.live = true;
-  snapshot_.teleop.target = target;
-  renderer_->Draw(snapshot_, camera);
+  const Eigen::Vector3d target = scene_.tool_pose.translation() + Eigen::Vector3d(0, -0.2, 0.1);
+  scene_.ghost = Eigen::Translation3d(target) * Eigen::Quaterniond(scene_.tool_pose.linear());
+  scene_.gizmo = target;
+  renderer_->Draw(scene_, camera);
   int found = 0;
   for (int k = 0; k < 3; ++k) {
     // The arrow's shaft (0.035 m to 0.105 m from the centre), inside the rings' 0.075 m.
@@ -740,8 +753,8 @@ TEST_F(RendererTest, TheTargetGizmoIsDrawnAndItsHandlesPick) {
   std::vector<unsigned char> rgb;
   renderer_->ReadRgb(rgb);
   WritePng(kOutputDir + "/gizmo.png", rgb, 640, 480);
-  snapshot_.teleop.live = false;
-  renderer_->Draw(snapshot_, camera);
+  scene_.gizmo.reset();
+  renderer_->Draw(scene_, camera);
   const auto [x, y] = PixelOf(target + 0.05 * Eigen::Vector3d::UnitX(), camera);
   EXPECT_EQ(renderer_->Pick(x, y).gizmo, -1);
   EXPECT_EQ(found, 3);

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "hrisim/control/robot_description.h"
 #include "render_skip.h"
 #include "session_frames.h"
 
@@ -32,6 +33,13 @@ namespace fs = std::filesystem;
 
 const std::string kAssets = HRISIM_ASSETS_DIR;
 const std::string kOutputDir = HRISIM_TEST_OUTPUT_DIR;
+
+// The shipped arm's description, read once.
+std::shared_ptr<const control::RobotDescription> Lwr4() {
+  static const auto robot = std::make_shared<const control::RobotDescription>(
+      control::RobotDescription::FromUrdfFile(kAssets + "/lwr4/lwr4.urdf"));
+  return robot;
+}
 
 std::string OutputPath(const std::string& name) {
   fs::create_directories(kOutputDir);
@@ -354,6 +362,7 @@ class VideoRecorderTest : public ::testing::Test {
     options.height = 240;
     options.fps = 30;
     options.force = true;
+    options.robot = Lwr4();
     recorder_ = VideoRecorder::Create(options, &error);
     if (recorder_ == nullptr) {
       if (std::getenv("HRISIM_REQUIRE_RENDER") != nullptr) FAIL() << error;
@@ -407,6 +416,7 @@ TEST_F(VideoRecorderTest, RefusesAnExistingFileUnlessForced) {
   options.path = path_;
   options.width = 320;
   options.height = 240;
+  options.robot = Lwr4();
   std::string error;
   const std::string message = ErrorOf([&] { VideoRecorder::Create(options, &error); });
   EXPECT_NE(message.find(path_), std::string::npos) << message;

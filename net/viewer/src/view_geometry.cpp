@@ -6,16 +6,6 @@
 
 namespace hrisim::net::detail {
 
-CameraPose ClampCamera(CameraPose pose) {
-  pose.azimuth = std::remainder(pose.azimuth, 2.0 * std::numbers::pi);
-  pose.elevation = std::clamp(pose.elevation, -kCameraMaxElevation, kCameraMaxElevation);
-  pose.distance = std::clamp(pose.distance, kCameraMinDistance, kCameraMaxDistance);
-  pose.target.x() = std::clamp(pose.target.x(), -kCameraTargetReach, kCameraTargetReach);
-  pose.target.y() = std::clamp(pose.target.y(), -kCameraTargetReach, kCameraTargetReach);
-  pose.target.z() = std::clamp(pose.target.z(), kCameraTargetMinZ, kCameraTargetMaxZ);
-  return pose;
-}
-
 Eigen::Vector3d DragTarget(const CameraPose& camera, double fov_y, double aspect,
                            const Eigen::Vector3d& grabbed_world, double u0, double v0, double u,
                            double v) {

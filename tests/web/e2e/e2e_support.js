@@ -49,7 +49,7 @@ const dot = (a, b) => a.reduce((s, v, i) => s + v * b[i], 0);
 const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
 const unit = (a) => a.map((v) => v / Math.hypot(...a));
 
-// Pixel (x right, y down) of a world point for the state's camera (render::Camera) in a W x H picture.
+// Pixel (x right, y down) of a world point for the state's camera (view::Camera) in a W x H picture.
 function project(p, camera, W, H) {
   const { target, distance: d, azimuth: az, elevation: el, fov_y: fov } = camera;
   const eye = [target[0] + d * Math.cos(el) * Math.cos(az), target[1] + d * Math.cos(el) * Math.sin(az),

@@ -1,8 +1,9 @@
-// The headless renderer: draws a hri::Snapshot (links, tool, base, table, obstacles, push arrows,
-// the tool's trace, a floor grid, the world and tool frames, the desired tool pose as a translucent
-// ghost) with multisampling and the shadow of one directional light into an offscreen framebuffer
-// with EGL + OpenGL 3.3 core, encodes it as JPEG, and maps pixels back to links and points
-// (picking; the grid, frames, ghost, arrows and trace are never picked). World frame z up, SI
+// The headless renderer: draws a Scene (scene.h: the robot's links and tool at their poses, the
+// base, the table, obstacles, push arrows, the tool's path, the target gizmo, the desired tool pose
+// as a translucent ghost) with a grid, the world and tool frames, multisampling and the shadow of
+// one directional light into an offscreen framebuffer with EGL + OpenGL 3.3 core, encodes it as
+// JPEG, and maps pixels back to links and points (picking; the grid, frames, ghost, arrows and
+// path are never picked). The robot's visuals come from its RobotDescription. World frame z up, SI
 // units; pixel coordinates have their origin at the top-left corner, x right, y down.
 //
 // EGL and GL are loaded at run time (dlopen of libEGL.so.1, or of the library named by the
@@ -20,12 +21,16 @@
 #include <utility>
 #include <vector>
 
-#include "hrisim/hri/simulation/snapshot.h"
-#include "hrisim/render/camera.h"
+#include "hrisim/render/scene.h"
+#include "hrisim/view/camera.h"
+
+namespace hrisim::control {
+class RobotDescription;
+}
 
 namespace hrisim::render {
 
-/// `width` x `height` (pixels) clamped to the picture sizes of camera.h (kMinPictureWidth..
+/// `width` x `height` (pixels) clamped to the picture sizes of view/camera.h (kMinPictureWidth..
 /// kMaxPictureWidth x kMinPictureHeight..kMaxPictureHeight): the sizes Renderer::Resize accepts.
 std::pair<int, int> ClampRenderSize(int width, int height);
 
@@ -44,9 +49,9 @@ struct RenderOptions {
   bool ghost = true;   ///< the tool at the desired pose, translucent, with a small triad
   bool gizmo = true;   ///< under teleoperation: the target's move handles (arrows along world x, y,
                        ///< z) and turn handles (rings about them), pickable
-  std::string urdf_path;                  ///< robot whose visual meshes are drawn; "" = lwr4
+  /// The robot whose visuals are drawn (required).
+  std::shared_ptr<const control::RobotDescription> robot;
   int jpeg_quality = 80;                  ///< 1..100, 4:2:0 subsampling
-  int trace_length = 600;                 ///< tool positions kept for the trace (0: no trace)
   double arrow_metres_per_newton = 0.01;  ///< push arrow length per newton of force, m/N
   double arrow_max_length = 0.4;          ///< m; longer arrows are capped
 };
@@ -56,8 +61,8 @@ struct Frame {
   std::vector<unsigned char> jpeg;  ///< JPEG bytes; empty when encoding failed
   int width = 0;                    ///< pixels
   int height = 0;                   ///< pixels
-  double sim_time = 0.0;            ///< s, of the drawn snapshot
-  std::uint64_t sequence = 0;       ///< sequence number of the drawn snapshot
+  double sim_time = 0.0;            ///< s, the drawn scene's time
+  std::uint64_t sequence = 0;       ///< the drawn scene's sequence number
   double capture_time = 0.0;        ///< s since the Unix epoch, when it was encoded
 };
 
@@ -74,28 +79,27 @@ struct PickResult {
 class Renderer {
  public:
   /// Creates the EGL context (surfaceless Mesa platform, then the device platform), the
-  /// framebuffer and the robot meshes; nullptr with `*error` set when anything is unavailable.
+  /// framebuffer and the robot meshes; nullptr with `*error` set when anything is unavailable
+  /// (no robot description, a mesh that cannot be read included).
   static std::unique_ptr<Renderer> Create(const RenderOptions& options, std::string* error);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Draws the snapshot as seen by `camera` into the framebuffer (appends the tool tip to the
-  /// trace); push arrows lie along the force and end at the point of application; the ghost is
-  /// drawn at desired_position / desired_orientation unless desired_position is exactly zero.
-  void Draw(const hri::Snapshot& snapshot, const Camera& camera);
-  /// JPEG of the last Draw (right way up), with its snapshot's time and sequence number.
+  /// Draws the scene as seen by `camera` into the framebuffer; push arrows lie along the force
+  /// and end at the point of application; the ghost is the tool's visuals moved to scene.ghost.
+  /// Poses that are not finite are not drawn.
+  void Draw(const Scene& scene, const view::Camera& camera);
+  /// JPEG of the last Draw (right way up), with its scene's time and sequence number.
   Frame EncodeJpeg();
   /// RGB bytes of the last Draw, rows from the top, width * height * 3 bytes.
   void ReadRgb(std::vector<unsigned char>& rgb);
   /// The link and surface point under pixel (x, y) of the last Draw (ID buffer + depth
-  /// unprojected); no hit outside the picture or on background, arrows and the trace.
+  /// unprojected); no hit outside the picture or on background, arrows and the path.
   PickResult Pick(int x, int y) const;
   /// Pixel coordinates (x right, y down, continuous: pixel (i, j) covers [i, i+1) x [j, j+1)) of
   /// a world point (m) seen by `camera` at this renderer's size.
-  Eigen::Vector2d Project(const Eigen::Vector3d& world, const Camera& camera) const;
-  /// Forgets the tool trace (e.g. when a new session starts).
-  void ClearTrace();
+  Eigen::Vector2d Project(const Eigen::Vector3d& world, const view::Camera& camera) const;
   /// Sets the picture size (pixels, clamped by ClampRenderSize) and recreates the framebuffers;
   /// the last picture is dropped (Pick misses until the next Draw), Project uses the new size.
   void Resize(int width, int height);

@@ -1,6 +1,6 @@
 // Offline H.264 videos of the headless renderer: an MP4 file (yuv420p, BT.709 limited range,
 // libx264 when FFmpeg has it, the moov atom in front (+faststart) so that browsers play it while
-// it loads). VideoWriter encodes RGB pictures; VideoRecorder draws snapshots with a Renderer and
+// it loads). VideoWriter encodes RGB pictures; VideoRecorder draws scenes with a Renderer and
 // hands them to a VideoWriter. The RGB -> YUV conversion (libswscale) and the encoding
 // (libavcodec, libavformat) run on a thread of the writer's own while the caller draws the next
 // picture; a bounded queue of pictures between them blocks the caller when the encoder is behind,
@@ -14,7 +14,11 @@
 #include <vector>
 
 #include "hrisim/control/error.h"
-#include "hrisim/hri/simulation/snapshot.h"
+#include "hrisim/render/scene.h"
+
+namespace hrisim::control {
+class RobotDescription;
+}
 
 namespace hrisim::render {
 
@@ -29,14 +33,15 @@ inline constexpr int kMinVideoFps = 1, kMaxVideoFps = 120;
 
 /// What VideoRecorder::Create sets up.
 struct VideoOptions {
-  std::string path;       ///< the MP4 file to write
-  int fps = 30;           ///< frames per second of the video, kMinVideoFps..kMaxVideoFps
-  int width = 1280;       ///< pixels, even, 160..1920 (the picture sizes of camera.h)
-  int height = 720;       ///< pixels, even, 120..1080
-  bool force = false;     ///< overwrite an existing file
-  std::string urdf_path;  ///< robot whose visual meshes are drawn; "" = lwr4
-  int samples = 4;        ///< MSAA samples per pixel, 1 = off
-  bool shadows = true;    ///< shadow of the light
+  std::string path;    ///< the MP4 file to write
+  int fps = 30;        ///< frames per second of the video, kMinVideoFps..kMaxVideoFps
+  int width = 1280;    ///< pixels, even, 160..1920 (the picture sizes of view/camera.h)
+  int height = 720;    ///< pixels, even, 120..1080
+  bool force = false;  ///< overwrite an existing file
+  /// The robot whose visuals are drawn (required).
+  std::shared_ptr<const control::RobotDescription> robot;
+  int samples = 4;      ///< MSAA samples per pixel, 1 = off
+  bool shadows = true;  ///< shadow of the light
 };
 
 /// Parses "WxH" (e.g. 1280x720, pixels) within 160x120..1920x1080, even numbers; false otherwise.
@@ -83,7 +88,7 @@ class VideoWriter {
 
 class Renderer;
 
-/// Draws snapshots with a Renderer (the default camera of camera.h) into a VideoWriter. The
+/// Draws scenes with a Renderer (the default camera of view/camera.h) into a VideoWriter. The
 /// renderer's GL context belongs to one thread: create, use and destroy a recorder on one thread.
 class VideoRecorder {
  public:
@@ -95,8 +100,8 @@ class VideoRecorder {
   VideoRecorder(const VideoRecorder&) = delete;
   VideoRecorder& operator=(const VideoRecorder&) = delete;
 
-  /// Draws the snapshot and queues its picture as the next frame (1 / fps s after the last one).
-  void AddFrame(const hri::Snapshot& snapshot);
+  /// Draws the scene and queues its picture as the next frame (1 / fps s after the last one).
+  void AddFrame(const Scene& scene);
   /// Closes the video (VideoWriter::Close); throws VideoError.
   void Close();
   /// Frames added so far.

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "hrisim/hri/scenarios/scenario.h"
-#include "hrisim/render/camera.h"
+#include "hrisim/view/camera.h"
 
 namespace hrisim::hri {
 class LiveSession;
@@ -57,7 +57,7 @@ struct PickedPoint {
 
 /// The camera orbit the page moves (azimuth, elevation, distance); its defaults are the view the
 /// pictures start from.
-using CameraPose = render::Camera;
+using CameraPose = view::Camera;
 
 /// Where the pictures come from (the renderer, or a fake in tests). Called from server threads.
 class FrameSource {
