@@ -223,6 +223,33 @@ void CheckJointTree(const tinyxml2::XMLDocument& doc) {
   }
 }
 
+// Refuses a link whose <visual> or <collision> elements urdfdom did not all keep: it drops one
+// whose numbers or shape it cannot read (and only logs it).
+void CheckElementsKept(const tinyxml2::XMLDocument& doc, const urdf::ModelInterface& urdf) {
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  for (const tinyxml2::XMLElement* link = robot->FirstChildElement("link"); link;
+       link = link->NextSiblingElement("link")) {
+    const char* name = link->Attribute("name");
+    const urdf::LinkConstSharedPtr parsed = name ? urdf.getLink(name) : nullptr;
+    if (!parsed) continue;  // urdfdom says so
+    for (const char* element : {"visual", "collision"}) {
+      std::size_t written = 0;
+      for (const tinyxml2::XMLElement* e = link->FirstChildElement(element); e;
+           e = e->NextSiblingElement(element)) {
+        ++written;
+      }
+      const std::size_t kept =
+          element[0] == 'v' ? parsed->visual_array.size() : parsed->collision_array.size();
+      if (kept < written) {
+        throw ModelError(std::string("link ") + name + ": a <" + element +
+                         "> that cannot be read (a value that is not a number, or no known "
+                         "geometry)");
+      }
+    }
+  }
+}
+
 JointType ToJointType(const urdf::Joint& joint) {
   switch (joint.type) {
     case urdf::Joint::REVOLUTE:
@@ -262,6 +289,7 @@ class RobotDescriptionReader {
     if (!urdf) throw ModelError("not a valid URDF (urdfdom could not parse it)");
     const auto root = urdf->getRoot();
     if (!root) throw ModelError("URDF has no root link");
+    CheckElementsKept(doc, *urdf);
     std::map<std::string, DriveDescription> drives = ReadDrives(doc);
 
     RobotDescription out;

@@ -9,3 +9,9 @@ target_link_libraries(symmetric_eigen_test PRIVATE hrisim_control)
 target_include_directories(symmetric_eigen_test PRIVATE ${PROJECT_SOURCE_DIR}/control/src)
 hrisim_add_test(online_reference_test online_reference_test.cpp)
 target_link_libraries(online_reference_test PRIVATE hrisim_control)
+# The robot description against the URDF text (tinyxml2), its mesh paths (package://), its errors,
+# and the model built from it against reference values of B and g.
+hrisim_add_test(robot_description_test robot_description_test.cpp)
+target_link_libraries(robot_description_test PRIVATE hrisim_control tinyxml2::tinyxml2)
+target_compile_definitions(robot_description_test PRIVATE
+                           HRISIM_TESTS_DIR="${PROJECT_SOURCE_DIR}/tests")

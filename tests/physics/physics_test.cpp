@@ -415,6 +415,33 @@ TEST_F(PhysicsTest, MeshObstacleLoadsAndCollides) {
   std::filesystem::remove_all(dir);
 }
 
+// The test robot whose tool is a block of 0.04 x 0.04 x 0.12 m given as a package:// mesh
+// (tests/assets/package_robot): the world finds the mesh, and the tool pressed on a box touches it
+// with the block's square end: contact points on the tool's end face, out to its corners, beyond
+// the shipped stick's 15 mm radius.
+TEST_F(PhysicsTest, APackageMeshColliderLoadsAndTouchesWithItsOwnShape) {
+  WorldOptions o = Options(true);
+  o.urdf_path = std::string(HRISIM_TESTS_DIR) + "/assets/package_robot/urdf/lwr4_block_tool.urdf";
+  o.obstacles.push_back(BoxUnderTip(0.005));
+  o.drive_inertia_scale = 0.0;
+  bare_links_ = true;
+  BulletWorld world(o);  // a mesh path the world did not find would throw here, naming it
+  PushDown(world, Eigen::Vector3d(0.0, 0.0, -20.0), 2000);
+  ASSERT_TRUE(world.tool_in_contact());
+  double widest = 0.0;
+  for (const auto& c : world.contacts()) {
+    EXPECT_EQ(c.other, "box");
+    EXPECT_TRUE(c.on_tool);
+    const Eigen::Vector3d p = world.LinkPose(6).inverse() * c.point_world;  // tool frame
+    EXPECT_NEAR(p.z(), 0.12, 0.003) << p.transpose();                       // on the end face
+    EXPECT_LE(p.head<2>().cwiseAbs().maxCoeff(), 0.02 + 0.002) << p.transpose();
+    widest = std::max(widest, p.head<2>().norm());
+  }
+  std::printf("block tool: %zu contact points, the farthest %.4f m from the tool's axis\n",
+              world.contacts().size(), widest);
+  EXPECT_GT(widest, 0.015 + 0.003);
+}
+
 TEST_F(PhysicsTest, BadInputsThrow) {
   WorldOptions o = Options(true);
   o.urdf_path = "/nonexistent/robot.urdf";

@@ -4,7 +4,8 @@ hrisim_add_test(renderer_test renderer_test.cpp)
 target_link_libraries(renderer_test PRIVATE hrisim_render hrisim_scene_adapter hrisim_control
                       libjpeg-turbo::turbojpeg)
 target_compile_definitions(renderer_test PRIVATE
-                           HRISIM_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-outputs")
+                           HRISIM_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-outputs"
+                           HRISIM_TESTS_DIR="${PROJECT_SOURCE_DIR}/tests")
 hrisim_add_test(projection_test projection_test.cpp)
 target_link_libraries(projection_test PRIVATE hrisim_render hrisim_control)
 target_include_directories(projection_test PRIVATE ${PROJECT_SOURCE_DIR}/render/src)

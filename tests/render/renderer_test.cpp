@@ -760,6 +760,35 @@ TEST_F(RendererTest, TheTargetGizmoIsDrawnAndItsHandlesPick) {
   EXPECT_EQ(found, 3);
 }
 
+// The test robot whose tool is a block of 0.04 x 0.04 x 0.12 m given as a package:// mesh
+// (tests/assets/package_robot): the renderer finds the mesh and draws it, wider than the shipped
+// arm's stick of 0.03 m: in a window around the tool, more pixels pick the tool (link 6).
+TEST_F(RendererTest, APackageMeshVisualIsFoundAndDrawn) {
+  RenderOptions options = Lwr4Options();
+  options.robot =
+      std::make_shared<const control::RobotDescription>(control::RobotDescription::FromUrdfFile(
+          std::string(HRISIM_TESTS_DIR) + "/assets/package_robot/urdf/lwr4_block_tool.urdf"));
+  auto block = MakeRenderer(options);  // a mesh the renderer did not find would fail here
+  ASSERT_TRUE(block);
+  const Camera camera = FrontLeft();
+  block->Draw(scene_, camera);
+  renderer_->Draw(scene_, camera);
+  Eigen::AlignedBox2d window;
+  for (const double z : {0.0, 0.12}) {
+    window.extend(renderer_->Project(scene_.link_poses[6] * Eigen::Vector3d(0, 0, z), camera));
+  }
+  int block_pixels = 0, stick_pixels = 0;
+  for (int y = static_cast<int>(window.min().y()) - 15; y <= window.max().y() + 15; ++y) {
+    for (int x = static_cast<int>(window.min().x()) - 15; x <= window.max().x() + 15; ++x) {
+      block_pixels += block->Pick(x, y).link_index == 6;
+      stick_pixels += renderer_->Pick(x, y).link_index == 6;
+    }
+  }
+  std::cout << "tool pixels: block " << block_pixels << ", stick " << stick_pixels << "\n";
+  EXPECT_GT(stick_pixels, 50);
+  EXPECT_GT(block_pixels, 1.2 * stick_pixels);
+}
+
 TEST_F(RendererTest, ProjectMatchesTheCameraGeometry) {
   const Camera camera;
   const Eigen::Vector2d centre = renderer_->Project(camera.target, camera);
