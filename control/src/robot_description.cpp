@@ -12,10 +12,19 @@
 #include <map>
 #include <sstream>
 
-#include "hrisim/control/urdf_pose.h"
-
 namespace hrisim::control {
 namespace {
+
+// The transform of a URDF `<origin>`: parent frame to child frame, metres; the quaternion is
+// normalised.
+Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
+  double x = 0.0, y = 0.0, z = 0.0, w = 1.0;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
 
 bool AllFinite(std::initializer_list<double> values) {
   for (double v : values) {

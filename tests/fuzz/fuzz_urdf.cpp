@@ -1,10 +1,12 @@
-// libFuzzer: URDF text to the robot model (control::RobotModel::FromUrdfString, what `hrisim model
-// --urdf`, a scenario's `robot.urdf`, the Bullet world and the renderer's model all read). Only a
+// libFuzzer: URDF text to the robot description and the robot model
+// (control::RobotDescription::FromUrdfString, then RobotModel::FromDescription: what `hrisim model
+// --urdf`, a scenario's `robot.urdf`, the Bullet world and the renderer all read). Only a
 // ModelError may come out (what `hrisim model` and the scenario loader catch: exit 2 naming the
-// fault). An accepted model must be physical and finite: unit joint axes, finite limits with
-// lower < upper and positive speed and torque limits, finite frames, masses and inertias, and at
-// three configurations within the limits finite kinematics and dynamics with a symmetric mass
-// matrix.
+// fault). An accepted description must be finite: every link and joint frame, every inertia, and
+// every visual and collision shape with a positive size (mesh: a non-zero scale and a file name).
+// An accepted model must be physical and finite: unit joint axes, finite limits with lower < upper
+// and positive speed and torque limits, finite frames, masses and inertias, and at three
+// configurations within the limits finite kinematics and dynamics with a symmetric mass matrix.
 #include <console_bridge/console.h>
 
 #include <cmath>
@@ -13,10 +15,13 @@
 #include <cstdlib>
 #include <string>
 
+#include "hrisim/control/robot_description.h"
 #include "hrisim/control/robot_model.h"
 
 namespace {
 
+using hrisim::control::GeometryDescription;
+using hrisim::control::GeometryShape;
 using hrisim::control::kDof;
 using hrisim::control::ModelData;
 using hrisim::control::RobotModel;
@@ -30,6 +35,42 @@ void Require(bool ok, const char* what) {
 }
 
 bool Finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
+
+void CheckGeometry(const GeometryDescription& g) {
+  Require(Finite(g.origin) && g.origin.linear().isUnitary(1e-9), "shape frame finite, a rotation");
+  Require(g.size.allFinite(), "shape size finite");
+  if (g.shape == GeometryShape::kMesh) {
+    Require(g.size.cwiseAbs().minCoeff() > 0.0 && !g.mesh_file.empty(), "mesh scale and file");
+  } else {
+    Require(g.size.minCoeff() > 0.0, "shape size positive");
+  }
+}
+
+void CheckDescription(const hrisim::control::RobotDescription& robot) {
+  const int links = static_cast<int>(robot.links().size());
+  const int joints = static_cast<int>(robot.joints().size());
+  Require(robot.root() >= 0 && robot.root() < links, "a root link");
+  for (const hrisim::control::LinkDescription& link : robot.links()) {
+    Require(link.parent_joint >= -1 && link.parent_joint < joints, "parent joint index");
+    for (const int j : link.child_joints) Require(j >= 0 && j < joints, "child joint index");
+    if (link.inertial) {
+      Require(std::isfinite(link.inertial->mass) && link.inertial->mass >= 0.0, "link mass");
+      Require(Finite(link.inertial->origin) && link.inertial->inertia.allFinite(), "inertia");
+    }
+    for (const auto& visual : link.visuals) CheckGeometry(visual.geometry);
+    for (const GeometryDescription& collision : link.collisions) CheckGeometry(collision);
+  }
+  for (const hrisim::control::JointDescription& joint : robot.joints()) {
+    Require(joint.parent_link >= 0 && joint.parent_link < links && joint.child_link >= 0 &&
+                joint.child_link < links,
+            "joint link indices");
+    Require(Finite(joint.origin) && joint.axis.allFinite(), "joint frame and axis finite");
+  }
+  // Every link's walk to the root ends (the tree has no loop).
+  for (int link = 0; link < links; ++link) {
+    Require(robot.MovingJointsAbove(link) <= joints, "a walk to the root ends");
+  }
+}
 
 void CheckModel(const RobotModel& model) {
   for (const hrisim::control::Joint& j : model.joints()) {
@@ -78,7 +119,9 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    CheckModel(RobotModel::FromUrdfString(text));
+    const auto robot = hrisim::control::RobotDescription::FromUrdfString(text);
+    CheckDescription(robot);
+    CheckModel(RobotModel::FromDescription(robot));
   } catch (const hrisim::control::ModelError& e) {
     Require(e.what()[0] != '\0', "a ModelError says what is wrong");
   }

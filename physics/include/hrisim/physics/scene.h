@@ -16,7 +16,7 @@ struct ObstacleDesc {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: full extents
   double radius = 0.0;                             ///< cylinder (axis along z) and sphere
   double length = 0.0;                             ///< cylinder: full length along z
-  std::string mesh_file;  ///< mesh: any file assimp reads (a path); used as a convex hull
+  std::string mesh_file;  ///< mesh: any file hrisim_mesh reads (a path); used as a convex hull
   double scale = 1.0;     ///< mesh: uniform scale of the file's coordinates
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< centre (mesh: the file's origin)
 };
