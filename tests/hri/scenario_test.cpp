@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "hrisim/control/robot_description.h"
 #include "hrisim/hri/scenarios/spelling.h"
 
 namespace {
@@ -248,6 +249,10 @@ TEST(Scenario, AbsoluteUrdfAndMeshPathsPassThrough) {
   EXPECT_EQ(s.robot.urdf, kAssets + "/lwr4/lwr4.urdf");
   EXPECT_EQ(s.scene.obstacles[0].mesh_file, kAssets + "/obstacles/cone.obj");
   EXPECT_DOUBLE_EQ(s.scene.obstacles[0].scale, 2.0);
+  // The URDF read while parsing, which the session's model and the Bullet world are built from.
+  ASSERT_NE(s.robot.description, nullptr);
+  EXPECT_EQ(s.robot.description->source(), s.robot.urdf);
+  EXPECT_EQ(s.robot.description->joints().size(), 9u);
 }
 
 TEST(Scenario, AssetsDirFollowsTheEnvironment) {

@@ -1,5 +1,6 @@
 #include "scenarios/scenario_options.h"
 
+#include "hrisim/control/robot_description.h"
 #include "hrisim/control/task_analysis.h"
 
 namespace hrisim::hri {
@@ -27,9 +28,23 @@ control::ControllerOptions ControllerOptionsOf(const Scenario& scenario,
   return options;
 }
 
+std::shared_ptr<const control::RobotDescription> ParsedRobot(const Scenario& scenario) {
+  const auto& robot = scenario.robot.description;
+  return robot && robot->source() == scenario.robot.urdf ? robot : nullptr;
+}
+
+control::RobotModel PlantModelOf(const Scenario& scenario) {
+  const std::shared_ptr<const control::RobotDescription> robot = ParsedRobot(scenario);
+  return (robot ? control::RobotModel::FromDescription(*robot)
+                : control::RobotModel::FromUrdfFile(scenario.robot.urdf))
+      .WithDriveInertiaScale(scenario.robot.drive_inertia_scale)
+      .WithDriveModel(scenario.robot.drive_model);
+}
+
 physics::WorldOptions WorldOptionsOf(const Scenario& scenario, const control::RobotModel& model,
                                      double substep) {
   physics::WorldOptions options;
+  options.robot = ParsedRobot(scenario);
   options.urdf_path = scenario.robot.urdf;
   options.drive_inertia_scale = scenario.robot.drive_inertia_scale;
   options.drive_model = scenario.robot.drive_model;

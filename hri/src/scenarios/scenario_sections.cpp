@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "hrisim/control/robot_description.h"
 #include "yaml_fields.h"
 
 namespace hrisim::hri::scenario_yaml {
@@ -33,7 +34,9 @@ RobotModel ParseRobot(const YAML::Node& node, RobotSpec& robot) {
   }
   std::optional<RobotModel> model;
   try {
-    model.emplace(RobotModel::FromUrdfFile(robot.urdf));
+    robot.description = std::make_shared<const control::RobotDescription>(
+        control::RobotDescription::FromUrdfFile(robot.urdf));
+    model.emplace(RobotModel::FromDescription(*robot.description));
   } catch (const ModelError& e) {
     Fail(urdf_path, e.what());
   }

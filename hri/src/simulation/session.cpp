@@ -16,10 +16,7 @@ constexpr double kScriptPushFade = 0.5;          // s a scripted push in force f
 
 Session::Session(const Scenario& scenario) : scenario_(scenario) {
   try {
-    plant_model_ = std::make_shared<const control::RobotModel>(
-        control::RobotModel::FromUrdfFile(scenario.robot.urdf)
-            .WithDriveInertiaScale(scenario.robot.drive_inertia_scale)
-            .WithDriveModel(scenario.robot.drive_model));
+    plant_model_ = std::make_shared<const control::RobotModel>(PlantModelOf(scenario));
   } catch (const control::ModelError& e) {
     throw ScenarioError(std::string("robot.urdf: ") + e.what());
   }

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,10 @@
 #include "hrisim/control/online_reference.h"
 #include "hrisim/hri/simulation/session_input.h"
 #include "hrisim/physics/scene.h"
+
+namespace hrisim::control {
+class RobotDescription;
+}
 
 namespace hrisim::hri {
 
@@ -112,6 +117,9 @@ struct Expectations {
 
 struct RobotSpec {
   std::string urdf;  ///< absolute path (resolved against the assets folder)
+  /// The URDF as read when the scenario was parsed: the session's model and the Bullet world are
+  /// built from it while `urdf` names the file it was read from (else `urdf` is read again).
+  std::shared_ptr<const control::RobotDescription> description;
   Eigen::Matrix<double, 7, 1> initial_q = Eigen::Matrix<double, 7, 1>::Zero();  ///< rad
   bool joint_friction = false;
   /// Factor on the identified friction set (docs/robot_model.md), [0, 1]: the residue that the
