@@ -11,3 +11,9 @@ hrisim_add_test(online_reference_test online_reference_test.cpp)
 target_link_libraries(online_reference_test PRIVATE hrisim_control)
 hrisim_add_test(control_law_test control_law_test.cpp)
 target_link_libraries(control_law_test PRIVATE hrisim_control)
+# The robot description against the URDF text (tinyxml2), its mesh paths (package://), its errors,
+# and the model built from it against reference values of B and g.
+hrisim_add_test(robot_description_test robot_description_test.cpp)
+target_link_libraries(robot_description_test PRIVATE hrisim_control tinyxml2::tinyxml2)
+target_compile_definitions(robot_description_test PRIVATE
+                           HRISIM_TESTS_DIR="${PROJECT_SOURCE_DIR}/tests")

@@ -18,10 +18,7 @@ Session::Session(const Scenario& scenario, std::shared_ptr<const control::Contro
     : scenario_(scenario),
       laws_(laws ? std::move(laws) : std::make_shared<const control::ControlLawRegistry>()) {
   try {
-    plant_model_ = std::make_shared<const control::RobotModel>(
-        control::RobotModel::FromUrdfFile(scenario.robot.urdf)
-            .WithDriveInertiaScale(scenario.robot.drive_inertia_scale)
-            .WithDriveModel(scenario.robot.drive_model));
+    plant_model_ = std::make_shared<const control::RobotModel>(PlantModelOf(scenario));
   } catch (const control::ModelError& e) {
     throw ScenarioError(std::string("robot.urdf: ") + e.what());
   }
