@@ -18,7 +18,8 @@ constexpr std::size_t kLatenessWindow = 100000;
 constexpr double kHistogramBin = 5e-6;         // s
 constexpr std::size_t kHistogramBins = 10000;  // up to 50 ms; the last bin takes the rest
 constexpr std::uint64_t kLiveIds = std::uint64_t{1} << 32;  // above any scripted push's id
-constexpr std::size_t kInputCapacity = 8192;  // 40 ticks of 200 pushes/s from 16 clients at 1 kHz
+// kInputQueueCapacity: 40 ticks of 200 pushes/s from 16 clients at 1 kHz.
+constexpr std::size_t kInputCapacity = kInputQueueCapacity;
 constexpr std::size_t kRetiredCapacity = 64;
 
 double SteadySeconds() {

@@ -151,8 +151,8 @@ SubmitResult PushAdmission::Admit(const Push& push, double now, AdmittedPush& ad
     msg << "duration: " << push.duration << " s is outside (0, " << limits_.max_duration << "] s";
     return reject(PushVerdict::kBadDuration, msg.str());
   }
-  // Rate limit per client: a token bucket refilled at max_rate_per_client, burst of 20.
-  const double burst = 20.0;
+  // Rate limit per client: a token bucket refilled at max_rate_per_client, of rate_burst tokens.
+  const double burst = limits_.rate_burst;
   auto found = clients_.find(push.client_id);
   if (found == clients_.end()) {
     std::size_t active = 0;

@@ -34,7 +34,8 @@ namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
-inline constexpr auto kWriteTimeout = std::chrono::seconds(10);
+inline constexpr auto kWriteTimeout =
+    std::chrono::milliseconds(static_cast<long>(kStreamWriteTimeout * 1000.0));
 
 // A connection waiting for a request, which its peer's next connection may close (Evict).
 struct Waiting {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hrisim/control/control_law.h"
+#include "hrisim/control/limits.h"
 #include "hrisim/control/planner.h"
 #include "hrisim/control/robot_model.h"
 
@@ -41,22 +42,6 @@ struct ControllerGains {
   double kq = 5.0;      ///< null-space joint stiffness K_q
   double dq = 1.0;      ///< null-space joint damping D_q
   double dlambda = 5.0;  ///< null-space velocity damping D_lambda
-};
-
-/// When a reflex trips (libfranka's and KUKA's reflexes: the arm stops and waits for a reset).
-struct ReflexLimits {
-  bool enabled = true;
-  /// rad: trips when a joint comes this close to a URDF position limit (the hard stops sit there).
-  double position_margin = 0.0;
-  double velocity_ratio = 1.0;        ///< trips above this fraction of a joint's URDF speed limit
-  double task_position_error = 0.10;  ///< m, over the constrained position rows
-  /// rad, geodesic (when there are orientation rows)
-  double task_orientation_error = 30.0 * std::numbers::pi / 180;
-  double saturation_time = 0.05;  ///< s of uninterrupted torque saturation
-  /// The stop: per joint, damping 2 w B_ii with gravity compensation until every joint is below
-  /// stopped_speed, then a hold of stiffness w^2 B_ii at the stopped posture (w in rad/s).
-  double stop_bandwidth = 2.0 * std::numbers::pi * 3.0;
-  double stopped_speed = 0.02;  ///< rad/s
 };
 
 /// Safety shaping in the null space (added to K_q e_q + D_q de_q in eq. (13), so it never moves

@@ -15,20 +15,10 @@
 #include <optional>
 #include <string>
 
+#include "hrisim/control/limits.h"
 #include "hrisim/control/planner.h"
 
 namespace hrisim::control {
-
-/// Limits of the generated motion; the defaults are gentle enough for a person beside the arm.
-struct MotionLimits {
-  double linear_velocity = 0.25;      ///< m/s
-  double linear_acceleration = 1.0;   ///< m/s^2
-  double linear_jerk = 40.0;          ///< m/s^3 (0.1 m/s brakes to rest in 0.1 s)
-  double angular_velocity = 1.0;      ///< rad/s
-  double angular_acceleration = 4.0;  ///< rad/s^2
-  double angular_jerk = 160.0;        ///< rad/s^3
-  double approach_time = 0.25;        ///< s: the time constant of the last part of an approach
-};
 
 /// Where targets may lie: an axis-aligned box (world frame) and a reach sphere about the shoulder
 /// for the tool tip, and optionally one for the wrist centre (which the tool's orientation places:

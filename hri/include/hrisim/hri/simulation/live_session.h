@@ -116,7 +116,7 @@ class LiveSession {
   /// trajectory hash of every tick (call before Start; for a recording). One reader takes the
   /// entries with PopJournal; when it falls `capacity` entries behind, entries are lost and
   /// counted (journal_lost).
-  void EnableJournal(std::size_t capacity = 1 << 15);
+  void EnableJournal(std::size_t capacity = kJournalCapacity);
   /// Takes the oldest journal entry (one reader thread at a time); false when there is none. The
   /// last entry, once the sim thread has stopped, is kEnd with the final tick and hash.
   bool PopJournal(JournalEntry& entry);

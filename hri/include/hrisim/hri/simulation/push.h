@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hrisim/hri/limits.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/simulation/push_profile.h"
 
@@ -32,17 +33,6 @@ struct Push {
   PushProfile profile = PushProfile::kStep;
   PushSource source = PushSource::kScript;
   std::string client_id;  ///< who sent it (all pushes of a client can be ended together)
-};
-
-/// Safety limits applied to every push, whatever its source (README lists them with defaults).
-struct PushLimits {
-  double max_force = 150.0;            ///< N; larger forces are clamped (ISO/TS 15066 upper arm)
-  double max_torque = 20.0;            ///< N m; larger torques are clamped
-  double max_point_distance = 0.3;     ///< m from the link origin; farther points are rejected
-  double max_duration = 5.0;           ///< s; longer (or non-positive) durations are rejected
-  std::size_t max_string_length = 64;  ///< link and client id
-  std::size_t max_clients = 16;        ///< distinct clients with active pushes
-  double max_rate_per_client = 200.0;  ///< pushes per second per client (token bucket, burst 20)
 };
 
 /// Why a push was rejected or clamped; the counters in the status are indexed by it.

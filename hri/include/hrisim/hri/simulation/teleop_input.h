@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 
+#include "hrisim/hri/limits.h"
 #include "hrisim/hri/simulation/push.h"
 
 namespace hrisim::hri {
@@ -24,20 +25,6 @@ struct TeleopSample {
   bool tool_frame = false;                            ///< kTwist: in the tool frame, else world
   PushSource source = PushSource::kLocal;
   std::string client_id;  ///< who sent it: the owner's name in the status
-};
-
-/// Validation limits and the ownership rule.
-struct TeleopLimits {
-  double max_target_distance = 3.0;  ///< m from the world origin; farther targets are dropped
-  double max_linear_speed = 2.0;     ///< m/s; faster twists are dropped (slower ones are scaled
-                                     ///< to the motion limits)
-  double max_angular_speed = 2.0 * 3.14159265358979323846;  ///< rad/s, likewise
-  /// A target's quaternion must have a norm within this of 1 (or be all zero: keep the current
-  /// orientation); it is normalised where it is used.
-  double max_quaternion_error = 0.01;
-  double ownership_timeout = 0.5;  ///< s after its last sample an owner lets go
-  double twist_hold = 0.1;         ///< s a twist sample holds
-  std::size_t max_client_length = 96;
 };
 
 /// What became of a teleoperation sample.

@@ -76,6 +76,9 @@ class FrameSource {
   virtual double VerticalFov() const { return CameraPose{}.FovY(); }
 };
 
+/// s a stream (WebSocket, MJPEG) may stay blocked in one write before it is closed.
+inline constexpr double kStreamWriteTimeout = 10.0;
+
 /// Server settings.
 struct ViewerOptions {
   std::string bind = "127.0.0.1";  ///< other addresses are served with a warning on stderr
