@@ -15,6 +15,6 @@ add_dependencies(compare_command_test hrisim)
 # docs/REFERENCE.md's table of limits against the limits headers.
 hrisim_add_test(limits_table_test limits_table_test.cpp)
 target_link_libraries(limits_table_test PRIVATE hrisim_app_commands hrisim_net_dds hrisim_net_viewer
-                      hrisim_render)
+                      hrisim_render hrisim_msgs_types)
 target_include_directories(limits_table_test PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
 target_compile_definitions(limits_table_test PRIVATE HRISIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -33,13 +33,18 @@ std::vector<std::pair<std::string, std::string>> LimitRows() {
   while (std::getline(in, line)) {
     if (line.rfind("## ", 0) == 0) in_section = line == "## Limits";
     if (!in_section || line.rfind("| ", 0) != 0 || line.rfind("| limit |", 0) == 0) continue;
+    // Cells split at the pipes that Markdown does not escape (\| is a pipe inside a cell).
     std::vector<std::string> cells;
     std::string cell;
-    std::istringstream split(line.substr(1));
-    while (std::getline(split, cell, '|')) {
-      const auto first = cell.find_first_not_of(' ');
-      const auto last = cell.find_last_not_of(' ');
-      cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      if (line[i] == '|' && line[i - 1] != '\\') {
+        const auto first = cell.find_first_not_of(' ');
+        const auto last = cell.find_last_not_of(' ');
+        cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+        cell.clear();
+      } else {
+        cell += line[i];
+      }
     }
     if (cells.size() >= 2) rows.emplace_back(cells[0], cells[1]);
   }
