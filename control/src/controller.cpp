@@ -216,8 +216,9 @@ std::optional<Reflex> Controller::CheckJointReflexes(const Vector7& q, const Vec
 }
 
 void Controller::Errors(const Vector7& q, const Reference& reference) {
-  const Eigen::Quaterniond error_q =
+  error_quaternion_ =
       OrientationErrorQuaternion(reference.pose.rotation, data_.tip_pose_world.linear());
+  const Eigen::Quaterniond& error_q = error_quaternion_;
   output_.error_quaternion << error_q.w(), error_q.x(), error_q.y(), error_q.z();
   output_.orientation_error = 2.0 * std::atan2(error_q.vec().norm(), std::abs(error_q.w()));
   output_.position_error = reference.pose.position - data_.tip_pose_world.translation();
@@ -243,7 +244,8 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
   }
   UpdateModel(model_, data_, q, dq);
   Errors(q, reference);
-  const LawInput input{q, dq, reference, data_, options_.period};
+  const LawInput input{
+      q, dq, reference, data_, options_.period, output_.position_error, error_quaternion_};
   law_->Compute(input, output_);
   if (const char* fault = law_->fault()) {
     return Trip(Reflex{fault, -1, 0.0, 0.0}, q, dq);

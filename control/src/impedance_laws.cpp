@@ -49,8 +49,7 @@ void CartesianImpedanceLaw::Compute(const LawInput& in, ControllerOutput& out) n
   const PoseReference& pose = in.reference.pose;
   const int m = static_cast<int>(rows_.size());
   Vector6 pose_error, desired_twist;
-  pose_error << pose.position - data.tip_pose_world.translation(),
-      OrientationErrorQuaternion(pose.rotation, data.tip_pose_world.linear()).vec();
+  pose_error << in.position_error, in.error_quaternion.vec();
   desired_twist << pose.velocity, pose.angular_velocity;
   TaskJacobian j(m, kDof);
   TaskVector e(m), e_v(m);

@@ -238,8 +238,7 @@ void NullSpaceComplianceLaw::TaskErrors(const LawInput& in, LawTerms<M>& t,
   const ControllerGains& gains = options_.gains;
   const Eigen::Matrix3d& re = data.tip_pose_world.linear();
   const Eigen::Vector3d omega_e = data.tip_twist.tail<3>();
-  const Eigen::Vector3d pe = data.tip_pose_world.translation();
-  t.error_q = OrientationErrorQuaternion(pose.rotation, re);
+  t.error_q = in.error_quaternion;
   const Eigen::Quaterniond& error_q = t.error_q;
   Eigen::Vector3d eps = error_q.vec();
   if (options_.paper_orientation_sign) {
@@ -248,11 +247,8 @@ void NullSpaceComplianceLaw::TaskErrors(const LawInput& in, LawTerms<M>& t,
     if (printed.w() < 0.0) printed.coeffs() *= -1.0;
     eps = printed.vec();
   }
-  out.error_quaternion << error_q.w(), error_q.x(), error_q.y(), error_q.z();
-  out.orientation_error = 2.0 * std::atan2(error_q.vec().norm(), std::abs(error_q.w()));
-  out.position_error = pose.position - pe;
   Vector6 pose_error, desired_twist, desired_acceleration;
-  pose_error << out.position_error, eps;
+  pose_error << in.position_error, eps;
   desired_twist << pose.velocity, pose.angular_velocity;
   desired_acceleration << pose.acceleration, pose.angular_acceleration;
   if (t.tool_rows) {  // eps^e = R_e^T eps, w^e = R_e^T w_d, dv_d = R_e^T (dw_d - S(w_e) w_d)

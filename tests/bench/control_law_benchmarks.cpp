@@ -20,6 +20,10 @@ struct LawFixture {
     reference.pose.position = data.tip_pose_world.translation();
     reference.pose.rotation = data.tip_pose_world.linear();
     reference.q = q;
+    reference.pose.position += Eigen::Vector3d(0.002, -0.001, 0.0);
+    position_error = reference.pose.position - data.tip_pose_world.translation();
+    error_quaternion =
+        OrientationErrorQuaternion(reference.pose.rotation, data.tip_pose_world.linear());
     options.free_joints = {2, 5};
     options.gains.kgamma = 100.0;
   }
@@ -29,13 +33,15 @@ struct LawFixture {
   Reference reference;
   ControllerOptions options;
   ControllerOutput out;
+  Eigen::Vector3d position_error;
+  Eigen::Quaterniond error_quaternion;
 };
 
 // One Compute on the final class: the compiler may call it directly.
 void BM_PaperLawDirect(benchmark::State& state) {
   LawFixture f;
   NullSpaceComplianceLaw law(f.model, f.options);
-  const LawInput input{f.q, f.dq, f.reference, f.data, 0.002};
+  const LawInput input{f.q, f.dq, f.reference, f.data, 0.002, f.position_error, f.error_quaternion};
   for (auto _ : state) {
     law.Compute(input, f.out);
     law.Applied(f.out.tau);
@@ -51,7 +57,7 @@ void BM_PaperLawInterface(benchmark::State& state) {
       ControlLawRegistry().Make("null_space_compliance", f.model, f.options);
   ControlLaw* law = made.get();
   benchmark::DoNotOptimize(law);
-  const LawInput input{f.q, f.dq, f.reference, f.data, 0.002};
+  const LawInput input{f.q, f.dq, f.reference, f.data, 0.002, f.position_error, f.error_quaternion};
   for (auto _ : state) {
     law->Compute(input, f.out);
     law->Applied(f.out.tau);

@@ -4,6 +4,7 @@
 // gets them. World frame, SI units.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <functional>
 #include <memory>
 #include <string>
@@ -26,6 +27,10 @@ struct LawInput {
   const Reference& reference;  ///< desired tool pose and q_d
   const ModelData& model;      ///< the controller model at (q, dq)
   double period = 0.002;       ///< s
+  /// p_d - p of the tool tip, m, world (every position row, whatever the task).
+  const Eigen::Vector3d& position_error;
+  /// The quaternion of R_d R^T (eta >= 0): its vector part, world, turns the tool towards R_d.
+  const Eigen::Quaterniond& error_quaternion;
 };
 
 /// A joint-torque control law. One instance per run; Compute and Applied run on the control thread

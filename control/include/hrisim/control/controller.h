@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <memory>
 #include <numbers>
@@ -212,6 +213,7 @@ class Controller {
   std::unique_ptr<ControlLaw> law_;
   ModelData data_;
   ControllerOutput output_;
+  Eigen::Quaterniond error_quaternion_ = Eigen::Quaterniond::Identity();  // of the last Update
   std::optional<Reflex> reflex_;
   bool holding_ = false;  // the stop has ended its braking phase
   long ticks_ = 0;
