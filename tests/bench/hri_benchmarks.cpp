@@ -1,14 +1,18 @@
 // hri benchmarks: the sim thread's cost of recording a run as a ROS 2 bag (RunBag::Record per
 // control tick; the SQLite writing is on the bag's own thread), and of a live recording: the
 // trajectory hash every tick and the journal entry of each input (LiveBag's own work, the CDR
-// and SQLite, is on its thread).
+// and SQLite, is on its thread); and the sim thread's whole round of a live session.
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <boost/lockfree/spsc_queue.hpp>
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "hrisim/hri/reports/bag.h"
+#include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/hri/simulation/session_input.h"
 
 namespace {
@@ -62,5 +66,47 @@ void BM_LiveJournalEntryPerInput(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LiveJournalEntryPerInput);
+
+// The sim thread's round of a live session running as fast as it can (the inputs drained, the
+// tick, the observers, the snapshot published), no input, one reader taking the newest snapshot
+// every millisecond: wall time per tick over 0.2 s windows. Arg 0: ideal_tracking (the ideal
+// plant), 1: case1 (Bullet).
+void BM_LiveSessionTick(benchmark::State& state) {
+  hrisim::hri::Scenario scenario = hrisim::hri::LoadScenarioFile(hrisim::hri::ResolveAssetPath(
+      state.range(0) == 0 ? "scenarios/ideal_tracking.yaml" : "scenarios/case1.yaml"));
+  scenario.pushes.clear();
+  hrisim::hri::LiveSession live(scenario);
+  std::atomic<long> ticks{0};
+  live.AddTickObserver(
+      [&ticks](const hrisim::hri::Session&) { ticks.fetch_add(1, std::memory_order_relaxed); });
+  std::atomic<bool> stop{false};
+  live.Start(/*realtime=*/false);
+  std::thread reader([&] {
+    while (!stop) {
+      benchmark::DoNotOptimize(live.Latest());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // warm-up
+  long counted = 0;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const long from = ticks.load();
+    const auto start = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const long n = ticks.load() - from;
+    state.SetIterationTime(wall / static_cast<double>(n > 0 ? n : 1));
+    counted += n;
+    seconds += wall;
+  }
+  stop = true;
+  reader.join();
+  live.Stop();
+  state.counters["ticks"] = static_cast<double>(counted);
+  state.counters["us_per_tick"] = 1e6 * seconds / static_cast<double>(counted > 0 ? counted : 1);
+}
+BENCHMARK(BM_LiveSessionTick)->Arg(0)->Arg(1)->UseManualTime()->Iterations(10);
 
 }  // namespace
