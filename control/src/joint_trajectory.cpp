@@ -16,9 +16,16 @@ TaskVector TaskError(const RobotModel& model, ModelData& data, const TaskSelecti
   if (e.w() < 0.0) e.coeffs() *= -1.0;
   Vector6 full;
   full << reference.position - data.tip_pose_world.translation(), e.vec();
-  const std::vector<int> rows = task.row_indices();
-  TaskVector out(static_cast<int>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) out[static_cast<int>(i)] = full[rows[i]];
+  // The rows of task.row_indices(), in its order, without building the list (an online CLIK
+  // step runs in a live session's tick, which allocates nothing).
+  TaskVector out(task.rows());
+  int k = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (task.position[i]) out[k++] = full[i];
+  }
+  if (task.orientation) {
+    for (int i = 3; i < 6; ++i) out[k++] = full[i];
+  }
   return out;
 }
 

@@ -45,8 +45,9 @@ hrisim_add_test(live_session_test live_session_test.cpp)
 target_link_libraries(live_session_test PRIVATE hrisim_hri)
 
 # 1000 scenario changes and resets while four threads push, pick and read snapshots (also run
-# under ThreadSanitizer by scripts/run_tsan_tests.sh).
-hrisim_add_test(live_session_stress_test live_session_stress_test.cpp)
+# under ThreadSanitizer by scripts/run_tsan_tests.sh); and the sim thread's heap allocations and
+# frees, counted by the replaced operator new and malloc of counting_allocator.cpp.
+hrisim_add_test(live_session_stress_test live_session_stress_test.cpp counting_allocator.cpp)
 target_link_libraries(live_session_stress_test PRIVATE hrisim_hri)
 
 # Live teleoperation: the admission, taking control, an owner that goes, the tool wrench.

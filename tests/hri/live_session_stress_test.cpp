@@ -4,16 +4,24 @@
 // short wrench samples. Checks what each thread can see for itself: verdicts match the pushes'
 // validity, snapshots are whole and in order, the model is never dangling, and once every client
 // has ended no force is left. Run under ASan and TSan by the sanitizer scripts.
+//
+// And the sim thread's heap traffic (counting_allocator.cpp counts the allocations and frees of
+// the sim thread only): none in the ticks after a warm-up, while pushes, wrench samples and
+// teleoperation targets flow in and readers hold snapshots as the DDS publisher, the viewer and
+// the renderer do, on the ideal plant and on Bullet, paced and free-running; and no free on the
+// sim thread when sessions are swapped in.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "counting_allocator.h"
 #include "hrisim/control/robot_model.h"
 #include "hrisim/hri/simulation/live_session.h"
 
@@ -199,6 +207,239 @@ TEST(LiveSessionStress, ThousandChangesAndResetsUnderFourThreads) {
   EXPECT_GT(invalid_submitted.load(), 0);
   EXPECT_GT(picks.load(), 0);
   EXPECT_GT(reads.load(), 0);
+}
+
+// Counts the sim thread's allocations and frees over `window` ticks (or, with a window of 0,
+// until Finish), from the first tick at or after `warm_up` at which `ready` holds (a tick observer
+// runs on the sim thread, right after each tick: the window covers whole rounds of the loop, the
+// snapshot, the inputs and the wait).
+class SimThreadCount {
+ public:
+  SimThreadCount(long warm_up, long window, std::function<bool(const Session&)> ready)
+      : warm_up_(warm_up), window_(window), ready_(std::move(ready)) {}
+  /// Ends a window of 0 at the next tick.
+  void Finish() { finish_ = true; }
+
+  void Attach(LiveSession& live) {
+    live.AddTickObserver([this](const Session& s) {
+      ++ticks_;
+      const int phase = phase_.load(std::memory_order_relaxed);
+      if (phase == 0 && ticks_ >= warm_up_ && ready_(s)) {
+        start_ = ticks_;
+        test::ResetAllocationCounts();
+        test::CountOnThisThread(true);
+        phase_.store(1, std::memory_order_release);
+      } else if (phase == 1 && (window_ > 0 ? ticks_ - start_ >= window_ : finish_.load())) {
+        test::CountOnThisThread(false);
+        counts_ = test::CountedAllocations();
+        counted_ = ticks_ - start_;
+        phase_.store(2, std::memory_order_release);
+      }
+    });
+  }
+  bool counting() const { return phase_.load(std::memory_order_acquire) == 1; }
+  bool done() const { return phase_.load(std::memory_order_acquire) == 2; }
+  /// The counts of the window (once done).
+  test::AllocationCounts counts() const { return counts_; }
+  /// The ticks of the window (once done).
+  long window() const { return counted_; }
+
+ private:
+  long warm_up_, window_;
+  std::function<bool(const Session&)> ready_;
+  long ticks_ = 0, start_ = 0, counted_ = 0;  // sim thread (counted_: read once done)
+  std::atomic<int> phase_{0};                 // 0 warming up, 1 counting, 2 done
+  std::atomic<bool> finish_{false};
+  test::AllocationCounts counts_;
+};
+
+// Inputs and readers as a demo has them, each on its own thread until Stop: pushes from four
+// clients at about 1 kHz with ends of clients, a wrench stream (end and push, as the DDS bridge
+// does), teleoperation targets at 100 Hz on a 20 mm circle about `centre` (inside the workspace:
+// no target is clipped), and two readers that take the newest snapshot and hold it for a few
+// milliseconds (the DDS publisher, the viewer's state, the renderer), with the lateness and the
+// ownership.
+class Traffic {
+ public:
+  Traffic(LiveSession& live, const Eigen::Vector3d& centre) : live_(live), centre_(centre) {}
+  ~Traffic() { Stop(); }
+
+  /// Starts the threads (the teleoperation one only with `teleop`).
+  void Start(bool teleop = true) {
+    threads_.emplace_back([this] { Push(); });
+    if (teleop) threads_.emplace_back([this] { Teleop(); });
+    for (int r = 0; r < 2; ++r) threads_.emplace_back([this, r] { Read(r); });
+  }
+  void Stop() {
+    stop_ = true;
+    for (std::thread& t : threads_) t.join();
+    threads_.clear();
+  }
+  long accepted_pushes() const { return accepted_pushes_; }
+  long accepted_targets() const { return accepted_targets_; }
+  long reads() const { return reads_; }
+
+ private:
+  void Push() {
+    for (long i = 0; !stop_; ++i) {
+      hri::Push push;
+      push.link = (i % 2) ? "link_4" : "link_6";
+      push.force = Eigen::Vector3d(0.0, 2.0, 1.0);
+      push.duration = 0.05;
+      push.start = -1.0;
+      push.client_id = "pusher/" + std::to_string(i % 4);
+      accepted_pushes_ += live_.SubmitPush(push).verdict == PushVerdict::kAccepted;
+      if (i % 50 == 49) live_.EndClient(push.client_id);
+      if (i % 5 == 0) {
+        hri::Push sample = push;
+        sample.link = "link_5";
+        sample.duration = 0.1;
+        sample.client_id = "wrench";
+        sample.source = PushSource::kDds;
+        live_.EndClient("wrench");
+        live_.SubmitPush(sample);
+      }
+      Pause(1000);
+    }
+  }
+  void Teleop() {
+    for (long i = 0; !stop_; ++i) {
+      TeleopSample sample;
+      sample.kind = TeleopSample::Kind::kTarget;
+      const double a = 0.05 * static_cast<double>(i);
+      sample.position = centre_ + 0.02 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+      sample.client_id = "operator";
+      const TeleopResult r = live_.SubmitTeleop(sample);
+      accepted_targets_ += r.verdict == TeleopVerdict::kAccepted && !r.clipped;
+      Pause(10000);
+    }
+  }
+  void Read(int r) {
+    while (!stop_) {
+      const std::shared_ptr<const Snapshot> s = live_.Latest();
+      const LatenessStats l = live_.lateness();
+      const TeleopOwnership o = live_.teleop_ownership();
+      if (s && s->q.allFinite() && l.max >= 0.0 && o.counters.takeovers < 1000000) ++reads_;
+      Pause(r == 0 ? 3000 : 7000);  // held meanwhile, as a publisher holds it while it writes
+    }
+  }
+
+  LiveSession& live_;
+  Eigen::Vector3d centre_;
+  std::atomic<bool> stop_{false};
+  std::atomic<long> accepted_pushes_{0}, accepted_targets_{0}, reads_{0};
+  std::vector<std::thread> threads_;
+};
+
+struct AllocationCase {
+  const char* scenario;
+  bool realtime;
+  long warm_up, window;  // ticks
+};
+
+class SimThreadAllocations : public ::testing::TestWithParam<AllocationCase> {};
+
+// After a warm-up (the first pushes and targets taken, the containers at their sizes), the sim
+// thread allocates nothing and frees nothing in its ticks.
+TEST_P(SimThreadAllocations, NoneInTheTicksAfterWarmUpUnderTraffic) {
+  const AllocationCase& c = GetParam();
+  Scenario scenario =
+      LoadScenarioFile(ResolveAssetPath(std::string("scenarios/") + c.scenario + ".yaml"));
+  scenario.duration = 1.0;  // it runs on, holding its last reference
+  scenario.pushes.clear();
+  LiveSession live(scenario);
+  SimThreadCount count(c.warm_up, c.window, [](const Session& s) {
+    return s.teleop().applied > 0 && s.arbiter().last_inserted_id() > 0;
+  });
+  count.Attach(live);
+  Traffic traffic(live, live.Latest()->tool_pose.translation());
+  live.Start(c.realtime);
+  traffic.Start();
+  // 10 times the window at the slowest pace measured under ThreadSanitizer (2 ms a tick).
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(20 * (c.warm_up + c.window) + 10000);
+  while (!count.done() && std::chrono::steady_clock::now() < deadline) Pause(2000);
+  traffic.Stop();
+  live.Stop();
+  ASSERT_TRUE(count.done()) << "the window did not end";
+  const test::AllocationCounts n = count.counts();
+  std::printf(
+      "%s, %s: %llu allocations and %llu frees on the sim thread in %ld ticks (%.3f and "
+      "%.3f a tick%s); %ld pushes and %ld targets accepted, %ld snapshot reads\n",
+      c.scenario, c.realtime ? "paced" : "free-running",
+      static_cast<unsigned long long>(n.allocations), static_cast<unsigned long long>(n.frees),
+      count.window(), static_cast<double>(n.allocations) / static_cast<double>(count.window()),
+      static_cast<double>(n.frees) / static_cast<double>(count.window()),
+      test::CountsMalloc() ? ", malloc counted" : ", operator new only", traffic.accepted_pushes(),
+      traffic.accepted_targets(), traffic.reads());
+  EXPECT_GT(traffic.accepted_pushes(), 0);
+  EXPECT_GT(traffic.accepted_targets(), 0);
+  EXPECT_GT(traffic.reads(), 0);
+  EXPECT_EQ(n.allocations, 0u);
+  EXPECT_EQ(n.frees, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Plants, SimThreadAllocations,
+                         ::testing::Values(AllocationCase{"ideal_tracking", false, 2000, 20000},
+                                           AllocationCase{"ideal_tracking", true, 500, 1500},
+                                           AllocationCase{"case1", false, 1000, 5000},
+                                           AllocationCase{"case1", true, 250, 1000}),
+                         [](const ::testing::TestParamInfo<AllocationCase>& param_info) {
+                           return std::string(param_info.param.scenario) +
+                                  (param_info.param.realtime ? "_paced" : "_free");
+                         });
+
+// Sessions swapped in while the sim thread counts: 12 resets and scenario changes, each waited for
+// in the snapshots, with pushes flowing and readers holding snapshots. The old sessions and the
+// pooled snapshots' references to their scenarios are destroyed off the sim thread, and a new
+// session's ticks use the room it was built with: the sim thread allocates and frees nothing.
+// The sessions are on the ideal plant: a fresh Bullet world grows its own arrays in its first
+// steps (Bullet's collision algorithms, constraint rows and islands), measured at 92
+// allocations and 16 frees a world, which the steady-state cases on case1 leave behind.
+TEST(SimThreadAllocationsOnSwaps, TheSimThreadFreesNothingWhenSessionsAreSwappedIn) {
+  const std::vector<Scenario> scenarios = {Load("ideal_tracking"), Load("ideal_push_kq0"),
+                                           Load("ideal_push_kq5")};
+  LiveSession live(scenarios[0]);
+  SimThreadCount count(500, 0, [](const Session&) { return true; });
+  count.Attach(live);
+  Traffic traffic(live, live.Latest()->tool_pose.translation());
+  live.Start(/*realtime=*/false);
+  traffic.Start(/*teleop=*/false);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!count.counting() && std::chrono::steady_clock::now() < deadline) Pause(1000);
+  ASSERT_TRUE(count.counting()) << "the window did not begin";
+  constexpr int kSwaps = 12;
+  int seen = 0;
+  for (int i = 0; i < kSwaps; ++i) {
+    if (i % 3 == 0) {
+      live.Reset();
+    } else {
+      live.ChangeScenario(scenarios[static_cast<std::size_t>(i) % scenarios.size()]);
+    }
+    // In the snapshots once the sim thread has swapped it in (segment counts the sessions).
+    while (live.Latest()->segment < static_cast<std::uint64_t>(i + 1) &&
+           std::chrono::steady_clock::now() < deadline) {
+      Pause(500);
+    }
+    seen += live.Latest()->segment >= static_cast<std::uint64_t>(i + 1);
+    Pause(20000);  // ticks of the new session, and snapshots of it replacing the old ones
+  }
+  count.Finish();
+  while (!count.done() && std::chrono::steady_clock::now() < deadline) Pause(1000);
+  traffic.Stop();
+  live.Stop();
+  ASSERT_TRUE(count.done()) << "the window did not end";
+  const test::AllocationCounts n = count.counts();
+  std::printf(
+      "%d swaps: %llu allocations and %llu frees on the sim thread in %ld ticks%s; %ld "
+      "pushes accepted\n",
+      seen, static_cast<unsigned long long>(n.allocations),
+      static_cast<unsigned long long>(n.frees), count.window(),
+      test::CountsMalloc() ? " (malloc counted)" : " (operator new only)",
+      traffic.accepted_pushes());
+  EXPECT_EQ(seen, kSwaps);
+  EXPECT_EQ(n.allocations, 0u);
+  EXPECT_EQ(n.frees, 0u);
 }
 
 }  // namespace

@@ -5,10 +5,10 @@
 #include <boost/lockfree/spsc_queue.hpp>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <stdexcept>
 
 #include "hrisim/hri/realtime/realtime.h"
+#include "simulation/snapshot_pool.h"
 
 namespace hrisim::hri {
 namespace {
@@ -19,7 +19,20 @@ constexpr double kHistogramBin = 5e-6;         // s
 constexpr std::size_t kHistogramBins = 10000;  // up to 50 ms; the last bin takes the rest
 constexpr std::uint64_t kLiveIds = std::uint64_t{1} << 32;  // above any scripted push's id
 constexpr std::size_t kInputCapacity = 8192;  // 40 ticks of 200 pushes/s from 16 clients at 1 kHz
+// Sessions handed over and not yet destroyed (queued, running, handed back): Hand waits for room,
+// so that the queue that hands them back never fills.
 constexpr std::size_t kRetiredCapacity = 64;
+// Snapshots: the buffer's 8 slots hold one each, readers the rest (a reader holds one or two).
+constexpr std::size_t kPoolSnapshots = 32;
+constexpr std::size_t kPoolPushes = 256;  // push views each snapshot holds without allocating
+constexpr std::size_t kPoolText = 256;    // characters of each text, likewise
+// Scenario references of pooled snapshots, handed back after swaps (at most kPoolSnapshots a
+// swap; the housekeeping thread takes them every 10 ms).
+constexpr std::size_t kSceneCapacity = 1024;
+// The real-time factor's window: the last second of ticks, at most this many (a free run beyond
+// 4096 ticks a second averages over its last 4096 ticks).
+constexpr std::size_t kRateWindow = 4096;
+constexpr auto kHousekeepingPeriod = std::chrono::milliseconds(10);
 
 double SteadySeconds() {
   return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
@@ -42,15 +55,19 @@ struct InputCommand {
 
 struct LiveSession::Inputs {
   boost::lockfree::queue<InputCommand, boost::lockfree::capacity<kInputCapacity>> commands;
+  // Sessions the sim thread swapped out, for a caller or the housekeeping thread to destroy.
   boost::lockfree::queue<Handover*, boost::lockfree::capacity<kRetiredCapacity>> retired;
-  std::vector<Handover*> overflow;  // sim thread: retired sessions the queue had no room for
+  // Sessions alive (the running one, those queued to be swapped in and those handed back): at
+  // most kRetiredCapacity, since Hand waits for room, so `retired` always has room.
+  std::atomic<std::size_t> handovers{1};
+  // Scenario references that pooled snapshots held (the sim thread writes, the housekeeping
+  // thread drops them: the last reference to a scenario is never dropped on the sim thread).
+  boost::lockfree::spsc_queue<std::shared_ptr<const Scenario>,
+                              boost::lockfree::capacity<kSceneCapacity>>
+      scenes;
+  detail::SnapshotPool pool{kPoolSnapshots, kPoolPushes, kPoolText};
   // The journal (EnableJournal): the sim thread writes, one reader takes.
   std::unique_ptr<boost::lockfree::spsc_queue<JournalEntry>> journal;
-
-  // Destroys what the sim thread handed back (caller side).
-  void DestroyRetired() {
-    retired.consume_all([](Handover* h) { delete h; });
-  }
 };
 
 LiveSession::LiveSession(const Scenario& scenario)
@@ -66,7 +83,6 @@ LiveSession::LiveSession(const Scenario& scenario)
   scenario_ = current_->scenario;
   teleop_workspace_ = TeleopWorkspace(*scenario_, *model_);
   admission_ = std::make_unique<PushAdmission>(*model_, PushLimits{}, kLiveIds);
-  inputs_->overflow.reserve(kRetiredCapacity);
   PublishSnapshot(0.0);
 }
 
@@ -76,34 +92,57 @@ LiveSession::~LiveSession() {
   inputs_->commands.consume_all([](const InputCommand& c) {
     if (c.input.kind == SessionInput::Kind::kSwap) delete static_cast<Handover*>(c.handover);
   });
-  inputs_->DestroyRetired();
-  for (Handover* h : inputs_->overflow) delete h;
+  DestroyRetired();
+  inputs_->scenes.consume_all([](const std::shared_ptr<const Scenario>&) {});
 }
 
 void LiveSession::Start(bool realtime) {
   if (running_.exchange(true)) return;
+  scheduling_.store(realtime ? 2 : 1);
   thread_ = std::thread([this, realtime] { Loop(realtime); });
-  if (loop_) loop_thread_ = std::thread([this] { KeepLooping(); });
+  housekeeping_thread_ = std::thread([this] { Housekeeping(); });
 }
 
 void LiveSession::Stop() {
   running_ = false;
-  if (loop_thread_.joinable()) loop_thread_.join();
+  if (housekeeping_thread_.joinable()) housekeeping_thread_.join();
   if (thread_.joinable()) thread_.join();
 }
 
 void LiveSession::SetLoop(bool loop, double hold) {
-  loop_ = loop;
-  loop_hold_ = std::max(0.0, hold);
+  loop_hold_.store(std::max(0.0, hold));
+  loop_.store(loop);
 }
 
-void LiveSession::KeepLooping() {
+SimThreadScheduling LiveSession::sim_thread_scheduling() const {
+  SimThreadScheduling s;
+  const int state = scheduling_.load();
+  s.started = state != 0;
+  s.requested = state >= 2;
+  s.fifo = state == 3;
+  s.priority = s.fifo ? kSimThreadPriority : 0;
+  return s;
+}
+
+void LiveSession::DestroyRetired() {
+  inputs_->retired.consume_all([this](Handover* h) {
+    delete h;
+    inputs_->handovers.fetch_sub(1);
+  });
+}
+
+void LiveSession::Housekeeping() {
   std::uint64_t handed = 0;  // restarts the sim thread will have counted after our last hand-over
+  // The scenario references come back through a single-consumer queue: only this thread (and the
+  // destructor, once it has joined) takes them.
   while (running_) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(kHousekeepingPeriod);
+    DestroyRetired();
+    inputs_->scenes.consume_all([](const std::shared_ptr<const Scenario>&) {});
+    if (!loop_.load()) continue;
     const std::shared_ptr<const Snapshot> s = Latest();
     if (!s || s->mode != SessionMode::kRunning || !s->finished || s->restarts < handed) continue;
-    if (s->sim_time < s->duration + loop_hold_) continue;
+    if (s->sim_time < s->duration + loop_hold_.load()) continue;
     handed = s->restarts + 1;
     Restart();
   }
@@ -261,16 +300,30 @@ void LiveSession::ChangeScenario(const Scenario& scenario) {
 
 void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario,
                        bool restart) {
-  inputs_->DestroyRetired();
+  DestroyRetired();
+  const auto deadline = Clock::now() + std::chrono::seconds(5);
+  // Room among the sessions not yet destroyed, so that the sim thread can always hand one back.
+  for (std::size_t n = inputs_->handovers.load();;) {
+    if (n < kRetiredCapacity && inputs_->handovers.compare_exchange_weak(n, n + 1)) break;
+    if (n >= kRetiredCapacity) {
+      if (Clock::now() > deadline) {
+        throw std::runtime_error("the simulation is busy: " + std::to_string(kRetiredCapacity) +
+                                 " sessions waited to be swapped in or destroyed for 5 s");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      DestroyRetired();
+      n = inputs_->handovers.load();
+    }
+  }
   auto handover = std::make_unique<Handover>(Handover{std::move(next), scenario, restart});
   InputCommand command;
   command.input.kind = SessionInput::Kind::kSwap;
   command.input.restart = restart;
   command.handover = handover.get();
   std::lock_guard<std::mutex> lock(callers_mutex_);
-  const auto deadline = Clock::now() + std::chrono::seconds(5);
   while (!inputs_->commands.bounded_push(command)) {
     if (Clock::now() > deadline) {
+      inputs_->handovers.fetch_sub(1);
       throw std::runtime_error("the simulation is busy: its input queue stayed full for 5 s");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -431,14 +484,9 @@ void LiveSession::DrainInputs() {
         }
         Handover* old = current_.release();
         current_.reset(next);
-        // Handed back to be destroyed by a caller; kept here when the callers never take them.
-        if (!inputs_->retired.bounded_push(old)) {
-          if (inputs_->overflow.size() < inputs_->overflow.capacity()) {
-            inputs_->overflow.push_back(old);
-          } else {
-            delete old;  // no caller has taken the sessions back for long: destroyed here
-          }
-        }
+        // Handed back to be destroyed off the sim thread; the queue has room for every session
+        // alive (Hand waits for it), so the fallback never runs.
+        if (!inputs_->retired.bounded_push(old)) delete old;
         break;
       }
       default:
@@ -465,88 +513,73 @@ bool LiveSession::PopJournal(JournalEntry& entry) {
   return inputs_->journal && inputs_->journal->pop(entry);
 }
 
-ToolWrench EstimatedToolWrench(const Snapshot& snapshot, const control::RobotModel& model) {
-  control::ModelData data;
-  const control::Vector6 w =
-      control::TipWrenchFromJointTorque(model, data, snapshot.q, snapshot.gamma);
-  return ToolWrench{w.head<3>(), w.tail<3>()};
-}
-
-std::shared_ptr<Snapshot> MakeSnapshot(const Session& s, std::shared_ptr<const Scenario> scene) {
-  auto snapshot = std::make_shared<Snapshot>();
-  const TickRecord& r = s.last();
-  snapshot->scenario = s.scenario().name;
-  snapshot->mode = s.reflex() ? SessionMode::kReflex : SessionMode::kRunning;
-  snapshot->reflex = s.reflex();
-  snapshot->sim_time = s.ticks() == 0 ? 0.0 : r.t;
-  snapshot->duration = s.scenario().run_time();
-  snapshot->finished = s.done() && !s.teleop().live;
-  snapshot->q = s.ticks() == 0 ? s.scenario().robot.initial_q : r.q;
-  snapshot->dq = r.dq;
-  snapshot->q_d = r.q_d;
-  snapshot->tau = r.tau;
-  snapshot->gamma = r.gamma;
-  snapshot->tau_ext = r.tau_ext;
-  control::ModelData pose_data;
-  control::ForwardKinematics(s.model(), pose_data, snapshot->q);
-  snapshot->link_poses = pose_data.link_pose_world;
-  snapshot->tool_pose = pose_data.tip_pose_world;
-  snapshot->desired_position = r.desired_position;
-  snapshot->desired_orientation =
-      Eigen::Quaterniond(r.desired_quaternion[0], r.desired_quaternion[1], r.desired_quaternion[2],
-                         r.desired_quaternion[3]);
-  double e = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    if (s.controller().options().task.position[i]) e += r.position_error[i] * r.position_error[i];
-  }
-  snapshot->position_error = std::sqrt(e);
-  snapshot->orientation_error = r.orientation_error;
-  snapshot->joint_error_norm = r.joint_error.norm();
-  for (const ActiveWrench& w : s.active_wrenches()) {
-    snapshot->pushes.push_back(
-        PushView{w.link_index, pose_data.link_pose_world[w.link_index] * w.point, w.force});
-  }
-  snapshot->push_counters = s.arbiter().counters();
-  const TeleopStatus& teleop = s.teleop();
-  TeleopView& view = snapshot->teleop;
-  view.live = teleop.live;
-  view.last_id = teleop.last_id;
-  view.applied = teleop.applied;
-  view.clipped = teleop.clipped;
-  view.message = teleop.message;
-  view.target = teleop.target;
-  view.target_orientation = teleop.target_orientation;
-  if (const control::OnlineReference* online = s.online_reference()) {
-    view.active = true;
-    view.at_rest = online->at_rest();
-    view.limits = online->limits();
-  }
-  snapshot->contact = r.contact;
-  snapshot->scene = std::move(scene);
-  return snapshot;
-}
-
 void LiveSession::PublishSnapshot(double realtime_factor) {
   const Session& s = *current_->session;
-  std::shared_ptr<Snapshot> snapshot = MakeSnapshot(s, current_->scenario);
-  snapshot->sequence = ++sequence_;
-  if (!s.reflex() && paused_) snapshot->mode = SessionMode::kPaused;
-  snapshot->loop = loop_;
-  snapshot->restarts = restarts_;
-  snapshot->realtime_factor = realtime_factor;
-  for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
-    snapshot->push_counters.rejected[v] += rejected_[v].load(std::memory_order_relaxed);
+  detail::SnapshotPool::Entry* entry = inputs_->pool.Acquire();
+  if (entry == nullptr) return;  // readers hold every snapshot: the next tick publishes
+  Snapshot& snapshot = entry->snapshot;
+  // The reflex's name keeps its string (and the snapshot a scenario's last reference) off the
+  // sim thread's frees: the name moves to the spare while no reflex shows, the scene's old
+  // reference goes to the housekeeping thread.
+  if (s.reflex() && !snapshot.reflex) {
+    snapshot.reflex.emplace();
+    snapshot.reflex->name.swap(entry->spare_reflex_name);
+  } else if (!s.reflex() && snapshot.reflex) {
+    entry->spare_reflex_name.swap(snapshot.reflex->name);
+    snapshot.reflex.reset();
   }
-  snapshot->segment = segment_;
-  snapshots_.Publish(std::move(snapshot));
+  if (snapshot.scene && snapshot.scene != current_->scenario &&
+      inputs_->scenes.push(std::move(snapshot.scene))) {
+    snapshot.scene.reset();  // moved: nothing to release here
+  }
+  FillSnapshot(s, current_->scenario, snapshot);
+  snapshot.sequence = ++sequence_;
+  if (!s.reflex() && paused_) snapshot.mode = SessionMode::kPaused;
+  snapshot.loop = loop_.load(std::memory_order_relaxed);
+  snapshot.restarts = restarts_;
+  snapshot.realtime_factor = realtime_factor;
+  for (int v = 0; v < static_cast<int>(PushVerdict::kCount); ++v) {
+    snapshot.push_counters.rejected[v] += rejected_[v].load(std::memory_order_relaxed);
+  }
+  snapshot.segment = segment_;
+  snapshots_.Publish(inputs_->pool.Share(*entry));
 }
 
+namespace {
+// The real-time factor over the last second of ticks: (wall, sim) pairs in a ring.
+class RateWindow {
+ public:
+  void Clear() { size_ = 0; }
+  // Adds a tick at `wall` and `sim` (s) and returns sim time over wall time since the oldest
+  // tick within the last second (at least the last two), or `previous` with fewer than two.
+  double Add(double wall, double sim, double previous) {
+    if (size_ == kRateWindow) {  // full: the oldest goes
+      first_ = (first_ + 1) % kRateWindow;
+      --size_;
+    }
+    samples_[(first_ + size_) % kRateWindow] = {wall, sim};
+    ++size_;
+    while (size_ > 2 && wall - samples_[first_].first > 1.0) {
+      first_ = (first_ + 1) % kRateWindow;
+      --size_;
+    }
+    const auto& oldest = samples_[first_];
+    if (size_ > 1 && wall > oldest.first) return (sim - oldest.second) / (wall - oldest.first);
+    return previous;
+  }
+
+ private:
+  std::array<std::pair<double, double>, kRateWindow> samples_{};
+  std::size_t first_ = 0, size_ = 0;
+};
+}  // namespace
+
 void LiveSession::Loop(bool realtime) {
-  if (realtime) TrySimThreadPriority();
+  if (realtime) scheduling_.store(TrySimThreadPriority() ? 3 : 4);
   double period = current_->scenario->control_period;
   auto wall_start = Clock::now();
   double sim_start = current_->session->time();
-  std::deque<std::pair<double, double>> history;  // (wall, sim) over the last second
+  const auto history = std::make_unique<RateWindow>();  // the last second's ticks
   double realtime_factor = 0.0;
   bool swapped_late = false;  // the drain after the wait swapped a session in
   while (running_) {
@@ -562,7 +595,7 @@ void LiveSession::Loop(bool realtime) {
       }
       wall_start = Clock::now();
       sim_start = current_->session->time();
-      history.clear();
+      history->Clear();
       if (paused_) continue;
     }
     Session& session = *current_->session;
@@ -584,12 +617,7 @@ void LiveSession::Loop(bool realtime) {
     if (inputs_->journal) hash_.Add(session.last().q, session.last().dq);
     for (const TickObserver& observer : observers_) observer(session);
     const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
-    history.emplace_back(wall, session.time() - sim_start);
-    while (history.size() > 2 && wall - history.front().first > 1.0) history.pop_front();
-    if (history.size() > 1 && wall > history.front().first) {
-      realtime_factor = (history.back().second - history.front().second) /
-                        (history.back().first - history.front().first);
-    }
+    realtime_factor = history->Add(wall, session.time() - sim_start, realtime_factor);
     PublishSnapshot(realtime_factor);
   }
   if (inputs_->journal) {

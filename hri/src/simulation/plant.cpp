@@ -88,22 +88,53 @@ class BulletPlant final : public Plant {
   const Vector7& external_torque() const override { return world_.external_torque(); }
   bool in_contact() const override { return !world_.contacts().empty(); }
   bool tool_in_contact() const override { return world_.tool_in_contact(); }
-  std::vector<std::string> contact_pairs() const override {
-    std::vector<std::string> pairs;
+  const std::vector<std::string>& contact_pairs() const override {
+    // Written into strings kept from step to step, then compared: `pairs_` changes (and may
+    // allocate) only when the touching pairs do.
+    std::size_t n = 0;
     for (const physics::Contact& c : world_.contacts()) {
-      const std::string link = c.on_tool ? "tool" : "link_" + std::to_string(c.link_index + 1);
-      pairs.push_back(link + "/" + c.other);
+      if (n == scratch_.size()) scratch_.emplace_back();
+      std::string& pair = scratch_[n++];
+      if (c.on_tool) {
+        pair.assign("tool");
+      } else {
+        pair.assign("link_");
+        AppendNumber(pair, c.link_index + 1);
+      }
+      pair += '/';
+      pair += c.other;
     }
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-    return pairs;
+    const auto end = scratch_.begin() + static_cast<std::ptrdiff_t>(n);
+    std::sort(scratch_.begin(), end);
+    const auto last = std::unique(scratch_.begin(), end);
+    const std::size_t unique = static_cast<std::size_t>(last - scratch_.begin());
+    if (unique != pairs_.size() || !std::equal(pairs_.begin(), pairs_.end(), scratch_.begin())) {
+      pairs_.assign(scratch_.begin(), last);
+    }
+    return pairs_;
   }
 
  private:
+  static void AppendNumber(std::string& text, int value) {
+    char digits[12];
+    int n = 0;
+    do {
+      digits[n++] = static_cast<char>('0' + value % 10);
+      value /= 10;
+    } while (value > 0 && n < 12);
+    while (n > 0) text += digits[--n];
+  }
+
   physics::BulletWorld world_;
+  mutable std::vector<std::string> scratch_, pairs_;
 };
 
 }  // namespace
+
+const std::vector<std::string>& Plant::contact_pairs() const {
+  static const std::vector<std::string> kNone;
+  return kNone;
+}
 
 std::unique_ptr<Plant> MakeIdealPlant(const control::RobotModel& model, const Vector7& q0) {
   return std::make_unique<IdealPlant>(model, q0);

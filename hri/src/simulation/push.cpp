@@ -220,7 +220,9 @@ std::uint64_t PushAdmission::Forget(const std::string& client_id) {
 }
 
 PushArbiter::PushArbiter(const control::RobotModel& model, const PushLimits& limits)
-    : admission_(model, limits) {}
+    : admission_(model, limits) {
+  entries_.reserve(kReservedPushes);  // a live session's tick inserts without allocating
+}
 
 SubmitResult PushArbiter::Submit(const Push& push, double now) {
   AdmittedPush admitted;

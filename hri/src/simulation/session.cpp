@@ -144,6 +144,20 @@ Session::Session(const Scenario& scenario) : scenario_(scenario) {
     throw ScenarioError(std::string("scene: ") + e.what());
   }
   total_ticks_ = std::lround(scenario.run_time() / scenario.control_period);
+  // Room for the pushes in force and an operator's reference, made here so that the ticks of a
+  // live session allocate nothing (TakeControl takes the spares).
+  wrenches_.reserve(kReservedPushes);
+  tick_wrenches_.reserve(kReservedPushes);
+  if (!online_) {
+    try {
+      spare_online_ = std::make_unique<control::OnlineReference>(
+          trajectory_->Evaluate(0.0), control::MotionLimits{},
+          TeleopWorkspace(scenario, *plant_model_));
+      spare_clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q0);
+    } catch (const std::invalid_argument&) {
+      spare_online_.reset();  // TakeControl builds its own (and reports why)
+    }
+  }
   // Before the first tick, last() is the state at t = 0: at rest at initial_q, on the planned
   // pose, with q_d(0) as the joint reference.
   last_.q = plant_->q();
@@ -241,7 +255,7 @@ void Session::Tick() {
   const double h = dt / substeps;
   r.tau_ext.setZero();
   r.contact = r.tool_contact = false;
-  r.contact_pairs.clear();
+  std::size_t pairs = 0;  // this tick's, at the front of tick_pairs_, in order of appearance
   r.push_force.setZero();
   for (int s = 0; s < substeps; ++s) {
     arbiter_->Collect(t + s * h, wrenches_);
@@ -255,13 +269,19 @@ void Session::Tick() {
     r.contact = r.contact || plant_->in_contact();
     r.tool_contact = r.tool_contact || plant_->tool_in_contact();
     if (plant_->in_contact()) {
-      for (std::string& pair : plant_->contact_pairs()) {
-        if (std::find(r.contact_pairs.begin(), r.contact_pairs.end(), pair) ==
-            r.contact_pairs.end()) {
-          r.contact_pairs.push_back(std::move(pair));
-        }
+      for (const std::string& pair : plant_->contact_pairs()) {
+        const auto seen = tick_pairs_.begin() + static_cast<std::ptrdiff_t>(pairs);
+        if (std::find(tick_pairs_.begin(), seen, pair) != seen) continue;
+        if (pairs == tick_pairs_.size()) tick_pairs_.emplace_back();
+        tick_pairs_[pairs++].assign(pair);
       }
     }
+  }
+  // The record's list changes (and may allocate) only when the pairs do.
+  if (pairs != r.contact_pairs.size() ||
+      !std::equal(r.contact_pairs.begin(), r.contact_pairs.end(), tick_pairs_.begin())) {
+    r.contact_pairs.assign(tick_pairs_.begin(),
+                           tick_pairs_.begin() + static_cast<std::ptrdiff_t>(pairs));
   }
   ++tick_;
 }
@@ -292,17 +312,29 @@ void Session::TakeControl() {
     moving.angular_velocity = data_.tip_twist.tail<3>();
     moving.angular_acceleration.setZero();
   }
-  online_ = std::make_unique<control::OnlineReference>(moving, control::MotionLimits{},
-                                                       TeleopWorkspace(scenario_, *plant_model_));
+  // The spares built with the session, never stepped, are in the state a fresh reference and
+  // CLIK would have after Continue (which sets all of it from `moving`, q and dq), so taking them
+  // changes no number; a non-finite reference (which Continue ignores) gets a fresh one.
+  if (spare_online_ && moving.position.allFinite() && moving.rotation.allFinite()) {
+    online_ = std::move(spare_online_);
+  } else {
+    online_ = std::make_unique<control::OnlineReference>(moving, control::MotionLimits{},
+                                                         TeleopWorkspace(scenario_, *plant_model_));
+  }
   online_->Continue(moving);
   // q_d continues from the measured joints: no joint error appears at the hand-over (a pushed
   // elbow stays where it is), and the CLIK steers q_d to the reference from there.
-  clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q);
+  if (spare_clik_) {
+    clik_ = std::move(spare_clik_);
+  } else {
+    clik_ = std::make_unique<control::OnlineClik>(*plant_model_, q);
+  }
   clik_->Continue(q, dq);
   if (teleop_controller_ && !controller_->reflex()) {
-    // Its observer starts from the measured momentum; its integrators from zero.
+    // Its observer starts from the measured momentum; its integrators from zero. The script's
+    // controller stays with the session (destroyed with it, off a live session's sim thread).
     teleop_controller_->Reset(plant_->q(), plant_->dq());
-    controller_ = std::move(teleop_controller_);
+    std::swap(controller_, teleop_controller_);
   }
 }
 

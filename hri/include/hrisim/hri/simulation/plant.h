@@ -30,7 +30,9 @@ class Plant {
   /// True when the tool touched an obstacle or the table in the last substep.
   virtual bool tool_in_contact() const = 0;
   /// The touching pairs of the last substep, as "link_4/table" or "tool/middle" (sorted, unique).
-  virtual std::vector<std::string> contact_pairs() const { return {}; }
+  /// The list is the plant's own, rebuilt only when the pairs change: a step in the same contacts
+  /// allocates nothing for it.
+  virtual const std::vector<std::string>& contact_pairs() const;
 };
 
 /// Integrates B ddq = tau - tau_ext - C dq - g with RK4; a wrench enters as tau_ext = -J_p^T [F; T]

@@ -140,6 +140,9 @@ class PushAdmission {
   std::uint64_t next_key_;
 };
 
+/// Pushes in force that an arbiter and a session hold room for from the start (more grow them).
+inline constexpr std::size_t kReservedPushes = 256;
+
 /// The pushes in force: sums them each tick and expires them. Single-threaded, owned by the
 /// thread that runs the ticks; Submit admits through an admission of its own (scripts, offline
 /// runs), Insert takes what an outside admission accepted.

@@ -118,18 +118,23 @@ class Session {
   // Teleoperation (scenario.teleop): the online reference and q_d, and the next scripted command.
   std::unique_ptr<control::OnlineReference> online_;
   std::unique_ptr<control::OnlineClik> clik_;
+  // Built with a scripted session for TakeControl (nullptr once taken, or with a teleop block).
+  std::unique_ptr<control::OnlineReference> spare_online_;
+  std::unique_ptr<control::OnlineClik> spare_clik_;
   std::size_t next_command_ = 0;
   std::size_t next_input_ = 0;                                 // of scenario_.inputs
   std::optional<Eigen::Quaterniond> last_target_orientation_;  // of the last target
   TeleopStatus teleop_;
   std::unique_ptr<control::Controller> controller_;
   // The full 6-D task controller an operator gets when the scenario's task leaves axes free
-  // (built with the session, swapped in by TakeControl; nullptr when the task is full already).
+  // (built with the session, swapped in by TakeControl, which keeps the script's one here;
+  // nullptr when the task is full already).
   std::unique_ptr<control::Controller> teleop_controller_;
   std::unique_ptr<PushArbiter> arbiter_;
   std::unique_ptr<Plant> plant_;
   control::ModelData data_;
   std::vector<ActiveWrench> wrenches_, tick_wrenches_;
+  std::vector<std::string> tick_pairs_;  // contact pairs gathered over a tick's substeps
   TickRecord last_;
   std::optional<control::Reflex> reflex_;
   long tick_ = 0;

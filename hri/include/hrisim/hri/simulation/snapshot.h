@@ -27,7 +27,6 @@ struct PushView {
   Eigen::Vector3d force_world = Eigen::Vector3d::Zero();  ///< N
 };
 
-/// The state of the session at one tick.
 /// What a live session is doing.
 enum class SessionMode { kRunning, kPaused, kReflex };
 /// The mode's name on the wire (DDS status, viewer state): "running", "paused" or "reflex".
@@ -55,6 +54,7 @@ struct TeleopView {
   control::MotionLimits limits;
 };
 
+/// The state of the session at one tick.
 struct Snapshot {
   std::uint64_t sequence = 0;                ///< increases with every published snapshot
   std::string scenario;                      ///< scenario name
@@ -92,6 +92,12 @@ class Session;
 std::shared_ptr<Snapshot> MakeSnapshot(const Session& session,
                                        std::shared_ptr<const Scenario> scene);
 
+/// MakeSnapshot's state written into `out`, every field, in place: it allocates only where a text
+/// or the push list outgrows what `out` holds already (LiveSession's sim thread refills the
+/// snapshots of a pool so).
+void FillSnapshot(const Session& session, const std::shared_ptr<const Scenario>& scene,
+                  Snapshot& out);
+
 /// A wrench at the tool tip: force (N) and torque about the tip (N m).
 struct ToolWrench {
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
@@ -101,10 +107,11 @@ struct ToolWrench {
 /// world axes (computed by whoever publishes it, not on the sim thread).
 ToolWrench EstimatedToolWrench(const Snapshot& snapshot, const control::RobotModel& model);
 
-/// Holds the newest snapshot. Publish (one thread, the sim thread) never waits: it writes a slot
-/// that no reader holds and then publishes its index. Latest (any thread) marks the slot it reads
-/// and retries if the slot stopped being the newest meanwhile, so a slot is never written while a
-/// reader copies it (sequentially consistent marks and index). No lock anywhere.
+/// Holds the newest snapshot. Publish (one thread, the sim thread) never waits and never
+/// allocates: it writes a slot that no reader holds and then publishes its index. Latest (any
+/// thread) marks the slot it reads and retries if the slot stopped being the newest meanwhile, so a
+/// slot is never written while a reader copies it (sequentially consistent marks and index). No
+/// lock anywhere.
 class SnapshotBuffer {
  public:
   /// Replaces the newest snapshot (one publishing thread); false when every other slot is held by

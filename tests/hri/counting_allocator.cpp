@@ -1,0 +1,177 @@
+// The replaced operator new and delete (and malloc in plain builds) of counting_allocator.h. The
+// counters are process-wide by necessity (the allocation functions are); only threads that opted
+// in are counted, through a thread_local flag that only its own thread reads and writes.
+#include "counting_allocator.h"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define HRISIM_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define HRISIM_SANITIZED 1
+#endif
+#endif
+
+namespace {
+
+std::atomic<std::uint64_t> g_allocations{0};
+std::atomic<std::uint64_t> g_frees{0};
+thread_local bool t_counting = false;
+// Set while a counted call runs: malloc called from inside operator new counts once.
+thread_local bool t_inside = false;
+
+void CountAllocation() {
+  if (t_counting && !t_inside) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+void CountFree() {
+  if (t_counting && !t_inside) g_frees.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+#if !defined(HRISIM_SANITIZED)
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* p);
+
+void* malloc(std::size_t size) {
+  CountAllocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  CountAllocation();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) {
+  CountAllocation();
+  return __libc_realloc(p, size);
+}
+void free(void* p) {
+  if (p != nullptr) CountFree();
+  __libc_free(p);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  CountAllocation();
+  void* p = __libc_memalign(alignment, size);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  CountAllocation();
+  return __libc_memalign(alignment, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  CountAllocation();
+  return __libc_memalign(alignment, size);
+}
+}
+#endif
+
+namespace {
+
+void* Allocate(std::size_t size) {
+  CountAllocation();
+  t_inside = true;
+  void* p = std::malloc(size == 0 ? 1 : size);
+  t_inside = false;
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+
+void* AllocateAligned(std::size_t size, std::align_val_t alignment) {
+  CountAllocation();
+  t_inside = true;
+  const std::size_t a = static_cast<std::size_t>(alignment);
+  void* p = nullptr;
+  const int rc = ::posix_memalign(&p, a < sizeof(void*) ? sizeof(void*) : a, size == 0 ? 1 : size);
+  t_inside = false;
+  if (rc != 0 || p == nullptr) throw std::bad_alloc();
+  return p;
+}
+
+void Release(void* p) {
+  if (p == nullptr) return;
+  CountFree();
+  t_inside = true;
+  std::free(p);
+  t_inside = false;
+}
+
+}  // namespace
+
+void* operator new(std::size_t size) { return Allocate(size); }
+void* operator new[](std::size_t size) { return Allocate(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return Allocate(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return Allocate(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t size, std::align_val_t a) { return AllocateAligned(size, a); }
+void* operator new[](std::size_t size, std::align_val_t a) { return AllocateAligned(size, a); }
+void* operator new(std::size_t size, std::align_val_t a, const std::nothrow_t&) noexcept {
+  try {
+    return AllocateAligned(size, a);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, std::align_val_t a, const std::nothrow_t&) noexcept {
+  try {
+    return AllocateAligned(size, a);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { Release(p); }
+void operator delete[](void* p) noexcept { Release(p); }
+void operator delete(void* p, std::size_t) noexcept { Release(p); }
+void operator delete[](void* p, std::size_t) noexcept { Release(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { Release(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { Release(p); }
+void operator delete(void* p, std::align_val_t) noexcept { Release(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { Release(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { Release(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { Release(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { Release(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { Release(p); }
+
+namespace hrisim::test {
+
+void CountOnThisThread(bool on) { t_counting = on; }
+
+AllocationCounts CountedAllocations() {
+  return AllocationCounts{g_allocations.load(std::memory_order_relaxed),
+                          g_frees.load(std::memory_order_relaxed)};
+}
+
+void ResetAllocationCounts() {
+  g_allocations.store(0, std::memory_order_relaxed);
+  g_frees.store(0, std::memory_order_relaxed);
+}
+
+bool CountsMalloc() {
+#if defined(HRISIM_SANITIZED)
+  return false;
+#else
+  return true;
+#endif
+}
+
+}  // namespace hrisim::test
