@@ -18,6 +18,7 @@
 #include "dds_common.h"
 #include "dds_samples.h"
 #include "hrisim/hri/realtime/realtime.h"
+#include "hrisim/hri/simulation/session_status.h"
 #include "hrisim/net/dds_client.h"
 
 namespace hrisim::net {
@@ -499,85 +500,21 @@ struct DdsBridge::Impl {
   }
 
   void PublishStatus(const hri::Snapshot& snap) {
-    hrisim_msgs_msg_dds__Status_ msg{};
-    msg.header.stamp = ToStamp(WallClockNs());
-    msg.header.frame_id = const_cast<char*>("world");
-    msg.scenario = const_cast<char*>(snap.scenario.c_str());
-    msg.mode = const_cast<char*>(hri::SessionModeName(snap.mode));
-    msg.sim_time = snap.sim_time;
-    msg.reflex = const_cast<char*>(snap.reflex ? snap.reflex->name.c_str() : "");
-    if (snap.reflex) {
-      msg.reflex_time = snap.reflex->t;
-      msg.reflex_joint = static_cast<uint32_t>(snap.reflex->joint + 1);
-      msg.reflex_value = snap.reflex->value;
-      msg.reflex_limit = snap.reflex->limit;
-    }
-    const Eigen::Vector3d p = snap.tool_pose.translation();
-    const Eigen::Quaterniond qt(snap.tool_pose.linear());
-    msg.tool_pose.position = {p.x(), p.y(), p.z()};
-    msg.tool_pose.orientation = {qt.x(), qt.y(), qt.z(), qt.w()};
-    const Eigen::Quaterniond& qd = snap.desired_orientation;
-    msg.desired_pose.position = {snap.desired_position.x(), snap.desired_position.y(),
-                                 snap.desired_position.z()};
-    msg.desired_pose.orientation = {qd.x(), qd.y(), qd.z(), qd.w()};
-    msg.position_error = snap.position_error;
-    msg.orientation_error = snap.orientation_error;
-    msg.joint_error_norm = snap.joint_error_norm;
-    for (int i = 0; i < 7; ++i) msg.gamma[i] = snap.gamma[i];
-    msg.active_pushes = static_cast<uint32_t>(snap.pushes.size());
-    const hri::PushCounters& c = snap.push_counters;
-    auto rejected = [&c](hri::PushVerdict v) { return c.rejected[static_cast<int>(v)]; };
-    msg.pushes_accepted = c.accepted;
-    msg.pushes_applied = c.applied;
-    msg.pushes_rejected = c.rejected_total();
-    msg.rejected_non_finite = rejected(hri::PushVerdict::kNonFinite);
-    msg.rejected_unknown_link = rejected(hri::PushVerdict::kUnknownLink);
-    msg.rejected_point_too_far = rejected(hri::PushVerdict::kPointTooFar);
-    msg.rejected_bad_duration = rejected(hri::PushVerdict::kBadDuration);
-    msg.rejected_oversized_string = rejected(hri::PushVerdict::kOversizedString);
-    msg.rejected_too_many_clients = rejected(hri::PushVerdict::kTooManyClients);
-    msg.rejected_rate_limited = rejected(hri::PushVerdict::kRateLimited);
-    msg.force_clamped = c.force_clamped;
-    msg.torque_clamped = c.torque_clamped;
-    msg.realtime_factor = snap.realtime_factor;
-    const hri::TeleopOwnership owner = session.teleop_ownership();
-    msg.teleop_live = snap.teleop.live;
-    msg.teleop_owner = const_cast<char*>(owner.owner.c_str());
-    msg.teleop_busy = owner.counters.busy;
-    msg.teleop_dropped = owner.counters.dropped;
-    msg.teleop_clipped = snap.teleop.clipped;
-    msg.teleop_message = const_cast<char*>(snap.teleop.message.c_str());
-    msg.teleop_has_target = snap.teleop.target.has_value();
-    if (snap.teleop.target) {
-      const Eigen::Vector3d& t = *snap.teleop.target;
-      const Eigen::Quaterniond q = snap.teleop.target_orientation.value_or(qd);
-      msg.teleop_target.position = {t.x(), t.y(), t.z()};
-      msg.teleop_target.orientation = {q.x(), q.y(), q.z(), q.w()};
-    }
-    msg.teleop_at_rest = snap.teleop.at_rest;
-    const std::string recording = session.recording_status();
-    msg.recording = const_cast<char*>(recording.c_str());
-    std::vector<hrisim_msgs_msg_dds__PushAck_> acks_out;
-    std::deque<Ack> acks_copy;
+    // The one status (hri/simulation/session_status.h), with the bridge's own fields.
+    hri::SessionStatus status = hri::MakeSessionStatus(snap, session.teleop_ownership(),
+                                                       session.recording_status(), WallClockNs());
     {
       std::lock_guard<std::mutex> lock(mutex);
-      acks_copy = acks;
-      msg.samples_received = stats.push_samples + stats.wrench_samples;
-      msg.samples_coalesced = stats.coalesced;
+      for (const Ack& a : acks) {
+        status.recent_acks.push_back(hri::StatusPushAck{a.client_id, a.seq, a.verdict, a.applied,
+                                                        a.applied_wall_ns, a.applied_sim_time});
+      }
+      status.samples_received = stats.push_samples + stats.wrench_samples;
+      status.samples_coalesced = stats.coalesced;
     }
-    for (const Ack& a : acks_copy) {
-      hrisim_msgs_msg_dds__PushAck_ out{};
-      out.client_id = const_cast<char*>(a.client_id.c_str());
-      out.seq = a.seq;
-      out.verdict = const_cast<char*>(a.verdict);
-      out.applied = a.applied;
-      out.applied_stamp = ToStamp(a.applied_wall_ns);
-      out.applied_sim_time = a.applied_sim_time;
-      acks_out.push_back(out);
-    }
-    msg.recent_acks._length = msg.recent_acks._maximum = static_cast<uint32_t>(acks_out.size());
-    msg.recent_acks._buffer = acks_out.data();
-    msg.recent_acks._release = false;
+    hrisim_msgs_msg_dds__Status_ msg{};
+    std::vector<hrisim_msgs_msg_dds__PushAck_> acks_out;
+    detail::StatusSample(status, acks_out, msg);
     if (dds_write(status_writer, &msg) == DDS_RETCODE_OK) {
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.status_published;
@@ -701,16 +638,16 @@ DdsBridge::DdsBridge(hri::LiveSession& session, const DdsOptions& options)
     dds_qset_durability(writer_qos.get(), DDS_DURABILITY_VOLATILE);
     dds_qset_history(writer_qos.get(), DDS_HISTORY_KEEP_LAST, 1);
     d.joint_writer = Check(dds_create_writer(d.participant, joint_topic, writer_qos.get(), nullptr),
-                           "dds_create_writer rt/hrisim/joint_states");
+                           (std::string("dds_create_writer ") + detail::kJointStatesTopic).c_str());
     d.status_writer =
         Check(dds_create_writer(d.participant, status_topic, writer_qos.get(), nullptr),
-              "dds_create_writer rt/hrisim/status");
+              (std::string("dds_create_writer ") + detail::kStatusTopic).c_str());
     d.tool_wrench_writer =
         Check(dds_create_writer(d.participant, tool_wrench_topic, writer_qos.get(), nullptr),
-              "dds_create_writer rt/hrisim/tool_wrench");
+              (std::string("dds_create_writer ") + detail::kToolWrenchTopic).c_str());
     d.tool_wrench_tool_writer =
         Check(dds_create_writer(d.participant, tool_wrench_tool_topic, writer_qos.get(), nullptr),
-              "dds_create_writer rt/hrisim/tool_wrench_tool");
+              (std::string("dds_create_writer ") + detail::kToolWrenchToolTopic).c_str());
   } catch (...) {
     dds_delete(d.participant);
     throw;

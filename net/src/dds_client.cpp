@@ -49,12 +49,12 @@ PushClient::PushClient(int domain, std::string client_id) : impl_(std::make_uniq
     dds_qset_liveliness(wq.get(), DDS_LIVELINESS_MANUAL_BY_TOPIC, DDS_MSECS(500));
     dds_qset_writer_data_lifecycle(wq.get(), true);  // deleting the writer disposes its push
     impl_->writer = Check(dds_create_writer(impl_->participant, push_topic, wq.get(), nullptr),
-                          "dds_create_writer rt/hrisim/push");
+                          (std::string("dds_create_writer ") + detail::kPushTopic).c_str());
     detail::Qos rq;
     detail::SetPermissiveReaderQos(rq.get(), 8);
     impl_->status_reader =
         Check(dds_create_reader(impl_->participant, status_topic, rq.get(), nullptr),
-              "dds_create_reader rt/hrisim/status");
+              (std::string("dds_create_reader ") + detail::kStatusTopic).c_str());
   } catch (...) {
     dds_delete(impl_->participant);
     throw;
@@ -147,15 +147,15 @@ TeleopClient::TeleopClient(int domain, double liveliness_lease) : impl_(std::mak
                         static_cast<dds_duration_t>(liveliness_lease * 1e9));
     impl_->target_writer =
         Check(dds_create_writer(impl_->participant, target_topic, wq.get(), nullptr),
-              "dds_create_writer rt/hrisim/target");
+              (std::string("dds_create_writer ") + detail::kTargetTopic).c_str());
     impl_->twist_writer =
         Check(dds_create_writer(impl_->participant, twist_topic, wq.get(), nullptr),
-              "dds_create_writer rt/hrisim/target_twist");
+              (std::string("dds_create_writer ") + detail::kTargetTwistTopic).c_str());
     detail::Qos rq;
     detail::SetPermissiveReaderQos(rq.get(), 8);
     impl_->status_reader =
         Check(dds_create_reader(impl_->participant, status_topic, rq.get(), nullptr),
-              "dds_create_reader rt/hrisim/status");
+              (std::string("dds_create_reader ") + detail::kStatusTopic).c_str());
     dds_guid_t guid{};
     Check(dds_get_guid(impl_->target_writer, &guid), "dds_get_guid");
     impl_->client_id = detail::TeleopClientId(guid);

@@ -9,18 +9,20 @@
 #include "Geometry.h"
 #include "HrisimMsgs.h"
 #include "JointState.h"
+#include "hrisim/hri/simulation/topics.h"
 #include "hrisim/net/dds_bridge.h"
 
 namespace hrisim::net::detail {
 
-inline constexpr const char* kPushTopic = "rt/hrisim/push";
-inline constexpr const char* kWrenchTopic = "rt/hrisim/wrench";
-inline constexpr const char* kJointStatesTopic = "rt/hrisim/joint_states";
-inline constexpr const char* kStatusTopic = "rt/hrisim/status";
-inline constexpr const char* kTargetTopic = "rt/hrisim/target";
-inline constexpr const char* kTargetTwistTopic = "rt/hrisim/target_twist";
-inline constexpr const char* kToolWrenchTopic = "rt/hrisim/tool_wrench";
-inline constexpr const char* kToolWrenchToolTopic = "rt/hrisim/tool_wrench_tool";
+// The DDS names of the topics (hri/include/hrisim/hri/simulation/topics.h holds them all).
+inline constexpr const char* kPushTopic = hri::topics::kPush.dds;
+inline constexpr const char* kWrenchTopic = hri::topics::kWrench.dds;
+inline constexpr const char* kJointStatesTopic = hri::topics::kJointStates.dds;
+inline constexpr const char* kStatusTopic = hri::topics::kStatus.dds;
+inline constexpr const char* kTargetTopic = hri::topics::kTarget.dds;
+inline constexpr const char* kTargetTwistTopic = hri::topics::kTargetTwist.dds;
+inline constexpr const char* kToolWrenchTopic = hri::topics::kToolWrench.dds;
+inline constexpr const char* kToolWrenchToolTopic = hri::topics::kToolWrenchTool.dds;
 
 /// The teleoperation client id of a DDS writer: "dds/" and its participant's GUID prefix in hex
 /// (the same in every process, so a client finds itself as the owner in the status; the writers

@@ -109,6 +109,77 @@ std::string TeleopFromTwist(const geometry_msgs_msg_dds__Twist_& t, const char* 
   return "";
 }
 
+namespace {
+char* Text(const std::string& s) { return const_cast<char*>(s.c_str()); }
+geometry_msgs_msg_dds__Pose_ Pose(const hri::StatusPose& p) {
+  geometry_msgs_msg_dds__Pose_ out{};
+  out.position = {p.position.x(), p.position.y(), p.position.z()};
+  out.orientation = {p.orientation.x(), p.orientation.y(), p.orientation.z(), p.orientation.w()};
+  return out;
+}
+}  // namespace
+
+void StatusSample(const hri::SessionStatus& s, std::vector<hrisim_msgs_msg_dds__PushAck_>& acks,
+                  hrisim_msgs_msg_dds__Status_& msg) {
+  msg = hrisim_msgs_msg_dds__Status_{};
+  msg.header.stamp = ToStamp(s.header.stamp_ns);
+  msg.header.frame_id = Text(s.header.frame_id);
+  msg.scenario = Text(s.scenario);
+  msg.mode = Text(s.mode);
+  msg.sim_time = s.sim_time;
+  msg.tool_pose = Pose(s.tool_pose);
+  msg.desired_pose = Pose(s.desired_pose);
+  msg.position_error = s.position_error;
+  msg.orientation_error = s.orientation_error;
+  msg.joint_error_norm = s.joint_error_norm;
+  for (std::size_t i = 0; i < 7; ++i) msg.gamma[i] = s.gamma[i];
+  msg.active_pushes = s.active_pushes;
+  msg.pushes_accepted = s.pushes_accepted;
+  msg.pushes_applied = s.pushes_applied;
+  msg.pushes_rejected = s.pushes_rejected;
+  msg.rejected_non_finite = s.rejected_non_finite;
+  msg.rejected_unknown_link = s.rejected_unknown_link;
+  msg.rejected_point_too_far = s.rejected_point_too_far;
+  msg.rejected_bad_duration = s.rejected_bad_duration;
+  msg.rejected_oversized_string = s.rejected_oversized_string;
+  msg.rejected_too_many_clients = s.rejected_too_many_clients;
+  msg.rejected_rate_limited = s.rejected_rate_limited;
+  msg.force_clamped = s.force_clamped;
+  msg.torque_clamped = s.torque_clamped;
+  msg.samples_received = s.samples_received;
+  msg.samples_coalesced = s.samples_coalesced;
+  msg.realtime_factor = s.realtime_factor;
+  acks.clear();
+  for (const hri::StatusPushAck& a : s.recent_acks) {
+    hrisim_msgs_msg_dds__PushAck_ out{};
+    out.client_id = Text(a.client_id);
+    out.seq = a.seq;
+    out.verdict = Text(a.verdict);
+    out.applied = a.applied;
+    out.applied_stamp = ToStamp(a.applied_stamp_ns);
+    out.applied_sim_time = a.applied_sim_time;
+    acks.push_back(out);
+  }
+  msg.recent_acks._length = msg.recent_acks._maximum = static_cast<uint32_t>(acks.size());
+  msg.recent_acks._buffer = acks.data();
+  msg.recent_acks._release = false;
+  msg.reflex = Text(s.reflex);
+  msg.reflex_time = s.reflex_time;
+  msg.reflex_joint = s.reflex_joint;
+  msg.reflex_value = s.reflex_value;
+  msg.reflex_limit = s.reflex_limit;
+  msg.teleop_live = s.teleop_live;
+  msg.teleop_owner = Text(s.teleop_owner);
+  msg.teleop_busy = s.teleop_busy;
+  msg.teleop_dropped = s.teleop_dropped;
+  msg.teleop_clipped = s.teleop_clipped;
+  msg.teleop_message = Text(s.teleop_message);
+  msg.teleop_has_target = s.teleop_has_target;
+  msg.teleop_target = Pose(s.teleop_target);
+  msg.teleop_at_rest = s.teleop_at_rest;
+  msg.recording = Text(s.recording);
+}
+
 StatusView StatusFromSample(const hrisim_msgs_msg_dds__Status_& status) {
   const hrisim_msgs_msg_dds__Status_* s = &status;
   StatusView v;

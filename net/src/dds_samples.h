@@ -8,6 +8,7 @@
 #include "Geometry.h"
 #include "HrisimMsgs.h"
 #include "hrisim/hri/simulation/push.h"
+#include "hrisim/hri/simulation/session_status.h"
 #include "hrisim/hri/simulation/snapshot.h"
 #include "hrisim/hri/simulation/teleop_input.h"
 #include "hrisim/net/dds_client.h"
@@ -39,6 +40,12 @@ std::string TeleopFromPose(const geometry_msgs_msg_dds__PoseStamped_& sample,
 /// A twist sample (frame "world", "tool", or "" for world) as a teleoperation twist.
 std::string TeleopFromTwist(const geometry_msgs_msg_dds__Twist_& twist, const char* frame_id,
                             const std::string& client_id, hri::TeleopSample& out);
+
+/// `status` as the rt/hrisim/status sample `msg`, every field: its strings point into `status`
+/// and its recent_acks into `acks` (both must outlive `msg`).
+void StatusSample(const hri::SessionStatus& status,
+                  std::vector<hrisim_msgs_msg_dds__PushAck_>& acks,
+                  hrisim_msgs_msg_dds__Status_& msg);
 
 /// The longest text field of a status a client reads, bytes (the simulator's longest, a recording's
 /// path or a clipped target's message, are far shorter).

@@ -1,4 +1,5 @@
 # net tests: real Cyclone DDS participants, loopback only, a private domain per executable.
+find_package(nlohmann_json REQUIRED)
 set(HRISIM_NET_TEST_ENV "CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")
 
 add_executable(dds_push_client push_client_helper.cpp)
@@ -29,6 +30,15 @@ endfunction()
 hrisim_add_test(status_reading_test status_reading_test.cpp)
 target_include_directories(status_reading_test PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
 target_link_libraries(status_reading_test PRIVATE hrisim_net_dds hrisim_msgs_types)
+
+# One status: the IDL, the bag's .msg text and the viewer's JSON carry hri::SessionStatus's fields,
+# and the bridge's sample serializes to the bag's bytes (no participant, no timing).
+hrisim_add_test(status_fields_test status_fields_test.cpp)
+target_include_directories(status_fields_test PRIVATE ${PROJECT_SOURCE_DIR}/net/src
+                           ${PROJECT_SOURCE_DIR}/net/viewer/src)
+target_link_libraries(status_fields_test PRIVATE hrisim_net_dds hrisim_msgs_types hrisim_net_viewer
+                      hrisim_hri nlohmann_json::nlohmann_json)
+target_compile_definitions(status_fields_test PRIVATE HRISIM_IDL_DIR="${PROJECT_SOURCE_DIR}/net/idl")
 
 hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)
 hrisim_add_net_test(dds_process_test 62 dds_process_test.cpp)

@@ -3,6 +3,8 @@
 #include "hrisim/net/viewer_server.h"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 
@@ -17,6 +19,7 @@
 #include <thread>
 
 #include "fake_frame_source.h"
+#include "hrisim/hri/realtime/realtime.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "reflex_scenario.h"
 #include "test_client.h"
@@ -187,6 +190,47 @@ TEST_F(ViewerServerTest, AReflexShowsInTheStateUntilAReset) {
     const json s = State(port);
     return s["mode"] == "running" && s["reflex"].is_null() && s["sim_time"].get<double>() < 0.2;
   }));
+}
+
+// GET /api/status says whether the sim thread runs under SCHED_FIFO: the fixture's session is
+// real time and asks; it is granted exactly when a thread of this process may set SCHED_FIFO at
+// the sim thread's priority (asked here on a thread of the test's own). A session that runs as
+// fast as it can does not ask.
+TEST_F(ViewerServerTest, StatusSaysWhetherTheSimThreadGotSchedFifo) {
+  bool permitted = false;
+  std::thread probe([&permitted] {
+    sched_param param{};
+    param.sched_priority = hri::kSimThreadPriority;
+    permitted = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+  });
+  probe.join();
+  const int port = StartServer(Options());
+  ASSERT_TRUE(WaitFor([&] { return State(port)["sim_time"].get<double>() > 0.0; }));
+  const json status = json::parse(Get(port, "/api/status").body);
+  ASSERT_TRUE(status["sim_thread"].is_object()) << status.dump();
+  EXPECT_EQ(status["sim_thread"]["started"], true);
+  EXPECT_EQ(status["sim_thread"]["sched_fifo_requested"], true);
+  EXPECT_EQ(status["sim_thread"]["sched_fifo"], permitted);
+  EXPECT_EQ(status["sim_thread"]["priority"], permitted ? hri::kSimThreadPriority : 0);
+  std::printf("SCHED_FIFO %s to this process; /api/status: %s\n",
+              permitted ? "permitted" : "not permitted", status["sim_thread"].dump().c_str());
+
+  server_->Stop();
+  server_.reset();
+  frames_.reset();
+  session_->Stop();
+  session_ = std::make_unique<hri::LiveSession>(LoadScenario("ideal_tracking"));
+  frames_ = std::make_unique<FakeFrameSource>(session_.get());
+  const int free_port = StartServer(Options());
+  const json before = json::parse(Get(free_port, "/api/status").body)["sim_thread"];
+  EXPECT_EQ(before["started"], false);
+  EXPECT_EQ(before["sched_fifo"], false);
+  session_->Start(/*realtime=*/false);
+  const json free_run = json::parse(Get(free_port, "/api/status").body)["sim_thread"];
+  EXPECT_EQ(free_run["started"], true);
+  EXPECT_EQ(free_run["sched_fifo_requested"], false);
+  EXPECT_EQ(free_run["sched_fifo"], false);
+  EXPECT_EQ(free_run["priority"], 0);
 }
 
 TEST_F(ViewerServerTest, NoFrameSourceGives503) {

@@ -13,6 +13,8 @@
 #include <limits>
 #include <map>
 
+#include "hrisim/hri/simulation/topics.h"
+
 namespace hrisim::hri {
 namespace fs = std::filesystem;
 
@@ -304,9 +306,9 @@ std::vector<std::pair<std::string, std::string>> Identity(const std::string& ver
 RunBag::RunBag(const std::string& dir, bool force, const std::string& version,
                const Scenario& scenario)
     : writer_(dir, force) {
-  joint_topic_ = writer_.AddTopic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
-  const int session = writer_.AddTopic("/hrisim/session", "std_msgs/msg/String");
-  input_topic_ = writer_.AddTopic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput");
+  joint_topic_ = writer_.AddTopic(topics::kJointStates.ros, topics::kJointStates.type);
+  const int session = writer_.AddTopic(topics::kSession.ros, topics::kSession.type);
+  input_topic_ = writer_.AddTopic(topics::kInputs.ros, topics::kInputs.type);
   writer_.Write(session, 0, cdr::String(SessionText(version, scenario)));
   custom_ = Identity(version, scenario);
 }
@@ -340,11 +342,11 @@ LiveBag::LiveBag(LiveSession& session, const std::string& dir, bool force,
     throw BagError("joint_state_rate_hz and status_rate_hz: must be > 0");
   }
   const std::shared_ptr<const Scenario> scenario = session.scenario();
-  joint_topic_ = writer_.AddTopic("/hrisim/joint_states", "sensor_msgs/msg/JointState");
-  wrench_topic_ = writer_.AddTopic("/hrisim/tool_wrench", "geometry_msgs/msg/WrenchStamped");
-  status_topic_ = writer_.AddTopic("/hrisim/status", "hrisim_msgs/msg/Status");
-  input_topic_ = writer_.AddTopic("/hrisim/inputs", "hrisim_msgs/msg/SessionInput");
-  const int session_topic = writer_.AddTopic("/hrisim/session", "std_msgs/msg/String");
+  joint_topic_ = writer_.AddTopic(topics::kJointStates.ros, topics::kJointStates.type);
+  wrench_topic_ = writer_.AddTopic(topics::kToolWrench.ros, topics::kToolWrench.type);
+  status_topic_ = writer_.AddTopic(topics::kStatus.ros, topics::kStatus.type);
+  input_topic_ = writer_.AddTopic(topics::kInputs.ros, topics::kInputs.type);
+  const int session_topic = writer_.AddTopic(topics::kSession.ros, topics::kSession.type);
   writer_.Write(session_topic, WallNs(), cdr::String(SessionText(version, *scenario)));
   custom_ = Identity(version, *scenario);
   session_.EnableJournal();
@@ -412,7 +414,8 @@ void LiveBag::Loop() {
       next_status += status_period;
       if (Clock::now() - next_status > 10 * status_period) next_status = Clock::now();
       writer_.Write(status_topic_, now,
-                    cdr::Status(now, *s, session_.teleop_ownership(), session_.recording_status()));
+                    cdr::Status(MakeSessionStatus(*s, session_.teleop_ownership(),
+                                                  session_.recording_status(), now)));
     }
   }
 }

@@ -7,7 +7,9 @@
 #include <sstream>
 
 #include "hrisim/hri/reports/bag.h"
+#include "hrisim/hri/simulation/session_status.h"
 #include "hrisim/hri/simulation/teleop_input.h"
+#include "hrisim/hri/simulation/topics.h"
 
 namespace hrisim::hri::cdr {
 namespace {
@@ -285,49 +287,39 @@ std::string DecodeString(const std::vector<std::uint8_t>& data, const std::strin
   return r.GetString();
 }
 
-std::vector<std::uint8_t> Status(std::int64_t stamp_ns, const Snapshot& s,
-                                 const TeleopOwnership& owner, const std::string& recording) {
+std::vector<std::uint8_t> Status(const SessionStatus& status) {
   Buffer b;
-  b.PutStamp(stamp_ns);
-  b.PutString("world");
-  b.PutString(s.scenario);
-  b.PutString(SessionModeName(s.mode));
-  b.Put<double>(s.sim_time);
-  b.PutPose(s.tool_pose.translation(), Eigen::Quaterniond(s.tool_pose.linear()));
-  b.PutPose(s.desired_position, s.desired_orientation);
-  b.Put<double>(s.position_error);
-  b.Put<double>(s.orientation_error);
-  b.Put<double>(s.joint_error_norm);
-  for (int i = 0; i < 7; ++i) b.Put<double>(s.gamma[i]);  // a fixed array: no length
-  b.Put<std::uint32_t>(static_cast<std::uint32_t>(s.pushes.size()));
-  const PushCounters& c = s.push_counters;
-  auto rejected = [&c](PushVerdict v) { return c.rejected[static_cast<int>(v)]; };
-  for (std::uint64_t v :
-       {c.accepted, c.applied, c.rejected_total(), rejected(PushVerdict::kNonFinite),
-        rejected(PushVerdict::kUnknownLink), rejected(PushVerdict::kPointTooFar),
-        rejected(PushVerdict::kBadDuration), rejected(PushVerdict::kOversizedString),
-        rejected(PushVerdict::kTooManyClients), rejected(PushVerdict::kRateLimited),
-        c.force_clamped, c.torque_clamped, std::uint64_t{0}, std::uint64_t{0}}) {
-    b.Put<std::uint64_t>(v);  // samples_received and samples_coalesced are the DDS bridge's
-  }
-  b.Put<double>(s.realtime_factor);
-  b.Put<std::uint32_t>(0);  // recent_acks: the DDS bridge's
-  b.PutString(s.reflex ? s.reflex->name : "");
-  b.Put<double>(s.reflex ? s.reflex->t : 0.0);
-  b.Put<std::uint32_t>(s.reflex ? static_cast<std::uint32_t>(s.reflex->joint + 1) : 0);
-  b.Put<double>(s.reflex ? s.reflex->value : 0.0);
-  b.Put<double>(s.reflex ? s.reflex->limit : 0.0);
-  b.PutBool(s.teleop.live);
-  b.PutString(owner.owner);
-  b.Put<std::uint64_t>(owner.counters.busy);
-  b.Put<std::uint64_t>(owner.counters.dropped);
-  b.Put<std::uint64_t>(s.teleop.clipped);
-  b.PutString(s.teleop.message);
-  b.PutBool(s.teleop.target.has_value());
-  b.PutPose(s.teleop.target.value_or(Eigen::Vector3d::Zero()),
-            s.teleop.target_orientation.value_or(s.desired_orientation));
-  b.PutBool(s.teleop.at_rest);
-  b.PutString(recording);
+  // Every field of the one status struct, in the message's order (VisitSessionStatus).
+  struct Put {
+    Buffer& b;
+    void operator()(const char*, const StatusHeader& h) const {
+      b.PutStamp(h.stamp_ns);
+      b.PutString(h.frame_id);
+    }
+    void operator()(const char*, const std::string& v) const { b.PutString(v); }
+    void operator()(const char*, double v) const { b.Put<double>(v); }
+    void operator()(const char*, std::uint32_t v) const { b.Put<std::uint32_t>(v); }
+    void operator()(const char*, std::uint64_t v) const { b.Put<std::uint64_t>(v); }
+    void operator()(const char*, bool v) const { b.PutBool(v); }
+    void operator()(const char*, const StatusPose& p) const {
+      b.PutPose(p.position, p.orientation);
+    }
+    void operator()(const char*, const std::array<double, 7>& v) const {
+      for (double x : v) b.Put<double>(x);  // a fixed array: no length
+    }
+    void operator()(const char*, const std::vector<StatusPushAck>& acks) const {
+      b.Put<std::uint32_t>(static_cast<std::uint32_t>(acks.size()));
+      for (const StatusPushAck& a : acks) {
+        b.PutString(a.client_id);
+        b.Put<std::uint32_t>(a.seq);
+        b.PutString(a.verdict);
+        b.PutBool(a.applied);
+        b.PutStamp(a.applied_stamp_ns);
+        b.Put<double>(a.applied_sim_time);
+      }
+    }
+  };
+  VisitSessionStatus(status, Put{b});
   return b.Take();
 }
 
@@ -341,18 +333,18 @@ const std::string& Definition(const std::string& type) {
   static const std::string kQuaternion = "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1";
   static const std::string kVector3 = "float64 x\nfloat64 y\nfloat64 z";
   static const std::map<std::string, std::string> kDefinitions = {
-      {"std_msgs/msg/String", "string data"},
-      {"sensor_msgs/msg/JointState",
+      {topics::kSession.type, "string data"},
+      {topics::kJointStates.type,
        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
        "float64[] effort" +
            kSeparator + "std_msgs/Header\n" + kHeader + kSeparator + "builtin_interfaces/Time\n" +
            kTime},
-      {"geometry_msgs/msg/WrenchStamped",
-       "std_msgs/Header header\nWrench wrench" + kSeparator + "std_msgs/Header\n" + kHeader +
-           kSeparator + "builtin_interfaces/Time\n" + kTime + kSeparator +
-           "geometry_msgs/Wrench\nVector3 force\nVector3 torque" + kSeparator +
-           "geometry_msgs/Vector3\n" + kVector3},
-      {"hrisim_msgs/msg/SessionInput",
+      {topics::kToolWrench.type, "std_msgs/Header header\nWrench wrench" + kSeparator +
+                                     "std_msgs/Header\n" + kHeader + kSeparator +
+                                     "builtin_interfaces/Time\n" + kTime + kSeparator +
+                                     "geometry_msgs/Wrench\nVector3 force\nVector3 torque" +
+                                     kSeparator + "geometry_msgs/Vector3\n" + kVector3},
+      {topics::kInputs.type,
        "# One input a live session took before a control tick, with that tick.\n"
        "uint64 segment  # sessions handed over before the one that took it (0: the first)\n"
        "int64 tick  # ticks that session had done when it took the input\n"
@@ -369,7 +361,7 @@ const std::string& Definition(const std::string& type) {
        "float64 hold  # s a twist holds\nbool restart  # swap: a restart by itself\n"
        "string scenario  # swap: the new session's scenario (YAML)\n"
        "string trajectory_hash  # swap, end: FNV-1a of q and dq of every tick so far (hex)"},
-      {"hrisim_msgs/msg/Status",
+      {topics::kStatus.type,
        "std_msgs/Header header\nstring scenario\nstring mode\nfloat64 sim_time\n"
        "geometry_msgs/Pose tool_pose\ngeometry_msgs/Pose desired_pose\nfloat64 position_error\n"
        "float64 orientation_error\nfloat64 joint_error_norm\nfloat64[7] gamma\n"

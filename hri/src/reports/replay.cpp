@@ -10,6 +10,8 @@
 #include <sstream>
 #include <thread>
 
+#include "hrisim/hri/simulation/topics.h"
+
 namespace hrisim::hri {
 namespace {
 
@@ -55,20 +57,21 @@ Recording LoadRecording(const std::string& dir) {
   if (format < 1) throw BagError(dir + ": custom_data.hrisim_recording must be 1 or more");
   rec.format = format;
   for (const auto& [topic, type] :
-       {std::pair<std::string, std::string>{"/hrisim/session", "std_msgs/msg/String"},
-        {"/hrisim/inputs", "hrisim_msgs/msg/SessionInput"}}) {
+       {std::pair<std::string, std::string>{topics::kSession.ros, topics::kSession.type},
+        {topics::kInputs.ros, topics::kInputs.type}}) {
     const auto found = bag.topics().find(topic);
     if (found == bag.topics().end()) throw BagError(dir + ": no topic " + topic);
     if (found->second != type) {
       throw BagError(dir + ": topic " + topic + " has type " + found->second + ", not " + type);
     }
   }
-  const std::vector<std::vector<std::uint8_t>> sessions = bag.Read("/hrisim/session");
-  if (sessions.empty()) throw BagError(dir + ": /hrisim/session holds no message");
-  const std::string session_text = cdr::DecodeString(sessions[0], dir + ": /hrisim/session");
+  const std::string session_topic = topics::kSession.ros;
+  const std::vector<std::vector<std::uint8_t>> sessions = bag.Read(session_topic);
+  if (sessions.empty()) throw BagError(dir + ": " + session_topic + " holds no message");
+  const std::string session_text = cdr::DecodeString(sessions[0], dir + ": " + session_topic);
   const std::size_t line = session_text.find('\n');
   if (session_text.rfind("hrisim ", 0) != 0 || line == std::string::npos) {
-    throw BagError(dir + ": /hrisim/session does not start with 'hrisim VERSION'");
+    throw BagError(dir + ": " + session_topic + " does not start with 'hrisim VERSION'");
   }
   rec.version = session_text.substr(7, line - 7);
   RecordedSegment first;
@@ -81,11 +84,12 @@ Recording LoadRecording(const std::string& dir) {
                    (robot_here.empty() ? " cannot be read" : " has hash " + robot_here));
   }
   rec.segments.push_back(std::move(first));
-  const std::vector<std::vector<std::uint8_t>> inputs = bag.Read("/hrisim/inputs");
+  const std::string inputs_topic = topics::kInputs.ros;
+  const std::vector<std::vector<std::uint8_t>> inputs = bag.Read(inputs_topic);
   long last_tick = 0;
   bool ended = false;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
-    const std::string what = dir + ": /hrisim/inputs message " + std::to_string(i + 1);
+    const std::string what = dir + ": " + inputs_topic + " message " + std::to_string(i + 1);
     if (ended) throw BagError(what + ": comes after the recording's end");
     RecordedInput in = cdr::DecodeInput(inputs[i], what);
     JournalEntry& e = in.entry;

@@ -1,10 +1,12 @@
 // The viewer's state JSON (GET /api/state and the WebSocket's state messages, cached per snapshot)
 // and its health JSON (GET /api/status).
+#include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "hrisim/hri/reports/reflex_json.h"
 #include "request_json.h"
+#include "status_json.h"
 #include "view_geometry.h"
 #include "viewer_core.h"
 
@@ -46,7 +48,57 @@ json TeleopJson(const hri::Snapshot& s, const hri::TeleopOwnership& o) {
   return j;
 }
 
+// CLOCK_REALTIME, ns: the status's stamp, as the DDS bridge's.
+std::int64_t WallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+json Stamp(std::int64_t ns) {
+  return {{"sec", static_cast<std::int32_t>(ns / 1000000000)},
+          {"nanosec", static_cast<std::uint32_t>(ns % 1000000000)}};
+}
+
+// Writes each field of the status into a JSON object under its message name.
+struct PutJson {
+  json& out;
+  void operator()(const char* name, const hri::StatusHeader& h) const {
+    out[name] = {{"stamp", Stamp(h.stamp_ns)}, {"frame_id", h.frame_id}};
+  }
+  void operator()(const char* name, const std::string& v) const { out[name] = v; }
+  void operator()(const char* name, double v) const { out[name] = v; }
+  void operator()(const char* name, std::uint32_t v) const { out[name] = v; }
+  void operator()(const char* name, std::uint64_t v) const { out[name] = v; }
+  void operator()(const char* name, bool v) const { out[name] = v; }
+  void operator()(const char* name, const hri::StatusPose& p) const {
+    const Eigen::Vector3d& x = p.position;
+    const Eigen::Quaterniond& q = p.orientation;
+    out[name] = {{"position", {{"x", x.x()}, {"y", x.y()}, {"z", x.z()}}},
+                 {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}};
+  }
+  void operator()(const char* name, const std::array<double, 7>& v) const { out[name] = v; }
+  void operator()(const char* name, const std::vector<hri::StatusPushAck>& acks) const {
+    json list = json::array();
+    for (const hri::StatusPushAck& a : acks) {
+      list.push_back({{"client_id", a.client_id},
+                      {"seq", a.seq},
+                      {"verdict", a.verdict},
+                      {"applied", a.applied},
+                      {"applied_stamp", Stamp(a.applied_stamp_ns)},
+                      {"applied_sim_time", a.applied_sim_time}});
+    }
+    out[name] = list;
+  }
+};
+
 }  // namespace
+
+json SessionStatusJson(const hri::SessionStatus& status) {
+  json j = json::object();
+  hri::VisitSessionStatus(status, PutJson{j});
+  return j;
+}
 
 std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
                                   const std::string& client_id) {
@@ -79,23 +131,29 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
                   {"sim_time", frame ? frame->sim_time : 0.0},
                   {"capture_time", frame ? frame->capture_time : 0.0}};
     if (s) {
+      // The one status (as rt/hrisim/status and the bag carry it), and the page's view of the
+      // same snapshot beside it, whose shared values come from it.
+      const hri::TeleopOwnership owner = session_.teleop_ownership();
+      const hri::SessionStatus status =
+          hri::MakeSessionStatus(*s, owner, session_.recording_status(), WallNs());
+      j["status"] = SessionStatusJson(status);
       j["sequence"] = s->sequence;
-      j["scenario"] = s->scenario;
-      j["mode"] = hri::SessionModeName(s->mode);
+      j["scenario"] = status.scenario;
+      j["mode"] = status.mode;
       j["reflex"] = ReflexJson(s->reflex);
-      j["sim_time"] = s->sim_time;
+      j["sim_time"] = status.sim_time;
       j["duration"] = s->duration;
       j["finished"] = s->finished;
       j["loop"] = s->loop;
       j["restarts"] = s->restarts;
-      j["realtime_factor"] = s->realtime_factor;
-      j["position_error"] = s->position_error;
-      j["orientation_error"] = s->orientation_error;
-      j["joint_error_norm"] = s->joint_error_norm;
+      j["realtime_factor"] = status.realtime_factor;
+      j["position_error"] = status.position_error;
+      j["orientation_error"] = status.orientation_error;
+      j["joint_error_norm"] = status.joint_error_norm;
       j["q"] = Vec7(s->q);
       j["q_d"] = Vec7(s->q_d);
       j["joint_error"] = Vec7(s->q_d - s->q);
-      j["gamma"] = Vec7(s->gamma);
+      j["gamma"] = status.gamma;
       j["tau_ext"] = Vec7(s->tau_ext);
       j["tool_position"] = Vec(s->tool_pose.translation());
       json links = json::array();  // link frame origins, m, world (link_1..link_7)
@@ -106,7 +164,7 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
       j["desired_orientation"] = json::array({dq.w(), dq.x(), dq.y(), dq.z()});
       j["contact"] = s->contact;
       j["renderer_status"] = session_.renderer_status();
-      j["recording"] = session_.recording_status();
+      j["recording"] = status.recording;
       json pushes = json::array();
       for (const hri::PushView& p : s->pushes) {
         const std::size_t i = static_cast<std::size_t>(p.link_index);
@@ -114,7 +172,7 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
                           {"point_world", Vec(p.point_world)},
                           {"force_world", Vec(p.force_world)}});
       }
-      j["active_pushes"] = s->pushes.size();
+      j["active_pushes"] = status.active_pushes;
       j["pushes"] = pushes;
       const hri::PushCounters& c = s->push_counters;
       json rejected = json::object();
@@ -127,7 +185,7 @@ std::string ViewerCore::StateJson(bool websocket, std::size_t clients,
                             {"torque_clamped", c.torque_clamped},
                             {"rejected_total", c.rejected_total()},
                             {"rejected", rejected}};
-      j["teleop"] = TeleopJson(*s, session_.teleop_ownership());
+      j["teleop"] = TeleopJson(*s, owner);
       const Eigen::Matrix3d to_tool = s->tool_pose.linear().transpose();
       const hri::ToolWrench w = hri::EstimatedToolWrench(*s, *session_.model());
       j["tool_wrench"] = {{"force", Vec(w.force)},
@@ -171,6 +229,13 @@ std::string ViewerCore::StatusJson(std::size_t clients) {
                    {"p99", l.p99},         {"p999", l.p999},
                    {"run_p99", l.run_p99}, {"run_p999", l.run_p999},
                    {"max", l.max},         {"late_over_period", l.late_over_period}};
+  // Whether the sim thread runs under SCHED_FIFO: a real-time session asks, and the process may
+  // not be allowed (no CAP_SYS_NICE, no RLIMIT_RTPRIO), in which it runs in the default policy.
+  const hri::SimThreadScheduling sched = session_.sim_thread_scheduling();
+  j["sim_thread"] = {{"started", sched.started},
+                     {"sched_fifo_requested", sched.requested},
+                     {"sched_fifo", sched.fifo},
+                     {"priority", sched.priority}};
   if (s) {
     j["active_pushes"] = s->pushes.size();
     j["push_counters"] = {{"accepted", s->push_counters.accepted},

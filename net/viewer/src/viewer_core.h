@@ -84,7 +84,8 @@ class ViewerCore {
   /// The status JSON (GET /api/state; with "type": "state" for the WebSocket).
   std::string StateJson(bool websocket, std::size_t clients, const std::string& client_id = "");
   /// GET /api/status: the session's health (sim time, real-time factor, tick lateness
-  /// quantiles, renderer status, newest frame, clients); small, not cached.
+  /// quantiles, whether the sim thread got SCHED_FIFO, renderer status, newest frame, clients);
+  /// small, not cached.
   std::string StatusJson(std::size_t clients);
   /// POST /api/push: 202 with the id, or 400 with the reason.
   Reply PostPush(std::string_view body, const std::string& default_client);

@@ -21,6 +21,7 @@
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/hri/simulation/session.h"
 #include "hrisim/hri/simulation/session_input.h"
+#include "hrisim/hri/simulation/session_status.h"
 
 namespace hrisim::hri {
 
@@ -59,10 +60,8 @@ std::vector<std::uint8_t> WrenchStamped(std::int64_t stamp_ns, const std::string
 std::vector<std::uint8_t> Input(const JournalEntry& entry, const std::string& scenario_text);
 RecordedInput DecodeInput(const std::vector<std::uint8_t>& data, const std::string& what);
 std::string DecodeString(const std::vector<std::uint8_t>& data, const std::string& what);
-/// hrisim_msgs/msg/Status as rt/hrisim/status carries it (the DDS bridge's own fields, the acks
-/// and the sample counts, are empty).
-std::vector<std::uint8_t> Status(std::int64_t stamp_ns, const Snapshot& snapshot,
-                                 const TeleopOwnership& owner, const std::string& recording);
+/// hrisim_msgs/msg/Status as rt/hrisim/status carries it: every field of `status`.
+std::vector<std::uint8_t> Status(const SessionStatus& status);
 /// The .msg definition of a recorded type with the types it uses ("" when unknown).
 const std::string& Definition(const std::string& type);
 }  // namespace cdr
