@@ -65,7 +65,7 @@ class RenderFrames final : public DemoService, public net::FrameSource {
  private:
   hri::LiveSession& session_;
   render::RenderService service_;
-  mutable std::mutex mutex_;
+  mutable std::mutex mutex_;  // lock order: a leaf (the render service is asked before it)
   mutable std::shared_ptr<const render::Frame> source_;
   mutable std::shared_ptr<const net::EncodedFrame> latest_;
   mutable std::uint64_t frames_ = 0;

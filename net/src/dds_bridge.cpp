@@ -149,7 +149,11 @@ struct DdsBridge::Impl {
   dds_entity_t joint_writer = 0, status_writer = 0;
   dds_entity_t tool_wrench_writer = 0, tool_wrench_tool_writer = 0;
 
-  mutable std::mutex mutex;  // guards everything below (listener threads and the publisher)
+  // Guards everything below (listener threads and the publisher). Lock order: first; under it
+  // the listeners call the live session's SubmitPush, EndClient and SubmitTeleop (which take its
+  // callers' lock) and read DDS's matched-publication data; the publisher's status is built
+  // outside it.
+  mutable std::mutex mutex;
   std::map<dds_instance_handle_t, std::string> instance_clients;  // push instance -> client id
   std::map<std::string, std::uint32_t> last_push_seq;  // per client: the highest seq taken
   std::map<dds_instance_handle_t, std::set<std::string>> writer_clients;  // writer -> clients
@@ -169,7 +173,7 @@ struct DdsBridge::Impl {
   std::vector<double> teleop_latencies;
   BridgeStats stats;
 
-  std::mutex stop_mutex;
+  std::mutex stop_mutex;  // the publisher's wait; lock order: a leaf (released for the work)
   std::condition_variable stop_cv;
   bool stopping = false;
   std::thread publisher;

@@ -36,6 +36,7 @@ struct BagWriter::Impl {
   std::int64_t first = std::numeric_limits<std::int64_t>::max(), last = 0;
   std::uint64_t total = 0;
 
+  // Lock order: last (LiveBag's mutex_ may be held when it is taken; nothing is taken under it).
   std::mutex mutex;
   std::condition_variable changed;
   std::deque<Message> queue;

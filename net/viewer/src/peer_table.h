@@ -55,7 +55,7 @@ class PeerTable {
 
   const std::size_t max_[2], max_per_peer_[2];
   const double rate_, burst_;
-  mutable std::mutex mutex_;
+  mutable std::mutex mutex_;  // lock order: a leaf (nothing is taken under it)
   std::map<std::string, Peer> peers_;
   std::size_t total_[2] = {0, 0};
   std::size_t sweep_above_ = 1024;

@@ -60,7 +60,7 @@ class AuthLimiter {
 
   const std::size_t max_failures_;
   const Clock::duration window_, block_;
-  mutable std::mutex mutex_;
+  mutable std::mutex mutex_;  // lock order: a leaf (nothing is taken under it)
   std::map<std::string, Record> records_;
   std::size_t sweep_above_ = 1024;
 };

@@ -132,6 +132,7 @@ class ViewerCore {
   FrameSource* frames_;
   const ViewerOptions& options_;
   std::vector<std::string> link_names_;
+  // The camera and the cached state. Lock order: a leaf (the session is called outside it).
   mutable std::mutex mutex_;
   CameraPose camera_;
   std::uint64_t cached_sequence_ = 0;
@@ -146,7 +147,7 @@ class ViewerCore {
     control::Vector7 gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero();
     bool pushing = false;
   };
-  mutable std::mutex history_mutex_;
+  mutable std::mutex history_mutex_;  // lock order: a leaf
   std::deque<HistorySample> history_;
   std::string history_scenario_;
   std::uint64_t history_restarts_ = 0;

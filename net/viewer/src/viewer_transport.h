@@ -69,7 +69,8 @@ struct ServerState {
   int port = 0;
 
   // Connections waiting for a request (a keep-alive wait, or a request not yet read whole), by
-  // peer and then in the order they began to wait.
+  // peer and then in the order they began to wait. Lock order: a leaf (an evicted connection is
+  // closed after it is released).
   std::mutex waiting_mutex;
   std::map<std::string, std::map<std::uint64_t, std::weak_ptr<Waiting>>> waiting;
   std::uint64_t next_wait = 1;

@@ -179,9 +179,12 @@ bool WsClient::SendText(const std::string& text, int opcode) {
 }
 
 std::optional<WsMessage> WsClient::Read() {
+  WsMessage whole;  // a fragmented message: its first frame's opcode and every frame's payload
+  bool fragmented = false;
   for (;;) {
     std::string head;
     if (!socket_.ReadExact(2, head)) return std::nullopt;
+    const bool fin = (static_cast<unsigned char>(head[0]) & 0x80) != 0;
     const int opcode = static_cast<unsigned char>(head[0]) & 0x0f;
     std::uint64_t length = static_cast<unsigned char>(head[1]) & 0x7f;
     std::string ext;
@@ -196,8 +199,18 @@ std::optional<WsMessage> WsClient::Read() {
     WsMessage message;
     message.opcode = opcode;
     if (!socket_.ReadExact(length, message.payload)) return std::nullopt;
-    if (opcode == 9) {  // ping: answer and go on
+    if (opcode == 9) {  // ping: answer and go on (control frames may come between fragments)
       SendText(message.payload, 10);
+      continue;
+    }
+    if (opcode == 0 && fragmented) {  // a continuation (RFC 6455, 5.4)
+      whole.payload += message.payload;
+      if (!fin) continue;
+      return whole;
+    }
+    if (!fin && opcode < 8) {  // the first frame of a fragmented message
+      whole = std::move(message);
+      fragmented = true;
       continue;
     }
     return message;

@@ -85,7 +85,8 @@ class WsClient {
   bool ok() const { return upgraded_; }
   /// Sends a masked text (or binary) message.
   bool SendText(const std::string& text, int opcode = 1);
-  /// Reads the next message (pings are answered and skipped); nullopt on error or timeout.
+  /// Reads the next message, its fragments joined (pings are answered and skipped); nullopt on
+  /// error or timeout.
   std::optional<WsMessage> Read();
   /// Reads messages until a text message of this "type" (skipping frames and states).
   std::optional<std::string> ReadType(const std::string& type, int max_messages = 2000);

@@ -159,6 +159,8 @@ class LiveBag {
   std::uint64_t end_hash_ = 0;
   long end_tick_ = 0;
   std::uint64_t end_segment_ = 0, inputs_ = 0;
+  // Held by the bag's thread through each round. Lock order: first; under it the thread takes
+  // the live session's callers' lock (ownership, recording state) and the writer's lock.
   std::mutex mutex_;
   std::condition_variable stop_cv_;
   bool stopping_ = false, stopped_ = false;

@@ -103,7 +103,7 @@ class Recorder {
   RunMetrics metrics_;
   std::vector<TickRecord> pending_;              // filled by the sim thread
   std::deque<std::vector<TickRecord>> batches_;  // handed to the writer thread
-  std::mutex mutex_;
+  std::mutex mutex_;  // the batches; lock order: a leaf (nothing is taken under it)
   std::condition_variable changed_;
   bool closing_ = false;
   std::string write_error_;  // set by the writer thread
