@@ -1,11 +1,9 @@
-// The replaced operator new and delete (and malloc in plain builds) of counting_allocator.h. The
+// The counting of counting_allocator.h: in plain builds the replaced operator new and delete and
+// malloc and free; in sanitizer builds, whose runtimes own those functions, the sanitizers'
+// allocation hooks (every malloc and operator new, and every free and delete, reach them). The
 // counters are process-wide by necessity (the allocation functions are); only threads that opted
 // in are counted, through a thread_local flag that only its own thread reads and writes.
 #include "counting_allocator.h"
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define HRISIM_SANITIZED 1
@@ -14,6 +12,15 @@
     __has_feature(memory_sanitizer)
 #define HRISIM_SANITIZED 1
 #endif
+#endif
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+
+#if defined(HRISIM_SANITIZED)
+#include <sanitizer/allocator_interface.h>
 #endif
 
 namespace {
@@ -33,7 +40,16 @@ void CountFree() {
 
 }  // namespace
 
-#if !defined(HRISIM_SANITIZED)
+#if defined(HRISIM_SANITIZED)
+
+namespace {
+void OnAllocation(const volatile void*, std::size_t) { CountAllocation(); }
+void OnFree(const volatile void*) { CountFree(); }
+const int kHooksInstalled = __sanitizer_install_malloc_and_free_hooks(OnAllocation, OnFree);
+}  // namespace
+
+#else
+
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -73,7 +89,6 @@ void* memalign(std::size_t alignment, std::size_t size) {
   return __libc_memalign(alignment, size);
 }
 }
-#endif
 
 namespace {
 
@@ -152,6 +167,8 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { Releas
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { Release(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { Release(p); }
 
+#endif  // HRISIM_SANITIZED
+
 namespace hrisim::test {
 
 void CountOnThisThread(bool on) { t_counting = on; }
@@ -168,7 +185,7 @@ void ResetAllocationCounts() {
 
 bool CountsMalloc() {
 #if defined(HRISIM_SANITIZED)
-  return false;
+  return kHooksInstalled != 0;
 #else
   return true;
 #endif

@@ -1,7 +1,8 @@
 // A counting allocator for a test binary: counting_allocator.cpp replaces the global operator new
-// and delete (every form) and, outside the sanitizer builds, malloc, calloc, realloc and free, and
-// counts the allocations and frees made by threads that opted in. A thread opts in with
-// CountOnThisThread(true) (a thread_local flag: other threads are never counted).
+// and delete (every form) and malloc, calloc, realloc and free (in a sanitizer build, whose runtime
+// owns them, it installs the sanitizer's allocation hooks instead), and counts the allocations
+// and frees made by threads that opted in. A thread opts in with CountOnThisThread(true) (a
+// thread_local flag: other threads are never counted).
 #pragma once
 
 #include <cstdint>
@@ -20,7 +21,7 @@ void CountOnThisThread(bool on);
 AllocationCounts CountedAllocations();
 /// Sets the counts to zero.
 void ResetAllocationCounts();
-/// True when malloc and free are counted too (not in sanitizer builds, which own them).
+/// True when malloc and free are counted too (always, but where a sanitizer refused its hooks).
 bool CountsMalloc();
 
 }  // namespace hrisim::test

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <thread>
@@ -209,6 +210,45 @@ TEST(LiveSessionStress, ThousandChangesAndResetsUnderFourThreads) {
   EXPECT_GT(reads.load(), 0);
 }
 
+// The counter itself: a counted thread's operator new, malloc, delete and free are counted, another
+// thread's meanwhile are not (so the zeros below are the sim thread's own).
+TEST(CountingAllocator, CountsTheCountedThreadsAllocationsAndFreesOnly) {
+  // Each pointer escapes (an empty asm that may read it), so that the compiler keeps every call.
+  const auto keep = [](void* p) { asm volatile("" : : "g"(p) : "memory"); };
+  test::ResetAllocationCounts();
+  test::CountOnThisThread(true);
+  auto* boxed = new std::vector<double>(1000, 1.0);  // two: the vector and its elements
+  keep(boxed);
+  void* raw = std::malloc(4096);
+  keep(raw);
+  const test::AllocationCounts allocated = test::CountedAllocations();
+  std::thread other([&keep] {
+    for (int i = 0; i < 100; ++i) {
+      auto* text = new std::string(100, 'x');
+      keep(text);
+      delete text;
+    }
+  });
+  other.join();
+  const test::AllocationCounts joined = test::CountedAllocations();
+  std::free(raw);
+  delete boxed;
+  test::CountOnThisThread(false);
+  const test::AllocationCounts freed = test::CountedAllocations();
+  auto* late = new std::string(100, 'y');  // not counted any more
+  keep(late);
+  delete late;
+  ASSERT_TRUE(test::CountsMalloc());
+  EXPECT_EQ(allocated.allocations, 3u);
+  EXPECT_EQ(allocated.frees, 0u);
+  // Starting and joining a thread allocates and frees its state on this thread; the other
+  // thread's 200 allocations and frees are not counted.
+  EXPECT_LT(joined.allocations - allocated.allocations, 5u);
+  EXPECT_LT(joined.frees, 5u);
+  EXPECT_EQ(freed.frees, joined.frees + 3);
+  EXPECT_EQ(test::CountedAllocations().allocations, freed.allocations);
+}
+
 // Counts the sim thread's allocations and frees over `window` ticks (or, with a window of 0,
 // until Finish), from the first tick at or after `warm_up` at which `ready` holds (a tick observer
 // runs on the sim thread, right after each tick: the window covers whole rounds of the loop, the
@@ -370,7 +410,7 @@ TEST_P(SimThreadAllocations, NoneInTheTicksAfterWarmUpUnderTraffic) {
       static_cast<unsigned long long>(n.allocations), static_cast<unsigned long long>(n.frees),
       count.window(), static_cast<double>(n.allocations) / static_cast<double>(count.window()),
       static_cast<double>(n.frees) / static_cast<double>(count.window()),
-      test::CountsMalloc() ? ", malloc counted" : ", operator new only", traffic.accepted_pushes(),
+      test::CountsMalloc() ? ", malloc counted" : ", malloc not counted", traffic.accepted_pushes(),
       traffic.accepted_targets(), traffic.reads());
   EXPECT_GT(traffic.accepted_pushes(), 0);
   EXPECT_GT(traffic.accepted_targets(), 0);
@@ -435,7 +475,7 @@ TEST(SimThreadAllocationsOnSwaps, TheSimThreadFreesNothingWhenSessionsAreSwapped
       "pushes accepted\n",
       seen, static_cast<unsigned long long>(n.allocations),
       static_cast<unsigned long long>(n.frees), count.window(),
-      test::CountsMalloc() ? " (malloc counted)" : " (operator new only)",
+      test::CountsMalloc() ? " (malloc counted)" : " (malloc not counted)",
       traffic.accepted_pushes());
   EXPECT_EQ(seen, kSwaps);
   EXPECT_EQ(n.allocations, 0u);

@@ -55,8 +55,9 @@ struct InputCommand {
 
 struct LiveSession::Inputs {
   boost::lockfree::queue<InputCommand, boost::lockfree::capacity<kInputCapacity>> commands;
-  // Sessions the sim thread swapped out, for a caller or the housekeeping thread to destroy.
-  boost::lockfree::queue<Handover*, boost::lockfree::capacity<kRetiredCapacity>> retired;
+  // Sessions the sim thread swapped out, for the housekeeping thread to destroy (one producer,
+  // one consumer: the destructor takes the rest once both threads have joined).
+  boost::lockfree::spsc_queue<Handover*, boost::lockfree::capacity<kRetiredCapacity>> retired;
   // Sessions alive (the running one, those queued to be swapped in and those handed back): at
   // most kRetiredCapacity, since Hand waits for room, so `retired` always has room.
   std::atomic<std::size_t> handovers{1};
@@ -93,7 +94,6 @@ LiveSession::~LiveSession() {
     if (c.input.kind == SessionInput::Kind::kSwap) delete static_cast<Handover*>(c.handover);
   });
   DestroyRetired();
-  inputs_->scenes.consume_all([](const std::shared_ptr<const Scenario>&) {});
 }
 
 void LiveSession::Start(bool realtime) {
@@ -129,16 +129,16 @@ void LiveSession::DestroyRetired() {
     delete h;
     inputs_->handovers.fetch_sub(1);
   });
+  inputs_->scenes.consume_all([](const std::shared_ptr<const Scenario>&) {});
 }
 
 void LiveSession::Housekeeping() {
   std::uint64_t handed = 0;  // restarts the sim thread will have counted after our last hand-over
-  // The scenario references come back through a single-consumer queue: only this thread (and the
-  // destructor, once it has joined) takes them.
+  // The sessions and the scenario references come back through single-consumer queues: only this
+  // thread (and the destructor, once it has joined) takes them.
   while (running_) {
     std::this_thread::sleep_for(kHousekeepingPeriod);
     DestroyRetired();
-    inputs_->scenes.consume_all([](const std::shared_ptr<const Scenario>&) {});
     if (!loop_.load()) continue;
     const std::shared_ptr<const Snapshot> s = Latest();
     if (!s || s->mode != SessionMode::kRunning || !s->finished || s->restarts < handed) continue;
@@ -300,9 +300,9 @@ void LiveSession::ChangeScenario(const Scenario& scenario) {
 
 void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario,
                        bool restart) {
-  DestroyRetired();
   const auto deadline = Clock::now() + std::chrono::seconds(5);
-  // Room among the sessions not yet destroyed, so that the sim thread can always hand one back.
+  // Room among the sessions not yet destroyed, so that the sim thread can always hand one back
+  // (the housekeeping thread destroys them every 10 ms).
   for (std::size_t n = inputs_->handovers.load();;) {
     if (n < kRetiredCapacity && inputs_->handovers.compare_exchange_weak(n, n + 1)) break;
     if (n >= kRetiredCapacity) {
@@ -311,7 +311,6 @@ void LiveSession::Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scen
                                  " sessions waited to be swapped in or destroyed for 5 s");
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      DestroyRetired();
       n = inputs_->handovers.load();
     }
   }
@@ -486,7 +485,7 @@ void LiveSession::DrainInputs() {
         current_.reset(next);
         // Handed back to be destroyed off the sim thread; the queue has room for every session
         // alive (Hand waits for it), so the fallback never runs.
-        if (!inputs_->retired.bounded_push(old)) delete old;
+        if (!inputs_->retired.push(old)) delete old;
         break;
       }
       default:

@@ -17,9 +17,9 @@
 //   boundary and hands the old one back through a second lock-free queue, and the scenario
 //   references its pooled snapshots held through a third, to be destroyed off the sim thread.
 // - The housekeeping thread (Start; the default policy): every 10 ms it destroys what the sim
-//   thread handed back, and with SetLoop it watches the snapshots and, once a finished scenario
-//   has held for a while, builds a fresh session and hands it over, as a caller does. A caller
-//   that hands a session over destroys what has come back too.
+//   thread handed back (the single consumer of those queues), and with SetLoop it watches the
+//   snapshots and, once a finished scenario has held for a while, builds a fresh session and
+//   hands it over, as a caller does. At most 64 sessions are alive at once: Hand waits for room.
 // - Which thread may call what: every public function says so in its comment, in one of three
 //   words. [sim thread]: it reads or writes what the sim thread owns; call it from a tick
 //   observer or while the sim thread does not run (before Start, after Stop). [any thread,
@@ -189,11 +189,10 @@ class LiveSession {
   void Journal(JournalEntry&& entry);
   void PublishSnapshot(double realtime_factor);
   void RecordLateness(double late, double period);
-  // Queues a session built by the caller for the sim thread, and destroys what the sim thread
-  // handed back, on the caller's thread.
+  // Queues a session built by the caller for the sim thread (waits while 64 sessions are alive).
   void Hand(std::unique_ptr<Session> next, std::shared_ptr<const Scenario> scenario, bool restart);
-  // Destroys the sessions and scenario references the sim thread handed back (never the sim
-  // thread; any number of threads at once).
+  // Destroys the sessions and scenario references the sim thread handed back (the housekeeping
+  // thread, or the destructor once the threads have joined).
   void DestroyRetired();
 
   // Sim thread (before Start: the constructing thread).
