@@ -8,6 +8,7 @@
 #include <boost/lockfree/spsc_queue.hpp>
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -66,6 +67,43 @@ void BM_LiveJournalEntryPerInput(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LiveJournalEntryPerInput);
+
+// A session's snapshot as the live session made one every tick before its pool (a fresh
+// make_shared each time), and as it refills a pooled one in place now: ideal_tracking after 500
+// ticks, one push acting.
+std::unique_ptr<hrisim::hri::Session> SnapshotSession() {
+  hrisim::hri::Scenario scenario =
+      hrisim::hri::LoadScenarioFile(hrisim::hri::ResolveAssetPath("scenarios/ideal_tracking.yaml"));
+  scenario.pushes.clear();
+  auto session = std::make_unique<hrisim::hri::Session>(scenario);
+  hrisim::hri::Push push;
+  push.link = "link_4";
+  push.force = Eigen::Vector3d(0.0, 5.0, 0.0);
+  push.duration = 5.0;
+  push.start = 0.0;
+  push.client_id = "bench";
+  session->arbiter().Submit(push, 0.0);
+  for (int i = 0; i < 500; ++i) session->Tick();
+  return session;
+}
+
+void BM_SnapshotMakeShared(benchmark::State& state) {
+  const std::unique_ptr<hrisim::hri::Session> session = SnapshotSession();
+  const auto scene = std::make_shared<const hrisim::hri::Scenario>(session->scenario());
+  for (auto _ : state) benchmark::DoNotOptimize(hrisim::hri::MakeSnapshot(*session, scene));
+}
+BENCHMARK(BM_SnapshotMakeShared);
+
+void BM_SnapshotFillInPlace(benchmark::State& state) {
+  const std::unique_ptr<hrisim::hri::Session> session = SnapshotSession();
+  const auto scene = std::make_shared<const hrisim::hri::Scenario>(session->scenario());
+  hrisim::hri::Snapshot snapshot;
+  for (auto _ : state) {
+    hrisim::hri::FillSnapshot(*session, scene, snapshot);
+    benchmark::DoNotOptimize(snapshot);
+  }
+}
+BENCHMARK(BM_SnapshotFillInPlace);
 
 // The sim thread's round of a live session running as fast as it can (the inputs drained, the
 // tick, the observers, the snapshot published), no input, one reader taking the newest snapshot
