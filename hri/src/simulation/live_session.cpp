@@ -517,9 +517,10 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
   detail::SnapshotPool::Entry* entry = inputs_->pool.Acquire();
   if (entry == nullptr) return;  // readers hold every snapshot: the next tick publishes
   Snapshot& snapshot = entry->snapshot;
-  // The reflex's name keeps its string (and the snapshot a scenario's last reference) off the
-  // sim thread's frees: the name moves to the spare while no reflex shows, the scene's old
-  // reference goes to the housekeeping thread.
+  // What refilling would free goes elsewhere: a reflex's name string moves to the entry's spare
+  // while no reflex shows (and back when one does), and a reference to an older scenario, which
+  // may be its last, goes to the housekeeping thread (the queue holds a copy: the reset here is
+  // never the last).
   if (s.reflex() && !snapshot.reflex) {
     snapshot.reflex.emplace();
     snapshot.reflex->name.swap(entry->spare_reflex_name);
@@ -528,8 +529,8 @@ void LiveSession::PublishSnapshot(double realtime_factor) {
     snapshot.reflex.reset();
   }
   if (snapshot.scene && snapshot.scene != current_->scenario &&
-      inputs_->scenes.push(std::move(snapshot.scene))) {
-    snapshot.scene.reset();  // moved: nothing to release here
+      inputs_->scenes.push(snapshot.scene)) {
+    snapshot.scene.reset();
   }
   FillSnapshot(s, current_->scenario, snapshot);
   snapshot.sequence = ++sequence_;
