@@ -29,8 +29,8 @@
 // - Locks: `callers_mutex_` only, taken by callers and the housekeeping thread, never by the sim
 //   thread; nothing else is locked while it is held, so it is the last lock of any lock order
 //   (the DDS bridge takes it under its own `mutex`, the bag's thread under LiveBag's;
-//   docs/DESIGN.md, "Locks"). Snapshots,
-//   lateness, counters, the loop settings and the scheduling are read lock-free (atomics).
+//   docs/DESIGN.md, "Locks"). Snapshots, lateness, counters, the loop settings and the
+//   scheduling are read lock-free (atomics).
 // - The model is shared (model()): a scenario change never destroys a model someone holds.
 #pragma once
 
