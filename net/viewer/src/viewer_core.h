@@ -84,7 +84,8 @@ class ViewerCore {
   /// The status JSON (GET /api/state; with "type": "state" for the WebSocket).
   std::string StateJson(bool websocket, std::size_t clients, const std::string& client_id = "");
   /// GET /api/status: the session's health (sim time, real-time factor, tick lateness
-  /// quantiles, renderer status, newest frame, clients); small, not cached.
+  /// quantiles, whether the sim thread got SCHED_FIFO, renderer status, newest frame, clients);
+  /// small, not cached.
   std::string StatusJson(std::size_t clients);
   /// POST /api/push: 202 with the id, or 400 with the reason.
   Reply PostPush(std::string_view body, const std::string& default_client);
@@ -131,6 +132,7 @@ class ViewerCore {
   FrameSource* frames_;
   const ViewerOptions& options_;
   std::vector<std::string> link_names_;
+  // The camera and the cached state. Lock order: a leaf (the session is called outside it).
   mutable std::mutex mutex_;
   CameraPose camera_;
   std::uint64_t cached_sequence_ = 0;
@@ -145,7 +147,7 @@ class ViewerCore {
     control::Vector7 gamma = control::Vector7::Zero(), tau_ext = control::Vector7::Zero();
     bool pushing = false;
   };
-  mutable std::mutex history_mutex_;
+  mutable std::mutex history_mutex_;  // lock order: a leaf
   std::deque<HistorySample> history_;
   std::string history_scenario_;
   std::uint64_t history_restarts_ = 0;
