@@ -72,6 +72,7 @@ add_subdirectory(hri)
 add_subdirectory(net)
 add_subdirectory(render)
 add_subdirectory(app)
+add_subdirectory(examples/external_controller)
 
 if(HRISIM_BUILD_TESTS OR HRISIM_BUILD_BENCHMARKS)
   enable_testing()

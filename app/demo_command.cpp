@@ -16,6 +16,7 @@
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/live_session.h"
 #include "hrisim/net/dds_bridge.h"
+#include "hrisim/net/external_law.h"
 #include "hrisim/net/viewer_server.h"
 #include "hrisim/render/camera.h"
 
@@ -155,15 +156,18 @@ int RunDemoCommand(const DemoOptions& options) {
   }
   hri::Scenario scenario;
   std::unique_ptr<hri::LiveSession> session;
+  const int domain = options.domain >= 0 ? options.domain : net::DefaultDomain();
+  // controller.type: external in real time: the newest answer, never a wait on the sim thread.
+  const auto external = std::make_shared<net::ExternalLink>(domain, net::ExternalMode::kRealtime);
   try {
     scenario = hri::LoadScenarioFile(path);
-    session = std::make_unique<hri::LiveSession>(scenario);
+    session = std::make_unique<hri::LiveSession>(scenario, net::LawsWithExternal(external));
   } catch (const hri::ScenarioError& e) {
     std::cerr << "hrisim demo: " << path << ": " << e.what() << "\n";
     return 2;
   }
   net::DdsOptions dds;
-  dds.domain = options.domain >= 0 ? options.domain : net::DefaultDomain();
+  dds.domain = domain;
   dds.joint_state_rate_hz = options.joint_state_rate_hz;
   dds.status_rate_hz = options.status_rate_hz;
   dds.twist_topic = options.twist_topic;
@@ -212,6 +216,10 @@ int RunDemoCommand(const DemoOptions& options) {
             << (dds.twist_topic.empty() ? std::string()
                                         : " and " + net::TwistTopicDdsName(dds.twist_topic))
             << "; the tool wrench on rt/hrisim/tool_wrench\n";
+  if (scenario.controller.type == "external") {
+    std::cout << "  external controller: states on rt/hrisim/controller/joint_states, answers on "
+                 "rt/hrisim/joint_command (docs/EXTERNAL_CONTROLLER.md)\n";
+  }
   for (const auto& service : services) std::cout << "  " << service->Describe() << "\n";
   if (bag) std::cout << "  recording: a ROS 2 bag in " << bag->dir() << "\n";
   if (idle_poller) std::cout << "  " << idle_poller->status() << "\n";
@@ -264,6 +272,9 @@ int RunDemoCommand(const DemoOptions& options) {
             << "; DDS samples " << stats.push_samples + stats.wrench_samples
             << "; tick lateness p99 " << lateness.p99 * 1e3 << " ms, max " << lateness.max * 1e3
             << " ms\n";
+  if (const net::ExternalStats e = external->stats(); e.started) {
+    std::cout << "hrisim demo: external controller " << net::DescribeExternalStats(e) << "\n";
+  }
   return 0;
 }
 

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 
@@ -16,6 +17,8 @@
 #include "hrisim/hri/reports/recorder.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/session.h"
+#include "hrisim/net/dds_bridge.h"
+#include "hrisim/net/external_law.h"
 
 namespace hrisim::app {
 namespace {
@@ -27,6 +30,27 @@ void DrawProgress(double fraction, double realtime_factor) {
                "########################################", width - filled, "", 100.0 * fraction,
                realtime_factor);
   std::fflush(stderr);
+}
+
+// The external law's counters for summary.json.
+std::string ExternalStatsJson(const net::ExternalStats& s) {
+  const nlohmann::json json = {
+      {"mode", net::ExternalModeName(s.mode)},
+      {"states_published", s.states_published},
+      {"commands_received", s.commands_received},
+      {"commands_applied", s.commands_applied},
+      {"rejected_size", s.rejected_size},
+      {"rejected_non_finite", s.rejected_non_finite},
+      {"rejected_names", s.rejected_names},
+      {"commands_clamped", s.commands_clamped},
+      {"unmatched", s.unmatched},
+      {"faults", s.faults},
+      {"round_trips", s.round_trips},
+      {"round_trip_p50_s", s.round_trip_p50},
+      {"round_trip_p99_s", s.round_trip_p99},
+      {"round_trip_max_s", s.round_trip_max},
+  };
+  return json.dump();
 }
 
 }  // namespace
@@ -63,6 +87,11 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
       ->type_name("DIR");
   cmd->add_flag("--force", options.force,
                 "replace the bag in an existing --record folder, or an existing --video file");
+  cmd->add_option("--domain", options.domain,
+                  "DDS domain of an external controller (controller.type: external), 0 to 232 "
+                  "(default ROS_DOMAIN_ID, else 0)")
+      ->check(CLI::Range(0, 232))
+      ->type_name("N");
   AddVideoOptions(cmd, options.video);
   return cmd;
 }
@@ -76,9 +105,12 @@ int RunRunCommand(const RunOptions& options) {
               << MissingScenarioMessage(options.scenario) << "\n";
     return 2;
   }
+  // controller.type: external answers in lockstep over DDS; nothing touches DDS otherwise.
+  const auto external = std::make_shared<net::ExternalLink>(
+      options.domain >= 0 ? options.domain : net::DefaultDomain(), net::ExternalMode::kLockstep);
   try {
     scenario = hri::LoadScenarioFile(path);
-    session = std::make_unique<hri::Session>(scenario);
+    session = std::make_unique<hri::Session>(scenario, net::LawsWithExternal(external));
   } catch (const hri::ScenarioError& e) {
     std::cerr << "hrisim run: " << options.scenario << ": " << e.what() << "\n";
     return 2;
@@ -132,6 +164,10 @@ int RunRunCommand(const RunOptions& options) {
       }
     }
     if (video && !video->Close()) return 2;
+    const net::ExternalStats external_stats = external->stats();
+    if (external_stats.started) {
+      recorder.AddSummarySection("external_controller", ExternalStatsJson(external_stats));
+    }
     const bool passed =
         FinishRunOutputs(scenario, recorder, wall, *session, !options.no_figures, "hrisim run");
     const hri::RunMetrics& m = recorder.metrics();
@@ -141,6 +177,10 @@ int RunRunCommand(const RunOptions& options) {
         scenario.name.c_str(), passed ? "passed" : "FAILED", wall, m.sim_time / wall,
         m.max_position_error, m.max_orientation_error * 180.0 / std::numbers::pi, out_dir.c_str());
     if (video) std::printf("  %s\n", video->Summary().c_str());
+    if (external_stats.started) {
+      std::printf("  external controller (DDS domain %d) %s\n", external->domain(),
+                  net::DescribeExternalStats(external_stats).c_str());
+    }
     for (const control::Reflex& reflex : m.reflexes) {
       std::printf("  reflex %s\n", control::DescribeReflex(reflex).c_str());
     }

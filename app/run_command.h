@@ -1,5 +1,5 @@
-// `hrisim run SCENARIO [--out DIR]`: a scenario as fast as possible, with its log, summary and
-// figures.
+// `hrisim run SCENARIO [--out DIR] [--domain N]`: a scenario as fast as possible, with its log,
+// summary and figures (an external controller answers each tick in lockstep over DDS).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -23,6 +23,7 @@ struct RunOptions {
   std::string record;  ///< a ROS 2 bag folder to record into ("" for none)
   bool force = false;  ///< replace an existing bag folder or video file
   VideoArguments video;
+  int domain = -1;  ///< DDS domain of controller.type: external; -1: ROS_DOMAIN_ID, else 0
 };
 
 /// Adds the `run` subcommand to `app`.

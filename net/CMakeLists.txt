@@ -4,6 +4,7 @@ find_package(CycloneDDS REQUIRED)
 set(HRISIM_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/idl)
 idlc_generate(TARGET hrisim_msgs
   FILES idl/Time.idl idl/Header.idl idl/Geometry.idl idl/JointState.idl idl/HrisimMsgs.idl
+        idl/String.idl idl/ControllerMsgs.idl
   INCLUDES ${HRISIM_IDL_DIR}
   DEFAULT_EXTENSIBILITY final)
 
@@ -16,7 +17,8 @@ set_source_files_properties(${_hrisim_msgs_sources} PROPERTIES LANGUAGE C GENERA
 target_include_directories(hrisim_msgs_types SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(hrisim_msgs_types PUBLIC CycloneDDS::ddsc)
 
-add_library(hrisim_net_dds STATIC src/dds_bridge.cpp src/dds_client.cpp src/dds_samples.cpp)
+add_library(hrisim_net_dds STATIC src/dds_bridge.cpp src/dds_client.cpp src/dds_samples.cpp
+            src/external_law.cpp)
 target_include_directories(hrisim_net_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hrisim_net_dds PUBLIC hrisim_hri PRIVATE hrisim_msgs_types)
 target_compile_options(hrisim_net_dds PRIVATE ${HRISIM_WARNINGS})

@@ -259,6 +259,16 @@ void Recorder::CloseLog() {
   }
 }
 
+void Recorder::AddSummarySection(const std::string& key, const std::string& json) {
+  if (!nlohmann::json::accept(json)) {
+    throw std::invalid_argument("summary section " + key + ": not JSON");
+  }
+  for (const auto& section : sections_) {
+    if (section.first == key) throw std::invalid_argument("summary section " + key + ": taken");
+  }
+  sections_.emplace_back(key, json);
+}
+
 bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
                       const std::string& controller_info) {
   CloseLog();  // throws again when the log failed before
@@ -310,6 +320,7 @@ bool Recorder::Finish(double wall_time_s, const PushCounters& pushes,
       {"trajectory_hash", m.trajectory_hash()},
       {"checks", check_list},
   };
+  for (const auto& [key, json] : sections_) summary[key] = nlohmann::json::parse(json);
   const std::filesystem::path final_path = std::filesystem::path(out_dir_) / "summary.json";
   const std::filesystem::path temp_path = std::filesystem::path(out_dir_) / ".summary.json.tmp";
   {

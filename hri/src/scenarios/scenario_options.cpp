@@ -23,6 +23,7 @@ control::ControllerOptions ControllerOptionsOf(const Scenario& scenario,
   const ControllerSettings& settings = scenario.controller;
   options.law = settings.type;
   options.external = settings.external;
+  options.external.urdf = scenario.robot.urdf;
   if (settings.type == "null_space_compliance") {
     options.free_joints = control::ChooseFreeJoints(model, options.task, path);
     if (settings.choose_kgamma) {

@@ -53,9 +53,11 @@ struct LiveSession::Inputs {
   }
 };
 
-LiveSession::LiveSession(const Scenario& scenario)
-    : current_(std::make_unique<Handover>(Handover{std::make_unique<Session>(scenario),
+LiveSession::LiveSession(const Scenario& scenario,
+                         std::shared_ptr<const control::ControlLawRegistry> laws)
+    : current_(std::make_unique<Handover>(Handover{std::make_unique<Session>(scenario, laws),
                                                    std::make_shared<const Scenario>(scenario)})),
+      laws_(std::move(laws)),
       inputs_(std::make_unique<Inputs>()),
       lateness_samples_(std::make_unique<std::atomic<float>[]>(kLatenessWindow)),
       lateness_histogram_(std::make_unique<std::atomic<std::uint64_t>[]>(kHistogramBins)) {
@@ -123,7 +125,7 @@ void LiveSession::Rebuild(bool restart) {
     std::lock_guard<std::mutex> lock(callers_mutex_);
     current = scenario_;
   }
-  Hand(std::make_unique<Session>(*current), current, restart);
+  Hand(std::make_unique<Session>(*current, laws_), current, restart);
 }
 
 SubmitResult LiveSession::SubmitPush(const Push& push) {
@@ -255,7 +257,7 @@ void LiveSession::Reset() {
 }
 
 void LiveSession::ChangeScenario(const Scenario& scenario) {
-  auto next = std::make_unique<Session>(scenario);  // throws ScenarioError before any change
+  auto next = std::make_unique<Session>(scenario, laws_);  // throws ScenarioError before any change
   Hand(std::move(next), std::make_shared<const Scenario>(scenario), /*restart=*/false);
 }
 

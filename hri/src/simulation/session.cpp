@@ -190,6 +190,7 @@ void Session::Tick() {
   }
   const double t = time();
   control::Reference reference;
+  reference.t = t;
   if (online_) {
     // The scripted commands due by now (none once an operator took control), then one step of
     // the reference and of q_d.

@@ -115,6 +115,7 @@ struct JointImpedanceGains {
 struct ExternalLawOptions {
   double timeout = 1.0;  ///< wall s a lockstep run waits for the answer to one state
   int max_age = 2;       ///< ticks a real-time run uses an answer for before it stops the arm
+  std::string urdf;      ///< the robot's URDF file, published to the controller
 };
 
 /// Everything fixed before a run.
@@ -144,6 +145,7 @@ struct Reference {
   Vector7 q = Vector7::Zero();    ///< q_d, rad
   Vector7 dq = Vector7::Zero();   ///< rad/s
   Vector7 ddq = Vector7::Zero();  ///< rad/s^2
+  double t = 0.0;                 ///< session time of this reference, s
 };
 
 /// What one Update() computed (all world frame). The errors are the controller's, the same for

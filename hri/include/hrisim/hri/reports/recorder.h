@@ -88,6 +88,9 @@ class Recorder {
   /// Closes log.csv and writes summary.json (atomically: a failed write leaves no summary); returns
   /// whether every check passed. Throws OutputError.
   bool Finish(double wall_time_s, const PushCounters& pushes, const std::string& controller_info);
+  /// Adds `key` with the JSON value `json` to summary.json (for example the external controller's
+  /// counters); throws std::invalid_argument when `json` does not parse or `key` is taken.
+  void AddSummarySection(const std::string& key, const std::string& json);
   const RunMetrics& metrics() const { return metrics_; }
   const std::string& out_dir() const { return out_dir_; }
 
@@ -107,6 +110,8 @@ class Recorder {
   std::condition_variable changed_;
   bool closing_ = false;
   std::string write_error_;  // set by the writer thread
+  // AddSummarySection's (key, JSON)
+  std::vector<std::pair<std::string, std::string>> sections_;
   std::thread writer_;
 };
 

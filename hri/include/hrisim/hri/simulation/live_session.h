@@ -66,7 +66,9 @@ class LiveSession {
  public:
   /// Builds the session (throws ScenarioError) without starting the thread. A finished scenario
   /// holds its last reference (the session keeps running past its duration in a live demo).
-  explicit LiveSession(const Scenario& scenario);
+  /// `laws` is handed to every Session it builds (null: the built-in laws).
+  explicit LiveSession(const Scenario& scenario,
+                       std::shared_ptr<const control::ControlLawRegistry> laws = nullptr);
   ~LiveSession();
   LiveSession(const LiveSession&) = delete;
   LiveSession& operator=(const LiveSession&) = delete;
@@ -167,6 +169,9 @@ class LiveSession {
   std::uint64_t restarts_ = 0;
   std::uint64_t segment_ = 0;  // sessions handed over since the first
   TrajectoryHash hash_;        // of every tick, when the journal is kept
+
+  // Set at construction, read by callers: the laws every Session is built with.
+  std::shared_ptr<const control::ControlLawRegistry> laws_;
 
   // Callers, under callers_mutex_.
   mutable std::mutex callers_mutex_;
