@@ -60,3 +60,22 @@ target_compile_definitions(teleop_stream PRIVATE HRISIM_NET_TEST_DIR="${CMAKE_CU
 target_compile_options(teleop_stream PRIVATE ${HRISIM_WARNINGS})
 set_target_properties(teleop_stream PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+
+# controller.type: external against the example controller and a misbehaving one in other
+# processes (domains 65 to 69).
+add_executable(external_controller_helper external_controller_helper.cpp)
+target_link_libraries(external_controller_helper PRIVATE hrisim_external_client)
+target_compile_options(external_controller_helper PRIVATE ${HRISIM_WARNINGS})
+set_target_properties(external_controller_helper PROPERTIES
+                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+hrisim_add_net_test(external_controller_test 65 external_controller_test.cpp)
+find_package(nlohmann_json REQUIRED)
+target_include_directories(external_controller_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${PROJECT_SOURCE_DIR}/tests/fault)
+target_link_libraries(external_controller_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(external_controller_test PRIVATE
+                           HRISIM_EXTERNAL_CONTROLLER="$<TARGET_FILE:hrisim_external_controller>"
+                           HRISIM_EXTERNAL_HELPER="$<TARGET_FILE:external_controller_helper>"
+                           HRISIM_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-outputs")
+add_dependencies(external_controller_test hrisim_external_controller external_controller_helper)
+set_tests_properties(external_controller_test PROPERTIES TIMEOUT 300)
