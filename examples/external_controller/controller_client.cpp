@@ -32,10 +32,11 @@ builtin_interfaces_msg_dds__Time_ ToStamp(std::int64_t ns) {
   return t;
 }
 
-// QoS of every reader and the writer: reliable, keep last `depth`, `durability`.
-dds_qos_t* MakeQos(int depth, dds_durability_kind_t durability) {
+// Keep last `depth`, `durability`, reliable or best effort.
+dds_qos_t* MakeQos(int depth, dds_durability_kind_t durability, bool reliable) {
   dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(10));
+  dds_qset_reliability(qos, reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(10));
   dds_qset_durability(qos, durability);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
   return qos;
@@ -71,17 +72,18 @@ void ControllerClient::Create() {
   const dds_entity_t reference_topic =
       topic(&hrisim_msgs_msg_dds__ControllerReference__desc, kReferenceTopic);
   const dds_entity_t command_topic = topic(&sensor_msgs_msg_dds__JointState__desc, kCommandTopic);
-  // rt/robot_description is latched (transient local), as robot_state_publisher writes it.
-  dds_qos_t* latched = MakeQos(1, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qos_t* newest = MakeQos(1, DDS_DURABILITY_VOLATILE);
-  dds_qos_t* recent = MakeQos(static_cast<int>(kReferencesKept), DDS_DURABILITY_VOLATILE);
+  // rt/robot_description is latched (reliable, transient local), as robot_state_publisher
+  // writes it. States and references are read best effort: a lost sample is never waited for
+  // (the next tick brings a newer one; in lockstep hrisim writes an unanswered state again).
+  dds_qos_t* latched = MakeQos(1, DDS_DURABILITY_TRANSIENT_LOCAL, true);
+  dds_qos_t* newest = MakeQos(1, DDS_DURABILITY_VOLATILE, false);
+  dds_qos_t* recent = MakeQos(static_cast<int>(kReferencesKept), DDS_DURABILITY_VOLATILE, false);
+  dds_qos_t* command = MakeQos(1, DDS_DURABILITY_VOLATILE, true);
   description_reader_ = dds_create_reader(participant_, description_topic, latched, nullptr);
   state_reader_ = dds_create_reader(participant_, state_topic, newest, nullptr);
   reference_reader_ = dds_create_reader(participant_, reference_topic, recent, nullptr);
-  command_writer_ = dds_create_writer(participant_, command_topic, newest, nullptr);
-  dds_delete_qos(latched);
-  dds_delete_qos(newest);
-  dds_delete_qos(recent);
+  command_writer_ = dds_create_writer(participant_, command_topic, command, nullptr);
+  for (dds_qos_t* qos : {latched, newest, recent, command}) dds_delete_qos(qos);
   Check(description_reader_, "dds_create_reader rt/robot_description");
   Check(state_reader_, "dds_create_reader rt/hrisim/controller/joint_states");
   Check(reference_reader_, "dds_create_reader rt/hrisim/controller/reference");
@@ -134,7 +136,8 @@ void ControllerClient::TakeReferences() {
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
       const auto* m = static_cast<const hrisim_msgs_msg_dds__ControllerReference_*>(samples[i]);
-      Tick& t = references_[StampNs(m->header.stamp)];
+      references_.emplace_back(StampNs(m->header.stamp), Tick{});
+      Tick& t = references_.back().second;
       t.position = {m->pose.position.x, m->pose.position.y, m->pose.position.z};
       t.orientation = {m->pose.orientation.x, m->pose.orientation.y, m->pose.orientation.z,
                        m->pose.orientation.w};
@@ -149,7 +152,7 @@ void ControllerClient::TakeReferences() {
     dds_return_loan(reference_reader_, samples, n);
     if (n < 8) break;
   }
-  while (references_.size() > kReferencesKept) references_.erase(references_.begin());
+  while (references_.size() > kReferencesKept) references_.pop_front();
 }
 
 std::optional<Tick> ControllerClient::WaitForTick(double timeout) {
@@ -174,8 +177,9 @@ std::optional<Tick> ControllerClient::WaitForTick(double timeout) {
       dds_return_loan(state_reader_, samples, 1);
     }
     if (state) {
-      auto it = references_.find(state->stamp_ns);
-      if (it != references_.end()) {
+      auto it = std::find_if(references_.rbegin(), references_.rend(),
+                             [&](const auto& r) { return r.first == state->stamp_ns; });
+      if (it != references_.rend()) {
         Tick tick = std::move(*state);
         const Tick& r = it->second;
         tick.position = r.position;

@@ -7,7 +7,7 @@
 
 #include <array>
 #include <cstdint>
-#include <map>
+#include <deque>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -62,7 +62,8 @@ class ControllerClient {
   dds_entity_t description_reader_ = 0, state_reader_ = 0, reference_reader_ = 0;
   dds_entity_t command_writer_ = 0;
   dds_entity_t description_waitset_ = 0, waitset_ = 0;
-  std::map<std::int64_t, Tick> references_;  // by stamp, the last few
+  // The last references in arrival order (a new session's stamps start again from 0).
+  std::deque<std::pair<std::int64_t, Tick>> references_;
   mutable bool seen_simulator_ = false;
 };
 

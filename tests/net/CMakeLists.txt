@@ -79,3 +79,14 @@ target_compile_definitions(external_controller_test PRIVATE
                            HRISIM_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-outputs")
 add_dependencies(external_controller_test hrisim_external_controller external_controller_helper)
 set_tests_properties(external_controller_test PROPERTIES TIMEOUT 300)
+
+# Not registered with ctest: the external law's round trip in real time (docs/PERFORMANCE.md).
+add_executable(external_round_trip external_round_trip.cpp)
+target_link_libraries(external_round_trip PRIVATE hrisim_net_dds)
+target_compile_definitions(external_round_trip PRIVATE
+  HRISIM_CYCLONEDDS_LOOPBACK="${HRISIM_CYCLONEDDS_LOOPBACK}"
+  HRISIM_EXTERNAL_CONTROLLER="$<TARGET_FILE:hrisim_external_controller>"
+  HRISIM_EXTERNAL_SCENARIO="${PROJECT_SOURCE_DIR}/examples/external_controller/case1_external.yaml")
+target_compile_options(external_round_trip PRIVATE ${HRISIM_WARNINGS})
+add_dependencies(external_round_trip hrisim_external_controller)
+set_target_properties(external_round_trip PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
