@@ -33,8 +33,8 @@ constexpr const char* kUsage =
     "usage: hrisim_external_controller [--domain N] [--stiffness K1 ... K7] [--damping D1 ... D7]\n"
     "                                  [--wait S] [--once] [--quiet]\n"
     "  --domain N       DDS domain, 0 to 232 (default ROS_DOMAIN_ID, else 0)\n"
-    "  --stiffness K..  7 joint stiffnesses, N m/rad, >= 0 (default 400 400 150 150 20 20 5)\n"
-    "  --damping D..    7 joint dampings, N m s/rad, >= 0 (default 50 50 20 20 3 3 1)\n"
+    "  --stiffness K..  7 joint stiffnesses, N m/rad, 0 to 1e6 (default 400 400 150 150 20 20 5)\n"
+    "  --damping D..    7 joint dampings, N m s/rad, 0 to 1e6 (default 50 50 20 20 3 3 1)\n"
     "  --wait S         s to wait for rt/robot_description, (0, 3600] (default 60)\n"
     "  --once           exit 0 once the simulator that was answered has gone\n"
     "  --quiet          print only errors and the final count\n";

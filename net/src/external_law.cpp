@@ -4,13 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-#include <vector>
 
 #include "ControllerMsgs.h"
 #include "String.h"
@@ -75,8 +73,8 @@ std::string DescribeExternalStats(const ExternalStats& s) {
   std::ostringstream out;
   out.precision(3);
   out << ExternalModeName(s.mode) << ": " << s.states_published << " states, "
-      << s.commands_received << " commands received, " << s.commands_applied
-      << " ticks applied one, " << s.rejected_total() << " rejected (size " << s.rejected_size
+      << s.commands_received << " commands received, applied on " << s.commands_applied
+      << " ticks, " << s.rejected_total() << " rejected (size " << s.rejected_size
       << ", non-finite " << s.rejected_non_finite << ", names " << s.rejected_names << "), "
       << s.commands_clamped << " clamped, " << s.unmatched << " unmatched, " << s.faults
       << (s.faults == 1 ? " fault" : " faults");

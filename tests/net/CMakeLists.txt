@@ -90,3 +90,7 @@ target_compile_definitions(external_round_trip PRIVATE
 target_compile_options(external_round_trip PRIVATE ${HRISIM_WARNINGS})
 add_dependencies(external_round_trip hrisim_external_controller)
 set_target_properties(external_round_trip PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+# The external law's lock-free mailboxes, without DDS (no label: the sanitizer run has it).
+hrisim_add_test(external_mailbox_test external_mailbox_test.cpp)
+target_include_directories(external_mailbox_test PRIVATE ${PROJECT_SOURCE_DIR}/net/src)

@@ -53,7 +53,8 @@ struct ExternalStats {
   }
 };
 
-/// One line for people: "lockstep: 1001 commands applied, 0 rejected, ... round trip p50 ...".
+/// One line for people: "lockstep: 1001 states, 1001 commands received, applied on 1001 ticks,
+/// 0 rejected (...), ...; round trip p50 41 us, ...".
 std::string DescribeExternalStats(const ExternalStats& stats);
 
 /// The DDS side of the external law, one per process: a participant on `domain` with the

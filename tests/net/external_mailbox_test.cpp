@@ -1,0 +1,92 @@
+// The external law's lock-free mailboxes (net/src/external_mailbox.h), without DDS: a reader on
+// another thread never sees a torn value, always the newest published one, and a ring slot that
+// was overwritten is reported as gone.
+#include "external_mailbox.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+namespace hrisim::net::detail {
+namespace {
+
+struct Value {
+  std::int64_t n = 0;
+  std::array<double, 16> copies{};  // each equal to n
+};
+
+TEST(TripleBuffer, TheReaderTakesTheNewestWholeValue) {
+  TripleBuffer<Value> box;
+  EXPECT_FALSE(box.Take());
+  constexpr std::int64_t kValues = 200000;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (std::int64_t n = 1; n <= kValues; ++n) {
+      Value& v = box.back();
+      v.n = n;
+      v.copies.fill(static_cast<double>(n));
+      box.Publish();
+    }
+    done = true;
+  });
+  std::int64_t last = 0, takes = 0;
+  bool whole = true, increasing = true;
+  for (;;) {
+    const bool finished = done.load();  // read before the take: nothing is published after it
+    if (box.Take()) {
+      const Value& v = box.front();
+      for (const double c : v.copies) whole = whole && c == static_cast<double>(v.n);
+      increasing = increasing && v.n > last;
+      last = v.n;
+      ++takes;
+    } else if (finished) {
+      break;
+    }
+  }
+  writer.join();
+  EXPECT_TRUE(whole);
+  EXPECT_TRUE(increasing);
+  EXPECT_EQ(last, kValues);  // the last value published is the last one taken
+  EXPECT_GT(takes, 0);
+}
+
+TEST(CommandRing, ReadsAreWholeAndOverwrittenSlotsAreGone) {
+  CommandRing ring;
+  CommandSample c;
+  EXPECT_EQ(ring.head(), 0u);
+  EXPECT_FALSE(ring.Read(0, c));
+  constexpr std::uint64_t kCommands = 200000;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (std::uint64_t i = 0; i < kCommands; ++i) {
+      CommandSample s;
+      s.stamp_ns = static_cast<std::int64_t>(i) * 2000000;
+      s.tau.fill(static_cast<double>(i));
+      ring.Push(s);
+    }
+    done = true;
+  });
+  bool whole = true;
+  std::uint64_t reads = 0;
+  while (!done) {
+    const std::uint64_t head = ring.head();
+    if (head == 0) continue;
+    if (ring.Read(head - 1, c)) {
+      ++reads;
+      whole = whole && c.stamp_ns == static_cast<std::int64_t>(head - 1) * 2000000;
+      for (const double t : c.tau) whole = whole && t == static_cast<double>(head - 1);
+    }
+  }
+  writer.join();
+  EXPECT_TRUE(whole);
+  EXPECT_GT(reads, 0u);
+  EXPECT_EQ(ring.head(), kCommands);
+  ASSERT_TRUE(ring.Read(kCommands - 1, c));
+  EXPECT_EQ(c.tau[6], static_cast<double>(kCommands - 1));
+  ASSERT_TRUE(ring.Read(kCommands - CommandRing::kSlots, c));       // the oldest still held
+  EXPECT_FALSE(ring.Read(kCommands - CommandRing::kSlots - 1, c));  // overwritten
+}
+
+}  // namespace
+}  // namespace hrisim::net::detail
