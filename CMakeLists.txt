@@ -75,6 +75,7 @@ add_subdirectory(net)
 add_subdirectory(render)
 add_subdirectory(scene_adapter)
 add_subdirectory(app)
+add_subdirectory(examples/external_controller)
 
 if(HRISIM_BUILD_TESTS OR HRISIM_BUILD_BENCHMARKS)
   enable_testing()

@@ -1,5 +1,5 @@
-// `hrisim run SCENARIO [--out DIR]`: a scenario as fast as possible, with its log, summary and
-// figures.
+// `hrisim run SCENARIO [--out DIR] [--domain N]`: a scenario as fast as possible, with its log,
+// summary and figures (an external controller answers each tick in lockstep over DDS).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -24,6 +24,7 @@ struct RunOptions {
   bool force = false;  ///< replace an existing bag folder or video file
   VideoArguments video;
   std::string controller;  ///< overrides the scenario's controller.type ("" keeps it)
+  int domain = -1;  ///< DDS domain of controller.type: external; -1: ROS_DOMAIN_ID, else 0
 };
 
 /// Adds the `run` subcommand to `app`.

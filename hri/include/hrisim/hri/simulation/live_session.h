@@ -86,8 +86,10 @@ class LiveSession {
  public:
   /// Builds the session (throws ScenarioError) without starting the thread. A finished scenario
   /// holds its last reference (the session keeps running past its duration in a live demo).
-  /// [any thread, may block]
-  explicit LiveSession(const Scenario& scenario);
+  /// `laws` is handed to every Session it builds (null: the built-in laws). [any thread, may
+  /// block]
+  explicit LiveSession(const Scenario& scenario,
+                       std::shared_ptr<const control::ControlLawRegistry> laws = nullptr);
   /// Stops the threads and destroys the sessions. [any thread, may block]
   ~LiveSession();
   LiveSession(const LiveSession&) = delete;
@@ -205,6 +207,9 @@ class LiveSession {
   std::uint64_t segment_ = 0;      // sessions handed over since the first
   TrajectoryHash hash_;            // of every tick, when the journal is kept
   PushCounters retired_counters_;  // the arbiters' counts of the sessions before this one
+
+  // Set at construction, read by callers: the laws every Session is built with.
+  std::shared_ptr<const control::ControlLawRegistry> laws_;
 
   // Callers, under callers_mutex_. Lock order: taken last (nothing is locked while it is held);
   // the sim thread never takes it.
