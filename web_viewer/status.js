@@ -58,6 +58,8 @@ export function onState(s) {
   setText('sim-time', String(`${fmt(s.sim_time, 2)} s`));
   setText('rtf', String(fmt(s.realtime_factor, 2)));
   setText('mode', String(s.mode || '–'));
+  // The law that runs (the one status's field); a silent external controller shows as its reflex.
+  setText('controller', String((s.status && s.status.controller) || '–'));
   showReflex(s.reflex);
   showRunState(s);
   setText('pos-err', String(`${fmt(1000 * s.position_error, 3)} mm`));

@@ -178,6 +178,7 @@ void StatusSample(const hri::SessionStatus& s, std::vector<hrisim_msgs_msg_dds__
   msg.teleop_target = Pose(s.teleop_target);
   msg.teleop_at_rest = s.teleop_at_rest;
   msg.recording = Text(s.recording);
+  msg.controller = Text(s.controller);
 }
 
 StatusView StatusFromSample(const hrisim_msgs_msg_dds__Status_& status) {
@@ -232,6 +233,7 @@ StatusView StatusFromSample(const hrisim_msgs_msg_dds__Status_& status) {
   }
   v.teleop_at_rest = s->teleop_at_rest;
   v.recording = StatusText(s->recording);
+  v.controller = StatusText(s->controller);
   return v;
 }
 

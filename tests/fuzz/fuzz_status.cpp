@@ -176,6 +176,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Pose(in, s.teleop_target);
     s.teleop_at_rest = in.ConsumeBool();
     s.recording = texts.Take(in);
+    s.controller = texts.Take(in);
     if (in.ConsumeBool()) {  // a status of a simulator holding this very target
       s.teleop_owner = const_cast<char*>(kClient);
       s.teleop_has_target = true;
@@ -191,6 +192,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     CheckText(v.teleop_owner, s.teleop_owner, "teleop_owner");
     CheckText(v.teleop_message, s.teleop_message, "teleop_message");
     CheckText(v.recording, s.recording, "recording");
+    CheckText(v.controller, s.controller, "controller");
     Require(SameBits(v.sim_time, s.sim_time) &&
                 SameBits(v.tool_position[0], s.tool_pose.position.x) &&
                 SameBits(v.tool_orientation[0], s.tool_pose.orientation.w) &&

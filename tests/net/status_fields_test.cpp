@@ -184,7 +184,7 @@ hri::SessionStatus DistinctStatus() {
 
 TEST(StatusFields, TheIdlTheBagsMsgAndTheJsonCarryTheStructsFieldsInOrder) {
   const Fields fields = StructFields();
-  ASSERT_EQ(fields.size(), 42u);  // the header and the 41 fields of hrisim_msgs/msg/Status
+  ASSERT_EQ(fields.size(), 43u);  // the header and the 42 fields of hrisim_msgs/msg/Status
   EXPECT_EQ(hri::SessionStatusFieldNames().size(), fields.size());
   for (std::size_t i = 0; i < fields.size(); ++i) {
     EXPECT_EQ(hri::SessionStatusFieldNames()[i], fields[i].first);
@@ -350,6 +350,7 @@ TEST(StatusFields, AStatusIsBuiltFromTheSnapshotOwnerAndRecording) {
   snap.teleop.live = true;
   snap.teleop.clipped = 2;
   snap.teleop.message = "moved into the workspace";
+  snap.controller = "cartesian_impedance";
   hri::TeleopOwnership owner;
   owner.owner = "dds/abc";
   owner.counters.busy = 4;
@@ -374,6 +375,7 @@ TEST(StatusFields, AStatusIsBuiltFromTheSnapshotOwnerAndRecording) {
   EXPECT_EQ(s.teleop_target.position, Eigen::Vector3d::Zero());
   EXPECT_EQ(s.teleop_target.orientation.coeffs(), snap.desired_orientation.coeffs());
   EXPECT_EQ(s.recording, "recording /tmp/x");
+  EXPECT_EQ(s.controller, "cartesian_impedance");
   EXPECT_EQ(s.samples_received, 0u);
   EXPECT_TRUE(s.recent_acks.empty());
   snap.teleop.target = Eigen::Vector3d(0.4, 0.0, 0.3);

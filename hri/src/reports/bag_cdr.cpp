@@ -375,7 +375,7 @@ const std::string& Definition(const std::string& type) {
        "float64 reflex_value\nfloat64 reflex_limit\nbool teleop_live\nstring teleop_owner\n"
        "uint64 teleop_busy\nuint64 teleop_dropped\nuint64 teleop_clipped\n"
        "string teleop_message\nbool teleop_has_target\ngeometry_msgs/Pose teleop_target\n"
-       "bool teleop_at_rest\nstring recording" +
+       "bool teleop_at_rest\nstring recording\nstring controller" +
            kSeparator + "std_msgs/Header\n" + kHeader + kSeparator + "builtin_interfaces/Time\n" +
            kTime + kSeparator + "geometry_msgs/Pose\n" + kPose + kSeparator +
            "geometry_msgs/Point\n" + kPoint + kSeparator + "geometry_msgs/Quaternion\n" +

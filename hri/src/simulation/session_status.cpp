@@ -51,6 +51,7 @@ SessionStatus MakeSessionStatus(const Snapshot& snap, const TeleopOwnership& own
   s.teleop_target.orientation = snap.teleop.target_orientation.value_or(snap.desired_orientation);
   s.teleop_at_rest = snap.teleop.at_rest;
   s.recording = recording;
+  s.controller = snap.controller;
   return s;
 }
 

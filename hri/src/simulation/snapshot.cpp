@@ -21,6 +21,7 @@ void FillSnapshot(const Session& s, const std::shared_ptr<const Scenario>& scene
   const TickRecord& r = s.last();
   out.sequence = 0;
   out.scenario.assign(s.scenario().name);
+  out.controller.assign(s.controller().law().name());
   out.mode = s.reflex() ? SessionMode::kReflex : SessionMode::kRunning;
   if (!s.reflex()) {
     out.reflex.reset();
@@ -143,6 +144,7 @@ SnapshotPool::SnapshotPool(std::size_t size, std::size_t pushes, std::size_t tex
     Entry& e = storage_->entries[i];
     e.snapshot.pushes.reserve(pushes);
     e.snapshot.scenario.reserve(text);
+    e.snapshot.controller.reserve(text);
     e.snapshot.teleop.message.reserve(text);
     e.spare_reflex_name.reserve(text);
   }

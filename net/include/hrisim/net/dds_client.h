@@ -53,7 +53,8 @@ struct StatusView {
   std::optional<std::array<double, 3>> teleop_target;
   std::array<double, 4> teleop_target_orientation{1, 0, 0, 0};  ///< w, x, y, z
   bool teleop_at_rest = true;
-  std::string recording;  ///< "off", "recording DIR" or "stopped: why"
+  std::string recording;   ///< "off", "recording DIR" or "stopped: why"
+  std::string controller;  ///< the law that runs (controller.type)
 };
 
 /// A push as a client sends it: point in the link frame (m), force (N) and torque (N m) in the

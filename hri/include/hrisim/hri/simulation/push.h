@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "hrisim/hri/limits.h"
 #include "hrisim/control/robot_model.h"
+#include "hrisim/hri/limits.h"
 #include "hrisim/hri/simulation/push_profile.h"
 
 namespace hrisim::hri {

@@ -72,7 +72,8 @@ struct SessionStatus {
   /// The target in use when teleop_has_target; else position 0 and the desired orientation.
   StatusPose teleop_target;
   bool teleop_at_rest = true;
-  std::string recording;  ///< "off", "recording DIR" or "stopped: why"
+  std::string recording;   ///< "off", "recording DIR" or "stopped: why"
+  std::string controller;  ///< the law that runs (controller.type)
 };
 
 /// The status of `snapshot` at `stamp_ns`, with what the live session adds: the teleoperation
@@ -129,6 +130,7 @@ void VisitSessionStatus(Status&& s, Visit&& visit) {
   visit("teleop_target", s.teleop_target);
   visit("teleop_at_rest", s.teleop_at_rest);
   visit("recording", s.recording);
+  visit("controller", s.controller);
 }
 
 /// The field names of VisitSessionStatus, in its order.

@@ -58,6 +58,7 @@ struct TeleopView {
 struct Snapshot {
   std::uint64_t sequence = 0;                ///< increases with every published snapshot
   std::string scenario;                      ///< scenario name
+  std::string controller;                    ///< the law that runs (controller.type)
   SessionMode mode = SessionMode::kRunning;  ///< kReflex: stopped until a reset
   double sim_time = 0.0;                     ///< s
   double duration = 0.0;                     ///< s, the scenario's
