@@ -56,36 +56,40 @@ TEST(CommandRing, ReadsAreWholeAndOverwrittenSlotsAreGone) {
   CommandSample c;
   EXPECT_EQ(ring.head(), 0u);
   EXPECT_FALSE(ring.Read(0, c));
-  constexpr std::uint64_t kCommands = 200000;
+  // The writer goes on until the reader has read 1000 commands while it wrote (or a cap).
+  constexpr std::uint64_t kMaxCommands = 50000000;
+  std::atomic<std::uint64_t> reads{0}, pushed{0};
   std::atomic<bool> done{false};
   std::thread writer([&] {
-    for (std::uint64_t i = 0; i < kCommands; ++i) {
+    std::uint64_t i = 0;
+    for (; i < kMaxCommands && (i < 1000 || reads.load(std::memory_order_relaxed) < 1000); ++i) {
       CommandSample s;
       s.stamp_ns = static_cast<std::int64_t>(i) * 2000000;
       s.tau.fill(static_cast<double>(i));
       ring.Push(s);
     }
+    pushed = i;
     done = true;
   });
   bool whole = true;
-  std::uint64_t reads = 0;
   while (!done) {
     const std::uint64_t head = ring.head();
     if (head == 0) continue;
     if (ring.Read(head - 1, c)) {
-      ++reads;
+      reads.fetch_add(1, std::memory_order_relaxed);
       whole = whole && c.stamp_ns == static_cast<std::int64_t>(head - 1) * 2000000;
       for (const double t : c.tau) whole = whole && t == static_cast<double>(head - 1);
     }
   }
   writer.join();
+  const std::uint64_t commands = pushed;
   EXPECT_TRUE(whole);
-  EXPECT_GT(reads, 0u);
-  EXPECT_EQ(ring.head(), kCommands);
-  ASSERT_TRUE(ring.Read(kCommands - 1, c));
-  EXPECT_EQ(c.tau[6], static_cast<double>(kCommands - 1));
-  ASSERT_TRUE(ring.Read(kCommands - CommandRing::kSlots, c));       // the oldest still held
-  EXPECT_FALSE(ring.Read(kCommands - CommandRing::kSlots - 1, c));  // overwritten
+  EXPECT_GE(reads.load(), 1000u);
+  EXPECT_EQ(ring.head(), commands);
+  ASSERT_TRUE(ring.Read(commands - 1, c));
+  EXPECT_EQ(c.tau[6], static_cast<double>(commands - 1));
+  ASSERT_TRUE(ring.Read(commands - CommandRing::kSlots, c));       // the oldest still held
+  EXPECT_FALSE(ring.Read(commands - CommandRing::kSlots - 1, c));  // overwritten
 }
 
 }  // namespace
