@@ -78,10 +78,11 @@ target_link_libraries(external_controller_helper PRIVATE hrisim_external_client)
 target_compile_options(external_controller_helper PRIVATE ${HRISIM_WARNINGS})
 set_target_properties(external_controller_helper PROPERTIES
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-hrisim_add_net_test(external_controller_test 65 external_controller_test.cpp)
+hrisim_add_net_test(external_controller_test 65 external_controller_test.cpp
+                    ${PROJECT_SOURCE_DIR}/tests/hri/counting_allocator.cpp)
 find_package(nlohmann_json REQUIRED)
 target_include_directories(external_controller_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                           ${PROJECT_SOURCE_DIR}/tests/fault)
+                           ${PROJECT_SOURCE_DIR}/tests/fault ${PROJECT_SOURCE_DIR}/tests/hri)
 target_link_libraries(external_controller_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(external_controller_test PRIVATE
                            HRISIM_EXTERNAL_CONTROLLER="$<TARGET_FILE:hrisim_external_controller>"

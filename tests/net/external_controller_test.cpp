@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ControllerMsgs.h"
+#include "counting_allocator.h"
 #include "fault_util.h"
 #include "hrisim/control/controller.h"
 #include "hrisim/hri/scenarios/scenario.h"
@@ -220,7 +221,8 @@ struct TickRow {
 };
 
 TEST(ExternalRealtime, AKilledControllerStopsTheArm) {
-  const hri::Scenario scenario = hri::LoadScenarioFile(TestFile("external_case1.yaml"));
+  hri::Scenario scenario = hri::LoadScenarioFile(TestFile("external_case1.yaml"));
+  scenario.pushes.clear();  // nothing but the law in the ticks whose heap traffic is counted
   Child controller(
       {HRISIM_EXTERNAL_CONTROLLER, "--domain", std::to_string(kRealtimeDomain), "--quiet"});
   auto link = std::make_shared<ExternalLink>(kRealtimeDomain, ExternalMode::kRealtime);
@@ -229,7 +231,22 @@ TEST(ExternalRealtime, AKilledControllerStopsTheArm) {
   std::vector<TickRow> rows(30000);
   std::atomic<std::size_t> count{0};
   std::atomic<const hri::Session*> running{nullptr};
+  // The sim thread's heap traffic over 200 ticks on the controller's answers, from the tick after
+  // the test asks (counting_allocator.cpp counts the allocations of the threads that opt in).
+  std::atomic<int> phase{0};  // 1 asked, 2 counting, 3 done
+  long counted_ticks = 0;
+  ::hrisim::test::AllocationCounts heap;
   live.AddTickObserver([&](const hri::Session& s) {
+    const int p = phase.load(std::memory_order_acquire);
+    if (p == 1) {
+      ::hrisim::test::ResetAllocationCounts();
+      ::hrisim::test::CountOnThisThread(true);
+      phase.store(2, std::memory_order_release);
+    } else if (p == 2 && ++counted_ticks >= 200) {
+      ::hrisim::test::CountOnThisThread(false);
+      heap = ::hrisim::test::CountedAllocations();
+      phase.store(3, std::memory_order_release);
+    }
     running.store(&s, std::memory_order_relaxed);
     const std::size_t i = count.load(std::memory_order_relaxed);
     if (i >= rows.size()) return;
@@ -238,6 +255,17 @@ TEST(ExternalRealtime, AKilledControllerStopsTheArm) {
     count.store(i + 1, std::memory_order_release);
   });
   live.Start(/*realtime=*/true);
+  ASSERT_TRUE(WaitFor([&] { return link->stats().commands_applied >= 50; }, 60.0))
+      << DescribeExternalStats(link->stats());
+  const ExternalStats window_start = link->stats();
+  phase = 1;
+  ASSERT_TRUE(WaitFor([&] { return phase.load() == 3; }, 60.0));
+  const ExternalStats window_end = link->stats();
+  // Neither the law nor its mailboxes allocate or free on the sim thread (the live session's own
+  // rounds allocate nothing after their warm-up either: live_session_stress_test).
+  EXPECT_EQ(heap.allocations, 0u);
+  EXPECT_EQ(heap.frees, 0u);
+  EXPECT_GE(window_end.commands_applied - window_start.commands_applied, 100u);
   // Running on the controller's answers for 1 s of sim time.
   ASSERT_TRUE(WaitFor(
       [&] {
