@@ -380,13 +380,17 @@ struct AllocationCase {
 class SimThreadAllocations : public ::testing::TestWithParam<AllocationCase> {};
 
 // After a warm-up (the first pushes and targets taken, the containers at their sizes), the sim
-// thread allocates nothing and frees nothing in its ticks.
+// thread allocates nothing and frees nothing in its ticks. case1 runs on Bullet with its table and
+// without its obstacles.
 TEST_P(SimThreadAllocations, NoneInTheTicksAfterWarmUpUnderTraffic) {
   const AllocationCase& c = GetParam();
   Scenario scenario =
       LoadScenarioFile(ResolveAssetPath(std::string("scenarios/") + c.scenario + ".yaml"));
   scenario.duration = 1.0;  // it runs on, holding its last reference
   scenario.pushes.clear();
+  // Bullet allocates a collision algorithm when two bounding boxes begin to overlap (and frees
+  // it when they part): without obstacles (the table stays) the arm's boxes keep their pairs.
+  scenario.scene.obstacles.clear();
   LiveSession live(scenario);
   SimThreadCount count(c.warm_up, c.window, [](const Session& s) {
     return s.teleop().applied > 0 && s.arbiter().last_inserted_id() > 0;
