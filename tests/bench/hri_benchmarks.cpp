@@ -68,9 +68,9 @@ void BM_LiveJournalEntryPerInput(benchmark::State& state) {
 }
 BENCHMARK(BM_LiveJournalEntryPerInput);
 
-// A session's snapshot as the live session made one every tick before its pool (a fresh
-// make_shared each time), and as it refills a pooled one in place now: ideal_tracking after 500
-// ticks, one push acting.
+// A session's snapshot made afresh (MakeSnapshot: a shared_ptr and its buffers each time, what a
+// live session without its pool would pay every tick) and refilled in place (FillSnapshot, what
+// the pool's snapshots take): ideal_tracking after 500 ticks, one push acting.
 std::unique_ptr<hrisim::hri::Session> SnapshotSession() {
   hrisim::hri::Scenario scenario =
       hrisim::hri::LoadScenarioFile(hrisim::hri::ResolveAssetPath("scenarios/ideal_tracking.yaml"));
