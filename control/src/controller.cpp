@@ -248,7 +248,7 @@ const ControllerOutput& Controller::Update(const Vector7& q, const Vector7& dq,
       q, dq, reference, data_, options_.period, output_.position_error, error_quaternion_};
   law_->Compute(input, output_);
   if (const char* fault = law_->fault()) {
-    return Trip(Reflex{fault, -1, 0.0, 0.0}, q, dq);
+    return Trip(Reflex{fault, -1, law_->fault_value(), law_->fault_limit()}, q, dq);
   }
   return Saturate(q, dq, output_.tau);
 }

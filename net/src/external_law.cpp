@@ -534,6 +534,8 @@ class ExternalLaw final : public control::ControlLaw {
 
   void Reset(const control::Vector7&, const control::Vector7&) noexcept override {
     fault_ = nullptr;
+    fault_value_ = fault_limit_ = 0.0;
+    ticks_since_answer_ = 0;
     applied_.setZero();
     first_index_ = kNone;
     seen_ = 0;
@@ -550,12 +552,13 @@ class ExternalLaw final : public control::ControlLaw {
       }
       std::array<double, 7> tau{};
       bool answered = false;
+      const std::int64_t asked_ns = SteadyNs();
       try {
         answered = link_->Exchange(s, timeout_, tau);
       } catch (...) {
         answered = false;  // a lock that cannot be taken: as if no answer came
       }
-      if (!answered) return Fault(out);
+      if (!answered) return Fault(out, static_cast<double>(SteadyNs() - asked_ns) * 1e-9, timeout_);
       Apply(tau, out);
       return;
     }
@@ -583,18 +586,24 @@ class ExternalLaw final : public control::ControlLaw {
     if (fresh) {
       link_->answer_age[std::min<std::int64_t>(age, 8) - 1].fetch_add(1, std::memory_order_relaxed);
       Apply(c.tau, out);
-    } else if (!answered_ && static_cast<double>(SteadyNs() - first_post_ns_) * 1e-9 < timeout_) {
+    } else if (const double waited = static_cast<double>(SteadyNs() - first_post_ns_) * 1e-9;
+               !answered_ && waited < timeout_) {
       // Before the first answer: gravity compensation and the stop's joint damping.
       const control::Vector7 inertia = in.model.mass_matrix.diagonal();
       out.tau = in.model.gravity_torque - (2.0 * stop_bandwidth_ * inertia).cwiseProduct(in.dq);
+    } else if (!answered_) {
+      Fault(out, waited, timeout_);  // no answer within the timeout: s waited
     } else {
-      Fault(out);
+      Fault(out, static_cast<double>(ticks_since_answer_), static_cast<double>(max_age_));
     }
+    ++ticks_since_answer_;
     if (!fault_) link_->Post(s);
   }
 
   void Applied(const control::Vector7& tau) noexcept override { applied_ = tau; }
   const char* fault() const noexcept override { return fault_; }
+  double fault_value() const noexcept override { return fault_value_; }
+  double fault_limit() const noexcept override { return fault_limit_; }
 
  private:
   static constexpr std::uint64_t kNone = ~std::uint64_t{0};
@@ -626,12 +635,16 @@ class ExternalLaw final : public control::ControlLaw {
     link_->commands_applied.fetch_add(1, std::memory_order_relaxed);
     if (!answered_) link_->law_state.store(kRunning, std::memory_order_relaxed);
     answered_ = true;
+    ticks_since_answer_ = 0;
   }
 
-  void Fault(control::ControllerOutput& out) {
+  // The fault with what it measured: `value` against `limit` (s of a wait, ticks of an age).
+  void Fault(control::ControllerOutput& out, double value, double limit) {
     out.tau.setZero();
     if (fault_) return;
     fault_ = kFault;
+    fault_value_ = value;
+    fault_limit_ = limit;
     link_->faults.fetch_add(1, std::memory_order_relaxed);
     link_->law_state.store(kFaulted, std::memory_order_relaxed);
   }
@@ -643,6 +656,8 @@ class ExternalLaw final : public control::ControlLaw {
   const double stop_bandwidth_;
   StateSample sample_;
   const char* fault_ = nullptr;
+  double fault_value_ = 0.0, fault_limit_ = 0.0;
+  std::int64_t ticks_since_answer_ = 0;  // ticks since the last answer applied (real time)
   control::Vector7 applied_ = control::Vector7::Zero();
   std::uint64_t first_index_ = kNone, seen_ = 0;
   std::int64_t first_stamp_ns_ = 0, first_post_ns_ = 0;

@@ -135,6 +135,9 @@ TEST(ExternalLockstep, NoAnswerWithinTheTimeoutTripsControllerTimeout) {
     EXPECT_EQ(run.summary["external_controller"]["faults"], 1);
     EXPECT_NE(run.output.find("reflex controller_timeout at sim time 0.000 s"), std::string::npos)
         << run.output;
+    // The reflex says what it measured: the wall seconds waited against the timeout.
+    EXPECT_GE(run.summary["reflexes"][0]["value"].get<double>(), 2.0);
+    EXPECT_EQ(run.summary["reflexes"][0]["limit"].get<double>(), 2.0);
   }
   // A controller that answers until 0.5 s of sim time and then goes mute: the tick at 0.5 s
   // waits 2 s and trips the reflex, at that sim time exactly.

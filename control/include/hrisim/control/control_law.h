@@ -53,6 +53,10 @@ class ControlLaw {
   /// "controller_timeout" when a law in another process stops answering); nullptr while healthy.
   /// Read after every Compute.
   virtual const char* fault() const noexcept { return nullptr; }
+  /// The fault's measured value and the limit it crossed, for the reflex (the law's units: s of a
+  /// wait, ticks of an age).
+  virtual double fault_value() const noexcept { return 0.0; }
+  virtual double fault_limit() const noexcept { return 0.0; }
 };
 
 /// Builds a law for `model` (kept by reference) from the controller's options; throws
