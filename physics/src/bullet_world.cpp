@@ -233,6 +233,8 @@ struct BulletWorld::Impl {
   }
 
   void Build() {
+    wrenches.reserve(kReservedWrenches);
+    contacts.reserve(kReservedContacts);
     const double dt = options.step_dt;
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::runtime_error("BulletWorld: step_dt must be > 0");
@@ -542,7 +544,7 @@ struct BulletWorld::Impl {
     return -2;
   }
 
-  std::string Name(const btCollisionObject* object) const {
+  std::string_view Name(const btCollisionObject* object) const {
     const int link = RobotLink(object);
     if (link >= -1) return bodies[link + 1].name;
     const int index = object->getUserIndex();
@@ -562,7 +564,7 @@ struct BulletWorld::Impl {
       for (int side = 0; side < 2; ++side) {
         const int link = RobotLink(objects[side]);
         if (link < 0) continue;  // not the robot, or the fixed base (no joint torque)
-        const std::string other = Name(objects[1 - side]);
+        const std::string_view other = Name(objects[1 - side]);
         const bool other_is_static = RobotLink(objects[1 - side]) == -2;
         for (int k = 0; k < manifold->getNumContacts(); ++k) {
           const btManifoldPoint& pt = manifold->getContactPoint(k);
@@ -586,7 +588,7 @@ struct BulletWorld::Impl {
               data.link_pose_world[link].inverse() * c.point_world;
           AccumulateExternal(link, point_in_link, c.force_world, Eigen::Vector3d::Zero());
           if (c.on_tool && other_is_static) tool_contact = true;
-          contacts.push_back(std::move(c));
+          contacts.push_back(c);
         }
       }
     }

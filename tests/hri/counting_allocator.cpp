@@ -14,6 +14,9 @@
 #endif
 #endif
 
+#include <execinfo.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
@@ -31,11 +34,37 @@ thread_local bool t_counting = false;
 // Set while a counted call runs: malloc called from inside operator new counts once.
 thread_local bool t_inside = false;
 
+// HRISIM_ALLOCATION_BACKTRACE=1 in the environment prints the stack of every counted allocation
+// and free to stderr (to find what allocated; backtrace() is warmed up before any count).
+const bool g_print_stacks = [] {
+  const char* v = std::getenv("HRISIM_ALLOCATION_BACKTRACE");
+  if (v == nullptr || v[0] != '1') return false;
+  void* frames[4];
+  backtrace(frames, 4);
+  return true;
+}();
+
+void PrintStack(const char* what) {
+  if (!g_print_stacks) return;
+  t_inside = true;
+  void* frames[32];
+  const int n = backtrace(frames, 32);
+  (void)!write(2, what, __builtin_strlen(what));
+  backtrace_symbols_fd(frames, n, 2);
+  t_inside = false;
+}
+
 void CountAllocation() {
-  if (t_counting && !t_inside) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (t_counting && !t_inside) {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+    PrintStack("counted allocation:\n");
+  }
 }
 void CountFree() {
-  if (t_counting && !t_inside) g_frees.fetch_add(1, std::memory_order_relaxed);
+  if (t_counting && !t_inside) {
+    g_frees.fetch_add(1, std::memory_order_relaxed);
+    PrintStack("counted free:\n");
+  }
 }
 
 }  // namespace

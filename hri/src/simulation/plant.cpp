@@ -10,6 +10,9 @@
 namespace hrisim::hri {
 namespace {
 
+static_assert(physics::kReservedWrenches >= kReservedPushes,
+              "a world holds room for the pushes a session does");
+
 using control::Vector7;
 
 class IdealPlant final : public Plant {

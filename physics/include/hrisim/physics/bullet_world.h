@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hrisim/control/robot_model.h"
@@ -17,6 +18,11 @@ class RobotDescription;
 }
 
 namespace hrisim::physics {
+
+/// Wrenches a step and contact points a step report that a world holds room for from its start
+/// (more grow the lists, which allocates).
+inline constexpr std::size_t kReservedWrenches = 256;
+inline constexpr std::size_t kReservedContacts = 256;
 
 /// What the world is built from.
 struct WorldOptions {
@@ -48,7 +54,9 @@ struct WorldOptions {
 struct Contact {
   int link_index = 0;    ///< 0..6 = link_1..link_7 (the tool counts as 6)
   bool on_tool = false;  ///< the point lies on the tool's collider
-  std::string other;     ///< obstacle name, "table", or the other link's name (self-collision)
+  /// Obstacle name, "table", or the other link's name (self-collision); it views a name the world
+  /// keeps, valid while the world lives.
+  std::string_view other;
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();   ///< on the robot's surface, m
   Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  ///< unit, pointing into the robot
   Eigen::Vector3d force_world = Eigen::Vector3d::Zero();   ///< force on the robot, N
