@@ -11,10 +11,27 @@
 #include <fstream>
 #include <iterator>
 
+#include "hrisim/control/control_law.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/scenarios/spelling.h"
 
 namespace hrisim::app {
+
+std::vector<std::string> ControlLawNames(bool with_external) {
+  std::vector<std::string> names(std::begin(control::kBuiltinControlLaws),
+                                 std::end(control::kBuiltinControlLaws));
+  if (with_external) names.emplace_back("external");
+  return names;
+}
+
+std::string JoinAlternatives(const std::vector<std::string>& names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) text += i + 1 == names.size() ? " or " : ", ";
+    text += names[i];
+  }
+  return text;
+}
 
 sigset_t BlockStopSignals() {
   sigset_t set;

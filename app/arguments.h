@@ -37,6 +37,13 @@ sigset_t BlockStopSignals();
 /// Waits up to `seconds` for a signal of `set` (blocked); true when one came.
 bool WaitStopSignal(const sigset_t& set, double seconds);
 
+/// The control laws a command offers: the built-in ones, the paper's first, then "external" (a law
+/// in another process over DDS) when `with_external`.
+std::vector<std::string> ControlLawNames(bool with_external);
+
+/// `names` joined as "a, b or c", for a help text.
+std::string JoinAlternatives(const std::vector<std::string>& names);
+
 /// runs/<name>-<local time as YYYYmmdd-HHMMSS>: the default output folder of a run.
 std::string DefaultOutDir(const std::string& name);
 

@@ -18,6 +18,7 @@
 
 #include "arguments.h"
 #include "hrisim/control/control_law.h"
+#include "hrisim/hri/reports/figures.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/session.h"
 
@@ -26,12 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// `text` in single quotes for sh and gnuplot alike ('\'' and '' for a quote).
-std::string ShQuote(const std::string& text) {
-  std::string out = "'";
-  for (const char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 // The push set: the held arm of case 1 among its obstacles, one push from kPushStart for
 // kPushDuration, then kRecoveryWindow to recover.
@@ -190,10 +185,10 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions& options) {
   cmd->add_option("--out", options.out, "output folder (default runs/compare-<timestamp>)")
       ->type_name("DIR");
   cmd->add_option("--law", options.laws,
-                  "a law to compare (repeatable; default null_space_compliance, "
-                  "cartesian_impedance, joint_impedance)")
+                  "a law to compare, " + JoinAlternatives(ControlLawNames(false)) +
+                      " (repeatable; default: all of them)")
       ->type_name("LAW")
-      ->check(CLI::IsMember({"null_space_compliance", "cartesian_impedance", "joint_impedance"}));
+      ->check(CLI::IsMember(ControlLawNames(false)));
   cmd->add_option("--plant", options.plants, "bullet or ideal (repeatable; default both)")
       ->type_name("PLANT")
       ->check(CLI::IsMember({"bullet", "ideal"}));
@@ -374,7 +369,7 @@ int RunCompareCommand(const CompareOptions& options) {
     gp << "\nunset multiplot\n";
     gp.close();
     const std::string command =
-        "cd " + ShQuote(out_dir) + " && gnuplot figure.gp > gnuplot.log 2>&1";
+        "cd " + hri::ShellQuote(out_dir) + " && gnuplot figure.gp > gnuplot.log 2>&1";
     if (std::system(command.c_str()) != 0) {
       std::cerr << "hrisim compare: the figure was not drawn (gnuplot failed)\n";
     }

@@ -88,11 +88,10 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
       ->type_name("N");
   cmd->add_flag("--no-render", options.no_render, "run without the renderer");
   cmd->add_option("--controller", options.controller,
-                  "the control law of every scenario: null_space_compliance, "
-                  "cartesian_impedance, joint_impedance or external (default: the scenario's)")
+                  "the control law of every scenario: " + JoinAlternatives(ControlLawNames(true)) +
+                      " (default: the scenario's)")
       ->type_name("TYPE")
-      ->check(CLI::IsMember(
-          {"null_space_compliance", "cartesian_impedance", "joint_impedance", "external"}));
+      ->check(CLI::IsMember(ControlLawNames(true)));
   cmd->add_flag("--no-loop", options.no_loop,
                 "hold at the end of the scenario (default: restart it 2 s after its end)");
   cmd->add_flag("--idle-poll", options.idle_poll,

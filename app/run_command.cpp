@@ -87,12 +87,11 @@ CLI::App* AddRunCommand(CLI::App& app, RunOptions& options) {
       ->type_name("DIR");
   cmd->add_flag("--force", options.force,
                 "replace the bag in an existing --record folder, or an existing --video file");
-  cmd->add_option("--controller", options.controller,
-                  "the control law instead of the scenario's: null_space_compliance, "
-                  "cartesian_impedance, joint_impedance or external")
+  cmd->add_option(
+         "--controller", options.controller,
+         "the control law instead of the scenario's: " + JoinAlternatives(ControlLawNames(true)))
       ->type_name("TYPE")
-      ->check(CLI::IsMember(
-          {"null_space_compliance", "cartesian_impedance", "joint_impedance", "external"}));
+      ->check(CLI::IsMember(ControlLawNames(true)));
   cmd->add_option("--domain", options.domain,
                   "DDS domain of an external controller (controller.type: external), 0 to 232 "
                   "(default ROS_DOMAIN_ID, else 0)")

@@ -400,7 +400,6 @@ void NullSpaceComplianceLaw::NullSpace(const LawInput& in, LawTerms<M>& t, Contr
   const NullVec e_lambda = lambda_d - lambda;
   const Vector7 e_q = reference.q - q;
   const Vector7 de_q = reference.dq - dq;
-  out.joint_error = e_q;
   out.lambda_error = e_lambda;
   NullMat mu_d = mu;
   mu_d.diagonal().array() += gains.dlambda;

@@ -454,26 +454,14 @@ struct DdsBridge::Impl {
   void PublishJointState(const hri::Snapshot& snap) {
     static const char* kNames[7] = {"joint_1", "joint_2", "joint_3", "joint_4",
                                     "joint_5", "joint_6", "joint_7"};
-    std::array<double, 7> q, dq, tau;
+    detail::JointStateArrays arrays;
     for (int i = 0; i < 7; ++i) {
-      q[i] = snap.q[i];
-      dq[i] = snap.dq[i];
-      tau[i] = snap.tau[i];
+      arrays.names[i] = const_cast<char*>(kNames[i]);
+      arrays.position[i] = snap.q[i];
+      arrays.velocity[i] = snap.dq[i];
+      arrays.effort[i] = snap.tau[i];
     }
-    sensor_msgs_msg_dds__JointState_ msg{};
-    msg.header.stamp = ToStamp(WallClockNs());
-    msg.header.frame_id = const_cast<char*>("");
-    msg.name._length = msg.name._maximum = 7;
-    msg.name._buffer = const_cast<char**>(kNames);
-    msg.name._release = false;
-    auto set = [](dds_sequence_double& seq, std::array<double, 7>& values) {
-      seq._length = seq._maximum = 7;
-      seq._buffer = values.data();
-      seq._release = false;
-    };
-    set(msg.position, q);
-    set(msg.velocity, dq);
-    set(msg.effort, tau);
+    const sensor_msgs_msg_dds__JointState_ msg = detail::JointStateSample(WallClockNs(), arrays);
     if (dds_write(joint_writer, &msg) == DDS_RETCODE_OK) {
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.joint_states_published;

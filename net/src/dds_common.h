@@ -3,6 +3,7 @@
 
 #include <dds/dds.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -83,6 +84,32 @@ inline builtin_interfaces_msg_dds__Time_ ToStamp(std::int64_t ns) {
 
 inline std::int64_t FromStamp(const builtin_interfaces_msg_dds__Time_& t) {
   return static_cast<std::int64_t>(t.sec) * 1000000000 + static_cast<std::int64_t>(t.nanosec);
+}
+
+/// The arrays a JointState sample of the 7 joints points into (they must outlive the sample).
+struct JointStateArrays {
+  std::array<char*, 7> names{};
+  std::array<double, 7> position{}, velocity{}, effort{};  ///< rad, rad/s, N m
+};
+
+/// A JointState sample stamped `stamp_ns` (ns) whose names and values point into `arrays`.
+inline sensor_msgs_msg_dds__JointState_ JointStateSample(std::int64_t stamp_ns,
+                                                         JointStateArrays& arrays) {
+  sensor_msgs_msg_dds__JointState_ msg{};
+  msg.header.stamp = ToStamp(stamp_ns);
+  msg.header.frame_id = const_cast<char*>("");
+  msg.name._length = msg.name._maximum = 7;
+  msg.name._buffer = arrays.names.data();
+  msg.name._release = false;
+  const auto set = [](dds_sequence_double& seq, std::array<double, 7>& values) {
+    seq._length = seq._maximum = 7;
+    seq._buffer = values.data();
+    seq._release = false;
+  };
+  set(msg.position, arrays.position);
+  set(msg.velocity, arrays.velocity);
+  set(msg.effort, arrays.effort);
+  return msg;
 }
 
 }  // namespace hrisim::net::detail

@@ -345,28 +345,17 @@ struct ExternalLink::Impl {
     std::copy(s.ddq_d.begin(), s.ddq_d.end(), ref.joint_acceleration);
     dds_write(reference_writer, &ref);
 
-    std::array<char*, 7> name_ptrs{};
     std::array<std::string, 7> name_copy;
     {
       std::lock_guard<std::mutex> robot(robot_mutex);
       name_copy = names;
     }
-    for (int i = 0; i < 7; ++i) name_ptrs[i] = name_copy[i].data();
-    std::array<double, 7> q = s.q, dq = s.dq, effort = s.effort;
-    sensor_msgs_msg_dds__JointState_ msg{};
-    msg.header.stamp = ToStamp(s.stamp_ns);
-    msg.header.frame_id = const_cast<char*>("");
-    msg.name._length = msg.name._maximum = 7;
-    msg.name._buffer = name_ptrs.data();
-    msg.name._release = false;
-    const auto set = [](dds_sequence_double& seq, std::array<double, 7>& values) {
-      seq._length = seq._maximum = 7;
-      seq._buffer = values.data();
-      seq._release = false;
-    };
-    set(msg.position, q);
-    set(msg.velocity, dq);
-    set(msg.effort, effort);
+    detail::JointStateArrays arrays;
+    for (int i = 0; i < 7; ++i) arrays.names[i] = name_copy[i].data();
+    arrays.position = s.q;
+    arrays.velocity = s.dq;
+    arrays.effort = s.effort;
+    const sensor_msgs_msg_dds__JointState_ msg = detail::JointStateSample(s.stamp_ns, arrays);
     if (s.stamp_ns != last_written_stamp) {
       WriteMark& mark = write_marks[write_marks_next++ % kWriteMarks];
       mark.stamp_ns.store(-1, std::memory_order_relaxed);

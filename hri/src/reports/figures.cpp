@@ -218,18 +218,6 @@ std::string GpQuote(const std::string& s) {
   return out + "'";
 }
 
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
 void AppendNumber(std::string& out, double v) {
   if (!std::isfinite(v)) {
     out += "NaN";
@@ -601,6 +589,18 @@ std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOp
   }
   fs::remove(gp_log, ec);
   return outputs;
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
 }
 
 }  // namespace hrisim::hri

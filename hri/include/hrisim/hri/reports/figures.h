@@ -31,4 +31,7 @@ struct FigureOptions {
 /// (recorder.h, a std::runtime_error) naming the reason ("No space left on device").
 std::vector<std::string> WriteFigures(const std::string& run_dir, const FigureOptions& options);
 
+/// `text` in single quotes for sh ('\'' for a quote), safe to paste into a command line.
+std::string ShellQuote(const std::string& text);
+
 }  // namespace hrisim::hri
