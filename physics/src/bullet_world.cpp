@@ -19,6 +19,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "block_pool.h"
 #include "hrisim/control/robot_description.h"
 #include "hrisim/mesh/mesh_file.h"
 
@@ -100,6 +101,9 @@ struct BulletWorld::Impl {
     std::vector<bool> child_is_tool;  // per compound child: shape came from a fixed descendant
   };
 
+  // Bullet's allocations come from the block pool (installed before the world's first one): a
+  // step that meets a new pair of bounding boxes calls no malloc.
+  bool pool;
   WorldOptions options;
   std::shared_ptr<const control::RobotDescription> robot;
   control::RobotModel model;
@@ -143,7 +147,8 @@ struct BulletWorld::Impl {
   bool tool_contact = false;
 
   explicit Impl(const WorldOptions& opts)
-      : options(opts),
+      : pool((detail::InstallBulletBlockPool(), true)),
+        options(opts),
         robot(opts.robot ? opts.robot : ReadDescription(opts.urdf_path)),
         model(LoadModel(*robot, opts.drive_inertia_scale, opts.drive_model)),
         tree_model(model.WithDriveModel(control::DriveModel::kFolded)),

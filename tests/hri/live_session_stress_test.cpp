@@ -381,16 +381,13 @@ class SimThreadAllocations : public ::testing::TestWithParam<AllocationCase> {};
 
 // After a warm-up (the first pushes and targets taken, the containers at their sizes), the sim
 // thread allocates nothing and frees nothing in its ticks. case1 runs on Bullet with its table and
-// without its obstacles.
+// its obstacles.
 TEST_P(SimThreadAllocations, NoneInTheTicksAfterWarmUpUnderTraffic) {
   const AllocationCase& c = GetParam();
   Scenario scenario =
       LoadScenarioFile(ResolveAssetPath(std::string("scenarios/") + c.scenario + ".yaml"));
   scenario.duration = 1.0;  // it runs on, holding its last reference
   scenario.pushes.clear();
-  // Bullet allocates a collision algorithm when two bounding boxes begin to overlap (and frees
-  // it when they part): without obstacles (the table stays) the arm's boxes keep their pairs.
-  scenario.scene.obstacles.clear();
   LiveSession live(scenario);
   SimThreadCount count(c.warm_up, c.window, [](const Session& s) {
     return s.teleop().applied > 0 && s.arbiter().last_inserted_id() > 0;
@@ -423,6 +420,34 @@ TEST_P(SimThreadAllocations, NoneInTheTicksAfterWarmUpUnderTraffic) {
   EXPECT_EQ(n.frees, 0u);
 }
 
+// Case 1 whole, on Bullet with its obstacles and its scripted pushes, people pushing meanwhile:
+// after the first second the sim thread allocates nothing and frees nothing, as the arm's
+// bounding boxes begin and stop overlapping the obstacles' along the path.
+TEST(SimThreadAllocationsWholeRun, Case1WithItsObstaclesAfterTheFirstSecond) {
+  Scenario scenario = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
+  ASSERT_FALSE(scenario.scene.obstacles.empty());
+  const long ticks = static_cast<long>(scenario.duration / scenario.control_period);
+  LiveSession live(scenario);
+  SimThreadCount count(500, ticks - 500,
+                       [](const Session& s) { return s.arbiter().last_inserted_id() > 0; });
+  count.Attach(live);
+  Traffic traffic(live, live.Latest()->tool_pose.translation());
+  live.Start(false);
+  traffic.Start(false);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(20 * ticks + 10000);
+  while (!count.done() && std::chrono::steady_clock::now() < deadline) Pause(2000);
+  traffic.Stop();
+  live.Stop();
+  ASSERT_TRUE(count.done()) << "the window did not end";
+  const test::AllocationCounts n = count.counts();
+  std::printf("case1 whole: %llu allocations and %llu frees on the sim thread in %ld ticks\n",
+              static_cast<unsigned long long>(n.allocations),
+              static_cast<unsigned long long>(n.frees), count.window());
+  EXPECT_EQ(n.allocations, 0u);
+  EXPECT_EQ(n.frees, 0u);
+}
+
 INSTANTIATE_TEST_SUITE_P(Plants, SimThreadAllocations,
                          ::testing::Values(AllocationCase{"ideal_tracking", false, 2000, 20000},
                                            AllocationCase{"ideal_tracking", true, 500, 1500},
@@ -436,13 +461,10 @@ INSTANTIATE_TEST_SUITE_P(Plants, SimThreadAllocations,
 // Sessions swapped in while the sim thread counts: 12 resets and scenario changes, each waited for
 // in the snapshots, with pushes flowing and readers holding snapshots. The old sessions and the
 // pooled snapshots' references to their scenarios are destroyed off the sim thread, and a new
-// session's ticks use the room it was built with: the sim thread allocates and frees nothing.
-// The sessions are on the ideal plant: a fresh Bullet world grows its own arrays in its first
-// steps (Bullet's collision algorithms, constraint rows and islands), measured at 92
-// allocations and 16 frees a world, which the steady-state cases on case1 leave behind.
-TEST(SimThreadAllocationsOnSwaps, TheSimThreadFreesNothingWhenSessionsAreSwappedIn) {
-  const std::vector<Scenario> scenarios = {Load("ideal_tracking"), Load("ideal_push_kq0"),
-                                           Load("ideal_push_kq5")};
+// session's ticks use the room it was built with: the sim thread allocates and frees nothing,
+// on the ideal plant and on Bullet (whose collision algorithms, constraint rows and islands,
+// made in a fresh world's first steps, come from the block pool).
+void ExpectNoAllocationsOverSwaps(const std::vector<Scenario>& scenarios) {
   LiveSession live(scenarios[0]);
   SimThreadCount count(500, 0, [](const Session&) { return true; });
   count.Attach(live);
@@ -475,15 +497,24 @@ TEST(SimThreadAllocationsOnSwaps, TheSimThreadFreesNothingWhenSessionsAreSwapped
   ASSERT_TRUE(count.done()) << "the window did not end";
   const test::AllocationCounts n = count.counts();
   std::printf(
-      "%d swaps: %llu allocations and %llu frees on the sim thread in %ld ticks%s; %ld "
-      "pushes accepted\n",
-      seen, static_cast<unsigned long long>(n.allocations),
+      "%s and others, %d swaps: %llu allocations and %llu frees on the sim thread in %ld "
+      "ticks%s; %ld pushes accepted\n",
+      scenarios[0].name.c_str(), seen, static_cast<unsigned long long>(n.allocations),
       static_cast<unsigned long long>(n.frees), count.window(),
       test::CountsMalloc() ? " (malloc counted)" : " (malloc not counted)",
       traffic.accepted_pushes());
   EXPECT_EQ(seen, kSwaps);
   EXPECT_EQ(n.allocations, 0u);
   EXPECT_EQ(n.frees, 0u);
+}
+
+TEST(SimThreadAllocationsOnSwaps, TheSimThreadFreesNothingWhenIdealSessionsAreSwappedIn) {
+  ExpectNoAllocationsOverSwaps(
+      {Load("ideal_tracking"), Load("ideal_push_kq0"), Load("ideal_push_kq5")});
+}
+
+TEST(SimThreadAllocationsOnSwaps, TheSimThreadFreesNothingWhenBulletSessionsAreSwappedIn) {
+  ExpectNoAllocationsOverSwaps({Load("case1"), Load("case2"), Load("case3")});
 }
 
 }  // namespace

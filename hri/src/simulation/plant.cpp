@@ -77,7 +77,10 @@ class IdealPlant final : public Plant {
 
 class BulletPlant final : public Plant {
  public:
-  explicit BulletPlant(const physics::WorldOptions& options) : world_(options) {}
+  explicit BulletPlant(const physics::WorldOptions& options) : world_(options) {
+    scratch_.reserve(physics::kReservedContacts);  // a step's pairs are fewer than its points
+    pairs_.reserve(physics::kReservedContacts);
+  }
 
   void Step(const Vector7& tau, const std::vector<ActiveWrench>& wrenches, double dt) override {
     (void)dt;  // the world steps at the substep it was built with

@@ -12,6 +12,10 @@ namespace hrisim::hri {
 namespace {
 constexpr const char* kScriptClient = "script";  // the client id of the scenario's pushes
 constexpr double kScriptPushFade = 0.5;          // s a scripted push in force fades out over
+// Touching pairs ("link_4/table") a tick holds room for (more grow the lists); a pair's name of
+// up to 15 characters is kept inline in its string (longer obstacle names allocate when the
+// touching pairs change).
+constexpr std::size_t kReservedContactPairs = 256;
 }  // namespace
 
 Session::Session(const Scenario& scenario, std::shared_ptr<const control::ControlLawRegistry> laws)
@@ -153,6 +157,8 @@ Session::Session(const Scenario& scenario, std::shared_ptr<const control::Contro
   // live session allocate nothing (TakeControl takes the spares).
   wrenches_.reserve(kReservedPushes);
   tick_wrenches_.reserve(kReservedPushes);
+  tick_pairs_.reserve(kReservedContactPairs);
+  last_.contact_pairs.reserve(kReservedContactPairs);
   if (!online_) {
     try {
       spare_online_ = std::make_unique<control::OnlineReference>(
