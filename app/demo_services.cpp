@@ -130,8 +130,12 @@ std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& se
     render::RenderServiceOptions render;
     render.thread_setup = [] { hri::TryThreadNice(hri::kRenderThreadNice); };
     try {
-      render.render.robot = std::make_shared<const control::RobotDescription>(
-          control::RobotDescription::FromUrdfFile(session.model_urdf()));
+      const std::shared_ptr<const hri::Scenario> scenario = session.scenario();
+      render.render.robot =
+          scenario && scenario->robot.description
+              ? scenario->robot.description
+              : std::make_shared<const control::RobotDescription>(
+                    control::RobotDescription::FromUrdfFile(session.model_urdf()));
     } catch (const control::ModelError&) {
       render.render.robot = nullptr;  // the renderer then says it has no robot to draw
     }

@@ -9,8 +9,8 @@
 #include <memory>
 #include <optional>
 
-#include "hrisim/hri/reports/replay.h"
 #include "arguments.h"
+#include "hrisim/hri/reports/replay.h"
 #include "run_command.h"
 
 namespace hrisim::app {
@@ -82,9 +82,9 @@ int RunReplayCommand(const ReplayOptions& options) {
     recorded_time += static_cast<double>(s.ticks) * s.scenario->control_period;
   }
   int video_code = 0;
-  std::unique_ptr<VideoOutput> video = VideoOutput::Open(
-      options.video, options.force, recording.segments.front().scenario->robot.urdf, recorded_time,
-      "hrisim replay", &video_code);
+  std::unique_ptr<VideoOutput> video =
+      VideoOutput::Open(options.video, options.force, recording.segments.front().scenario->robot,
+                        recorded_time, "hrisim replay", &video_code);
   if (video_code != 0) return video_code;
   double time_offset = 0.0;  // sim time of the sessions before the current one
   // One output folder a recorded session: DIR2 itself when there is one, else DIR2/<k>-<name>.

@@ -132,9 +132,8 @@ int RunRunCommand(const RunOptions& options) {
     }
   }
   int video_code = 0;
-  std::unique_ptr<VideoOutput> video =
-      VideoOutput::Open(options.video, options.force, scenario.robot.urdf, scenario.run_time(),
-                        "hrisim run", &video_code);
+  std::unique_ptr<VideoOutput> video = VideoOutput::Open(
+      options.video, options.force, scenario.robot, scenario.run_time(), "hrisim run", &video_code);
   if (video_code != 0) return video_code;
   try {
     hri::Recorder recorder(scenario, out_dir);

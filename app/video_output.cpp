@@ -32,7 +32,7 @@ void AddVideoOptions(CLI::App* cmd, VideoArguments& arguments) {
 }
 
 std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, bool force,
-                                               const std::string& urdf, double duration,
+                                               const hri::RobotSpec& robot, double duration,
                                                const std::string& command, int* exit_code) {
   if (arguments.path.empty()) return nullptr;
   *exit_code = 2;
@@ -59,8 +59,9 @@ std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, 
     return nullptr;
   }
   try {
-    options.robot = std::make_shared<const control::RobotDescription>(
-        control::RobotDescription::FromUrdfFile(urdf));
+    options.robot = robot.description ? robot.description
+                                      : std::make_shared<const control::RobotDescription>(
+                                            control::RobotDescription::FromUrdfFile(robot.urdf));
   } catch (const control::ModelError& e) {
     std::cerr << command << ": --video: " << e.what() << "\n";
     return nullptr;

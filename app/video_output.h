@@ -7,6 +7,7 @@
 #include <string>
 
 namespace hrisim::hri {
+struct RobotSpec;
 struct Scenario;
 class Session;
 }  // namespace hrisim::hri
@@ -38,8 +39,10 @@ class VideoOutput {
   /// Opens the video (nullptr for no --video); prints what is wrong after `command` and sets
   /// `*exit_code` (2 for a bad argument or an existing file without `force`, 1 when EGL or the
   /// encoder is missing) when it cannot. `duration` (s) fixes the frame count: duration x fps.
+  /// The robot drawn is the scenario's description as parsed (its URDF is read only when the
+  /// spec carries none).
   static std::unique_ptr<VideoOutput> Open(const VideoArguments& arguments, bool force,
-                                           const std::string& urdf, double duration,
+                                           const hri::RobotSpec& robot, double duration,
                                            const std::string& command, int* exit_code);
   ~VideoOutput();
   /// Draws the frames due at the session's last tick (sim time + `time_offset`, s).
