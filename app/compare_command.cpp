@@ -1,6 +1,10 @@
 // `hrisim compare`: the control laws side by side on the same pushes (docs/CONTROLLERS.md).
 #include "compare_command.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,11 +12,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -21,6 +27,11 @@
 #include "hrisim/hri/reports/figures.h"
 #include "hrisim/hri/scenarios/scenario.h"
 #include "hrisim/hri/simulation/session.h"
+#include "hrisim/hri/simulation/session_input.h"
+#include "hrisim/net/dds_bridge.h"
+#include "hrisim/net/external_law.h"
+
+extern char** environ;
 
 namespace hrisim::app {
 namespace {
@@ -38,6 +49,10 @@ constexpr double kRecoveredOrientation = 0.5;  // deg
 constexpr double kSettleTime = 1.0;
 // The run whose time series the figure shows.
 constexpr const char* kFigureRun = "elbow 50 N step";
+// Wall s an external run waits for the answer to one state (its controller starts with the run).
+constexpr double kExternalTimeout = 10.0;
+// Wall s an external controller gets to exit once its run has ended, before SIGTERM, then SIGKILL.
+constexpr double kExternalExitWait = 5.0, kExternalTermWait = 2.0;
 
 struct RunSpec {
   std::string name;  // "case1", "elbow 20 N step", ...
@@ -55,6 +70,7 @@ struct RunResult {
   double recovery = -1.0;         // s after the last push; < 0: not within the run
   long contact_ticks = 0, tool_contact_ticks = 0;
   std::string reflex;
+  std::uint64_t trajectory_hash = 0;  // of q and dq of every tick (summary.json's)
   double wall = 0.0;
   std::vector<double> t, error_series, yield_series;  // the figure's run only: s, m, m
 };
@@ -63,15 +79,12 @@ const char* PlantName(hri::PlantKind plant) {
   return plant == hri::PlantKind::kBullet ? "bullet" : "ideal";
 }
 
-// The run of `spec`, measured.
-RunResult Measure(const RunSpec& spec, bool keep_series) {
-  RunResult result;
-  const auto start = std::chrono::steady_clock::now();
-  try {
-    hri::Session session(spec.scenario);
+// `session` run to its end, measured (`result`'s figures filled; throws what the ticks throw).
+void MeasureSession(hri::Session& session, bool keep_series, RunResult& result) {
+  {
     const control::RobotModel& model = session.model();
     control::ModelData data;
-    const hri::Scenario& s = spec.scenario;
+    const hri::Scenario& s = session.scenario();
     double push_end = 0.0;
     for (const hri::ScriptedPush& p : s.pushes) push_end = std::max(push_end, p.start + p.duration);
     // Where each push's point was when it began (world, m), filled as the run reaches it.
@@ -85,9 +98,11 @@ RunResult Measure(const RunSpec& spec, bool keep_series) {
     double sum_during = 0.0, sum_after = 0.0;
     long n_during = 0, n_after = 0;
     double last_outside = -1.0;  // sim time of the last tick outside the recovered bounds
+    hri::TrajectoryHash hash;
     while (!session.done()) {
       session.Tick();
       const hri::TickRecord& r = session.last();
+      hash.Add(r.q, r.dq);
       double e2 = 0.0;
       for (const int row : rows) {
         if (row < 3) e2 += r.position_error[row] * r.position_error[row];
@@ -143,8 +158,128 @@ RunResult Measure(const RunSpec& spec, bool keep_series) {
     result.recovery = last_outside < 0.0                ? 0.0
                       : end - last_outside < 0.1 - 1e-9 ? -1.0
                                                         : last_outside - push_end;
+    result.trajectory_hash = hash.value();
     result.ok = true;
+  }
+}
+
+// The run of a built-in law's `spec`, measured.
+RunResult Measure(const RunSpec& spec, bool keep_series) {
+  RunResult result;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    hri::Session session(spec.scenario);
+    MeasureSession(session, keep_series, result);
   } catch (const std::exception& e) {
+    result.error = e.what();
+  }
+  result.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+// A controller in its own process group, its output in a log file; stopped (SIGTERM, then SIGKILL)
+// if it has not exited when Stop is called.
+class ControllerProcess {
+ public:
+  // Runs `command` with sh, ROS_DOMAIN_ID=`domain`; throws std::runtime_error when it cannot.
+  ControllerProcess(const std::string& command, int domain, const std::string& log) {
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attributes, 0);
+    std::vector<std::string> environment;
+    for (char** e = environ; *e != nullptr; ++e) {
+      if (std::string(*e).rfind("ROS_DOMAIN_ID=", 0) != 0) environment.emplace_back(*e);
+    }
+    environment.push_back("ROS_DOMAIN_ID=" + std::to_string(domain));
+    std::vector<char*> envp;
+    for (std::string& e : environment) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    std::string shell = "/bin/sh", dash_c = "-c", text = command;
+    char* argv[] = {shell.data(), dash_c.data(), text.data(), nullptr};
+    const int rc = posix_spawn(&pid_, "/bin/sh", &files, &attributes, argv, envp.data());
+    posix_spawn_file_actions_destroy(&files);
+    posix_spawnattr_destroy(&attributes);
+    if (rc != 0) throw std::runtime_error("cannot start '" + command + "': " + std::strerror(rc));
+  }
+  ~ControllerProcess() { Stop(); }
+  ControllerProcess(const ControllerProcess&) = delete;
+  ControllerProcess& operator=(const ControllerProcess&) = delete;
+
+  // Waits up to kExternalExitWait s for it to exit, then ends its group.
+  void Stop() {
+    if (pid_ <= 0) return;
+    if (!WaitExit(kExternalExitWait)) {
+      kill(-pid_, SIGTERM);
+      if (!WaitExit(kExternalTermWait)) {
+        kill(-pid_, SIGKILL);
+        waitpid(pid_, nullptr, 0);
+      }
+    }
+    pid_ = 0;
+  }
+
+ private:
+  bool WaitExit(double seconds) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    do {
+      if (waitpid(pid_, nullptr, WNOHANG) == pid_) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    } while (std::chrono::steady_clock::now() < until);
+    return false;
+  }
+  pid_t pid_ = 0;
+};
+
+// `v` with every digit a double carries, for a command line.
+std::string Exact(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+// The shipped example controller beside this hrisim ("" when it is not there).
+std::string ExampleControllerPath() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  const fs::path example = self.parent_path() / "hrisim_external_controller";
+  return fs::is_regular_file(example, ec) ? example.string() : "";
+}
+
+// The run of an external law's `spec`, measured: a lockstep link on `domain`, the session, and
+// its controller started with it (`command`, or the example with the session's matched joint
+// gains), its output in `log`.
+RunResult MeasureExternal(const RunSpec& spec, bool keep_series, const std::string& command,
+                          int domain, const std::string& log) {
+  RunResult result;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    std::optional<ControllerProcess> controller;
+    {
+      const auto link = std::make_shared<net::ExternalLink>(domain, net::ExternalMode::kLockstep);
+      hri::Session session(spec.scenario, net::LawsWithExternal(link));
+      std::string line = command;
+      if (line.empty()) {
+        const control::JointImpedanceGains& gains = session.controller().options().joint;
+        line = hri::ShellQuote(ExampleControllerPath()) + " --domain " + std::to_string(domain) +
+               " --once --quiet --stiffness";
+        for (int j = 0; j < control::kDof; ++j) line += " " + Exact(gains.stiffness[j]);
+        line += " --damping";
+        for (int j = 0; j < control::kDof; ++j) line += " " + Exact(gains.damping[j]);
+      }
+      controller.emplace(line, domain, log);
+      MeasureSession(session, keep_series, result);
+    }  // the link goes: an example run with --once exits
+    controller->Stop();
+  } catch (const std::exception& e) {
+    result.ok = false;
     result.error = e.what();
   }
   result.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -170,6 +305,9 @@ hri::Scenario PushScenario(const hri::Scenario& case1, const std::string& link, 
   return s;
 }
 
+// The external law's curves dashed: they may lie on another law's (the example's joint impedance).
+const char* Dashes(const std::string& law) { return law == "external" ? " dt 2" : ""; }
+
 std::string Fixed(double v, int digits) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(digits) << v;
@@ -185,10 +323,10 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions& options) {
   cmd->add_option("--out", options.out, "output folder (default runs/compare-<timestamp>)")
       ->type_name("DIR");
   cmd->add_option("--law", options.laws,
-                  "a law to compare, " + JoinAlternatives(ControlLawNames(false)) +
-                      " (repeatable; default: all of them)")
+                  "a law to compare, " + JoinAlternatives(ControlLawNames(true)) +
+                      " (repeatable; default: the built-in ones)")
       ->type_name("LAW")
-      ->check(CLI::IsMember(ControlLawNames(false)));
+      ->check(CLI::IsMember(ControlLawNames(true)));
   cmd->add_option("--plant", options.plants, "bullet or ideal (repeatable; default both)")
       ->type_name("PLANT")
       ->check(CLI::IsMember({"bullet", "ideal"}));
@@ -196,6 +334,15 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions& options) {
       ->type_name("N")
       ->check(CLI::Range(1, 64));
   cmd->add_flag("--no-figures", options.no_figures, "skip the figure");
+  cmd->add_option("--external-command", options.external_command,
+                  "the controller of --law external, run by sh for each run with ROS_DOMAIN_ID "
+                  "set (default: the shipped hrisim_external_controller with each run's matched "
+                  "joint gains)")
+      ->type_name("CMD");
+  cmd->add_option("--domain", options.domain,
+                  "DDS domain of the external runs, 0 to 232 (default ROS_DOMAIN_ID, else 0)")
+      ->check(CLI::Range(0, 232))
+      ->type_name("N");
   return cmd;
 }
 
@@ -237,12 +384,20 @@ int RunCompareCommand(const CompareOptions& options) {
         RunSpec spec{name, law, plant, base};
         spec.scenario.plant = plant;
         spec.scenario.controller.type = law;
+        if (law == "external") spec.scenario.controller.external.timeout = kExternalTimeout;
         spec.scenario.expect = hri::Expectations();
         spec.scenario.regression = hri::Expectations();
         specs.push_back(std::move(spec));
       }
     }
   }
+  const bool external = std::find(laws.begin(), laws.end(), "external") != laws.end();
+  if (external && options.external_command.empty() && ExampleControllerPath().empty()) {
+    std::cerr << "hrisim compare: --law external: the example controller "
+                 "hrisim_external_controller is not beside this hrisim; give --external-command\n";
+    return 2;
+  }
+  const int domain = options.domain >= 0 ? options.domain : net::DefaultDomain();
   const std::string out_dir = options.out.empty() ? DefaultOutDir("compare") : options.out;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -257,15 +412,37 @@ int RunCompareCommand(const CompareOptions& options) {
   const bool progress = isatty(STDERR_FILENO) != 0;
   std::atomic<std::size_t> next{0}, done{0};
   const auto start = std::chrono::steady_clock::now();
+  // The built-in laws' runs on `jobs` threads; the external runs one after the other on their own
+  // thread (they share the DDS domain), each with its controller's output in external/K.log.
+  std::vector<std::size_t> builtin_runs, external_runs;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    (specs[i].law == "external" ? external_runs : builtin_runs).push_back(i);
+  }
+  const auto finished_one = [&] {
+    const std::size_t finished = ++done;
+    if (progress) {
+      std::fprintf(stderr, "\rhrisim compare: %zu of %zu runs", finished, specs.size());
+    }
+  };
   std::vector<std::thread> workers;
-  for (int w = 0; w < std::min<int>(jobs, static_cast<int>(specs.size())); ++w) {
+  for (int w = 0; w < std::min<int>(jobs, static_cast<int>(builtin_runs.size())); ++w) {
     workers.emplace_back([&] {
-      for (std::size_t i = next++; i < specs.size(); i = next++) {
+      for (std::size_t k = next++; k < builtin_runs.size(); k = next++) {
+        const std::size_t i = builtin_runs[k];
         results[i] = Measure(specs[i], specs[i].name == kFigureRun);
-        const std::size_t finished = ++done;
-        if (progress) {
-          std::fprintf(stderr, "\rhrisim compare: %zu of %zu runs", finished, specs.size());
-        }
+        finished_one();
+      }
+    });
+  }
+  if (!external_runs.empty()) {
+    fs::create_directories(out_dir + "/external", ec);
+    workers.emplace_back([&] {
+      for (std::size_t k = 0; k < external_runs.size(); ++k) {
+        const std::size_t i = external_runs[k];
+        results[i] =
+            MeasureExternal(specs[i], specs[i].name == kFigureRun, options.external_command, domain,
+                            out_dir + "/external/" + std::to_string(k) + ".log");
+        finished_one();
       }
     });
   }
@@ -278,7 +455,7 @@ int RunCompareCommand(const CompareOptions& options) {
   std::ofstream md(out_dir + "/comparison.md");
   csv << "plant,run,law,max_error_during_mm,rms_error_during_mm,max_error_after_mm,"
          "rms_error_after_mm,max_orientation_error_deg,yield_mm_per_n,recovery_s,contact_ticks,"
-         "tool_contact_ticks,reflex,wall_s,error\n";
+         "tool_contact_ticks,reflex,trajectory_hash,wall_s,error\n";
   int failed = 0;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const RunSpec& spec = specs[i];
@@ -288,7 +465,8 @@ int RunCompareCommand(const CompareOptions& options) {
         << "," << r.rms_during * 1e3 << "," << r.max_after * 1e3 << "," << r.rms_after * 1e3 << ","
         << r.max_orientation << "," << r.yield_per_newton * 1e3 << ","
         << (r.recovery < 0.0 ? std::string("") : Fixed(r.recovery, 3)) << "," << r.contact_ticks
-        << "," << r.tool_contact_ticks << "," << r.reflex << "," << r.wall << ",\"" << r.error
+        << "," << r.tool_contact_ticks << "," << r.reflex << ","
+        << hri::TrajectoryHash::Hex(r.trajectory_hash) << "," << r.wall << ",\"" << r.error
         << "\"\n";
   }
   // The table: per plant, one row per run, the laws side by side.
@@ -358,13 +536,13 @@ int RunCompareCommand(const CompareOptions& options) {
        << "set grid\nset xlabel 'time (s)'\nset key top right\n"
        << "set ylabel 'tool position error (mm)'\nplot ";
     for (std::size_t k = 0; k < shown.size(); ++k) {
-      gp << (k ? ", " : "") << "'figure.dat' index " << k << " using 1:2 with lines lw 2 title '"
-         << shown[k] << "'";
+      gp << (k ? ", " : "") << "'figure.dat' index " << k << " using 1:2 with lines lw 2"
+         << Dashes(shown[k]) << " title '" << shown[k] << "'";
     }
     gp << "\nset ylabel 'elbow displacement along the push (mm)'\nplot ";
     for (std::size_t k = 0; k < shown.size(); ++k) {
-      gp << (k ? ", " : "") << "'figure.dat' index " << k << " using 1:3 with lines lw 2 title '"
-         << shown[k] << "'";
+      gp << (k ? ", " : "") << "'figure.dat' index " << k << " using 1:3 with lines lw 2"
+         << Dashes(shown[k]) << " title '" << shown[k] << "'";
     }
     gp << "\nunset multiplot\n";
     gp.close();

@@ -1,5 +1,6 @@
-// `hrisim compare [--out DIR]`: every built-in control law on the three case studies and on a set
-// of pushes on the held arm, on both plants: one table, one CSV and one figure.
+// `hrisim compare [--out DIR]`: every built-in control law (and, asked for, an external one in
+// another process) on the three case studies and on a set of pushes on the held arm, on both
+// plants: one table, one CSV and one figure.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,11 @@ struct CompareOptions {
   std::vector<std::string> plants;  ///< empty: bullet and ideal
   int jobs = 0;                     ///< threads; 0: the cores
   bool no_figures = false;
+  /// The external law's controller, run by sh for each external run with ROS_DOMAIN_ID set;
+  /// empty: the shipped example (hrisim_external_controller beside hrisim) with the run's
+  /// matched joint gains.
+  std::string external_command;
+  int domain = -1;  ///< DDS domain of the external runs; -1: ROS_DOMAIN_ID, else 0
 };
 
 /// Adds the `compare` subcommand to `app`.

@@ -76,6 +76,43 @@ TEST(CompareCommand, TwoLawsOnTheIdealPlant) {
   EXPECT_NE(table.str().find("| elbow 50 N step |"), std::string::npos);
 }
 
+// The shipped external controller, in its own process over DDS in lockstep with the run's matched
+// joint gains, computes the same law as the built-in joint impedance: every run on Bullet (the
+// case studies and the push set) has the built-in's trajectory, bit for bit.
+TEST(CompareCommand, TheExternalExampleReproducesTheBuiltInJointImpedance) {
+  const std::string out = ::testing::TempDir() + "/hrisim_compare_external_test";
+  std::filesystem::remove_all(out);
+  const auto result = RunHrisim(
+      "compare --plant bullet --law joint_impedance --law external --domain 97 --no-figures "
+      "--out " +
+      out + " 2>&1");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("22 runs (2 laws, 1 plants)"), std::string::npos) << result.output;
+  std::ifstream csv(out + "/comparison.csv");
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> header = Split(line);
+  std::map<std::string, int> column;
+  for (std::size_t i = 0; i < header.size(); ++i) column[header[i]] = static_cast<int>(i);
+  ASSERT_TRUE(column.count("trajectory_hash"));
+  std::map<std::string, std::map<std::string, std::string>> hashes, reflexes;  // run -> law ->
+  while (std::getline(csv, line)) {
+    const std::vector<std::string> cells = Split(line);
+    ASSERT_GT(cells.size(), static_cast<std::size_t>(column["trajectory_hash"])) << line;
+    EXPECT_EQ(cells.back(), "\"\"") << "the run failed: " << line;
+    hashes[cells[1]][cells[2]] = cells[column["trajectory_hash"]];
+    reflexes[cells[1]][cells[2]] = cells[column["reflex"]];
+  }
+  ASSERT_EQ(hashes.size(), 11u);
+  for (const auto& [run, by_law] : hashes) {
+    ASSERT_EQ(by_law.size(), 2u) << run;
+    EXPECT_EQ(by_law.at("external").size(), 16u) << run;
+    EXPECT_EQ(by_law.at("external"), by_law.at("joint_impedance")) << run;
+    // The same reflexes too (the stiff joint PD runs the tool into case 1's and case 2's box).
+    EXPECT_EQ(reflexes[run]["external"], reflexes[run]["joint_impedance"]) << run;
+  }
+}
+
 TEST(CompareCommand, BadArgumentsAreNamed) {
   auto result = RunHrisim("compare --law pid 2>&1");
   EXPECT_EQ(result.exit_code, 2);
@@ -83,6 +120,9 @@ TEST(CompareCommand, BadArgumentsAreNamed) {
   result = RunHrisim("compare --plant mujoco 2>&1");
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_NE(result.output.find("--plant"), std::string::npos) << result.output;
+  result = RunHrisim("compare --law external --domain 300 2>&1");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_NE(result.output.find("--domain"), std::string::npos) << result.output;
   result = RunHrisim("compare -j 0 2>&1");
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_NE(result.output.find("--jobs"), std::string::npos) << result.output;
