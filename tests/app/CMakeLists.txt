@@ -11,7 +11,10 @@ target_link_libraries(model_drives_test PRIVATE hrisim_control)
 hrisim_add_test(error_types_test error_types_test.cpp)
 target_link_libraries(error_types_test PRIVATE hrisim_app_commands hrisim_net_dds hrisim_render)
 hrisim_add_test(compare_command_test compare_command_test.cpp)
-add_dependencies(compare_command_test hrisim)
+add_dependencies(compare_command_test hrisim hrisim_external_controller)
+# Its external runs use DDS domain 98 on loopback.
+set_tests_properties(compare_command_test PROPERTIES
+                     ENVIRONMENT "CYCLONEDDS_URI=file://${HRISIM_CYCLONEDDS_LOOPBACK}")
 # docs/REFERENCE.md's table of limits against the limits headers.
 hrisim_add_test(limits_table_test limits_table_test.cpp)
 target_link_libraries(limits_table_test PRIVATE hrisim_app_commands hrisim_net_dds hrisim_net_viewer

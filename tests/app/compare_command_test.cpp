@@ -83,7 +83,7 @@ TEST(CompareCommand, TheExternalExampleReproducesTheBuiltInJointImpedance) {
   const std::string out = ::testing::TempDir() + "/hrisim_compare_external_test";
   std::filesystem::remove_all(out);
   const auto result = RunHrisim(
-      "compare --plant bullet --law joint_impedance --law external --domain 97 --no-figures "
+      "compare --plant bullet --law joint_impedance --law external --domain 98 --no-figures "
       "--out " +
       out + " 2>&1");
   ASSERT_EQ(result.exit_code, 0) << result.output;

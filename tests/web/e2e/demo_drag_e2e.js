@@ -5,8 +5,8 @@
 // a mouse drag on the elbow in the picture (picked by the renderer) moves link 4 while the tool
 // error stays small, and after the release the tool stays within 3 mm and 1 degree; on the elbow
 // and on the wrist, letting go jolts the tool less than grabbing did. The pointer moves at fixed
-// sim times. Keeps
-// screenshots. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM.
+// sim times. The status shows the law that runs (the paper's, then `--controller
+// cartesian_impedance`). Keeps screenshots. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM.
 'use strict';
 
 const { spawn } = require('child_process');
@@ -44,6 +44,16 @@ async function startDemo(extra) {
   }
   viewer = demoViewer(output);
   return demo;
+}
+
+// The page's status names the law that runs, as /api/state does.
+async function checkController(page, law) {
+  await page.waitForFunction((l) => document.getElementById('controller').textContent === l, law,
+                             { timeout: 10000 }).catch(() => {});
+  const shown = await page.evaluate(() => document.getElementById('controller').textContent);
+  const served = (await state()).status.controller;
+  console.log(`controller: the page shows '${shown}', /api/state says '${served}'`);
+  if (shown !== law || served !== law) fail(`the page shows controller '${shown}', expected '${law}'`);
 }
 
 async function openPage(browser) {
@@ -297,6 +307,7 @@ async function checkShadow(page, s, W, H) {
     const H = (await page.evaluate(() => window.hrisimViewer.lastFrame.height));
     console.log(`picture ${W}x${H}, asked for by the page's ${await page.evaluate(() => window.hrisimViewer.viewport.join('x'))} view box`);
     await page.screenshot({ path: path.join(outDir, 'demo_view.png') });
+    await checkController(page, 'null_space_compliance');
     await checkShadow(page, s0, W, H);
     const box = armBox(s0, W, H);
     const aa4 = await edgeBlendFraction(page, box);
@@ -332,8 +343,10 @@ async function checkShadow(page, s, W, H) {
     await new Promise((r) => demo.on('exit', r));
 
     // Run 2: no anti-aliasing, the same pose and picture size.
-    demo = await startDemo(['--jpeg-quality', '100', '--msaa', '1']);
+    demo = await startDemo(['--jpeg-quality', '100', '--msaa', '1', '--controller',
+                            'cartesian_impedance']);
     page = await openPage(browser);
+    await checkController(page, 'cartesian_impedance');
     const s1 = await state();
     const aa1 = await edgeBlendFraction(page, armBox(s1, W, H));
     await page.screenshot({ path: path.join(outDir, 'demo_view_msaa1.png') });
