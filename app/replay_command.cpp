@@ -11,6 +11,8 @@
 
 #include "arguments.h"
 #include "hrisim/hri/reports/replay.h"
+#include "hrisim/net/dds_bridge.h"
+#include "hrisim/net/external_law.h"
 #include "run_command.h"
 
 namespace hrisim::app {
@@ -52,6 +54,12 @@ CLI::App* AddReplayCommand(CLI::App& app, ReplayOptions& options) {
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_flag("--force", options.force,
                 "replace an existing --out folder, --to-scenario file or --video file");
+  cmd->add_option("--domain", options.domain,
+                  "DDS domain of the external controller of a session recorded with "
+                  "controller.type: external (start it first), 0 to 232 (default ROS_DOMAIN_ID, "
+                  "else 0)")
+      ->check(CLI::Range(0, 232))
+      ->type_name("N");
   AddVideoOptions(cmd, options.video);
   return cmd;
 }
@@ -102,7 +110,12 @@ int RunReplayCommand(const ReplayOptions& options) {
   auto elapsed = [](std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
   };
-  hri::Replayer replayer(recording);
+  // A session recorded with controller.type: external replays against the external controller,
+  // in lockstep on --domain (bit-identical when the controller answers as it did; a recording of
+  // a real-time session took the answers as they came, which no replay reproduces).
+  const auto external = std::make_shared<net::ExternalLink>(
+      options.domain >= 0 ? options.domain : net::DefaultDomain(), net::ExternalMode::kLockstep);
+  hri::Replayer replayer(recording, net::LawsWithExternal(external));
   try {
     replayer.Run(
         [&](const hri::Session& session, std::size_t k) {

@@ -19,6 +19,7 @@ struct ReplayOptions {
   int segment = 1;          ///< which recorded session --to-scenario converts, 1-based
   double margin = 10.0;     ///< % on each recorded maximum of the expect block
   bool force = false;       ///< replace existing outputs
+  int domain = -1;          ///< DDS domain of an external controller; -1: ROS_DOMAIN_ID, else 0
   VideoArguments video;
 };
 

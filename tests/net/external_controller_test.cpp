@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -118,6 +119,27 @@ TEST(ExternalLockstep, DeterministicAndTheBuiltInLawBitForBit) {
   // The example computes K (q_d - q) + D (dq_d - dq) + C dq + g on the same model from the URDF
   // it was sent, as the built-in law does: the same torques, so the same trajectory.
   EXPECT_EQ(hashes[0], builtin);
+}
+
+// A lockstep run recorded as a bag replays bit for bit against the controller started again.
+TEST(ExternalLockstep, ARecordedRunReplaysBitForBitAgainstTheController) {
+  const std::string bag = OutDir("recorded_bag");
+  std::filesystem::remove_all(bag);
+  {
+    Child controller(ControllerArgs(kLockstepDomain));
+    const testing::CommandResult run = testing::RunHrisim(
+        "run " + TestFile("external_case1.yaml") + " --no-figures --domain " +
+        std::to_string(kLockstepDomain) + " --out " + OutDir("recorded") + " --record " + bag);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_EQ(controller.Wait(30.0), 0) << controller.Output();
+  }
+  Child controller(ControllerArgs(kLockstepDomain));
+  const testing::CommandResult replay =
+      testing::RunHrisim("replay " + bag + " --no-figures --force --domain " +
+                         std::to_string(kLockstepDomain) + " --out " + OutDir("replayed"));
+  EXPECT_EQ(replay.exit_code, 0) << replay.output;
+  EXPECT_NE(replay.output.find("identical to the recording"), std::string::npos) << replay.output;
+  EXPECT_EQ(controller.Wait(30.0), 0) << controller.Output();
 }
 
 TEST(ExternalLockstep, NoAnswerWithinTheTimeoutTripsControllerTimeout) {

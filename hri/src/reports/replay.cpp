@@ -134,7 +134,7 @@ void Replayer::Run(const Callback& on_start, const Callback& on_tick, const Call
   std::unique_ptr<Session> previous;
   for (std::size_t k = 0; k < recording_.segments.size(); ++k) {
     const RecordedSegment& segment = recording_.segments[k];
-    auto session = std::make_unique<Session>(*segment.scenario);
+    auto session = std::make_unique<Session>(*segment.scenario, laws_);
     if (previous) session->arbiter().ContinueIds(previous->arbiter());
     if (on_start) on_start(*session, k);
     std::size_t next = 0;

@@ -14,6 +14,10 @@
 #include "hrisim/hri/reports/bag.h"
 #include "hrisim/hri/reports/recorder.h"
 #include "hrisim/hri/scenarios/scenario.h"
+
+namespace hrisim::control {
+class ControlLawRegistry;
+}
 #include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
@@ -49,8 +53,11 @@ class Replayer {
  public:
   /// Called with the session and its segment index (0 first).
   using Callback = std::function<void(const Session&, std::size_t segment)>;
-  explicit Replayer(const Recording& recording)
-      : recording_(recording), hash_(recording.hash_basis()) {}
+  /// `laws` adds to the built-in laws the sessions are built with (the DDS layer's "external");
+  /// null: the built-in ones.
+  explicit Replayer(const Recording& recording,
+                    std::shared_ptr<const control::ControlLawRegistry> laws = nullptr)
+      : recording_(recording), laws_(std::move(laws)), hash_(recording.hash_basis()) {}
   /// Runs every segment: `on_start` before a session's first tick, `on_tick` after each tick,
   /// `on_end` after its last; `realtime` paces the ticks to the wall clock (pauses are skipped).
   /// Throws ScenarioError when a session cannot be built.
@@ -62,6 +69,7 @@ class Replayer {
 
  private:
   const Recording& recording_;
+  std::shared_ptr<const control::ControlLawRegistry> laws_;
   TrajectoryHash hash_;
   long ticks_ = 0;
 };
