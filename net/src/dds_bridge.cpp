@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "dds_common.h"
 #include "dds_samples.h"
@@ -154,8 +155,9 @@ struct DdsBridge::Impl {
   // callers' lock) and read DDS's matched-publication data; the publisher's status is built
   // outside it.
   mutable std::mutex mutex;
-  std::map<dds_instance_handle_t, std::string> instance_clients;  // push instance -> client id
-  std::map<std::string, std::uint32_t> last_push_seq;  // per client: the highest seq taken
+  // The push topic is keyless (as ROS 2's): a client is its client_id, written by one or more
+  // writers (publication handles); the highest seq taken is kept per writer and client.
+  std::map<std::pair<dds_instance_handle_t, std::string>, std::uint32_t> last_push_seq;
   std::map<dds_instance_handle_t, std::set<std::string>> writer_clients;  // writer -> clients
   std::map<dds_instance_handle_t, double> wrench_last;  // wrench writer -> last submitted, steady s
   std::deque<Pending> pending;
@@ -211,18 +213,24 @@ struct DdsBridge::Impl {
 
   void EndClientLocked(const std::string& client_id) {
     session.EndClient(client_id);
-    last_push_seq.erase(client_id);
     ++stats.clients_ended;
+  }
+
+  // Ends every push client of one push writer (mutex held).
+  void EndPushWriterLocked(dds_instance_handle_t writer) {
+    auto it = writer_clients.find(writer);
+    if (it == writer_clients.end()) return;
+    for (const std::string& client : it->second) {
+      EndClientLocked(client);
+      last_push_seq.erase({writer, client});
+    }
+    writer_clients.erase(it);
   }
 
   // Liveliness of a writer lost (or the writer deleted): end every push it sent.
   void EndWriter(dds_instance_handle_t writer) {
     std::lock_guard<std::mutex> lock(mutex);
-    auto it = writer_clients.find(writer);
-    if (it != writer_clients.end()) {
-      for (const std::string& client : it->second) EndClientLocked(client);
-      writer_clients.erase(it);
-    }
+    EndPushWriterLocked(writer);
     if (wrench_last.erase(writer) > 0) EndClientLocked(WrenchClient(writer));
   }
 
@@ -334,28 +342,27 @@ struct DdsBridge::Impl {
         for (int i = 0; i < n; ++i) {
           const auto* s = static_cast<const hrisim_msgs_msg_dds__Push_*>(samples[i]);
           const dds_sample_info_t& info = infos[i];
-          std::string client;
           if (info.valid_data) {
-            client = s->client_id != nullptr ? s->client_id : "";
-            instance_clients[info.instance_handle] = client;
+            const std::string client = s->client_id != nullptr ? s->client_id : "";
             writer_clients[info.publication_handle].insert(client);
             ++stats.push_samples;
-            // A resent sample (same client and seq: `hrisim push` resends when no status
+            // A resent sample (same writer, client and seq: `hrisim push` resends when no status
             // acknowledged the first) is applied once.
-            std::uint32_t& last_seq = last_push_seq[client];
+            std::uint32_t& last_seq = last_push_seq[{info.publication_handle, client}];
             if (s->seq != 0 && s->seq <= last_seq) {
               ++stats.duplicates;
             } else {
               if (s->seq != 0) last_seq = s->seq;
               SubmitLocked(detail::PushFromSample(*s), s->seq, FromStamp(s->header.stamp), true);
             }
-          } else {
-            auto it = instance_clients.find(info.instance_handle);
-            if (it != instance_clients.end()) client = it->second;
           }
-          if (info.instance_state != DDS_IST_ALIVE && !client.empty()) {
-            EndClientLocked(client);  // disposed, or its writers are gone
-            instance_clients.erase(info.instance_handle);
+          // One instance for the whole keyless topic: disposed by a writer (the sample's: its
+          // pushes end), or every writer gone (all pushes end). A deleted writer's pushes also end
+          // through its liveliness (OnLiveliness), with or without a dispose.
+          if (info.instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS) {
+            while (!writer_clients.empty()) EndPushWriterLocked(writer_clients.begin()->first);
+          } else if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
+            EndPushWriterLocked(info.publication_handle);
           }
         }
       }

@@ -41,6 +41,24 @@ target_link_libraries(status_fields_test PRIVATE hrisim_net_dds hrisim_msgs_type
 target_compile_definitions(status_fields_test PRIVATE HRISIM_IDL_DIR="${PROJECT_SOURCE_DIR}/net/idl")
 
 hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)
+
+find_package(CycloneDDS REQUIRED)
+# A ROS 2 node's push (domain 75): a peer process built from a keyless IDL of its own, as
+# rmw_cyclonedds makes every topic keyless, moves the arm through the bridge.
+idlc_generate(TARGET hrisim_ros2_peer_msgs FILES ros2_peer/Ros2Push.idl DEFAULT_EXTENSIBILITY final)
+get_target_property(_ros2_peer_sources hrisim_ros2_peer_msgs INTERFACE_SOURCES)
+list(FILTER _ros2_peer_sources INCLUDE REGEX "\\.c$")
+set_source_files_properties(${_ros2_peer_sources} PROPERTIES LANGUAGE C GENERATED TRUE)
+add_executable(ros2_push_peer ros2_peer/ros2_push_peer.cpp ${_ros2_peer_sources})
+add_dependencies(ros2_push_peer hrisim_ros2_peer_msgs_generate)
+target_include_directories(ros2_push_peer SYSTEM PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(ros2_push_peer PRIVATE CycloneDDS::ddsc)
+target_compile_options(ros2_push_peer PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${HRISIM_WARNINGS}>)
+set_target_properties(ros2_push_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+hrisim_add_net_test(dds_ros2_peer_test 75 dds_ros2_peer_test.cpp)
+target_compile_definitions(dds_ros2_peer_test PRIVATE
+                           HRISIM_ROS2_PUSH_PEER="$<TARGET_FILE:ros2_push_peer>")
+add_dependencies(dds_ros2_peer_test ros2_push_peer)
 hrisim_add_net_test(dds_process_test 62 dds_process_test.cpp)
 hrisim_add_net_test(dds_two_hosts_test 63 dds_two_hosts_test.cpp)
 hrisim_add_net_test(dds_teleop_test 64 dds_teleop_test.cpp)
