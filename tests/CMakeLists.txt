@@ -16,6 +16,14 @@ target_compile_options(hrisim_kdl_oracle PRIVATE ${HRISIM_WARNINGS})
 
 set(HRISIM_TEST_SUPPORT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
+# The strict rosbag2 reader (test-only): the rules of rosbag2's sources, docs/ROS2.md.
+find_package(yaml-cpp REQUIRED)
+find_package(SQLite3 REQUIRED)
+add_library(hrisim_rosbag2_strict STATIC support/rosbag2_strict.cpp)
+target_include_directories(hrisim_rosbag2_strict PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(hrisim_rosbag2_strict PUBLIC yaml-cpp SQLite::SQLite3)
+target_compile_options(hrisim_rosbag2_strict PRIVATE ${HRISIM_WARNINGS})
+
 # hrisim_add_test(name sources...): a GoogleTest executable in build/tests, registered with ctest.
 function(hrisim_add_test name)
   add_executable(${name} ${ARGN})

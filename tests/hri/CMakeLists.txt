@@ -14,6 +14,9 @@ target_link_libraries(teleop_test PRIVATE hrisim_hri)
 hrisim_add_test(replay_test replay_test.cpp)
 target_link_libraries(replay_test PRIVATE hrisim_hri)
 add_dependencies(replay_test hrisim)  # `hrisim replay` reports a recording that is not exact
+# hrisim's bags against the strict rosbag2 reader (schema 4, metadata 6, play order).
+hrisim_add_test(bag_format_test bag_format_test.cpp)
+target_link_libraries(bag_format_test PRIVATE hrisim_hri hrisim_rosbag2_strict)
 
 # Every shipped scenario through the command line: exit 0 means all of its checks passed.
 foreach(scenario ideal_tracking ideal_push_kq5 ideal_push_kq0 ideal_long case1 case2 case3

@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <sstream>
 
 #include "hrisim/hri/simulation/topics.h"
 
@@ -131,9 +132,20 @@ BagWriter::BagWriter(const std::string& dir, bool force)
     // so a bag cut short (a full disk, a killed process) is readable from that file alone.
     impl_->Exec("PRAGMA journal_mode=TRUNCATE");
     impl_->Exec("PRAGMA synchronous=OFF");
+    // Schema version 4 (docs/ROS2.md): rosbag2 reads a file without a `schema` table as version 2
+    // and then never reads message_definitions; from version 3 on it reads the `metadata` table.
+    impl_->Exec(
+        "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL)");
+    impl_->Exec(("INSERT INTO schema (schema_version, ros_distro) VALUES (" +
+                 std::to_string(kBagStorageSchemaVersion) + ", 'jazzy')")
+                    .c_str());
+    impl_->Exec(
+        "CREATE TABLE metadata(id INTEGER PRIMARY KEY, metadata_version INTEGER NOT NULL, "
+        "metadata TEXT NOT NULL)");
     impl_->Exec(
         "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-        "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL)");
+        "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL, "
+        "type_description_hash TEXT NOT NULL)");
     impl_->Exec(
         "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp "
         "INTEGER NOT NULL, data BLOB NOT NULL)");
@@ -167,7 +179,7 @@ int BagWriter::AddTopic(const std::string& name, const std::string& type) {
   sqlite3_stmt* stmt = nullptr;
   sqlite3_prepare_v2(impl_->db,
                      "INSERT INTO topics (id, name, type, serialization_format, "
-                     "offered_qos_profiles) VALUES (?, ?, ?, 'cdr', '')",
+                     "offered_qos_profiles, type_description_hash) VALUES (?, ?, ?, 'cdr', '', '')",
                      -1, &stmt, nullptr);
   sqlite3_bind_int(stmt, 1, id);
   sqlite3_bind_text(stmt, 2, name.c_str(), -1, SQLITE_TRANSIENT);
@@ -194,6 +206,7 @@ void BagWriter::Write(int topic, std::int64_t timestamp_ns, std::vector<std::uin
     std::lock_guard<std::mutex> lock(impl_->mutex);
     if (!impl_->error.empty()) return;
   }
+  if (impl_->total > 0) timestamp_ns = std::max(timestamp_ns, impl_->last);  // the play order
   ++impl_->topics[static_cast<std::size_t>(topic - 1)].count;
   ++impl_->total;
   impl_->first = std::min(impl_->first, timestamp_ns);
@@ -207,6 +220,64 @@ void BagWriter::Write(int topic, std::int64_t timestamp_ns, std::vector<std::uin
   if (queued >= 256) impl_->changed.notify_one();  // a batch per transaction
 }
 
+namespace {
+
+// The bag's metadata as rosbag2_storage's YAML (metadata version kBagMetadataVersion), each line
+// indented by `indent`: metadata.yaml holds it under rosbag2_bagfile_information, the storage's
+// metadata table as it is.
+std::string MetadataYaml(const std::string& indent, const std::string& db_name,
+                         const std::vector<std::pair<std::string, std::uint64_t>>& topics,
+                         std::uint64_t total, std::int64_t start, std::int64_t duration,
+                         const std::vector<std::pair<std::string, std::string>>& custom,
+                         const std::vector<std::string>& types) {
+  std::ostringstream out;
+  const std::string& i = indent;
+  out << i << "version: " << kBagMetadataVersion << "\n"
+      << i << "storage_identifier: sqlite3\n"
+      << i << "duration:\n"
+      << i << "  nanoseconds: " << duration << "\n"
+      << i << "starting_time:\n"
+      << i << "  nanoseconds_since_epoch: " << start << "\n"
+      << i << "message_count: " << total << "\n"
+      << i << "topics_with_message_count:\n";
+  for (std::size_t k = 0; k < topics.size(); ++k) {
+    out << i << "  - topic_metadata:\n"
+        << i << "      name: " << topics[k].first << "\n"
+        << i << "      type: " << types[k] << "\n"
+        << i << "      serialization_format: cdr\n"
+        << i << "      offered_qos_profiles: \"\"\n"
+        << i << "    message_count: " << topics[k].second << "\n";
+  }
+  out << i << "compression_format: \"\"\n"
+      << i << "compression_mode: \"\"\n"
+      << i << "relative_file_paths:\n"
+      << i << "  - " << db_name << "\n"
+      << i << "files:\n"
+      << i << "  - path: " << db_name << "\n"
+      << i << "    starting_time:\n"
+      << i << "      nanoseconds_since_epoch: " << start << "\n"
+      << i << "    duration:\n"
+      << i << "      nanoseconds: " << duration << "\n"
+      << i << "    message_count: " << total << "\n";
+  // Version 6 reads custom_data whenever it reads the file: a map, empty or not.
+  if (custom.empty()) {
+    out << i << "custom_data: {}\n";
+  } else {
+    out << i << "custom_data:\n";
+    for (const auto& [key, value] : custom) {
+      std::string quoted;
+      for (char c : value) {
+        if (c == '"' || c == '\\') quoted += '\\';
+        quoted += c == '\n' ? ' ' : c;
+      }
+      out << i << "  " << key << ": \"" << quoted << "\"\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace
+
 void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& custom) {
   if (impl_->db == nullptr) return;
   {
@@ -217,6 +288,29 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
   if (impl_->thread.joinable()) impl_->thread.join();
   sqlite3_finalize(impl_->insert);
   impl_->insert = nullptr;
+  const std::int64_t start = impl_->total > 0 ? impl_->first : 0;
+  const std::int64_t duration = impl_->total > 0 ? impl_->last - impl_->first : 0;
+  std::vector<std::pair<std::string, std::uint64_t>> topics;
+  std::vector<std::string> types;
+  for (const Impl::Topic& t : impl_->topics) {
+    topics.emplace_back(t.name, t.count);
+    types.push_back(t.type);
+  }
+  // The storage's own copy of the metadata (rosbag2 reads it from schema version 3 on, when the
+  // bag has no metadata.yaml), written once the messages are.
+  if (impl_->error.empty()) {
+    const std::string yaml =
+        MetadataYaml("", impl_->db_name, topics, impl_->total, start, duration, custom, types);
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(impl_->db, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)",
+                       -1, &stmt, nullptr);
+    sqlite3_bind_int(stmt, 1, kBagMetadataVersion);
+    sqlite3_bind_text(stmt, 2, yaml.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(stmt) != SQLITE_DONE) {
+      impl_->error = impl_->db_name + ": " + sqlite3_errmsg(impl_->db);
+    }
+    sqlite3_finalize(stmt);
+  }
   // The journal truncated to 0 bytes after each transaction (fast while recording) is deleted on
   // a clean close: the bag folder holds the database and metadata.yaml only.
   sqlite3_exec(impl_->db, "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
@@ -226,43 +320,10 @@ void BagWriter::Close(const std::vector<std::pair<std::string, std::string>>& cu
     impl_->error = impl_->db_name + ": cannot close the database";
   }
   // metadata.yaml even after a failure: the messages of the complete transactions are readable.
-  const std::int64_t start = impl_->total > 0 ? impl_->first : 0;
-  const std::int64_t duration = impl_->total > 0 ? impl_->last - impl_->first : 0;
   const fs::path meta = fs::path(dir_) / "metadata.yaml";
   std::ofstream out(meta);
   out << "rosbag2_bagfile_information:\n"
-      << "  version: 5\n"
-      << "  storage_identifier: sqlite3\n"
-      << "  duration:\n    nanoseconds: " << duration << "\n"
-      << "  starting_time:\n    nanoseconds_since_epoch: " << start << "\n"
-      << "  message_count: " << impl_->total << "\n"
-      << "  topics_with_message_count:\n";
-  for (const Impl::Topic& t : impl_->topics) {
-    out << "    - topic_metadata:\n"
-        << "        name: " << t.name << "\n"
-        << "        type: " << t.type << "\n"
-        << "        serialization_format: cdr\n"
-        << "        offered_qos_profiles: \"\"\n"
-        << "      message_count: " << t.count << "\n";
-  }
-  out << "  compression_format: \"\"\n"
-      << "  compression_mode: \"\"\n"
-      << "  relative_file_paths:\n    - " << impl_->db_name << "\n"
-      << "  files:\n    - path: " << impl_->db_name << "\n"
-      << "      starting_time:\n        nanoseconds_since_epoch: " << start << "\n"
-      << "      duration:\n        nanoseconds: " << duration << "\n"
-      << "      message_count: " << impl_->total << "\n";
-  if (!custom.empty()) {
-    out << "  custom_data:\n";
-    for (const auto& [key, value] : custom) {
-      std::string quoted;
-      for (char c : value) {
-        if (c == '"' || c == '\\') quoted += '\\';
-        quoted += c == '\n' ? ' ' : c;
-      }
-      out << "    " << key << ": \"" << quoted << "\"\n";
-    }
-  }
+      << MetadataYaml("  ", impl_->db_name, topics, impl_->total, start, duration, custom, types);
   out.close();
   if (!impl_->error.empty()) throw BagError(impl_->error);
   if (!out) throw BagError(meta.string() + ": cannot be written");
@@ -306,7 +367,7 @@ std::vector<std::pair<std::string, std::string>> Identity(const std::string& ver
 
 RunBag::RunBag(const std::string& dir, bool force, const std::string& version,
                const Scenario& scenario)
-    : writer_(dir, force) {
+    : writer_(dir, force), control_period_(scenario.control_period) {
   joint_topic_ = writer_.AddTopic(topics::kJointStates.ros, topics::kJointStates.type);
   const int session = writer_.AddTopic(topics::kSession.ros, topics::kSession.type);
   input_topic_ = writer_.AddTopic(topics::kInputs.ros, topics::kInputs.type);
@@ -327,7 +388,10 @@ void RunBag::Close(long ticks, std::uint64_t trajectory_hash) {
   end.tick = ticks;
   end.input.kind = SessionInput::Kind::kEnd;
   end.hash = trajectory_hash;
-  writer_.Write(input_topic_, static_cast<std::int64_t>(ticks), cdr::Input(end, ""));
+  // The end at the sim time of the last tick (tick 1 at t = 0), after every joint state.
+  const double t_end = static_cast<double>(std::max(ticks - 1, 0L)) * control_period_;
+  writer_.Write(input_topic_, static_cast<std::int64_t>(std::llround(t_end * 1e9)),
+                cdr::Input(end, ""));
   std::vector<std::pair<std::string, std::string>> custom = custom_;
   custom.insert(custom.end(), {{"trajectory_hash", TrajectoryHash::Hex(trajectory_hash)},
                                {"ticks", std::to_string(ticks)},

@@ -70,9 +70,16 @@ const std::string& Definition(const std::string& type);
 /// file cannot be read.
 std::string FileHash(const std::string& path, std::uint64_t basis = kFnv1aBasis);
 
-/// Writes one bag: topics are added first, then messages in any order; a thread of its own does
-/// the SQLite work, one transaction per batch, so a bag cut short is readable up to its last
-/// complete batch. Not thread-safe (one producer).
+/// The rosbag2 layout a BagWriter writes (docs/ROS2.md): the SQLite3 storage of schema version 4
+/// (Iron's and Jazzy's: tables schema, metadata, topics with type_description_hash,
+/// message_definitions, messages) and metadata.yaml version 6 (the first with custom_data).
+constexpr int kBagStorageSchemaVersion = 4;
+constexpr int kBagMetadataVersion = 6;
+
+/// Writes one bag: topics are added first, then messages; a message stamped before the one
+/// written before it takes that one's stamp, so that the play order (by stamp, then id) is the
+/// order of writing. A thread of its own does the SQLite work, one transaction per batch, so a bag
+/// cut short is readable up to its last complete batch. Not thread-safe (one producer).
 class BagWriter {
  public:
   /// Creates `dir` (refused when it exists, unless `force`: then its bag files are replaced).
@@ -107,7 +114,8 @@ class RunBag {
   RunBag(const std::string& dir, bool force, const std::string& version, const Scenario& scenario);
   /// Takes one tick (cheap: a copy every 10 ms of sim time; the writing is on the bag's thread).
   void Record(const TickRecord& record);
-  /// Finishes the bag with the run's end (its ticks and trajectory hash); throws BagError.
+  /// Finishes the bag with the run's end (its ticks and trajectory hash), stamped with the sim
+  /// time of its last tick; throws BagError.
   void Close(long ticks, std::uint64_t trajectory_hash);
   std::uint64_t joint_states() const { return joint_states_; }
 
@@ -115,6 +123,7 @@ class RunBag {
   BagWriter writer_;
   std::vector<std::pair<std::string, std::string>> custom_;
   int joint_topic_ = 0, input_topic_ = 0;
+  double control_period_ = 0.0;    // s
   double next_joint_state_ = 0.0;  // s
   std::uint64_t joint_states_ = 0;
 };
