@@ -40,6 +40,12 @@ target_link_libraries(status_fields_test PRIVATE hrisim_net_dds hrisim_msgs_type
                       hrisim_hri nlohmann_json::nlohmann_json)
 target_compile_definitions(status_fields_test PRIVATE HRISIM_IDL_DIR="${PROJECT_SOURCE_DIR}/net/idl")
 
+# ros2/hrisim_msgs against the IDL, the bag's definitions and the documents (no participant).
+hrisim_add_test(msg_package_test msg_package_test.cpp)
+target_link_libraries(msg_package_test PRIVATE hrisim_hri hrisim_rosbag2_strict)
+target_compile_definitions(msg_package_test PRIVATE HRISIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           HRISIM_VERSION="${PROJECT_VERSION}")
+
 hrisim_add_net_test(dds_bridge_test 61 dds_bridge_test.cpp)
 
 find_package(CycloneDDS REQUIRED)

@@ -10,6 +10,7 @@
 #include "hrisim/hri/simulation/session_status.h"
 #include "hrisim/hri/simulation/teleop_input.h"
 #include "hrisim/hri/simulation/topics.h"
+#include "hrisim_msg_text.h"
 
 namespace hrisim::hri::cdr {
 namespace {
@@ -344,44 +345,15 @@ const std::string& Definition(const std::string& type) {
                                      "builtin_interfaces/Time\n" + kTime + kSeparator +
                                      "geometry_msgs/Wrench\nVector3 force\nVector3 torque" +
                                      kSeparator + "geometry_msgs/Vector3\n" + kVector3},
-      {topics::kInputs.type,
-       "# One input a live session took before a control tick, with that tick.\n"
-       "uint64 segment  # sessions handed over before the one that took it (0: the first)\n"
-       "int64 tick  # ticks that session had done when it took the input\n"
-       "string kind  # push end_client pause resume take_control target twist teleop_stop swap "
-       "end\n"
-       "uint64 push_id\nuint64 push_client\nint32 push_link_index  # 0..6: link_1..link_7\n"
-       "float64[3] push_point  # m, link frame\nfloat64[3] push_force  # N, world\n"
-       "float64[3] push_torque  # N m, world\nfloat64 push_start  # s, sim time; < 0: this tick\n"
-       "float64 push_duration  # s\nstring push_profile  # step ramp half_sine fade\n"
-       "bool push_force_clamped\nbool push_torque_clamped\n"
-       "uint64 client  # end_client: the client's key\n"
-       "float64[7] values  # target: x y z (m), w x y z; twist: linear (m/s), angular (rad/s)\n"
-       "bool tool_frame  # twist in the tool frame\nuint64 teleop_id\n"
-       "float64 hold  # s a twist holds\nbool restart  # swap: a restart by itself\n"
-       "string scenario  # swap: the new session's scenario (YAML)\n"
-       "string trajectory_hash  # swap, end: FNV-1a of q and dq of every tick so far (hex)"},
-      {topics::kStatus.type,
-       "std_msgs/Header header\nstring scenario\nstring mode\nfloat64 sim_time\n"
-       "geometry_msgs/Pose tool_pose\ngeometry_msgs/Pose desired_pose\nfloat64 position_error\n"
-       "float64 orientation_error\nfloat64 joint_error_norm\nfloat64[7] gamma\n"
-       "uint32 active_pushes\nuint64 pushes_accepted\nuint64 pushes_applied\n"
-       "uint64 pushes_rejected\nuint64 rejected_non_finite\nuint64 rejected_unknown_link\n"
-       "uint64 rejected_point_too_far\nuint64 rejected_bad_duration\n"
-       "uint64 rejected_oversized_string\nuint64 rejected_too_many_clients\n"
-       "uint64 rejected_rate_limited\nuint64 force_clamped\nuint64 torque_clamped\n"
-       "uint64 samples_received\nuint64 samples_coalesced\nfloat64 realtime_factor\n"
-       "PushAck[] recent_acks\nstring reflex\nfloat64 reflex_time\nuint32 reflex_joint\n"
-       "float64 reflex_value\nfloat64 reflex_limit\nbool teleop_live\nstring teleop_owner\n"
-       "uint64 teleop_busy\nuint64 teleop_dropped\nuint64 teleop_clipped\n"
-       "string teleop_message\nbool teleop_has_target\ngeometry_msgs/Pose teleop_target\n"
-       "bool teleop_at_rest\nstring recording\nstring controller" +
-           kSeparator + "std_msgs/Header\n" + kHeader + kSeparator + "builtin_interfaces/Time\n" +
-           kTime + kSeparator + "geometry_msgs/Pose\n" + kPose + kSeparator +
-           "geometry_msgs/Point\n" + kPoint + kSeparator + "geometry_msgs/Quaternion\n" +
-           kQuaternion + kSeparator +
-           "hrisim_msgs/PushAck\nstring client_id\nuint32 seq\nstring verdict\nbool applied\n"
-           "builtin_interfaces/Time applied_stamp\nfloat64 applied_sim_time"},
+      // hrisim's own types: the .msg text of ros2/hrisim_msgs (hrisim_msg_text.h), then the
+      // dependencies.
+      {topics::kInputs.type, msg_text::kSessionInput},
+      {topics::kStatus.type, std::string(msg_text::kStatus) + kSeparator + "std_msgs/Header\n" +
+                                 kHeader + kSeparator + "builtin_interfaces/Time\n" + kTime +
+                                 kSeparator + "geometry_msgs/Pose\n" + kPose + kSeparator +
+                                 "geometry_msgs/Point\n" + kPoint + kSeparator +
+                                 "geometry_msgs/Quaternion\n" + kQuaternion + kSeparator +
+                                 "hrisim_msgs/PushAck\n" + msg_text::kPushAck},
   };
   static const std::string kNone;
   const auto found = kDefinitions.find(type);
