@@ -132,6 +132,14 @@ async function checkDemo(SQL, bagDir) {
   const expected = ['/hrisim/inputs hrisim_msgs/msg/SessionInput cdr',
                     '/hrisim/joint_states sensor_msgs/msg/JointState cdr', '/hrisim/session std_msgs/msg/String cdr'];
   if (JSON.stringify(names) !== JSON.stringify(expected)) fail(`topics ${JSON.stringify(names)}`);
+  // The storage schema rosbag2 of Iron and Jazzy reads definitions from (docs/ROS2.md): the schema
+  // table's row, and the run's end played last (ORDER BY timestamp, id), at its last tick.
+  const schema = db.exec('SELECT schema_version FROM schema')[0].values;
+  if (schema.length !== 1 || schema[0][0] !== 4) fail(`schema table ${JSON.stringify(schema)}`);
+  const last = db.exec('SELECT topic_id, timestamp FROM messages ORDER BY timestamp DESC, id DESC LIMIT 1')[0].values[0];
+  if (topics[last[0]].name !== '/hrisim/inputs' || last[1] !== 14000000000) {
+    fail(`the last message in play order is ${topics[last[0]].name} at ${last[1]} ns`);
+  }
 
   // The log: t and q1..q7, dq1..dq7, tau1..tau7 by time.
   const lines = fs.readFileSync(path.join(runDir, 'log.csv'), 'utf8').trim().split('\n');
@@ -185,6 +193,7 @@ async function checkDemo(SQL, bagDir) {
     fail(`the session message is ${JSON.stringify(session && session.slice(0, 80))}`);
   }
   const meta = fs.readFileSync(path.join(bagDir, 'metadata.yaml'), 'utf8');
+  if (!/^  version: 6$/m.test(meta) || !/^  custom_data:$/m.test(meta)) fail('metadata.yaml is not version 6 with custom_data');
   const count = Number((meta.match(/^  message_count: (\d+)$/m) || [])[1]);
   if (count !== rows.length) fail(`metadata.yaml counts ${count} messages, the database holds ${rows.length}`);
   // 14 s at 100 Hz, from t = 0: 1401 joint states.
