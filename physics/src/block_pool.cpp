@@ -26,7 +26,7 @@ BlockPool::BlockPool(const std::vector<BlockClass>& classes) {
     }
     total += k.size * k.count;
   }
-  arena_ = std::make_unique<std::byte[]>(total);
+  arena_.reset(new std::byte[total]);  // not zeroed: a page is touched when a block on it is used
   arena_end_ = arena_.get() + total;
   class_count_ = classes.size();
   classes_ = std::make_unique<Class[]>(class_count_);
