@@ -11,7 +11,7 @@ target_link_libraries(hrisim_web_test_support PUBLIC hrisim_net_viewer hrisim_hr
                       PRIVATE libjpeg-turbo::turbojpeg)
 target_compile_options(hrisim_web_test_support PRIVATE ${HRISIM_WARNINGS})
 
-hrisim_add_test(viewer_server_test viewer_server_test.cpp)
+hrisim_add_test(viewer_server_test viewer_server_test.cpp viewer_server_clients_test.cpp)
 target_link_libraries(viewer_server_test PRIVATE hrisim_web_test_support
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(viewer_server_test PRIVATE HRISIM_WEB_ROOT="${HRISIM_WEB_ROOT}")
