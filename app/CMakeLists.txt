@@ -12,6 +12,7 @@ add_library(hrisim_app_commands STATIC
   push_command.cpp
   target_command.cpp
   compare_command.cpp
+  sweep_command.cpp
   demo_services.cpp
 )
 target_include_directories(hrisim_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

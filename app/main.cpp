@@ -13,6 +13,7 @@
 #include "push_command.h"
 #include "replay_command.h"
 #include "run_command.h"
+#include "sweep_command.h"
 #include "target_command.h"
 
 namespace {
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
   CLI::App* target = hrisim::app::AddTargetCommand(app, target_options);
   hrisim::app::CompareOptions compare_options;
   CLI::App* compare = hrisim::app::AddCompareCommand(app, compare_options);
+  hrisim::app::SweepOptions sweep_options;
+  CLI::App* sweep = hrisim::app::AddSweepCommand(app, sweep_options);
   // A bare `hrisim` prints the usage; an unknown command is named, with the nearest one.
   if (argc < 2) {
     std::cout << app.help();
@@ -108,5 +111,6 @@ int main(int argc, char** argv) {
   if (push->parsed()) return hrisim::app::RunPushCommand(push_options);
   if (target->parsed()) return hrisim::app::RunTargetCommand(target_options);
   if (compare->parsed()) return hrisim::app::RunCompareCommand(compare_options);
+  if (sweep->parsed()) return hrisim::app::RunSweepCommand(sweep_options);
   return 2;
 }

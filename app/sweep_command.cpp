@@ -1,0 +1,852 @@
+// `hrisim sweep` (docs/SWEEP.md): a sweep file's runs on a pool of worker processes (each this
+// command with --worker, running the indices it is handed one after another without restarting),
+// or as one Slurm job array whose tasks run their share into DIR/runs/.
+#include "sweep_command.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/prctl.h>
+#include <sys/signalfd.h>
+#include <sys/stat.h>
+#include <sys/statfs.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "arguments.h"
+#include "hrisim/hri/reports/recorder.h"
+#include "hrisim/hri/reports/sweep_results.h"
+#include "hrisim/hri/scenarios/sweep.h"
+
+namespace hrisim::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kManifest = "sweep.json";
+// Runs whose scenarios are all validated before a sweep starts; beyond, the first and last runs
+// and each worker checks its own.
+constexpr long kValidateAll = 5000;
+// A Slurm array of at most this many tasks when --tasks-per-job is not given (MaxArraySize's
+// default is 1001).
+constexpr long kMaxArrayTasks = 1000;
+
+std::string ShQuote(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+std::string Duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600) {
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  }
+  return buf;
+}
+
+std::string SelfExe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("hrisim") : p.string();
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temp, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) {
+      std::remove(temp.c_str());
+      throw hri::OutputError(path + ": cannot write");
+    }
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    throw hri::OutputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  }
+}
+
+// The worker pool's progress line: a bar with the ETA on a terminal, a plain line otherwise.
+class Progress {
+ public:
+  Progress(long total, long already) : total_(total), done_(already), first_(already) {}
+  void Update(long done, long not_ok) {
+    done_ = done;
+    const double elapsed = Seconds(start_);
+    const long fresh = done_ - first_;
+    const double eta =
+        fresh > 0 ? elapsed / fresh * static_cast<double>(total_ - done_) : std::nan("");
+    const double fraction = total_ > 0 ? static_cast<double>(done_) / total_ : 1.0;
+    if (tty_) {
+      const int width = 30;
+      const int filled = static_cast<int>(fraction * width);
+      std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld runs %3.0f %%  ETA %s  %ld not ok ", filled,
+                   "##############################", width - filled, "", done_, total_,
+                   100.0 * fraction, Duration(eta).c_str(), not_ok);
+      std::fflush(stderr);
+    } else if (done_ == total_ || Seconds(last_line_) >= 10.0) {
+      last_line_ = Clock::now();
+      std::fprintf(stderr, "hrisim sweep: %ld of %ld runs (%.0f %%), %ld not ok, ETA %s\n", done_,
+                   total_, 100.0 * fraction, not_ok, Duration(eta).c_str());
+    }
+  }
+  void End() {
+    if (tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  long total_, done_, first_;
+  bool tty_ = isatty(STDERR_FILENO) != 0;
+  Clock::time_point start_ = Clock::now(), last_line_ = Clock::now();
+};
+
+struct Worker {
+  pid_t pid = -1;
+  int to = -1, from = -1;
+  long current = -1;
+  Clock::time_point since;
+  std::string buffer;
+};
+
+// Starts `hrisim sweep FILE --out DIR --worker`; its stdin takes indices, its stdout answers them.
+Worker StartWorker(const std::string& file, const std::string& dir, const sigset_t& blocked) {
+  int in[2], out[2];
+  if (pipe2(in, O_CLOEXEC) != 0 || pipe2(out, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("cannot make a pipe: ") + std::strerror(errno));
+  }
+  const std::string exe = SelfExe();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // a worker never outlives its sweep
+    sigprocmask(SIG_UNBLOCK, &blocked, nullptr);
+    std::signal(SIGPIPE, SIG_DFL);
+    dup2(in[0], STDIN_FILENO);
+    dup2(out[1], STDOUT_FILENO);
+    const char* argv[] = {exe.c_str(), "sweep",    file.c_str(), "--out",
+                          dir.c_str(), "--worker", nullptr};
+    execv(exe.c_str(), const_cast<char* const*>(argv));
+    _exit(127);
+  }
+  close(in[0]);
+  close(out[1]);
+  Worker w;
+  w.pid = pid;
+  w.to = in[1];
+  w.from = out[0];
+  return w;
+}
+
+void StopWorker(Worker& w, bool kill_it) {
+  if (w.pid < 0) return;
+  if (w.to >= 0) close(w.to);
+  if (kill_it) kill(w.pid, SIGKILL);
+  int status = 0;
+  waitpid(w.pid, &status, 0);
+  if (w.from >= 0) close(w.from);
+  w = Worker();
+}
+
+std::string DescribeExit(int status) {
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    return "its worker died of signal " + std::to_string(sig) + " (" + strsignal(sig) + ")";
+  }
+  if (WIFEXITED(status)) {
+    return "its worker exited with status " + std::to_string(WEXITSTATUS(status));
+  }
+  return "its worker ended";
+}
+
+struct PoolOutcome {
+  bool interrupted = false;
+  long finished = 0;
+};
+
+// Runs `pending` on `jobs` workers; each result lands in DIR/runs/ (a crash or a timeout written
+// here). Ctrl-C (SIGINT) or SIGTERM stops the workers and returns.
+PoolOutcome RunPool(const hri::Sweep& sweep, const std::string& file, const std::string& dir,
+                    std::deque<long> pending, int jobs, double timeout, long total, long already) {
+  PoolOutcome outcome;
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  sigprocmask(SIG_BLOCK, &stop, nullptr);
+  const int signal_fd = signalfd(-1, &stop, SFD_CLOEXEC);
+  std::signal(SIGPIPE, SIG_IGN);
+  Progress progress(total, already);
+  long done = already, not_ok = 0;
+  std::vector<Worker> workers(static_cast<std::size_t>(
+      std::max<long>(1, std::min<long>(jobs, static_cast<long>(pending.size())))));
+  const auto record = [&](long index, const std::string& status, const std::string& message,
+                          double wall) {
+    hri::SweepRunResult r;
+    r.index = index;
+    r.status = status;
+    r.message = message;
+    r.figures.assign(sweep.collect.size(), std::nan(""));
+    r.wall = wall;
+    hri::WriteSweepRunResult(dir, sweep, r);
+    ++done;
+    ++not_ok;
+    ++outcome.finished;
+  };
+  progress.Update(done, not_ok);
+  while (!outcome.interrupted) {
+    bool busy = false;
+    for (Worker& w : workers) {
+      if (w.current < 0 && !pending.empty()) {
+        if (w.pid < 0) w = StartWorker(file, dir, stop);
+        w.current = pending.front();
+        pending.pop_front();
+        w.since = Clock::now();
+        const std::string line = std::to_string(w.current) + "\n";
+        if (write(w.to, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+          // The worker is gone: its end of the pipe shows it below.
+        }
+      }
+      if (w.current < 0 && pending.empty() && w.pid >= 0) StopWorker(w, false);
+      busy = busy || w.current >= 0;
+    }
+    if (!busy) break;
+    std::vector<pollfd> fds{{signal_fd, POLLIN, 0}};
+    for (const Worker& w : workers) fds.push_back({w.pid >= 0 ? w.from : -1, POLLIN, 0});
+    double wait = 0.5;
+    for (const Worker& w : workers) {
+      if (w.current >= 0) wait = std::min(wait, std::max(0.0, timeout - Seconds(w.since)));
+    }
+    poll(fds.data(), fds.size(), static_cast<int>(wait * 1000.0) + 1);
+    if (fds[0].revents & POLLIN) {
+      outcome.interrupted = true;
+      break;
+    }
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+      Worker& w = workers[k];
+      if (w.pid < 0) continue;
+      if (fds[k + 1].revents & (POLLIN | POLLHUP | POLLERR)) {
+        char buf[256];
+        const ssize_t n = read(w.from, buf, sizeof buf);
+        if (n > 0) {
+          w.buffer.append(buf, static_cast<std::size_t>(n));
+          for (std::size_t nl = w.buffer.find('\n'); nl != std::string::npos;
+               nl = w.buffer.find('\n')) {
+            const std::string line = w.buffer.substr(0, nl);
+            w.buffer.erase(0, nl + 1);
+            if (w.current >= 0 && line == std::to_string(w.current)) {
+              const std::optional<hri::SweepRunResult> r =
+                  hri::ReadSweepRunResult(dir, sweep, w.current);
+              if (!r || r->status != "ok") ++not_ok;
+              w.current = -1;
+              ++done;
+              ++outcome.finished;
+            }
+          }
+        } else if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) {
+          // The worker died (a crash, or killed from outside): its run is a row that says so.
+          const long index = w.current;
+          const double wall = Seconds(w.since);
+          close(w.to);
+          int status = 0;
+          waitpid(w.pid, &status, 0);
+          close(w.from);
+          w = Worker();
+          if (index >= 0) record(index, "crashed", DescribeExit(status), wall);
+        }
+      }
+      if (w.current >= 0 && Seconds(w.since) > timeout) {
+        const long index = w.current;
+        const double wall = Seconds(w.since);
+        StopWorker(w, true);
+        char message[96];
+        std::snprintf(message, sizeof message, "stopped after the timeout of %g s", timeout);
+        record(index, "timeout", message, wall);
+      }
+    }
+    progress.Update(done, not_ok);
+  }
+  for (Worker& w : workers) StopWorker(w, true);
+  progress.End();
+  close(signal_fd);
+  sigprocmask(SIG_UNBLOCK, &stop, nullptr);
+  return outcome;
+}
+
+// The worker: reads run indices from stdin, runs each, writes its result, answers its index.
+int RunWorker(const hri::Sweep& sweep, const std::string& dir) {
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    char* end = nullptr;
+    const long index = std::strtol(line.c_str(), &end, 10);
+    if (line.empty() || *end != '\0' || index < 0 || index >= sweep.run_count()) {
+      std::cerr << "hrisim sweep --worker: not a run index: " << line << "\n";
+      return 2;
+    }
+    const hri::SweepRunResult result = hri::RunSweepRun(sweep, index);
+    try {
+      hri::WriteSweepRunResult(dir, sweep, result);
+    } catch (const hri::OutputError& e) {
+      std::cerr << "hrisim sweep: " << e.what() << "\n";
+      return 2;
+    }
+    std::cout << index << std::endl;
+  }
+  return 0;
+}
+
+std::vector<std::optional<hri::SweepRunResult>> ReadResults(const hri::Sweep& sweep,
+                                                            const std::string& dir) {
+  std::vector<std::optional<hri::SweepRunResult>> results(
+      static_cast<std::size_t>(sweep.run_count()));
+  for (long i = 0; i < sweep.run_count(); ++i) results[i] = hri::ReadSweepRunResult(dir, sweep, i);
+  return results;
+}
+
+// Checks the runs' scenarios (all of them up to kValidateAll runs); prints the first refusal.
+bool ValidateRuns(const hri::Sweep& sweep, const std::string& file) {
+  const long n = sweep.run_count();
+  std::vector<long> runs;
+  if (n <= kValidateAll) {
+    for (long i = 0; i < n; ++i) runs.push_back(i);
+  } else {
+    runs = {0, n - 1};
+  }
+  for (const long i : runs) {
+    try {
+      hri::SweepRunScenario(sweep, i);
+    } catch (const hri::ScenarioError& e) {
+      std::cerr << "hrisim sweep: " << file << ": " << e.what() << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
+nlohmann::json Manifest(const hri::Sweep& sweep, const std::string& file) {
+  return {{"hrisim_version", HRISIM_VERSION},
+          {"sweep_file", fs::absolute(file).lexically_normal().string()},
+          {"sweep_hash", hri::SweepHash(sweep)},
+          {"assets_dir", hri::AssetsDir()},
+          {"assets_hash", hri::AssetsHash()},
+          {"runs", sweep.run_count()}};
+}
+
+std::optional<nlohmann::json> ReadManifest(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / kManifest);
+  if (!in) return std::nullopt;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
+
+// Makes DIR and its manifest, or checks that DIR holds this sweep when resuming; exit code or 0.
+int PrepareDir(const hri::Sweep& sweep, const std::string& file, const std::string& dir,
+               bool resume, nlohmann::json& manifest) {
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "runs", ec);
+  if (ec) {
+    std::cerr << "hrisim sweep: --out: cannot create " << dir << ": " << ec.message() << "\n";
+    return 2;
+  }
+  const std::optional<nlohmann::json> existing = ReadManifest(dir);
+  manifest = Manifest(sweep, file);
+  if (existing) {
+    if (!resume) {
+      std::cerr << "hrisim sweep: --out: " << dir
+                << " already holds a sweep; --resume finishes it, or choose another --out\n";
+      return 2;
+    }
+    if (existing->value("sweep_hash", "") != manifest["sweep_hash"]) {
+      std::cerr << "hrisim sweep: --resume: " << dir
+                << " holds another sweep (its sweep file or base scenario differ)\n";
+      return 2;
+    }
+    manifest = *existing;
+    return 0;
+  }
+  if (resume) {
+    std::cerr << "hrisim sweep: --resume: " << dir << " holds no sweep (no " << kManifest << ")\n";
+    return 2;
+  }
+  try {
+    WriteFileAtomically((fs::path(dir) / kManifest).string(), manifest.dump(2) + "\n");
+  } catch (const hri::OutputError& e) {
+    std::cerr << "hrisim sweep: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+// results.csv, summary.json and the figures; prints the summary line. Exit 0 when every run has a
+// result that ran to its end.
+int Finish(const hri::Sweep& sweep, const std::string& dir, bool figures, double wall) {
+  const std::vector<std::optional<hri::SweepRunResult>> results = ReadResults(sweep, dir);
+  long with = 0, passed = 0, not_ok = 0;
+  for (const auto& r : results) {
+    if (!r) continue;
+    ++with;
+    passed += r->passed;
+    not_ok += r->status != "ok";
+  }
+  try {
+    hri::WriteSweepResults(dir, sweep, results);
+  } catch (const hri::OutputError& e) {
+    std::cerr << "hrisim sweep: " << e.what() << "\n";
+    return 2;
+  }
+  if (figures) {
+    try {
+      hri::DrawSweepFigures(dir, sweep, results);
+    } catch (const hri::OutputError& e) {
+      std::cerr << "hrisim sweep: " << e.what() << "\n";
+      return 2;
+    } catch (const std::runtime_error& e) {
+      std::cerr << "hrisim sweep: figures not drawn: " << e.what() << "\n";
+    }
+  }
+  const long n = sweep.run_count();
+  std::printf("hrisim sweep: %ld of %ld runs have a result", with, n);
+  if (wall > 0.0) std::printf(" (%.1f s)", wall);
+  std::printf("; %ld passed, %ld failed, %ld did not run to their end; %s/results.csv\n", passed,
+              with - passed, not_ok, dir.c_str());
+  if (with < n) {
+    std::printf("  %ld runs have no result: hrisim sweep %s --out %s --resume\n", n - with,
+                sweep.source_path.c_str(), dir.c_str());
+  }
+  return with == n && not_ok == 0 ? 0 : 1;
+}
+
+std::deque<long> Pending(const std::string& dir, long first, long end) {
+  std::deque<long> pending;
+  std::error_code ec;
+  for (long i = first; i < end; ++i) {
+    if (!fs::exists(hri::SweepRunPath(dir, i), ec)) pending.push_back(i);
+  }
+  return pending;
+}
+
+int DefaultJobs() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
+// ---- Slurm -----------------------------------------------------------------------------------
+
+// Runs a command and returns its standard output (nothing when it fails).
+std::optional<std::string> Capture(const std::string& command) {
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return std::nullopt;
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  if (pclose(pipe) != 0) return std::nullopt;
+  return out;
+}
+
+// Whether DIR can be the folder of an array whose tasks may run on other nodes: a local
+// temporary folder is refused, a local file system warned about.
+bool CheckSharedDir(const std::string& dir, bool allow_local) {
+  const std::string absolute = fs::absolute(dir).lexically_normal().string();
+  for (const char* local : {"/tmp", "/var/tmp", "/dev/shm", "/run"}) {
+    const std::string prefix = local;
+    if (absolute == prefix || absolute.rfind(prefix + "/", 0) == 0) {
+      if (allow_local) {
+        std::cerr << "hrisim sweep: warning: --out " << absolute << " is a node's local folder ("
+                  << prefix << "): only tasks on this node can write into it\n";
+        return true;
+      }
+      std::cerr << "hrisim sweep: --out: " << absolute << " is a node's local folder (" << prefix
+                << "); the array's tasks on other nodes cannot write into it: give a folder on a "
+                   "shared file system (NFS, Lustre, GPFS, BeeGFS), or --allow-local-dir when "
+                   "every task runs on this node\n";
+      return false;
+    }
+  }
+  struct statfs info {};
+  if (statfs(absolute.c_str(), &info) == 0) {
+    const long type = static_cast<long>(info.f_type);
+    // Network and cluster file systems: NFS, SMB/CIFS, SMB2, Lustre, GPFS, BeeGFS, CephFS, FUSE.
+    const long shared[] = {0x6969,     0xFF534D42, static_cast<long>(0xFE534D42),
+                           0x0BD00BD0, 0x47504653, 0x19830326,
+                           0x00C36400, 0x65735546};
+    const bool is_shared =
+        std::find(std::begin(shared), std::end(shared), type) != std::end(shared);
+    if (type == 0x01021994 && !allow_local) {  // tmpfs
+      std::cerr << "hrisim sweep: --out: " << absolute
+                << " is on tmpfs, a node's memory; give a folder on a shared file system, or "
+                   "--allow-local-dir when every task runs on this node\n";
+      return false;
+    }
+    if (!is_shared) {
+      std::cerr << "hrisim sweep: warning: --out " << absolute
+                << " is not on a network file system as far as this node can tell; every node "
+                   "that runs a task must see it at this path\n";
+    }
+  }
+  return true;
+}
+
+// "0-9" or "1,4-6,9" for the task indices.
+std::string ArrayList(const std::vector<long>& tasks) {
+  std::string out;
+  for (std::size_t i = 0; i < tasks.size();) {
+    std::size_t j = i;
+    while (j + 1 < tasks.size() && tasks[j + 1] == tasks[j] + 1) ++j;
+    out += (out.empty() ? "" : ",") + std::to_string(tasks[i]);
+    if (j > i) out += "-" + std::to_string(tasks[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+int SubmitSlurm(const hri::Sweep& sweep, const SweepOptions& options, const std::string& dir) {
+  if (!Capture("command -v sbatch")) {
+    std::cerr << "hrisim sweep: --slurm: sbatch is not on PATH (is this a Slurm login node?)\n";
+    return 2;
+  }
+  if (!CheckSharedDir(dir, options.allow_local_dir)) return 2;
+  nlohmann::json manifest;
+  if (const int code = PrepareDir(sweep, options.file, dir, options.resume, manifest)) return code;
+  const long n = sweep.run_count();
+  const long per_task = manifest.contains("runs_per_task")
+                            ? manifest["runs_per_task"].get<long>()
+                            : (options.tasks_per_job > 0
+                                   ? options.tasks_per_job
+                                   : std::max<long>(1, (n + kMaxArrayTasks - 1) / kMaxArrayTasks));
+  if (options.resume && options.tasks_per_job > 0 && options.tasks_per_job != per_task) {
+    std::cerr << "hrisim sweep: --tasks-per-job: this sweep was submitted with " << per_task
+              << " runs per task\n";
+    return 2;
+  }
+  manifest["runs_per_task"] = per_task;
+  const long tasks = (n + per_task - 1) / per_task;
+  std::vector<long> needed;
+  for (long t = 0; t < tasks; ++t) {
+    if (!Pending(dir, t * per_task, std::min(n, (t + 1) * per_task)).empty()) needed.push_back(t);
+  }
+  if (needed.empty()) {
+    std::printf("hrisim sweep: every run has a result; hrisim sweep --collect %s\n", dir.c_str());
+    return 0;
+  }
+  const fs::path slurm_dir = fs::absolute(fs::path(dir) / "slurm");
+  std::error_code ec;
+  fs::create_directories(slurm_dir, ec);
+  std::ostringstream script;
+  script << "#!/bin/bash\n"
+         << "# One task of a hrisim sweep: its share of the runs into "
+         << fs::absolute(dir).string() << "/runs/\n"
+         << "#SBATCH --job-name=hrisim-sweep\n"
+         << "#SBATCH --output=" << (slurm_dir / "task-%A_%a.out").string() << "\n"
+         << "#SBATCH --cpus-per-task=1\n";
+  if (!options.partition.empty()) script << "#SBATCH --partition=" << options.partition << "\n";
+  if (!options.time.empty()) script << "#SBATCH --time=" << options.time << "\n";
+  script << "export HRISIM_ASSETS_DIR=" << ShQuote(hri::AssetsDir()) << "\n"
+         << "exec " << ShQuote(SelfExe()) << " sweep --task "
+         << ShQuote(fs::absolute(dir).lexically_normal().string())
+         << " --task-index \"$SLURM_ARRAY_TASK_ID\"\n";
+  const std::string script_path = (slurm_dir / "job.sh").string();
+  try {
+    WriteFileAtomically(script_path, script.str());
+    WriteFileAtomically((fs::path(dir) / kManifest).string(), manifest.dump(2) + "\n");
+  } catch (const hri::OutputError& e) {
+    std::cerr << "hrisim sweep: " << e.what() << "\n";
+    return 2;
+  }
+  std::string array = ArrayList(needed);
+  if (options.max_parallel > 0) array += "%" + std::to_string(options.max_parallel);
+  const std::string command = "sbatch --parsable --array=" + array + " " + ShQuote(script_path);
+  const std::optional<std::string> answer = Capture(command + " 2>&1");
+  if (!answer) {
+    std::cerr << "hrisim sweep: --slurm: sbatch refused the array (" << command << ")\n";
+    if (const auto why = Capture(command + " 2>&1 || true")) std::cerr << *why;
+    return 2;
+  }
+  const std::string job = answer->substr(0, answer->find_first_of(";\n"));
+  std::ofstream(slurm_dir / "job_ids", std::ios::app) << job << "\n";
+  std::printf(
+      "hrisim sweep: submitted array %s: %zu tasks of up to %ld runs (%ld runs in all); "
+      "hrisim sweep --collect %s --wait\n",
+      job.c_str(), needed.size(), per_task, n, dir.c_str());
+  return 0;
+}
+
+// One array task: checks its build and assets against the submitter's, then runs its share.
+int RunTask(const SweepOptions& options) {
+  const std::string dir = options.task;
+  const std::string who = "hrisim sweep: task " + std::to_string(options.task_index) + ": ";
+  const std::optional<nlohmann::json> manifest = ReadManifest(dir);
+  if (!manifest) {
+    std::cerr << who << "no " << kManifest << " in " << dir
+              << " (is it on a shared file system?)\n";
+    return 3;
+  }
+  const std::string version = manifest->value("hrisim_version", "");
+  if (version != HRISIM_VERSION) {
+    std::cerr << who << "this node runs hrisim " << HRISIM_VERSION << ", the sweep was submitted "
+              << "with hrisim " << version << "; every node must run the same build\n";
+    return 3;
+  }
+  const std::string assets = hri::AssetsHash();
+  if (manifest->value("assets_hash", "") != assets) {
+    std::cerr << who << "the assets in " << hri::AssetsDir() << " (hash " << assets
+              << ") differ from the submitter's (" << manifest->value("assets_hash", "") << " in "
+              << manifest->value("assets_dir", "") << "); every node must see the same "
+              << "assets\n";
+    return 3;
+  }
+  hri::Sweep sweep;
+  const std::string file = manifest->value("sweep_file", "");
+  try {
+    sweep = hri::LoadSweepFile(file);
+  } catch (const hri::ScenarioError& e) {
+    std::cerr << who << file << ": " << e.what() << "\n";
+    return 3;
+  }
+  if (hri::SweepHash(sweep) != manifest->value("sweep_hash", "")) {
+    std::cerr << who << file << " or its base scenario changed since the sweep was submitted\n";
+    return 3;
+  }
+  const long per_task = manifest->value("runs_per_task", 1L);
+  const long n = sweep.run_count();
+  const long first = options.task_index * per_task, end = std::min(n, first + per_task);
+  if (options.task_index < 0 || first >= n) {
+    std::cerr << who << "no such task; the sweep has " << (n + per_task - 1) / per_task
+              << " tasks\n";
+    return 2;
+  }
+  const char* cpus = std::getenv("SLURM_CPUS_PER_TASK");
+  const int jobs = cpus ? std::max(1, std::atoi(cpus)) : 1;
+  const std::deque<long> pending = Pending(dir, first, end);
+  const double timeout = options.timeout > 0.0 ? options.timeout : sweep.timeout;
+  const PoolOutcome outcome = RunPool(sweep, file, dir, pending, jobs, timeout, end - first,
+                                      end - first - static_cast<long>(pending.size()));
+  std::printf("%sruns %ld to %ld: %ld run\n", who.c_str(), first, end - 1, outcome.finished);
+  return outcome.interrupted ? 1 : 0;
+}
+
+int Collect(const SweepOptions& options) {
+  const std::string dir = options.collect;
+  const std::optional<nlohmann::json> manifest = ReadManifest(dir);
+  if (!manifest) {
+    std::cerr << "hrisim sweep: --collect: " << dir << " holds no sweep (no " << kManifest << ")\n";
+    return 2;
+  }
+  hri::Sweep sweep;
+  const std::string file = manifest->value("sweep_file", "");
+  try {
+    sweep = hri::LoadSweepFile(file);
+  } catch (const hri::ScenarioError& e) {
+    std::cerr << "hrisim sweep: --collect: " << file << ": " << e.what() << "\n";
+    return 2;
+  }
+  if (hri::SweepHash(sweep) != manifest->value("sweep_hash", "")) {
+    std::cerr << "hrisim sweep: --collect: " << file
+              << " or its base scenario changed since the sweep was submitted\n";
+    return 2;
+  }
+  std::vector<std::string> jobs;
+  {
+    std::ifstream in(fs::path(dir) / "slurm" / "job_ids");
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty()) jobs.push_back(line);
+    }
+  }
+  const long n = sweep.run_count();
+  if (options.wait && !jobs.empty()) {
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    auto last_line = Clock::now() - std::chrono::hours(1);
+    for (;;) {
+      long queued = 0;
+      bool known = true;
+      for (const std::string& job : jobs) {
+        const std::optional<std::string> q =
+            Capture("squeue -h -r -j " + ShQuote(job) + " -o %T 2>/dev/null");
+        if (!q) {
+          known = false;
+          continue;
+        }
+        queued += std::count(q->begin(), q->end(), '\n');
+      }
+      long with = n - static_cast<long>(Pending(dir, 0, n).size());
+      if (tty) {
+        std::fprintf(stderr,
+                     "\rhrisim sweep: %ld of %ld runs have a result; %ld tasks queued "
+                     "or running   ",
+                     with, n, queued);
+      } else if (Seconds(last_line) >= 10.0) {
+        last_line = Clock::now();
+        std::fprintf(stderr,
+                     "hrisim sweep: %ld of %ld runs have a result; %ld tasks queued or "
+                     "running\n",
+                     with, n, queued);
+      }
+      if (queued == 0 && known) break;
+      if (queued == 0 && !known) break;  // squeue no longer knows the jobs: they ended
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    for (const std::string& job : jobs) {
+      const std::optional<std::string> states =
+          Capture("sacct -n -X -P -j " + ShQuote(job) + " -o JobID,State 2>/dev/null");
+      if (!states) continue;
+      std::istringstream lines(*states);
+      for (std::string line; std::getline(lines, line);) {
+        if (line.find("COMPLETED") == std::string::npos && !line.empty()) {
+          std::fprintf(stderr, "hrisim sweep: task %s\n", line.c_str());
+        }
+      }
+    }
+  }
+  return Finish(sweep, dir, !options.no_figures, 0.0);
+}
+
+}  // namespace
+
+CLI::App* AddSweepCommand(CLI::App& app, SweepOptions& options) {
+  CLI::App* cmd = app.add_subcommand(
+      "sweep", "Run a sweep file's runs on every core or as a Slurm job array (docs/SWEEP.md)");
+  cmd->add_option("file", options.file, "the sweep file (YAML)")->type_name("FILE");
+  cmd->add_option("--out", options.out, "output folder (default runs/sweep-<timestamp>)")
+      ->type_name("DIR");
+  cmd->add_option("-j,--jobs", options.jobs, "worker processes, 1 to 256 (default: the cores)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--show", options.show, "print run K's scenario (YAML) and exit")
+      ->type_name("K")
+      ->check(CLI::Range(0L, 100000000L));
+  cmd->add_flag("--resume", options.resume, "run only the runs of --out DIR without a result");
+  cmd->add_flag("--no-figures", options.no_figures, "skip the figures");
+  cmd->add_option("--timeout", options.timeout,
+                  "wall seconds a run may take, (0, 86400] (default the file's timeout, else 600)")
+      ->type_name("S")
+      ->check(CLI::Range(1e-3, 86400.0));
+  cmd->add_flag("--slurm", options.slurm, "submit the runs as one Slurm job array (sbatch)");
+  cmd->add_option("--partition", options.partition, "Slurm partition")->type_name("P");
+  cmd->add_option("--time", options.time, "Slurm time limit of a task (sbatch --time)")
+      ->type_name("T");
+  cmd->add_option("--max-parallel", options.max_parallel,
+                  "array tasks running at once, 1 to 100000 (sbatch --array=...%K)")
+      ->type_name("K")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--tasks-per-job", options.tasks_per_job,
+                  "runs per array task, 1 to 1000000 (default: at most 1000 tasks)")
+      ->type_name("M")
+      ->check(CLI::Range(1L, 1000000L));
+  cmd->add_flag("--allow-local-dir", options.allow_local_dir,
+                "let --slurm write into a node's local folder (a single-node cluster)");
+  cmd->add_option("--collect", options.collect,
+                  "gather a submitted sweep's results in DIR (results.csv, summary, figures)")
+      ->type_name("DIR");
+  cmd->add_flag("--wait", options.wait, "with --collect: wait for the array to end first");
+  cmd->add_flag("--worker", options.worker, "internal: run indices read from stdin")->group("");
+  cmd->add_option("--task", options.task, "internal: the sweep folder of an array task")->group("");
+  cmd->add_option("--task-index", options.task_index, "internal: the array task's index")
+      ->group("");
+  return cmd;
+}
+
+int RunSweepCommand(const SweepOptions& options) {
+  if (!options.task.empty()) return RunTask(options);
+  if (!options.collect.empty()) {
+    if (!options.file.empty()) {
+      std::cerr << "hrisim sweep: --collect DIR takes no sweep file (DIR names it)\n";
+      return 2;
+    }
+    return Collect(options);
+  }
+  if (options.wait) {
+    std::cerr << "hrisim sweep: --wait goes with --collect DIR\n";
+    return 2;
+  }
+  if (options.file.empty()) {
+    std::cerr << "hrisim sweep: a sweep file is required (or --collect DIR)\n";
+    return 2;
+  }
+  if (!options.slurm &&
+      (!options.partition.empty() || !options.time.empty() || options.max_parallel > 0 ||
+       options.tasks_per_job > 0 || options.allow_local_dir)) {
+    std::cerr << "hrisim sweep: --partition, --time, --max-parallel, --tasks-per-job and "
+                 "--allow-local-dir go with --slurm\n";
+    return 2;
+  }
+  hri::Sweep sweep;
+  try {
+    sweep = hri::LoadSweepFile(options.file);
+  } catch (const hri::ScenarioError& e) {
+    std::cerr << "hrisim sweep: " << options.file << ": " << e.what() << "\n";
+    return 2;
+  }
+  if (options.worker) {
+    if (options.out.empty()) return 2;
+    return RunWorker(sweep, options.out);
+  }
+  if (options.show >= 0) {
+    try {
+      const std::string text = hri::SweepRunYaml(sweep, options.show);
+      hri::SweepRunScenario(sweep, options.show);
+      std::cout << text;
+      return 0;
+    } catch (const hri::ScenarioError& e) {
+      std::cerr << "hrisim sweep: --show " << options.show << ": " << e.what() << "\n";
+      return 2;
+    }
+  }
+  if (!ValidateRuns(sweep, options.file)) return 2;
+  const std::string dir = options.out.empty() ? DefaultOutDir("sweep") : options.out;
+  if (options.slurm) return SubmitSlurm(sweep, options, dir);
+  nlohmann::json manifest;
+  if (const int code = PrepareDir(sweep, options.file, dir, options.resume, manifest)) return code;
+  const long n = sweep.run_count();
+  const std::deque<long> pending = Pending(dir, 0, n);
+  const int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
+  const double timeout = options.timeout > 0.0 ? options.timeout : sweep.timeout;
+  const auto start = Clock::now();
+  PoolOutcome outcome;
+  try {
+    outcome = RunPool(sweep, fs::absolute(options.file).string(), dir, pending, jobs, timeout, n,
+                      n - static_cast<long>(pending.size()));
+  } catch (const std::exception& e) {
+    std::cerr << "hrisim sweep: " << e.what() << "\n";
+    return 2;
+  }
+  const double wall = Seconds(start);
+  if (outcome.interrupted) {
+    const long left = static_cast<long>(Pending(dir, 0, n).size());
+    std::fprintf(stderr,
+                 "hrisim sweep: interrupted; %ld of %ld runs have a result: hrisim sweep %s --out "
+                 "%s --resume\n",
+                 n - left, n, options.file.c_str(), dir.c_str());
+    return 130;
+  }
+  std::printf("hrisim sweep: %ld runs on %d workers in %.1f s (%.1f ms a run)\n",
+              static_cast<long>(pending.size()),
+              std::min<int>(jobs, std::max<int>(1, pending.size())), wall,
+              pending.empty() ? 0.0 : 1e3 * wall / pending.size());
+  return Finish(sweep, dir, !options.no_figures, wall);
+}
+
+}  // namespace hrisim::app
