@@ -18,3 +18,6 @@ target_link_libraries(limits_table_test PRIVATE hrisim_app_commands hrisim_net_d
                       hrisim_render hrisim_msgs_types)
 target_include_directories(limits_table_test PRIVATE ${PROJECT_SOURCE_DIR}/net/src)
 target_compile_definitions(limits_table_test PRIVATE HRISIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `hrisim sweep` end to end: -j1 against -j2, a killed sweep resumed, --show, timeouts, bad files.
+hrisim_add_test(sweep_command_test sweep_command_test.cpp)
+add_dependencies(sweep_command_test hrisim)

@@ -427,7 +427,7 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& dir) {
   }
   if (f.Has("mode")) sweep.random = Enum(f.Get("mode"), "mode", {"grid", "random"}) == 1;
   if (sweep.random) {
-    if (!f.Has("count") || !f.Has("seed")) Fail("mode", "mode: random needs count and seed");
+    if (!f.Has("count") || !f.Has("seed")) Fail("mode", "a random sweep needs count and seed");
     sweep.count = Integer(f.Get("count"), "count", 1, static_cast<int>(kMaxRuns));
     const YAML::Node seed = f.Get("seed");
     sweep.seed = static_cast<std::uint64_t>(Integer(seed, "seed", 0, 2147483647));
