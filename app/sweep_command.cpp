@@ -486,8 +486,14 @@ bool CheckSharedDir(const std::string& dir, bool allow_local) {
       return false;
     }
   }
+  fs::path existing = absolute;  // DIR may not exist yet: its nearest existing parent
+  std::error_code ec;
+  while (!fs::exists(existing, ec) && existing.has_parent_path() &&
+         existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
   struct statfs info {};
-  if (statfs(absolute.c_str(), &info) == 0) {
+  if (statfs(existing.c_str(), &info) == 0) {
     const long type = static_cast<long>(info.f_type);
     // Network and cluster file systems: NFS, SMB/CIFS, SMB2, Lustre, GPFS, BeeGFS, CephFS, FUSE.
     const long shared[] = {0x6969,     0xFF534D42, static_cast<long>(0xFE534D42),
@@ -718,6 +724,17 @@ int Collect(const SweepOptions& options) {
         if (line.find("COMPLETED") == std::string::npos && !line.empty()) {
           std::fprintf(stderr, "hrisim sweep: task %s\n", line.c_str());
         }
+      }
+    }
+  }
+  // What the tasks said when they failed (a task on another build, a missing folder).
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(dir) / "slurm", ec)) {
+    if (entry.path().filename().string().rfind("task-", 0) != 0) continue;
+    std::ifstream in(entry.path());
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("hrisim sweep: task ", 0) == 0 && line.find(": runs ") == std::string::npos) {
+        std::fprintf(stderr, "%s (%s)\n", line.c_str(), entry.path().filename().c_str());
       }
     }
   }

@@ -99,7 +99,7 @@ TEST(SweepCommand, OneAndTwoJobsGiveTheSameResults) {
   EXPECT_EQ(a, b);
   EXPECT_EQ(a[0],
             "index,pushes[0].force[2],controller.Kq,pushes[0].link,max_position_error_m,"
-            "final_joint_error_norm_rad,passed,reflexes,trajectory_hash,status");
+            "final_joint_error_norm_rad,passed,failed_checks,reflexes,trajectory_hash,status");
   // Grid order: the first parameter varies slowest; every run ran to its end; the runs differ.
   EXPECT_EQ(a[1].substr(0, 22), "0,-20.0,0.0,link_4,0.0");
   EXPECT_EQ(a[12].substr(0, 19), "11,20.0,5.0,link_6,");
@@ -191,14 +191,14 @@ TEST(SweepCommand, ShowReproducesTheRun) {
     for (std::string cell; std::getline(in, cell, ',');) c.push_back(cell);
     return c;
   }();
-  ASSERT_EQ(cells.size(), 11u) << row;
+  ASSERT_EQ(cells.size(), 12u) << row;
   EXPECT_EQ(cells[1] + " " + cells[2] + " " + cells[3], "10.0 5.0 link_6");
   const auto shown = RunHrisim("sweep " + file + " --show 7 > " + dir + "/run7.yaml");
   ASSERT_EQ(shown.exit_code, 0) << shown.output;
   const auto run = RunHrisim("run " + dir + "/run7.yaml --no-figures --out " + dir + "/run7");
   ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.output;
   const std::string summary = Read(dir + "/run7/summary.json");
-  EXPECT_NE(summary.find("\"trajectory_hash\": \"" + cells[8] + "\""), std::string::npos)
+  EXPECT_NE(summary.find("\"trajectory_hash\": \"" + cells[9] + "\""), std::string::npos)
       << summary << "\nrow: " << row;
   EXPECT_EQ(run.exit_code == 0, cells[6] == "true");
   const auto beyond = RunHrisim("sweep " + file + " --show 12");

@@ -218,7 +218,10 @@ SweepRunResult RunSweepRun(const Sweep& sweep, long index) {
       result.figures[i] = Figure(metrics, sweep.collect[i]);
     }
     result.passed = true;
-    for (const Check& c : metrics.Checks()) result.passed = result.passed && c.passed;
+    for (const Check& c : metrics.Checks()) {
+      result.passed = result.passed && c.passed;
+      if (!c.passed) result.failed_checks.push_back(c.name);
+    }
     for (const control::Reflex& r : metrics.reflexes) result.reflexes.push_back(r.name);
     result.trajectory_hash = metrics.trajectory_hash();
   } catch (const std::exception& e) {
@@ -246,10 +249,15 @@ void WriteSweepRunResult(const std::string& dir, const Sweep& sweep, const Sweep
   for (std::size_t i = 0; i < sweep.parameters.size(); ++i) {
     values[sweep.parameters[i].path] = run_values[i];
   }
-  const nlohmann::json json = {{"index", r.index},       {"status", r.status},
-                               {"message", r.message},   {"values", values},
-                               {"figures", figures},     {"passed", r.passed},
-                               {"reflexes", r.reflexes}, {"trajectory_hash", r.trajectory_hash},
+  const nlohmann::json json = {{"index", r.index},
+                               {"status", r.status},
+                               {"message", r.message},
+                               {"values", values},
+                               {"figures", figures},
+                               {"passed", r.passed},
+                               {"failed_checks", r.failed_checks},
+                               {"reflexes", r.reflexes},
+                               {"trajectory_hash", r.trajectory_hash},
                                {"wall_s", r.wall}};
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "runs", ec);
@@ -272,6 +280,7 @@ std::optional<SweepRunResult> ReadSweepRunResult(const std::string& dir, const S
       r.figures.push_back(f.contains(name) && f[name].is_number() ? f[name].get<double>() : kNan);
     }
     r.passed = json.at("passed").get<bool>();
+    r.failed_checks = json.at("failed_checks").get<std::vector<std::string>>();
     r.reflexes = json.at("reflexes").get<std::vector<std::string>>();
     r.trajectory_hash = json.at("trajectory_hash").get<std::string>();
     r.wall = json.at("wall_s").get<double>();
@@ -287,7 +296,7 @@ void WriteSweepResults(const std::string& dir, const Sweep& sweep,
   csv << "index";
   for (const SweepParameter& p : sweep.parameters) csv << "," << CsvField(p.path);
   for (const std::string& f : sweep.collect) csv << "," << f;
-  csv << ",passed,reflexes,trajectory_hash,status,wall_s\n";
+  csv << ",passed,failed_checks,reflexes,trajectory_hash,status,wall_s\n";
   std::vector<std::vector<std::string>> values;  // of the runs with a result
   std::vector<const SweepRunResult*> done;
   long passed = 0;
@@ -300,8 +309,10 @@ void WriteSweepResults(const std::string& dir, const Sweep& sweep,
     for (const double f : r->figures) csv << "," << Exact(f);
     std::string reflexes;
     for (const std::string& name : r->reflexes) reflexes += (reflexes.empty() ? "" : ";") + name;
-    csv << "," << (r->passed ? "true" : "false") << "," << reflexes << "," << r->trajectory_hash
-        << "," << r->status << "," << Exact(r->wall) << "\n";
+    std::string checks;
+    for (const std::string& name : r->failed_checks) checks += (checks.empty() ? "" : ";") + name;
+    csv << "," << (r->passed ? "true" : "false") << "," << checks << "," << reflexes << ","
+        << r->trajectory_hash << "," << r->status << "," << Exact(r->wall) << "\n";
     values.push_back(v);
     done.push_back(&*r);
     passed += r->passed;

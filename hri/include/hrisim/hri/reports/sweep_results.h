@@ -19,6 +19,7 @@ struct SweepRunResult {
   std::string message;          ///< why, unless ok
   std::vector<double> figures;  ///< the sweep's collected figures, in its order (NaN: none)
   bool passed = false;          ///< every check of the scenario passed
+  std::vector<std::string> failed_checks;  ///< the names of the checks that failed
   std::vector<std::string> reflexes;
   std::string trajectory_hash;
   double wall = 0.0;  ///< s
