@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -327,8 +328,9 @@ std::vector<std::optional<hri::SweepRunResult>> ReadResults(const hri::Sweep& sw
   return results;
 }
 
-// Checks the runs' scenarios (all of them up to kValidateAll runs); prints the first refusal.
-bool ValidateRuns(const hri::Sweep& sweep, const std::string& file) {
+// Checks the runs' scenarios (all of them up to kValidateAll runs, on `jobs` threads); prints the
+// refusal of the first run refused.
+bool ValidateRuns(const hri::Sweep& sweep, const std::string& file, int jobs) {
   const long n = sweep.run_count();
   std::vector<long> runs;
   if (n <= kValidateAll) {
@@ -336,13 +338,29 @@ bool ValidateRuns(const hri::Sweep& sweep, const std::string& file) {
   } else {
     runs = {0, n - 1};
   }
-  for (const long i : runs) {
-    try {
-      hri::SweepRunScenario(sweep, i);
-    } catch (const hri::ScenarioError& e) {
-      std::cerr << "hrisim sweep: " << file << ": " << e.what() << "\n";
-      return false;
+  std::vector<std::string> errors(runs.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> refused{false};
+  const auto check = [&] {
+    for (std::size_t k = next++; k < runs.size() && !refused; k = next++) {
+      try {
+        hri::SweepRunScenario(sweep, runs[k]);
+      } catch (const hri::ScenarioError& e) {
+        errors[k] = e.what();
+        refused = true;
+      }
     }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::min<int>(jobs, static_cast<int>(runs.size())); ++t) {
+    threads.emplace_back(check);
+  }
+  check();
+  for (std::thread& t : threads) t.join();
+  for (const std::string& error : errors) {
+    if (error.empty()) continue;
+    std::cerr << "hrisim sweep: " << file << ": " << error << "\n";
+    return false;
   }
   return true;
 }
@@ -832,14 +850,14 @@ int RunSweepCommand(const SweepOptions& options) {
       return 2;
     }
   }
-  if (!ValidateRuns(sweep, options.file)) return 2;
+  const int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
+  if (!ValidateRuns(sweep, options.file, jobs)) return 2;
   const std::string dir = options.out.empty() ? DefaultOutDir("sweep") : options.out;
   if (options.slurm) return SubmitSlurm(sweep, options, dir);
   nlohmann::json manifest;
   if (const int code = PrepareDir(sweep, options.file, dir, options.resume, manifest)) return code;
   const long n = sweep.run_count();
   const std::deque<long> pending = Pending(dir, 0, n);
-  const int jobs = options.jobs > 0 ? options.jobs : DefaultJobs();
   const double timeout = options.timeout > 0.0 ? options.timeout : sweep.timeout;
   const auto start = Clock::now();
   PoolOutcome outcome;
