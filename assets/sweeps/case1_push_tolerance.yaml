@@ -24,7 +24,7 @@ parameters:
   - {path: "pushes[5].force[1]", range: {start: 0.0, stop: 80.0, step: 10.0}}
   - {path: controller.Kq, values: [0.0, 5.0]}
 collect: [max_position_error_m, max_orientation_error_deg, final_joint_error_norm_rad,
-          contact_ticks, max_push_force_n]
+          tool_contact_ticks, contact_ticks, max_push_force_n]
 figures:
   - {kind: heatmap, figure: max_position_error_m, x: "pushes[5].start", y: "pushes[5].force[1]", by: controller.Kq}
   - {kind: pass, x: "pushes[5].start", y: "pushes[5].force[1]", by: controller.Kq}
