@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -780,9 +781,34 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepOptions& options) {
       ->type_name("S")
       ->check(CLI::Range(1e-3, 86400.0));
   cmd->add_flag("--slurm", options.slurm, "submit the runs as one Slurm job array (sbatch)");
-  cmd->add_option("--partition", options.partition, "Slurm partition")->type_name("P");
-  cmd->add_option("--time", options.time, "Slurm time limit of a task (sbatch --time)")
-      ->type_name("T");
+  cmd->add_option("--partition", options.partition,
+                  "Slurm partition (letters, digits, '_', '-', '.'; several joined by ',')")
+      ->type_name("P")
+      ->check(CLI::Validator(
+          [](const std::string& p) {
+            const bool ok =
+                !p.empty() && p.size() <= 256 && std::all_of(p.begin(), p.end(), [](char c) {
+                  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+                         c == '.' || c == ',';
+                });
+            return ok ? std::string()
+                      : "'" + p + "' is not a partition name (letters, digits, _ - . and ,)";
+          },
+          "", "PARTITION"));
+  cmd->add_option("--time", options.time,
+                  "Slurm time limit of a task: MINUTES, MM:SS, HH:MM:SS, D-HH, D-HH:MM or "
+                  "D-HH:MM:SS (sbatch --time)")
+      ->type_name("T")
+      ->check(CLI::Validator(
+          [](const std::string& t) {
+            const bool ok =
+                !t.empty() && t.size() <= 32 && std::all_of(t.begin(), t.end(), [](char c) {
+                  return (c >= '0' && c <= '9') || c == ':' || c == '-';
+                });
+            return ok ? std::string()
+                      : "'" + t + "' is not a Slurm time (MINUTES, HH:MM:SS or D-HH:MM:SS)";
+          },
+          "", "TIME"));
   cmd->add_option("--max-parallel", options.max_parallel,
                   "array tasks running at once, 1 to 100000 (sbatch --array=...%K)")
       ->type_name("K")
