@@ -615,7 +615,11 @@ Scenario SweepRunScenario(const Sweep& sweep, long index) {
       throw ScenarioError(Index("parameters", best) + " (run " + std::to_string(index) + ", " +
                           sweep.parameters[best].path + " = " + values[best] + "): " + message);
     }
-    throw ScenarioError("run " + std::to_string(index) + "'s scenario: " + message);
+    std::string run = "run " + std::to_string(index) + " (";
+    for (std::size_t i = 0; i < sweep.parameters.size(); ++i) {
+      run += (i ? ", " : "") + sweep.parameters[i].path + " = " + values[i];
+    }
+    throw ScenarioError(run + "): " + message);
   }
 }
 
