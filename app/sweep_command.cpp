@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -366,8 +367,26 @@ bool ValidateRuns(const hri::Sweep& sweep, const std::string& file, int jobs) {
   return true;
 }
 
+// FNV-1a (64 bit, hex) of this executable: the build, beyond its version number.
+std::string ExecutableHash() {
+  std::ifstream in(SelfExe(), std::ios::binary);
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ULL;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 nlohmann::json Manifest(const hri::Sweep& sweep, const std::string& file) {
   return {{"hrisim_version", HRISIM_VERSION},
+          {"hrisim_executable", SelfExe()},
+          {"hrisim_executable_hash", ExecutableHash()},
           {"sweep_file", fs::absolute(file).lexically_normal().string()},
           {"sweep_hash", hri::SweepHash(sweep)},
           {"assets_dir", hri::AssetsDir()},
@@ -634,6 +653,17 @@ int RunTask(const SweepOptions& options) {
     std::cerr << who << "this node runs hrisim " << HRISIM_VERSION << ", the sweep was submitted "
               << "with hrisim " << version << "; every node must run the same build\n";
     return 3;
+  }
+  if (manifest->contains("hrisim_executable_hash")) {
+    const std::string build = ExecutableHash();
+    if ((*manifest)["hrisim_executable_hash"] != build) {
+      std::cerr << who << "this node's hrisim (" << SelfExe() << ", hash " << build
+                << ") is not the build the sweep was submitted with ("
+                << manifest->value("hrisim_executable", "") << ", hash "
+                << manifest->value("hrisim_executable_hash", "")
+                << "); every node must run the same build\n";
+      return 3;
+    }
   }
   const std::string assets = hri::AssetsHash();
   if (manifest->value("assets_hash", "") != assets) {

@@ -3,7 +3,8 @@
 # a 20-run sweep submitted as an array of 7 tasks (3 runs each, 2 at once), collected with --wait,
 # must give the local results.csv (but the wall times). Then a task whose sweep folder names
 # another hrisim version must fail loudly, and --resume must resubmit only the task of a removed
-# result. Not part of scripts/run_tests.sh; as root:
+# result. A task on a rebuilt executable of the same version fails the same way. Not part of
+# scripts/run_tests.sh; as root:
 #   sudo bash scripts/slurm_single_node.sh start
 #   bash tests/slurm/run_slurm_test.sh [BUILD_DIR]      # default build/
 #   sudo bash scripts/slurm_single_node.sh stop
@@ -68,6 +69,17 @@ timeout 300 "$HRISIM" sweep --collect "$WORK/other" --wait --no-figures >"$WORK/
 grep -q "the sweep was submitted with hrisim 0.0.0-other; every node must run the same build" \
   "$WORK/other/slurm/"task-*_1.out || fail "the task did not say that its build differs"
 grep -q "19 of 20 runs have a result" "$WORK/other.log" || fail "--collect did not count 19 runs"
+
+echo "run_slurm_test: a task on a rebuilt hrisim of the same version fails loudly"
+cp -r "$WORK/slurm" "$WORK/rebuilt"
+rm -f "$WORK/rebuilt/slurm/job_ids" "$WORK/rebuilt/runs/000007.json" "$WORK/rebuilt/slurm/"task-*.out
+sed -i 's/"hrisim_executable_hash": "[^"]*"/"hrisim_executable_hash": "0123456789abcdef"/' \
+  "$WORK/rebuilt/sweep.json"
+"$HRISIM" sweep "$WORK/sweep.yaml" --out "$WORK/rebuilt" --slurm --resume >/dev/null
+timeout 300 "$HRISIM" sweep --collect "$WORK/rebuilt" --wait --no-figures >"$WORK/rebuilt.log" 2>&1 &&
+  fail "a sweep with a task on another build collected as complete"
+grep -q "is not the build the sweep was submitted with (.*, hash 0123456789abcdef); every node must run the same build" \
+  "$WORK/rebuilt.log" || fail "--collect did not repeat that the task's build differs"
 
 echo "run_slurm_test: a lost result resubmitted with --resume"
 rm -f "$WORK/slurm/runs/000013.json"
