@@ -524,6 +524,8 @@ std::vector<std::string> DrawSweepFigures(
         gp << "set autoscale cb\nset palette rgbformulae 21,22,23\nset cblabel "
            << GnuplotString(fig.figure) << "\n";
       }
+      if (ab.labels.size() > 1) gp << "unset cblabel\n";  // the page's title names it
+
       gp << "plot " << block << " using 1:2:3 with image notitle\n";
     }
     if (ab.labels.size() > 1) gp << "unset multiplot\n";
