@@ -112,6 +112,16 @@ stop() {
   if [ -f /run/munge/munged.pid ]; then
     kill "$(cat /run/munge/munged.pid)" 2>/dev/null || true
   fi
+  # The daemons take a few seconds to end.
+  for _ in $(seq 1 20); do
+    pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null || pgrep -x munged >/dev/null ||
+      break
+    sleep 0.5
+  done
+  if pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null || pgrep -x munged >/dev/null; then
+    echo "slurm_single_node.sh: a daemon is still running after 10 s" >&2
+    exit 1
+  fi
   echo "slurm_single_node.sh: stopped"
 }
 
