@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "hrisim/control/robot_model.h"
+#include "tip_jacobian.h"
 
 namespace hrisim::control {
 
@@ -72,8 +73,7 @@ void ForwardKinematicsVelocity(const RobotModel& model, ModelData& data, const V
   data.tip_twist.tail<3>() = omega;
 }
 
-const Matrix6x7& ComputeTipJacobian(const RobotModel& model, ModelData& data, const Vector7& q) {
-  ForwardKinematics(model, data, q);
+const Matrix6x7& detail::TipJacobianFromFrames(ModelData& data) {
   const Eigen::Vector3d tip = data.tip_pose_world.translation();
   for (int j = 0; j < kDof; ++j) {
     const Eigen::Vector3d& z = data.axis_world[j];
@@ -81,6 +81,11 @@ const Matrix6x7& ComputeTipJacobian(const RobotModel& model, ModelData& data, co
     data.tip_jacobian.col(j).tail<3>() = z;
   }
   return data.tip_jacobian;
+}
+
+const Matrix6x7& ComputeTipJacobian(const RobotModel& model, ModelData& data, const Vector7& q) {
+  ForwardKinematics(model, data, q);
+  return detail::TipJacobianFromFrames(data);
 }
 
 Vector6 TipWrenchFromJointTorque(const RobotModel& model, ModelData& data, const Vector7& q,

@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "tip_jacobian.h"
+
 namespace hrisim::control {
 
 TaskVector TaskError(const RobotModel& model, ModelData& data, const TaskSelection& task,
@@ -38,9 +40,9 @@ using TaskMatrix =
 Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelection& task,
                      const std::vector<int>& rows, const Vector7& q, const PoseReference& ref,
                      const ClikOptions& options, double* residual) {
-  const TaskVector e_t = TaskError(model, data, task, q, ref);
+  const TaskVector e_t = TaskError(model, data, task, q, ref);  // the frames of q in data
   if (residual != nullptr) *residual = e_t.cwiseAbs().maxCoeff();
-  const Matrix6x7& full = ComputeTipJacobian(model, data, q);
+  const Matrix6x7& full = detail::TipJacobianFromFrames(data);
   TaskJacobian j(static_cast<int>(rows.size()), kDof);
   Vector6 twist;
   twist << ref.velocity, ref.angular_velocity;
@@ -50,11 +52,23 @@ Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelecti
     v_d[static_cast<int>(i)] = twist[rows[i]];
   }
   TaskMatrix jjt = j * j.transpose();
-  const double sigma_min_sq =
-      Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
   const double eps = options.singular_epsilon;
-  if (sigma_min_sq < eps * eps) jjt.diagonal().array() += eps * eps - sigma_min_sq;
-  const Eigen::LLT<TaskMatrix> llt(jjt);
+  Eigen::LLT<TaskMatrix> llt(jjt);
+  // Damped only when sigma_min^2 of J J^T is below eps^2. lambda_min >= 1 / ||(J J^T)^-1||_F, a
+  // bound from the factor computed anyway: above eps^2 (with a margin far beyond rounding) the
+  // eigenvalues are not needed; else they decide, as always.
+  const bool surely_regular = llt.info() == Eigen::Success && [&] {
+    const TaskMatrix inverse = llt.solve(TaskMatrix::Identity(jjt.rows(), jjt.cols()));
+    return inverse.allFinite() && 1.0 / inverse.norm() > (1.0 + 1e-6) * eps * eps;
+  }();
+  if (!surely_regular) {
+    const double sigma_min_sq =
+        Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
+    if (sigma_min_sq < eps * eps) {
+      jjt.diagonal().array() += eps * eps - sigma_min_sq;
+      llt.compute(jjt);
+    }
+  }
   Vector7 dq = j.transpose() * llt.solve(v_d + options.gain * e_t);
   // Null-space joint-limit avoidance, active only near the limits.
   Vector7 away = Vector7::Zero();

@@ -60,6 +60,24 @@ void ControllerStep(benchmark::State& state, const char* law) {
 
 // The paper's law (null_space_compliance), through the ControlLaw interface.
 void BM_ControllerStep(benchmark::State& state) { ControllerStep(state, "null_space_compliance"); }
+// The offline joint trajectory: CLIK over a 10 s motion of 0.3 m, RK4 at 1 ms (10,000 steps,
+// four CLIK right-hand sides each), on the paper's 5 task rows.
+void BM_JointTrajectoryGenerate(benchmark::State& state) {
+  const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
+  ModelData data;
+  const Vector7 q0 = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
+  ForwardKinematics(model, data, q0);
+  PoseTrajectory trajectory(data.tip_pose_world.translation(),
+                            Eigen::Quaterniond(data.tip_pose_world.linear()));
+  trajectory.SetPositionMotion(data.tip_pose_world.translation() + Eigen::Vector3d(0, 0.3, 0), 0.0,
+                               0.15, 10.0);
+  const TaskSelection task;  // the paper's rows: x, y and the orientation
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(JointTrajectory::Generate(model, task, trajectory, q0, 10.0));
+  }
+}
+BENCHMARK(BM_JointTrajectoryGenerate)->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_ControllerStep);
 void BM_CartesianImpedanceStep(benchmark::State& state) {
   ControllerStep(state, "cartesian_impedance");
