@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "clik_damping.h"
 #include "tip_jacobian.h"
 
 namespace hrisim::control {
@@ -33,8 +34,7 @@ TaskVector TaskError(const RobotModel& model, ModelData& data, const TaskSelecti
 
 namespace {
 
-using TaskMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTaskRows, kMaxTaskRows>;
+using detail::TaskMatrix;
 
 // CLIK right-hand side: dq = J^+ (v_d + K_c e_t), with a damped pseudo-inverse near singularities.
 Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelection& task,
@@ -52,23 +52,8 @@ Vector7 ClikVelocity(const RobotModel& model, ModelData& data, const TaskSelecti
     v_d[static_cast<int>(i)] = twist[rows[i]];
   }
   TaskMatrix jjt = j * j.transpose();
-  const double eps = options.singular_epsilon;
-  Eigen::LLT<TaskMatrix> llt(jjt);
-  // Damped only when sigma_min^2 of J J^T is below eps^2. lambda_min >= 1 / ||(J J^T)^-1||_F, a
-  // bound from the factor computed anyway: above eps^2 (with a margin far beyond rounding) the
-  // eigenvalues are not needed; else they decide, as always.
-  const bool surely_regular = llt.info() == Eigen::Success && [&] {
-    const TaskMatrix inverse = llt.solve(TaskMatrix::Identity(jjt.rows(), jjt.cols()));
-    return inverse.allFinite() && 1.0 / inverse.norm() > (1.0 + 1e-6) * eps * eps;
-  }();
-  if (!surely_regular) {
-    const double sigma_min_sq =
-        Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
-    if (sigma_min_sq < eps * eps) {
-      jjt.diagonal().array() += eps * eps - sigma_min_sq;
-      llt.compute(jjt);
-    }
-  }
+  Eigen::LLT<TaskMatrix> llt;
+  detail::FactorDamped(jjt, options.singular_epsilon, llt);
   Vector7 dq = j.transpose() * llt.solve(v_d + options.gain * e_t);
   // Null-space joint-limit avoidance, active only near the limits.
   Vector7 away = Vector7::Zero();
@@ -121,6 +106,23 @@ std::string BeyondReach(const RobotModel& model, const PoseTrajectory& trajector
 }
 
 }  // namespace
+
+double detail::FactorDamped(TaskMatrix& jjt, double eps, Eigen::LLT<TaskMatrix>& llt) {
+  llt.compute(jjt);
+  // lambda_min >= 1 / ||(J J^T)^-1||_F, from the factor: above eps^2 (with a margin far beyond
+  // rounding) the eigenvalues are not needed; else they decide.
+  if (llt.info() == Eigen::Success) {
+    const TaskMatrix inverse = llt.solve(TaskMatrix::Identity(jjt.rows(), jjt.cols()));
+    if (inverse.allFinite() && 1.0 / inverse.norm() > (1.0 + 1e-6) * eps * eps) return 0.0;
+  }
+  const double lambda_min =
+      Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
+  if (!(lambda_min < eps * eps)) return 0.0;
+  const double shift = eps * eps - lambda_min;
+  jjt.diagonal().array() += shift;
+  llt.compute(jjt);
+  return shift;
+}
 
 JointTrajectory JointTrajectory::Generate(const RobotModel& model, const TaskSelection& task,
                                           const PoseTrajectory& trajectory, const Vector7& q0,

@@ -17,3 +17,7 @@ hrisim_add_test(robot_description_test robot_description_test.cpp)
 target_link_libraries(robot_description_test PRIVATE hrisim_control tinyxml2::tinyxml2)
 target_compile_definitions(robot_description_test PRIVATE
                            HRISIM_TESTS_DIR="${PROJECT_SOURCE_DIR}/tests")
+# CLIK's damping decision (control/src/clik_damping.h) against the eigenvalues.
+hrisim_add_test(clik_damping_test clik_damping_test.cpp)
+target_link_libraries(clik_damping_test PRIVATE hrisim_control)
+target_include_directories(clik_damping_test PRIVATE ${PROJECT_SOURCE_DIR}/control/src)
