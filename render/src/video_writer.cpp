@@ -1,6 +1,8 @@
-// H.264 in MP4 through FFmpeg's libraries: libswscale (RGB24 -> YUV420P, BT.709 limited range),
-// libavcodec (libx264, preset veryfast, CRF 23, one thread) and libavformat (MP4, +faststart), on
-// an encoder thread fed by a bounded queue of RGB pictures.
+// H.264 in MP4 on an encoder thread fed by a bounded queue of RGB pictures; the encoding is the
+// module hrisim_h264.so's (FFmpeg, render/h264/), loaded on the first video.
+#include <dlfcn.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -14,19 +16,10 @@
 #include <utility>
 #include <vector>
 
+#include "h264_encoder.h"
 #include "hrisim/render/renderer.h"
 #include "hrisim/render/video.h"
 #include "hrisim/view/camera.h"
-
-extern "C" {
-#include <libavcodec/avcodec.h>
-#include <libavformat/avformat.h>
-#include <libavutil/error.h>
-#include <libavutil/log.h>
-#include <libavutil/opt.h>
-#include <libavutil/pixdesc.h>
-#include <libswscale/swscale.h>
-}
 
 namespace hrisim::render {
 namespace {
@@ -35,26 +28,6 @@ namespace fs = std::filesystem;
 
 // Pictures queued between the caller and the encoder thread (besides the one being encoded).
 constexpr std::size_t kQueuedFrames = 3;
-
-std::string AvError(int code) {
-  char text[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, text, sizeof text);
-  return text;
-}
-
-const AVCodec* FindH264Encoder() {
-  if (const AVCodec* codec = avcodec_find_encoder_by_name("libx264")) return codec;
-  return avcodec_find_encoder(AV_CODEC_ID_H264);
-}
-
-// FFmpeg logs at INFO by default (libx264's banner and statistics on every video): keep errors
-// only, unless someone chose a level already.
-void QuietFfmpegLog() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_ERROR);
-  });
-}
 
 bool ParseInt(const std::string& text, int& value) {
   if (text.empty() || text.size() > 5) return false;
@@ -111,23 +84,68 @@ void ValidateVideoFormat(int width, int height, int fps) {
   }
 }
 
+namespace detail {
+
+const H264Module* LoadH264Module(std::string* error) {
+  struct Loaded {
+    H264Module module;
+    std::string error;
+  };
+  static const Loaded loaded = [] {
+    Loaded l;
+    std::vector<std::string> candidates;
+    char self[4096];
+    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    if (n > 0) {
+      candidates.push_back((fs::path(std::string(self, static_cast<std::size_t>(n))).parent_path() /
+                            "hrisim_h264.so")
+                               .string());
+    }
+    candidates.push_back(HRISIM_H264_MODULE);  // where the build put it
+    std::string tried;
+    for (const std::string& path : candidates) {
+      std::error_code ec;
+      if (!fs::exists(path, ec)) continue;
+      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process
+      if (handle == nullptr) {
+        const char* why = dlerror();
+        tried += (tried.empty() ? "" : "; ") + path + ": " + (why ? why : "cannot be loaded");
+        continue;
+      }
+      using Entry = void (*)(H264Module*);
+      const auto entry = reinterpret_cast<Entry>(dlsym(handle, "hrisim_h264_module"));
+      if (entry == nullptr) {
+        tried += (tried.empty() ? "" : "; ") + path + ": no hrisim_h264_module";
+        continue;
+      }
+      entry(&l.module);
+      return l;
+    }
+    l.error = "the H.264 module hrisim_h264.so was not found or not loaded (" +
+              (tried.empty() ? std::string("looked beside the program and in ") + HRISIM_H264_MODULE
+                             : tried) +
+              ")";
+    return l;
+  }();
+  if (loaded.module.make == nullptr) {
+    if (error != nullptr) *error = loaded.error;
+    return nullptr;
+  }
+  return &loaded.module;
+}
+
+}  // namespace detail
+
 std::string H264EncoderName() {
-  const AVCodec* codec = FindH264Encoder();
-  return codec != nullptr ? codec->name : "";
+  const detail::H264Module* module = detail::LoadH264Module(nullptr);
+  return module != nullptr ? module->encoder_name() : "";
 }
 
 struct VideoWriter::Impl {
   std::string path;
   int width = 0, height = 0, fps = 0;
   std::string encoder_name;
-  AVFormatContext* format = nullptr;
-  AVCodecContext* codec = nullptr;
-  AVStream* stream = nullptr;
-  SwsContext* sws = nullptr;
-  AVFrame* frame = nullptr;
-  AVPacket* packet = nullptr;
-  bool header_written = false;
-  std::int64_t next_pts = 0;
+  std::unique_ptr<detail::H264Encoder> encoder;
 
   // Between the caller and the encoder thread (guarded by mutex).
   std::mutex mutex;
@@ -151,118 +169,10 @@ struct VideoWriter::Impl {
       not_empty.notify_all();
       thread.join();
     }
-    Free();
+    if (encoder) encoder->Finish(false);
   }
 
-  void Free() {
-    sws_freeContext(sws);
-    sws = nullptr;
-    av_frame_free(&frame);
-    av_packet_free(&packet);
-    avcodec_free_context(&codec);
-    if (format != nullptr) {
-      if (format->pb != nullptr) avio_closep(&format->pb);
-      avformat_free_context(format);
-      format = nullptr;
-    }
-  }
-
-  void Open(const AVCodec* encoder) {
-    const std::string where = "video " + path + ": ";
-    if (avformat_alloc_output_context2(&format, nullptr, "mp4", path.c_str()) < 0 ||
-        format == nullptr) {
-      throw VideoError(where + "FFmpeg has no MP4 muxer");
-    }
-    stream = avformat_new_stream(format, nullptr);
-    codec = avcodec_alloc_context3(encoder);
-    frame = av_frame_alloc();
-    packet = av_packet_alloc();
-    if (stream == nullptr || codec == nullptr || frame == nullptr || packet == nullptr) {
-      throw VideoError(where + "out of memory");
-    }
-    codec->width = width;
-    codec->height = height;
-    codec->pix_fmt = AV_PIX_FMT_YUV420P;
-    codec->time_base = AVRational{1, fps};
-    codec->framerate = AVRational{fps, 1};
-    codec->gop_size = 2 * fps;  // a key frame every 2 s: seeking in a browser stays quick
-    codec->thread_count = 1;    // the caller's thread draws meanwhile; two cores are busy
-    codec->color_range = AVCOL_RANGE_MPEG;
-    codec->colorspace = AVCOL_SPC_BT709;
-    codec->color_primaries = AVCOL_PRI_BT709;
-    codec->color_trc = AVCOL_TRC_BT709;
-    if ((format->oformat->flags & AVFMT_GLOBALHEADER) != 0) {
-      codec->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    }
-    AVDictionary* codec_options = nullptr;
-    if (encoder_name == "libx264") {
-      av_dict_set(&codec_options, "preset", "veryfast", 0);
-      av_dict_set(&codec_options, "crf", "23", 0);
-    } else {
-      // another H.264 encoder: about what CRF 23 gives for these pictures
-      codec->bit_rate = static_cast<std::int64_t>(width) * height * fps / 8;
-    }
-    int ret = avcodec_open2(codec, encoder, &codec_options);
-    av_dict_free(&codec_options);
-    if (ret < 0)
-      throw VideoError(where + "cannot open the encoder " + encoder_name + ": " + AvError(ret));
-    ret = avcodec_parameters_from_context(stream->codecpar, codec);
-    if (ret < 0) throw VideoError(where + "encoder parameters: " + AvError(ret));
-    stream->time_base = codec->time_base;
-    stream->avg_frame_rate = codec->framerate;
-
-    ret = avio_open(&format->pb, path.c_str(), AVIO_FLAG_WRITE);
-    if (ret < 0) throw VideoError(where + "cannot create the file: " + AvError(ret));
-    AVDictionary* muxer_options = nullptr;
-    av_dict_set(&muxer_options, "movflags", "+faststart", 0);
-    ret = avformat_write_header(format, &muxer_options);
-    av_dict_free(&muxer_options);
-    if (ret < 0) throw VideoError(where + "cannot write the header: " + AvError(ret));
-    header_written = true;
-
-    sws = sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P,
-                         SWS_BILINEAR, nullptr, nullptr, nullptr);
-    if (sws == nullptr) throw VideoError(where + "libswscale cannot convert RGB24 to YUV420P");
-    // RGB in full range to BT.709 YUV in limited range, as the stream says.
-    sws_setColorspaceDetails(sws, sws_getCoefficients(SWS_CS_ITU709), 1,
-                             sws_getCoefficients(SWS_CS_ITU709), 0, 0, 1 << 16, 1 << 16);
-    frame->format = AV_PIX_FMT_YUV420P;
-    frame->width = width;
-    frame->height = height;
-    ret = av_frame_get_buffer(frame, 0);
-    if (ret < 0) throw VideoError(where + "picture buffer: " + AvError(ret));
-  }
-
-  // Sends a picture (nullptr: the end) to the encoder and writes the packets it gives back;
-  // "" or the reason it failed.
-  std::string Encode(AVFrame* picture) {
-    int ret = avcodec_send_frame(codec, picture);
-    if (ret < 0) return "encoding failed: " + AvError(ret);
-    for (;;) {
-      ret = avcodec_receive_packet(codec, packet);
-      if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) break;
-      if (ret < 0) return "encoding failed: " + AvError(ret);
-      av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
-      packet->stream_index = stream->index;
-      ret = av_interleaved_write_frame(format, packet);  // takes the packet's reference
-      if (ret >= 0 && format->pb->error < 0) ret = format->pb->error;
-      if (ret < 0) return "writing failed: " + AvError(ret);
-      bytes = avio_tell(format->pb);
-    }
-    return "";
-  }
-
-  std::string EncodeRgb(const std::vector<unsigned char>& rgb) {
-    const int ret = av_frame_make_writable(frame);
-    if (ret < 0) return "picture buffer: " + AvError(ret);
-    const std::uint8_t* const source[1] = {rgb.data()};
-    const int source_stride[1] = {3 * width};
-    sws_scale(sws, source, source_stride, 0, height, frame->data, frame->linesize);
-    frame->pts = next_pts++;
-    return Encode(frame);
-  }
-
-  // The encoder thread: encodes the queued pictures until Close, then flushes the encoder.
+  // The encoder thread: encodes the queued pictures until Close.
   void Run() {
     bool failed = false;
     for (;;) {
@@ -276,7 +186,8 @@ struct VideoWriter::Impl {
       }
       not_full.notify_one();
       if (!failed) {
-        const std::string e = EncodeRgb(rgb);
+        const std::string e = encoder->EncodeRgb(rgb.data());
+        bytes = encoder->bytes();
         if (!e.empty()) {
           failed = true;
           std::lock_guard<std::mutex> lock(mutex);
@@ -289,13 +200,6 @@ struct VideoWriter::Impl {
       }
       if (failed) not_full.notify_all();
     }
-    if (!failed) {
-      const std::string e = Encode(nullptr);
-      if (!e.empty()) {
-        std::lock_guard<std::mutex> lock(mutex);
-        error = e;
-      }
-    }
   }
 };
 
@@ -303,8 +207,10 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
     : impl_(std::make_unique<Impl>()) {
   ValidateVideoFormat(width, height, fps);
   CheckPath(path, force);
-  QuietFfmpegLog();
-  const AVCodec* encoder = FindH264Encoder();
+  std::string why;
+  const detail::H264Module* module = detail::LoadH264Module(&why);
+  if (module == nullptr) throw VideoError("video " + path + ": " + why);
+  std::unique_ptr<detail::H264Encoder> encoder(module->make());
   if (encoder == nullptr) {
     throw VideoError("video " + path +
                      ": FFmpeg has no H.264 encoder (libavcodec without libx264)");
@@ -314,16 +220,16 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
   impl.width = width;
   impl.height = height;
   impl.fps = fps;
-  impl.encoder_name = encoder->name;
+  impl.encoder_name = encoder->name();
   std::error_code ec;
   const bool existed = fs::exists(path, ec);
-  try {
-    impl.Open(encoder);
-  } catch (...) {
-    impl.Free();
+  const std::string failure = encoder->Open(path, width, height, fps);
+  if (!failure.empty()) {
+    encoder->Finish(false);
     if (!existed) fs::remove(path, ec);
-    throw;
+    throw VideoError("video " + path + ": " + failure);
   }
+  impl.encoder = std::move(encoder);
   impl.thread = std::thread([&impl] { impl.Run(); });
 }
 
@@ -383,19 +289,9 @@ void VideoWriter::Close() {
     impl.queue.clear();
     impl.spare.clear();
   }
-  if (error.empty() && impl.header_written) {
-    // +faststart: the trailer moves the moov atom in front of the frames (reads the file back)
-    const int ret = av_write_trailer(impl.format);
-    if (ret < 0) error = "cannot write the trailer: " + AvError(ret);
-  }
-  if (impl.format != nullptr && impl.format->pb != nullptr) {
-    if (error.empty() && impl.format->pb->error < 0) {
-      error = "writing failed: " + AvError(impl.format->pb->error);
-    }
-    const int ret = avio_closep(&impl.format->pb);
-    if (error.empty() && ret < 0) error = "closing the file failed: " + AvError(ret);
-  }
-  impl.Free();
+  // The rest of the pictures, the trailer (+faststart moves the moov atom in front) and the close.
+  const std::string finish = impl.encoder->Finish(error.empty());
+  if (error.empty()) error = finish;
   std::error_code ec;
   if (!error.empty()) {
     // an incomplete MP4 does not play: leave no such file behind (a device stays)
@@ -426,8 +322,12 @@ std::unique_ptr<VideoRecorder> VideoRecorder::Create(const VideoOptions& options
                      ": must be 1..8 (MSAA samples per pixel, 1 = off)");
   }
   CheckPath(options.path, options.force);
-  if (H264EncoderName().empty()) {
-    if (error != nullptr) *error = "FFmpeg has no H.264 encoder (libavcodec without libx264)";
+  std::string why;
+  const detail::H264Module* module = detail::LoadH264Module(&why);
+  if (module == nullptr || *module->encoder_name() == '\0') {
+    if (error != nullptr) {
+      *error = module == nullptr ? why : "FFmpeg has no H.264 encoder (libavcodec without libx264)";
+    }
     return nullptr;
   }
   RenderOptions render;
