@@ -244,7 +244,13 @@ struct BulletWorld::Impl {
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::runtime_error("BulletWorld: step_dt must be > 0");
 
-    config = std::make_unique<btDefaultCollisionConfiguration>();
+    // Pools of 256 contact manifolds and collision algorithms (Bullet's default, 4096 each, zeroes
+    // about 5 MB at every world's start): a scene of a few dozen bodies uses a few; past them
+    // Bullet allocates from the block pool.
+    btDefaultCollisionConstructionInfo pools;
+    pools.m_defaultMaxPersistentManifoldPoolSize = 256;
+    pools.m_defaultMaxCollisionAlgorithmPoolSize = 256;
+    config = std::make_unique<btDefaultCollisionConfiguration>(pools);
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
     broadphase = std::make_unique<btDbvtBroadphase>();
     solver = std::make_unique<btMultiBodyConstraintSolver>();

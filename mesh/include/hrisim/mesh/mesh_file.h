@@ -19,8 +19,14 @@ struct MeshFile {
 };
 
 /// Reads `path` (triangulated) and scales it by `scale` per axis; false with `*error` naming the
-/// file when it does not exist, cannot be read or holds no mesh.
+/// file when it does not exist, cannot be read or holds no mesh. A plain OBJ file (vertices and
+/// triangles only) is read directly, as assimp would read it; every other file by assimp.
 bool LoadMeshFile(const std::string& path, const Eigen::Vector3d& scale, MeshFile& out,
                   std::string* error);
+
+/// LoadMeshFile through assimp whatever the file (the reference the direct OBJ reading is
+/// checked against).
+bool LoadMeshWithAssimp(const std::string& path, const Eigen::Vector3d& scale, MeshFile& out,
+                        std::string* error);
 
 }  // namespace hrisim::mesh
