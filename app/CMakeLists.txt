@@ -13,6 +13,7 @@ add_library(hrisim_app_commands STATIC
   target_command.cpp
   compare_command.cpp
   sweep_command.cpp
+  sweep_slurm.cpp
   demo_services.cpp
 )
 target_include_directories(hrisim_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
