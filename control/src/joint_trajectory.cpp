@@ -109,11 +109,13 @@ std::string BeyondReach(const RobotModel& model, const PoseTrajectory& trajector
 
 double detail::FactorDamped(TaskMatrix& jjt, double eps, Eigen::LLT<TaskMatrix>& llt) {
   llt.compute(jjt);
-  // lambda_min >= 1 / ||(J J^T)^-1||_F, from the factor: above eps^2 (with a margin far beyond
-  // rounding) the eigenvalues are not needed; else they decide.
+  // J J^T = L L^T, so lambda_min = sigma_min(L)^2 >= 1 / ||L^-1||_F^2, from the factor: above
+  // eps^2 (with a margin far beyond rounding) the eigenvalues are not needed; else they decide.
   if (llt.info() == Eigen::Success) {
-    const TaskMatrix inverse = llt.solve(TaskMatrix::Identity(jjt.rows(), jjt.cols()));
-    if (inverse.allFinite() && 1.0 / inverse.norm() > (1.0 + 1e-6) * eps * eps) return 0.0;
+    const TaskMatrix inverse_factor =
+        llt.matrixL().solve(TaskMatrix::Identity(jjt.rows(), jjt.cols()));
+    const double bound = 1.0 / inverse_factor.squaredNorm();
+    if (std::isfinite(bound) && bound > (1.0 + 1e-6) * eps * eps) return 0.0;
   }
   const double lambda_min =
       Eigen::SelfAdjointEigenSolver<TaskMatrix>(jjt, Eigen::EigenvaluesOnly).eigenvalues()[0];
