@@ -40,6 +40,7 @@ std::vector<int> ChooseFreeJoints(const RobotModel& model, const TaskSelection& 
       }
       const double sigma = Eigen::JacobiSVD<TaskMatrix>(ja).singularValues()[m - 1];
       worst = std::min(worst, sigma);
+      if (worst <= best) break;  // this choice cannot beat the best one any more
     }
     if (worst > best) {
       best = worst;
