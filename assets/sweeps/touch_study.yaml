@@ -37,7 +37,8 @@ parameters:
   - {path: "pushes[0].profile", values: [step, half_sine]}
   - {path: plant, values: [bullet, ideal]}
 collect: [max_position_error_m, max_orientation_error_deg, final_position_error_m,
-          final_orientation_error_deg, tool_contact_ticks, contact_ticks]
+          final_orientation_error_deg, tool_contact_ticks, contact_ticks, tool_table_contact_ticks,
+          max_joint_limit_excess_rad, non_finite_ticks]
 figures:
   - {kind: heatmap, figure: max_position_error_m, x: "pushes[0].force", y: "pushes[0].link", by: plant}
   - {kind: heatmap, figure: max_orientation_error_deg, x: "pushes[0].torque", y: "pushes[0].link", by: plant}

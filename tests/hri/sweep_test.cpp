@@ -6,9 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
+
+#include "hrisim/hri/reports/recorder.h"
+#include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
 namespace {
@@ -121,6 +125,31 @@ TEST(Sweep, KeyPathsMakeMissingMappingsAndRunsPassTheLoader) {
   EXPECT_NE(SweepHash(s),
             SweepHash(ParseSweep(
                 "base: case2\n" + s.source_text.substr(s.source_text.find('\n') + 1), "")));
+}
+
+// The figures the touch study checks, from ticks made to break them: a joint 0.05 rad past its
+// upper limit, a NaN in dq, the tool on the table and on an obstacle.
+TEST(Sweep, RunMetricsSeeLimitsNonFiniteStatesAndTheTable) {
+  const Scenario scenario = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
+  const control::RobotModel model = control::RobotModel::FromUrdfFile(scenario.robot.urdf);
+  RunMetrics metrics(scenario);
+  TickRecord r;
+  r.q = scenario.robot.initial_q;
+  metrics.Add(r);
+  EXPECT_EQ(metrics.max_joint_limit_excess, 0.0);
+  EXPECT_EQ(metrics.non_finite_ticks, 0);
+  r.q[3] = model.upper_limits()[3] + 0.05;
+  r.contact_pairs = {"tool/table"};
+  metrics.Add(r);
+  r.q = scenario.robot.initial_q;
+  r.q[1] = model.lower_limits()[1] - 0.02;
+  r.dq[2] = std::numeric_limits<double>::quiet_NaN();
+  r.contact_pairs = {"tool/middle"};
+  metrics.Add(r);
+  EXPECT_NEAR(metrics.max_joint_limit_excess, 0.05, 1e-12);
+  EXPECT_EQ(metrics.non_finite_ticks, 1);
+  EXPECT_EQ(metrics.contact_pair_ticks.at("tool/table"), 1);
+  EXPECT_EQ(metrics.contact_pair_ticks.at("tool/middle"), 1);
 }
 
 }  // namespace

@@ -23,7 +23,9 @@
 #include <utility>
 #include <vector>
 
+#include "hrisim/hri/reports/sweep_results.h"
 #include "hrisim/hri/scenarios/scenario.h"
+#include "hrisim/hri/scenarios/sweep.h"
 #include "hrisim/hri/simulation/session.h"
 
 namespace hrisim::hri {
@@ -156,7 +158,7 @@ struct Worst {
   int runs = 0, failed = 0;
 };
 
-void Sweep(PlantKind plant, bool held) {
+void TouchSweep(PlantKind plant, bool held) {
   const Scenario case1 = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
   std::map<std::string, Worst> worst;  // "target|force 50 N"
   int failed = 0, runs = 0;
@@ -338,10 +340,47 @@ TEST(TouchTest, ReadmePushExample) {
   }
 }
 
-TEST(TouchTest, BulletHeld) { Sweep(PlantKind::kBullet, true); }
-TEST(TouchTest, BulletDuringMotion) { Sweep(PlantKind::kBullet, false); }
-TEST(TouchTest, IdealHeld) { Sweep(PlantKind::kIdeal, true); }
-TEST(TouchTest, IdealDuringMotion) { Sweep(PlantKind::kIdeal, false); }
+// The held arm's touches are the shipped study assets/sweeps/touch_study.yaml (the same touches,
+// both plants), run by the sweep runner: each run must end normally, pass the study's checks (no
+// reflex; the tool within 20 mm and 3 deg at the end, 2 s after the touch), stay finite, stay
+// within 0.01 rad of the joint limits and keep the tool off the table.
+TEST(TouchTest, HeldStudyThroughTheSweepRunner) {
+  const Sweep sweep = LoadSweepFile(ResolveAssetPath("sweeps/touch_study.yaml"));
+  const auto column = [&](const std::string& name) {
+    const auto at = std::find(sweep.collect.begin(), sweep.collect.end(), name);
+    EXPECT_NE(at, sweep.collect.end()) << name << " is not collected";
+    return static_cast<std::size_t>(at - sweep.collect.begin());
+  };
+  const std::size_t table = column("tool_table_contact_ticks");
+  const std::size_t limits = column("max_joint_limit_excess_rad");
+  const std::size_t finite = column("non_finite_ticks");
+  const std::size_t worst_position = column("max_position_error_m");
+  ASSERT_EQ(sweep.run_count(), 864);
+  int failed = 0;
+  double worst = 0.0, worst_excess = 0.0;
+  for (long i = 0; i < sweep.run_count(); ++i) {
+    const SweepRunResult r = RunSweepRun(sweep, i);
+    std::string values;
+    for (const std::string& v : SweepRunValues(sweep, i)) values += " " + v;
+    const bool ok = r.status == "ok" && r.passed && r.reflexes.empty() && r.figures[table] == 0.0 &&
+                    r.figures[limits] <= kLimitTolerance && r.figures[finite] == 0.0;
+    if (!ok) {
+      ++failed;
+      ADD_FAILURE() << "run " << i << " (" << values << "): " << r.status << " " << r.message
+                    << ", passed " << r.passed << ", tool on the table " << r.figures[table]
+                    << " ticks, past a limit by " << r.figures[limits] << " rad, non-finite ticks "
+                    << r.figures[finite];
+    }
+    worst = std::max(worst, r.figures[worst_position]);
+    worst_excess = std::max(worst_excess, r.figures[limits]);
+  }
+  std::printf(
+      "touch study (held, both plants): %ld runs, %d failed; worst %.2f mm; past a limit "
+      "by %.4f rad\n",
+      sweep.run_count(), failed, worst * 1e3, worst_excess);
+}
+TEST(TouchTest, BulletDuringMotion) { TouchSweep(PlantKind::kBullet, false); }
+TEST(TouchTest, IdealDuringMotion) { TouchSweep(PlantKind::kIdeal, false); }
 TEST(TouchTest, BulletPushesInSequenceHeld) { SequenceSweep(PlantKind::kBullet, true, {"link_4"}); }
 TEST(TouchTest, BulletPushesInSequenceDuringMotion) {
   SequenceSweep(PlantKind::kBullet, false, {"link_4", "link_6"});

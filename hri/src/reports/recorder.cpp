@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "hrisim/control/robot_description.h"
+#include "hrisim/control/robot_model.h"
 #include "hrisim/hri/reports/reflex_json.h"
 
 namespace hrisim::hri {
@@ -47,7 +49,15 @@ std::vector<std::string> LogColumns() {
   return columns;
 }
 
-RunMetrics::RunMetrics(const Scenario& scenario) : scenario_(scenario) {}
+RunMetrics::RunMetrics(const Scenario& scenario) : scenario_(scenario) {
+  if (scenario.robot.description) {
+    const control::RobotModel model =
+        control::RobotModel::FromDescription(*scenario.robot.description);
+    lower_ = model.lower_limits();
+    upper_ = model.upper_limits();
+    has_limits_ = true;
+  }
+}
 
 void RunMetrics::Add(const TickRecord& r) {
   ++ticks;
@@ -67,6 +77,11 @@ void RunMetrics::Add(const TickRecord& r) {
   saturated_ticks += r.saturated;
   dls_ticks += r.dls_active;
   safe_mode_ticks += r.safe_mode;
+  non_finite_ticks += !(r.q.allFinite() && r.dq.allFinite() && r.tau.allFinite());
+  if (has_limits_) {
+    max_joint_limit_excess =
+        std::max({max_joint_limit_excess, (r.q - upper_).maxCoeff(), (lower_ - r.q).maxCoeff()});
+  }
   if (r.new_reflex) reflexes.push_back(*r.new_reflex);
   for (const std::string& pair : r.contact_pairs) ++contact_pair_ticks[pair];
   hash_.Add(r.q, r.dq);

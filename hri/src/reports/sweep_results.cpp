@@ -48,6 +48,12 @@ double Figure(const RunMetrics& m, const std::string& name) {
   if (name == "saturated_ticks") return static_cast<double>(m.saturated_ticks);
   if (name == "dls_ticks") return static_cast<double>(m.dls_ticks);
   if (name == "safe_mode_ticks") return static_cast<double>(m.safe_mode_ticks);
+  if (name == "non_finite_ticks") return static_cast<double>(m.non_finite_ticks);
+  if (name == "max_joint_limit_excess_rad") return m.max_joint_limit_excess;
+  if (name == "tool_table_contact_ticks") {
+    const auto pair = m.contact_pair_ticks.find("tool/table");
+    return pair == m.contact_pair_ticks.end() ? 0.0 : static_cast<double>(pair->second);
+  }
   if (name == "sim_time_s") return m.sim_time;
   if (name == "control_ticks") return static_cast<double>(m.ticks);
   return kNan;

@@ -40,6 +40,9 @@ const std::vector<std::string> kCollectable = {"max_position_error_m",
                                                "saturated_ticks",
                                                "dls_ticks",
                                                "safe_mode_ticks",
+                                               "non_finite_ticks",
+                                               "max_joint_limit_excess_rad",
+                                               "tool_table_contact_ticks",
                                                "sim_time_s",
                                                "control_ticks"};
 

@@ -58,6 +58,9 @@ class RunMetrics {
   double max_push_force = 0.0;
   long contact_ticks = 0, tool_contact_ticks = 0, saturated_ticks = 0, dls_ticks = 0;
   long safe_mode_ticks = 0;
+  long non_finite_ticks = 0;  ///< ticks whose q, dq or tau held a NaN or an infinity
+  /// rad past the nearest position limit, the worst joint and tick (0 while inside them).
+  double max_joint_limit_excess = 0.0;
   std::map<std::string, long> contact_pair_ticks;  ///< ticks per touching pair
   std::vector<control::Reflex> reflexes;           ///< in the order they tripped
   double rms_position_error() const;
@@ -68,6 +71,8 @@ class RunMetrics {
                  std::vector<Check>& checks) const;
   Scenario scenario_;
   TrajectoryHash hash_;
+  Eigen::Matrix<double, 7, 1> lower_, upper_;  // the robot's position limits, rad
+  bool has_limits_ = false;
 };
 
 /// Writes log.csv row by row (formatted and written on its own thread, in tick order) and
