@@ -355,11 +355,36 @@ async function checkLayout(page) {
   await page.setViewportSize({ width: 1280, height: 900 });
 }
 
-// A 2 s scenario finishes, the page says so, and it restarts 1 s later.
+// The picture's box (the view canvas's client rectangle), sampled at every animation frame from
+// now on; stopBoxWatch returns the samples' spread.
+async function startBoxWatch(page) {
+  await page.evaluate(() => {
+    const view = document.getElementById('view');
+    const w = { first: null, samples: 0, worst: 0, worstBox: null, running: true };
+    window.hrisimBoxWatch = w;
+    const tick = () => {
+      const r = view.getBoundingClientRect();
+      const box = [r.left, r.top, r.width, r.height];
+      if (!w.first) w.first = box;
+      const d = Math.max(...box.map((v, i) => Math.abs(v - w.first[i])));
+      if (d > w.worst) { w.worst = d; w.worstBox = box; }
+      ++w.samples;
+      if (w.running) requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  });
+}
+async function stopBoxWatch(page) {
+  return page.evaluate(() => { window.hrisimBoxWatch.running = false; return window.hrisimBoxWatch; });
+}
+
+// A 2 s scenario finishes, the page says so, and it restarts 1 s later; the picture's box neither
+// moves nor resizes over the whole loop (banner, messages and all).
 async function checkLoop(page, port) {
   await page.selectOption('#scenario', 'loop_test');
   await page.waitForFunction(() => window.hrisimViewer.lastState && window.hrisimViewer.lastState.scenario === 'loop_test'
     && !window.hrisimViewer.lastState.finished, null, { timeout: 10000 });
+  await startBoxWatch(page);
   await page.waitForFunction(() => !document.getElementById('finished-banner').hidden, null, { timeout: 10000 });
   const banner = await text(page, '#finished-text');
   const badge = await text(page, '#run-state');
@@ -371,7 +396,17 @@ async function checkLoop(page, port) {
   const s = await state(port);
   if (!(s.restarts >= 1 && s.sim_time < 2.0)) fail(`after the restart: ${s.restarts} restarts, t = ${s.sim_time}`);
   await page.waitForFunction(() => document.getElementById('finished-banner').hidden);
-  console.log(`loop: "${banner}" (badge "${badge}"), then "restarting"; restarts ${s.restarts}, t = ${s.sim_time.toFixed(2)} s`);
+  // Until the restarted run has gone on a while (its "restarting" message shown).
+  await page.waitForFunction(() => window.hrisimViewer.lastState.sim_time > 1.0 &&
+    document.getElementById('finished-banner').hidden, null, { timeout: 10000 });
+  const watch = await stopBoxWatch(page);
+  // Half a pixel: the layout rounds to device pixels; a banner or a line of text moves it by 20+.
+  if (watch.samples < 10 || watch.worst > 0.5) {
+    fail(`the picture's box moved over the loop: ${JSON.stringify(watch.first)} -> ` +
+      `${JSON.stringify(watch.worstBox)} (${watch.samples} samples)`);
+  }
+  console.log(`loop: "${banner}" (badge "${badge}"), then "restarting"; restarts ${s.restarts}, t = ${s.sim_time.toFixed(2)} s; ` +
+    `picture box ${watch.first.map((v) => v.toFixed(1)).join(', ')} over ${watch.samples} frames, moved at most ${watch.worst.toFixed(2)} px`);
 }
 
 // With --no-loop a finished scenario holds and the page says "finished".
