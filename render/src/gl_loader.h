@@ -94,7 +94,12 @@ namespace hrisim::render::detail {
   X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)          \
   X(PFNGLUNIFORM1IPROC, Uniform1i)                                \
   X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)                        \
-  X(PFNGLBLENDFUNCPROC, BlendFunc)
+  X(PFNGLBLENDFUNCPROC, BlendFunc)                                \
+  X(PFNGLSTENCILFUNCPROC, StencilFunc)                            \
+  X(PFNGLSTENCILOPPROC, StencilOp)                                \
+  X(PFNGLCLEARBUFFERFIPROC, ClearBufferfi)                        \
+  X(PFNGLUNIFORM2FPROC, Uniform2f)                                \
+  X(PFNGLUNIFORM4FPROC, Uniform4f)
 // clang-format on
 
 /// EGL 1.5 core entry points plus the extension ones the renderer may use (null when absent).

@@ -111,6 +111,7 @@ void Renderer::Impl::BuildScene() {
     const Eigen::Vector2d half = 0.5 * table->size.head<2>();
     table_top =
         Eigen::AlignedBox2d(table->position.head<2>() - half, table->position.head<2>() + half);
+    table_top_z = table->position.z() + 0.5 * table->size.z();
   }
   unsigned id = kIdTable + 1;
   static const std::vector<SceneItem> kNone;

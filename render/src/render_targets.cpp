@@ -1,9 +1,10 @@
-// The renderer's framebuffers: the multisampled one and its single-sample resolve with the ID
-// attachment, the shadow map's, resizing, the resolve of colour or of IDs (the pick pass) and the
-// read-back of the picture.
+// The renderer's framebuffers: the multisampled one, the static part's cache, the single-sample
+// resolve with the ID attachment, the shadow map's, resizing, the resolve of colour or of IDs (the
+// pick pass) and the read-back of the picture (through the FXAA pass on the CPU).
 #include <algorithm>
 #include <string>
 
+#include "fxaa.h"
 #include "renderer_impl.h"
 
 namespace hrisim::render {
@@ -42,7 +43,7 @@ bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* e
   };
   storage(t.colour, GL_RGBA8, GL_COLOR_ATTACHMENT0);
   if (with_id) storage(t.id, GL_R32UI, GL_COLOR_ATTACHMENT1);
-  storage(t.depth, GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
+  storage(t.depth, GL_DEPTH24_STENCIL8, GL_DEPTH_STENCIL_ATTACHMENT);  // stencil: planar shadows
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0,
                             with_id ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE}};
   gl.DrawBuffers(2, buffers);
@@ -55,10 +56,10 @@ bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* e
   return true;
 }
 
-// Colour and (where the bound target has one) ID outputs written: the opaque scene.
+// Colour and (where the bound target has one: bound_has_id) ID outputs written: the opaque scene.
 void Renderer::Impl::DrawBoth() {
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0,
-                            DrawTarget().id != 0 ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE}};
+                            bound_has_id ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE}};
   gl.DrawBuffers(2, buffers);
 }
 
@@ -79,6 +80,8 @@ bool Renderer::Impl::CreateTargets(std::string* error) {
       samples = 1;
     }
   }
+  if (options.cache_static && !CreateTarget(cache, samples, false, error)) return false;
+  cache_valid = false;
   gl.GetError();
   ClearTargets();
   return true;
@@ -88,12 +91,12 @@ void Renderer::Impl::ClearTargets() {
   const GLfloat background[4] = {kBackground.x(), kBackground.y(), kBackground.z(), 1.0f};
   const GLuint no_id[4] = {kIdBackground, 0, 0, 0};
   const GLfloat far_depth = 1.0f;
-  for (Target* t : {&resolved, &msaa}) {
+  for (Target* t : {&resolved, &msaa, &cache}) {
     if (t->fbo == 0) continue;
     gl.BindFramebuffer(GL_FRAMEBUFFER, t->fbo);
     gl.ClearBufferfv(GL_COLOR, 0, background);
     if (t->id != 0) gl.ClearBufferuiv(GL_COLOR, 1, no_id);
-    gl.ClearBufferfv(GL_DEPTH, 0, &far_depth);
+    gl.ClearBufferfi(GL_DEPTH_STENCIL, 0, far_depth, 0);
   }
   colour_resolved = pick_resolved = true;
 }
@@ -140,13 +143,12 @@ void Renderer::Impl::Resize(int width, int height) {
   if (w == options.width && h == options.height) return;
   MakeCurrent();
   const int old_w = options.width, old_h = options.height;
-  DeleteTarget(msaa);
-  DeleteTarget(resolved);
+  for (Target* t : {&msaa, &resolved, &cache}) DeleteTarget(*t);
   options.width = w;
   options.height = h;
   std::string error;
   if (!CreateTargets(&error)) {  // keep the size that worked
-    DeleteTarget(resolved);
+    for (Target* t : {&msaa, &resolved, &cache}) DeleteTarget(*t);
     options.width = old_w;
     options.height = old_h;
     CreateTargets(&error);
@@ -204,14 +206,17 @@ void Renderer::Impl::Resolve(bool pick) {
   gl.DrawBuffers(2, both);
 }
 
-// The framebuffer's RGBA bytes (the attachment's own layout: no conversion), bottom row first.
+// The framebuffer's RGBA bytes (the attachment's own layout: no conversion), bottom row first,
+// through the FXAA pass with 1 sample and `fxaa`.
 void Renderer::Impl::ReadBottomUp() {
   MakeCurrent();
   Resolve(false);
-  rgba.resize(static_cast<size_t>(options.width) * options.height * 4);
+  std::vector<unsigned char>& read = fxaa() ? unsmoothed : rgba;
+  read.resize(static_cast<size_t>(options.width) * options.height * 4);
   gl.BindFramebuffer(GL_FRAMEBUFFER, resolved.fbo);
   gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
-  gl.ReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  gl.ReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, read.data());
+  if (fxaa()) detail::Fxaa(unsmoothed, options.width, options.height, rgba);
 }
 
 }  // namespace hrisim::render

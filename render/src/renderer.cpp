@@ -18,6 +18,7 @@ using detail::kBackground;
 using detail::kIdBackground;
 using detail::kIdBase;
 using detail::kIdLink0;
+using detail::kIdTable;
 using detail::kShadowMapSize;
 
 }  // namespace
@@ -28,11 +29,10 @@ Renderer::Impl::~Impl() {
     for (GpuMesh& m : meshes) Delete(m);
     Delete(path_mesh);
     Delete(grid_mesh);
-    for (GLuint p : {program, depth_program, id_program}) {
+    for (GLuint p : {program, depth_program, id_program, plane_program}) {
       if (p != 0) gl.DeleteProgram(p);
     }
-    DeleteTarget(msaa);
-    DeleteTarget(resolved);
+    for (Target* t : {&msaa, &resolved, &cache}) DeleteTarget(*t);
     if (shadow_fbo != 0) gl.DeleteFramebuffers(1, &shadow_fbo);
     if (shadow_texture != 0) gl.DeleteTextures(1, &shadow_texture);
   }
@@ -72,25 +72,85 @@ void Renderer::Impl::DrawMesh(int mesh, const Eigen::Matrix4d& model, const Eige
   if (record_picks) pick_draws.push_back({mesh, model_f, id});
 }
 
+// The static part: the table and the obstacles, the grid on the table (a decoration: no depth, no
+// ID) and, with planar shadows, the obstacles' shadows on the table.
+void Renderer::Impl::DrawStatic(bool planar, float shadow_alpha) {
+  gl.Uniform1f(u_shine, 0.05f);
+  for (const Item& item : items) DrawMesh(item.mesh, item.model, item.colour, item.id);
+  if (options.grid) {
+    DrawColourOnly();
+    gl.DepthMask(GL_FALSE);
+    DrawGrid();
+    gl.DepthMask(GL_TRUE);
+    DrawBoth();
+  }
+  if (!planar) return;
+  std::vector<std::pair<int, Eigen::Matrix4d>> casters;
+  for (const Item& item : items) {
+    if (item.id != kIdTable) casters.emplace_back(item.mesh, item.model);
+  }
+  DrawPlanarShadows(casters, shadow_alpha);
+}
+
+// The casters (mesh, model) flattened onto the table top along the light, darkening the top's
+// colour by `alpha` where they fall on it, once per pixel however many overlap (the stencil counts
+// the pixels already darkened since the target was cleared). Hidden where something stands in
+// front of the top (depth test, no depth written); leaves the lit program in use.
+void Renderer::Impl::DrawPlanarShadows(const std::vector<std::pair<int, Eigen::Matrix4d>>& casters,
+                                       float alpha) {
+  if (!scene_table || casters.empty() || light.z() < 1e-3) return;
+  const double h = table_top_z + 5e-4;  // 0.5 mm above the top
+  Eigen::Matrix4d flatten = Eigen::Matrix4d::Identity();
+  flatten(0, 2) = -light.x() / light.z();
+  flatten(1, 2) = -light.y() / light.z();
+  flatten(0, 3) = h * light.x() / light.z();
+  flatten(1, 3) = h * light.y() / light.z();
+  flatten(2, 2) = 0.0;
+  flatten(2, 3) = h;
+  gl.UseProgram(plane_program);
+  const Eigen::Matrix4f view_proj_f = view_proj.cast<float>();
+  gl.UniformMatrix4fv(u_plane_view_proj, 1, GL_FALSE, view_proj_f.data());
+  gl.Uniform4f(u_plane_bounds, static_cast<float>(table_top.min().x()),
+               static_cast<float>(table_top.min().y()), static_cast<float>(table_top.max().x()),
+               static_cast<float>(table_top.max().y()));
+  gl.Uniform1f(u_plane_alpha, alpha);
+  DrawColourOnly();
+  gl.DepthMask(GL_FALSE);
+  gl.DepthFunc(GL_LEQUAL);
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  gl.Enable(GL_STENCIL_TEST);
+  gl.StencilFunc(GL_EQUAL, 0, 0xFF);
+  gl.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+  gl.Enable(GL_POLYGON_OFFSET_FILL);
+  gl.PolygonOffset(-1.0f, -2.0f);
+  for (const auto& [mesh, model] : casters) {
+    const GpuMesh& m = meshes[static_cast<size_t>(mesh)];
+    const Eigen::Matrix4f model_f = (flatten * model).cast<float>();
+    gl.UniformMatrix4fv(u_plane_model, 1, GL_FALSE, model_f.data());
+    gl.BindVertexArray(m.vao);
+    gl.DrawArrays(GL_TRIANGLES, 0, m.count);
+  }
+  gl.Disable(GL_POLYGON_OFFSET_FILL);
+  gl.Disable(GL_STENCIL_TEST);
+  gl.Disable(GL_BLEND);
+  gl.DepthFunc(GL_LESS);
+  gl.DepthMask(GL_TRUE);
+  DrawBoth();
+  gl.UseProgram(program);
+}
+
 void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   MakeCurrent();
   if (!scene_built || scene.statics != statics) {
     statics = scene.statics;
     BuildScene();
+    cache_valid = false;
   }
   triangles = 0;
-  if (options.shadows) DrawShadowMap(scene);
-
-  Target& target = DrawTarget();
-  gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo);
-  gl.Viewport(0, 0, options.width, options.height);
-  const GLfloat background[4] = {kBackground.x(), kBackground.y(), kBackground.z(), 1.0f};
-  const GLuint no_id[4] = {kIdBackground, 0, 0, 0};
-  const GLfloat far_depth = 1.0f;
-  DrawBoth();
-  gl.ClearBufferfv(GL_COLOR, 0, background);
-  if (target.id != 0) gl.ClearBufferuiv(GL_COLOR, 1, no_id);
-  gl.ClearBufferfv(GL_DEPTH, 0, &far_depth);
+  const bool map = options.shadows && options.shadow_method == RenderOptions::ShadowMethod::kMap;
+  const bool planar = options.shadows && !map;
+  if (map) DrawShadowMap(scene);
 
   view_proj = detail::ViewProjection(camera, options.width, options.height);
   inverse_view_proj = view_proj.inverse();
@@ -105,6 +165,11 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   const Eigen::Matrix4f view_proj_f = view_proj.cast<float>();
   const Eigen::Vector3f eye_f = eye.cast<float>();
   const Eigen::Vector3f sun_f = light.cast<float>();
+  // Planar shadows take the sun's diffuse share of the table top's light away (the lit
+  // shader's terms for an upward normal), as the shadow map does.
+  const double sun = std::max(light.z(), 0.0);
+  const float shadow_alpha =
+      static_cast<float>(0.5 * sun / (0.30 + 0.32 * std::max<double>(fill.z(), 0.0) + 0.5 * sun));
 
   gl.UseProgram(program);
   gl.UniformMatrix4fv(u_view_proj, 1, GL_FALSE, view_proj_f.data());
@@ -113,9 +178,9 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   gl.Uniform3fv(u_eye, 1, eye_f.data());
   gl.Uniform1f(u_lit, 1.0f);
   gl.Uniform1f(u_alpha, 1.0f);
-  gl.Uniform1i(u_shadows, options.shadows ? 1 : 0);
+  gl.Uniform1i(u_shadows, map ? 1 : 0);
   gl.Uniform1i(u_shadow_map, 0);
-  if (options.shadows) {
+  if (map) {
     Eigen::Matrix4d bias = Eigen::Matrix4d::Identity();
     bias.topLeftCorner<3, 3>() *= 0.5;
     bias.topRightCorner<3, 1>().setConstant(0.5);
@@ -129,18 +194,60 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
     gl.BindTexture(GL_TEXTURE_2D, shadow_texture);
   }
 
+  const GLfloat background[4] = {kBackground.x(), kBackground.y(), kBackground.z(), 1.0f};
+  const GLuint no_id[4] = {kIdBackground, 0, 0, 0};
+  const GLfloat far_depth = 1.0f;
+  Target& target = DrawTarget();
   link_poses = scene.link_poses;
   pick_draws.clear();
+  // The static part: from the cache (drawn again when the camera or the size changed; the shadow
+  // map changes with the arm, so with it the static part is drawn every frame), else drawn here.
+  const bool cached = cache.fbo != 0 && !map;
+  if (cached && (!cache_valid || cache_view_proj != view_proj)) {
+    gl.BindFramebuffer(GL_FRAMEBUFFER, cache.fbo);
+    bound_has_id = false;
+    gl.Viewport(0, 0, options.width, options.height);
+    gl.ClearBufferfv(GL_COLOR, 0, background);
+    gl.ClearBufferfi(GL_DEPTH_STENCIL, 0, far_depth, 0);
+    DrawColourOnly();
+    DrawStatic(planar, shadow_alpha);
+    cache_valid = true;
+    cache_view_proj = view_proj;
+  }
+  gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo);
+  bound_has_id = target.id != 0;
+  gl.Viewport(0, 0, options.width, options.height);
+  if (cached) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, cache.fbo);
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    DrawColourOnly();
+    gl.BlitFramebuffer(0, 0, options.width, options.height, 0, 0, options.width, options.height,
+                       GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT,
+                       GL_NEAREST);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo);
+    DrawBoth();
+    if (target.id != 0) gl.ClearBufferuiv(GL_COLOR, 1, no_id);
+    for (const Item& item : items) {
+      pick_draws.push_back({item.mesh, item.model.cast<float>(), item.id});
+    }
+  } else {
+    DrawBoth();
+    gl.ClearBufferfv(GL_COLOR, 0, background);
+    if (target.id != 0) gl.ClearBufferuiv(GL_COLOR, 1, no_id);
+    gl.ClearBufferfi(GL_DEPTH_STENCIL, 0, far_depth, 0);
+  }
   record_picks = true;
+  if (!cached) DrawStatic(planar, shadow_alpha);
   gl.Uniform1f(u_shine, 0.18f);
+  std::vector<std::pair<int, Eigen::Matrix4d>> arm;
   for (const Part& part : parts) {
     Eigen::Matrix4d model;
     if (!PartModel(part, scene, model)) continue;
     const unsigned id = part.link < 0 ? kIdBase : kIdLink0 + static_cast<unsigned>(part.link);
     DrawMesh(part.mesh, model, part.colour, id);
+    arm.emplace_back(part.mesh, model);
   }
-  gl.Uniform1f(u_shine, 0.05f);
-  for (const Item& item : items) DrawMesh(item.mesh, item.model, item.colour, item.id);
+  if (planar) DrawPlanarShadows(arm, shadow_alpha);
   gl.Uniform1f(u_shine, 0.18f);
   for (const SceneArrow& arrow : scene.arrows) DrawArrow(arrow);
   DrawPath(scene.path);
@@ -151,7 +258,6 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   // behind from a pick (no depth, no ID written) nor from each other.
   DrawColourOnly();
   gl.DepthMask(GL_FALSE);
-  if (options.grid) DrawGrid();
   gl.Uniform1f(u_shine, 0.1f);
   gl.Uniform1f(u_lit, 0.6f);
   if (options.frames) {
@@ -167,7 +273,8 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   gl.BindVertexArray(0);
   gl.BindTexture(GL_TEXTURE_2D, 0);
 
-  colour_resolved = pick_resolved = samples == 1;
+  colour_resolved = &target == &resolved;
+  pick_resolved = &target == &resolved && !cached;
   sim_time = scene.time;
   sequence = scene.sequence;
   drawn = true;

@@ -1,8 +1,8 @@
 // The headless renderer's state (Renderer::Impl), shared by its units: renderer.cpp (set-up, the
 // frame's draw, the public API), shaders.cpp (the GLSL programs), render_targets.cpp (the
 // framebuffers, resolve and read-back), gpu_scene.cpp (meshes on the GPU, the robot's parts, the
-// scene's items), shadow_pass.cpp (the shadow map) and overlays.cpp (arrows, gizmo, path, grid,
-// frames, ghost).
+// scene's items), shadow_pass.cpp (the shadow map), fxaa.cpp (anti-aliasing) and overlays.cpp
+// (arrows, gizmo, path, grid, frames, ghost).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -35,7 +35,7 @@ struct Renderer::Impl {
     Eigen::AlignedBox3d bounds;  // m, mesh frame
   };
 
-  // A framebuffer with a colour, an object ID (optional) and a depth renderbuffer.
+  // A framebuffer with a colour, an object ID (optional) and a depth-stencil renderbuffer.
   struct Target {
     GLuint fbo = 0, colour = 0, id = 0, depth = 0;
   };
@@ -73,8 +73,19 @@ struct Renderer::Impl {
   // `resolved` when read, and the IDs and depth for picking drawn into `resolved` by a
   // single-sample pick pass on the first Pick after the Draw; with 1 sample everything is drawn
   // straight into `resolved`.
+  // With `cache_static` each Draw starts from a copy of `cache` (colour, depth, stencil; as many
+  // samples as the draw target), redrawn only when the camera, the size or the static scene
+  // changed; picking then uses the pick pass too. With 1 sample and `fxaa` the read-back picture
+  // goes through the FXAA pass (fxaa.h) on its way to `rgba`.
   int samples = 1;
-  Target msaa, resolved;
+  Target msaa, resolved, cache;
+  bool cache_valid = false;
+  Eigen::Matrix4d cache_view_proj = Eigen::Matrix4d::Zero();
+  bool fxaa() const { return samples == 1 && options.fxaa; }
+  GLuint plane_program = 0;
+  GLint u_plane_model = -1, u_plane_view_proj = -1, u_plane_bounds = -1, u_plane_alpha = -1;
+  double table_top_z = 0.0;   // m
+  bool bound_has_id = false;  // the framebuffer drawn into has the ID attachment
   bool colour_resolved = true, pick_resolved = true;  // `resolved` holds the last Draw's
   std::vector<PickDraw> pick_draws;                   // the last Draw's opaque meshes
   bool record_picks = false;
@@ -117,7 +128,8 @@ struct Renderer::Impl {
   int triangles = 0;
 
   std::unique_ptr<detail::JpegEncoder> jpeg;
-  std::vector<unsigned char> rgba;  // the last read picture, bottom row first
+  std::vector<unsigned char> rgba;        // the last read picture, bottom row first
+  std::vector<unsigned char> unsmoothed;  // the same before the FXAA pass
 
   // renderer.cpp: set-up and the frame's draw.
   ~Impl();
@@ -125,6 +137,8 @@ struct Renderer::Impl {
   bool PartModel(const Part& part, const Scene& scene, Eigen::Matrix4d& model) const;
   void DrawMesh(int mesh, const Eigen::Matrix4d& model, const Eigen::Vector3f& colour, unsigned id);
   void Draw(const Scene& scene, const view::Camera& camera);
+  void DrawStatic(bool planar, float shadow_alpha);
+  void DrawPlanarShadows(const std::vector<std::pair<int, Eigen::Matrix4d>>& casters, float alpha);
   void MakeCurrent() const { context->MakeCurrent(); }
 
   // shaders.cpp: the programs and their uniforms.

@@ -1,5 +1,5 @@
-// The renderer's GLSL programs: the lit scene, the shadow map's depth pass and the pick pass's
-// object IDs, compiled and linked, with their uniform locations.
+// The renderer's GLSL programs: the lit scene, the shadow map's depth pass, the planar shadows,
+// and the pick pass's object IDs, compiled and linked, with their uniform locations.
 #include <string>
 
 #include "renderer_impl.h"
@@ -88,6 +88,31 @@ layout(location = 1) out uint o_id;
 void main() { o_id = u_id; }
 )";
 
+// Planar shadows: a caster's vertices flattened onto the table top along the light (u_model holds
+// the flattening times the caster's model), drawn black with alpha where they fall on the top.
+const char* kPlaneVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_model;
+uniform mat4 u_view_proj;
+out vec2 v_xy;
+void main() {
+  vec4 world = u_model * vec4(a_position, 1.0);
+  v_xy = world.xy;
+  gl_Position = u_view_proj * world;
+}
+)";
+
+const char* kPlaneFragmentShader = R"(#version 330 core
+in vec2 v_xy;
+uniform vec4 u_bounds;  // the table top: x min, y min, x max, y max (m)
+uniform float u_alpha;  // the share of the table top's light that comes from the sun
+layout(location = 0) out vec4 o_colour;
+void main() {
+  if (any(lessThan(v_xy, u_bounds.xy)) || any(greaterThan(v_xy, u_bounds.zw))) discard;
+  o_colour = vec4(0.0, 0.0, 0.0, u_alpha);
+}
+)";
+
 }  // namespace
 
 GLuint Renderer::Impl::Compile(GLenum type, const char* source, std::string* error) {
@@ -161,6 +186,12 @@ bool Renderer::Impl::CreatePrograms(std::string* error) {
   u_pick_model = gl.GetUniformLocation(id_program, "u_model");
   u_pick_view_proj = gl.GetUniformLocation(id_program, "u_view_proj");
   u_pick_id = gl.GetUniformLocation(id_program, "u_id");
+  plane_program = Link(kPlaneVertexShader, kPlaneFragmentShader, error);
+  if (plane_program == 0) return false;
+  u_plane_model = gl.GetUniformLocation(plane_program, "u_model");
+  u_plane_view_proj = gl.GetUniformLocation(plane_program, "u_view_proj");
+  u_plane_bounds = gl.GetUniformLocation(plane_program, "u_bounds");
+  u_plane_alpha = gl.GetUniformLocation(plane_program, "u_alpha");
   return true;
 }
 

@@ -1,7 +1,9 @@
 // Benchmarks of the headless renderer (EGL + llvmpipe here).
 // Run: build/bin/hrisim_benchmarks --benchmark_filter=Render
-// BM_RenderAndEncode/w:W/h:H/samples:S/shadows:D: W x H pixels, S MSAA samples, D = 1 with shadows;
-// its CPU column is the whole process (this thread and llvmpipe's rasteriser).
+// BM_RenderAndEncode/w:W/h:H/samples:S/shadows:D/fxaa:F/cache:C: W x H pixels, S MSAA samples,
+// D = 0 no shadow, 1 the shadow map, 2 planar shadows; F = 1 the FXAA pass (with 1 sample); C = 1
+// the static part cached per camera pose; its CPU column is the whole process (this thread and
+// llvmpipe's rasteriser). The cases of one size run side by side: compare them within one run.
 // BM_VideoFrame/samples:S/shadows:D: 1280 x 720 frames drawn and H.264-encoded (VideoRecorder:
 // the encoder thread works while the next frame is drawn); fps counts until the file is closed.
 // BM_VideoEncode: the encoder thread alone (VideoWriter fed with pictures drawn beforehand).
@@ -89,6 +91,11 @@ void BM_RenderAndEncode(benchmark::State& state) {
   options.height = static_cast<int>(state.range(1));
   options.samples = static_cast<int>(state.range(2));
   options.shadows = state.range(3) != 0;
+  options.shadow_method = state.range(3) == 1
+                              ? hrisim::render::RenderOptions::ShadowMethod::kMap
+                              : hrisim::render::RenderOptions::ShadowMethod::kPlanar;
+  options.fxaa = state.range(4) != 0;
+  options.cache_static = state.range(5) != 0;
   RenderFixture f(options);
   if (!f.renderer) {
     state.SkipWithError(("no renderer: " + f.error).c_str());
@@ -109,15 +116,26 @@ void BM_RenderAndEncode(benchmark::State& state) {
   state.counters["samples"] = f.renderer->samples();
 }
 BENCHMARK(BM_RenderAndEncode)
-    ->ArgNames({"w", "h", "samples", "shadows"})
-    ->Args({640, 480, 4, 1})
-    ->Args({640, 480, 1, 0})
-    ->Args({1280, 720, 4, 1})
-    ->Args({1280, 720, 1, 1})
-    ->Args({1280, 720, 4, 0})
-    ->Args({916, 407, 4, 1})
-    ->Args({916, 407, 1, 1})
-    ->Args({1280, 720, 1, 0})
+    ->ArgNames({"w", "h", "samples", "shadows", "fxaa", "cache"})
+    // 1280 x 720: the plain frame, the former 4 samples + shadow map, each method alone, the
+    // cheap combination (FXAA, planar shadows, the static part cached: the default).
+    ->Args({1280, 720, 1, 0, 0, 0})
+    ->Args({1280, 720, 4, 1, 0, 0})
+    ->Args({1280, 720, 4, 0, 0, 0})
+    ->Args({1280, 720, 1, 1, 0, 0})
+    ->Args({1280, 720, 1, 2, 0, 0})
+    ->Args({1280, 720, 1, 0, 1, 0})
+    ->Args({1280, 720, 1, 0, 0, 1})
+    ->Args({1280, 720, 1, 1, 1, 0})
+    ->Args({1280, 720, 1, 2, 1, 0})
+    ->Args({1280, 720, 1, 2, 1, 1})
+    // 1920 x 1080 and 640 x 480: plain, former, default.
+    ->Args({1920, 1080, 1, 0, 0, 0})
+    ->Args({1920, 1080, 4, 1, 0, 0})
+    ->Args({1920, 1080, 1, 2, 1, 1})
+    ->Args({640, 480, 1, 0, 0, 0})
+    ->Args({640, 480, 4, 1, 0, 0})
+    ->Args({640, 480, 1, 2, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU: this thread and llvmpipe's rasteriser together
     ->UseRealTime();

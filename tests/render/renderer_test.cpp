@@ -616,6 +616,7 @@ double MixedEdgeFraction(const std::vector<unsigned char>& rgb, int w, int h) {
 TEST_F(RendererTest, MultisamplingSmoothsTheArmsSilhouette) {
   RenderOptions aliased = Plain(), smoothed = Plain();
   aliased.samples = 1;
+  aliased.fxaa = false;
   smoothed.samples = 4;
   aliased.shadows = smoothed.shadows = false;
   auto one = MakeRenderer(aliased), four = MakeRenderer(smoothed);
@@ -640,6 +641,92 @@ TEST_F(RendererTest, MultisamplingSmoothsTheArmsSilhouette) {
   const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), FrontLeft());
   EXPECT_EQ(four->Pick(x, y).link_index, 3);
   EXPECT_EQ(one->Pick(x, y).link_index, 3);
+}
+
+// The FXAA pass (the default with 1 sample) blends the silhouette's edge pixels as 4 samples do,
+// and picking still reads the unsmoothed IDs.
+TEST_F(RendererTest, TheFxaaPassSmoothsTheArmsSilhouette) {
+  RenderOptions aliased = Plain(), smoothed = Plain();
+  aliased.fxaa = false;
+  ASSERT_EQ(smoothed.samples, 1);
+  ASSERT_TRUE(smoothed.fxaa);
+  aliased.shadows = smoothed.shadows = false;
+  auto one = MakeRenderer(aliased), fxaa = MakeRenderer(smoothed);
+  ASSERT_TRUE(one && fxaa);
+  scene_.statics = std::make_shared<StaticScene>();  // the arm against the background only
+  std::vector<unsigned char> rgb_one, rgb_fxaa;
+  one->Draw(scene_, FrontLeft());
+  one->ReadRgb(rgb_one);
+  fxaa->Draw(scene_, FrontLeft());
+  fxaa->ReadRgb(rgb_fxaa);
+  WritePng(kOutputDir + "/edges_fxaa.png", rgb_fxaa, 640, 480);
+  const double f1 = MixedEdgeFraction(rgb_one, 640, 480);
+  const double fx = MixedEdgeFraction(rgb_fxaa, 640, 480);
+  std::cout << "silhouette crossings with intermediate colour: 1 sample " << f1 << ", FXAA " << fx
+            << "\n";
+  EXPECT_GT(fx, 0.5);
+  EXPECT_GT(fx, f1 + 0.3);
+  const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), FrontLeft());
+  EXPECT_EQ(fxaa->Pick(x, y).link_index, 3);
+}
+
+// The default picture (1 sample, FXAA, planar shadows, the static part cached) against the 4-sample
+// picture with the shadow map, case 1 at 1280 x 720: they differ little on average (same lighting;
+// edges and the arm's shading of itself differ), the elbow's shadow is as dark on the table in
+// both, and a picture drawn from the cache equals one drawn without it.
+TEST_F(RendererTest, TheDefaultPictureMatchesTheFourSamplePicture) {
+  RenderOptions former = Lwr4Options(), cheap = Lwr4Options(), uncached = Lwr4Options();
+  for (RenderOptions* o : {&former, &cheap, &uncached}) {
+    o->width = 1280;
+    o->height = 720;
+  }
+  former.samples = 4;
+  former.shadow_method = RenderOptions::ShadowMethod::kMap;
+  uncached.cache_static = false;
+  auto a = MakeRenderer(former), b = MakeRenderer(cheap), c = MakeRenderer(uncached);
+  ASSERT_TRUE(a && b && c);
+  ASSERT_EQ(a->samples(), 4);
+  auto scenario =
+      std::make_shared<hri::Scenario>(hri::LoadScenarioFile(kAssets + "/scenarios/case1.yaml"));
+  control::ModelData data;
+  control::ForwardKinematics(*model_, data, scenario->robot.initial_q);
+  Scene scene;
+  scene.link_poses = data.link_pose_world;
+  scene.tool_pose = data.tip_pose_world;
+  scene.ghost = Eigen::Isometry3d(Eigen::Translation3d(0, 0.03, 0)) * data.tip_pose_world;
+  scene.statics = scene_adapter::MakeStaticScene(scenario->scene);
+  const Camera camera;
+  std::vector<unsigned char> rgb_a, rgb_b, rgb_c;
+  a->Draw(scene, camera);
+  a->ReadRgb(rgb_a);
+  b->Draw(scene, camera);  // fills the cache
+  b->Draw(scene, camera);  // from the cache
+  b->ReadRgb(rgb_b);
+  c->Draw(scene, camera);
+  c->ReadRgb(rgb_c);
+  WritePng(kOutputDir + "/picture_msaa4_map.png", rgb_a, 1280, 720);
+  WritePng(kOutputDir + "/picture_fxaa_planar.png", rgb_b, 1280, 720);
+  double diff = 0, cache_diff = 0;
+  for (size_t i = 0; i < rgb_a.size(); ++i) {
+    diff += std::abs(rgb_a[i] - rgb_b[i]);
+    cache_diff = std::max<double>(cache_diff, std::abs(rgb_b[i] - rgb_c[i]));
+  }
+  diff /= static_cast<double>(rgb_a.size());
+  const Eigen::Vector3d light = former.light_direction.normalized();
+  const Eigen::Vector3d elbow = data.link_pose_world[3].translation();
+  const Eigen::Vector2d px = a->Project(elbow - (elbow.z() / light.z()) * light, camera);
+  const int sx = static_cast<int>(px.x()), sy = static_cast<int>(px.y());
+  const double dark_a = Brightness(rgb_a, 1280, sx, sy), dark_b = Brightness(rgb_b, 1280, sx, sy);
+  std::cout << "mean |4 samples + map - default| " << diff << " levels; elbow shadow " << dark_a
+            << " vs " << dark_b << "; cached vs drawn: at most " << cache_diff << " levels\n";
+  EXPECT_LT(diff, 3.0);  // of 255 a channel; a shifted or missing table, arm or shadow: 10+
+  EXPECT_NEAR(dark_a, dark_b, 12.0);
+  EXPECT_LE(cache_diff, 1.0);  // the same draws in another order of framebuffers
+  // Picking from the cached picture finds the table and the elbow.
+  EXPECT_EQ(b->Pick(sx, sy).link_index, -2);
+  EXPECT_TRUE(b->Pick(sx, sy).hit);
+  const Eigen::Vector2d pe = b->Project(elbow, camera);
+  EXPECT_EQ(b->Pick(static_cast<int>(pe.x()), static_cast<int>(pe.y())).link_index, 3);
 }
 
 TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {

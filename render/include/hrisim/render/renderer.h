@@ -1,10 +1,11 @@
 // The headless renderer: draws a Scene (scene.h: the robot's links and tool at their poses, the
 // base, the table, obstacles, push arrows, the tool's path, the target gizmo, the desired tool pose
-// as a translucent ghost) with a grid, the world and tool frames, multisampling and the shadow of
-// one directional light into an offscreen framebuffer with EGL + OpenGL 3.3 core, encodes it as
-// JPEG, and maps pixels back to links and points (picking; the grid, frames, ghost, arrows and
-// path are never picked). The robot's visuals come from its RobotDescription. World frame z up, SI
-// units; pixel coordinates have their origin at the top-left corner, x right, y down.
+// as a translucent ghost) with a grid, the world and tool frames, anti-aliasing (a post-process
+// pass or multisampling) and the shadow of one directional light into an offscreen framebuffer
+// with EGL + OpenGL 3.3 core, encodes it as JPEG, and maps pixels back to links and points
+// (picking; the grid, frames, ghost, arrows and path are never picked). The robot's visuals come
+// from its RobotDescription. World frame z up, SI units; pixel coordinates have their origin at the
+// top-left corner, x right, y down.
 //
 // EGL and GL are loaded at run time (dlopen of libEGL.so.1, or of the library named by the
 // environment variable HRISIM_EGL_LIBRARY, then eglGetProcAddress): when they are missing,
@@ -36,10 +37,23 @@ std::pair<int, int> ClampRenderSize(int width, int height);
 
 /// What Create sets up; fixed for the renderer's life, except the size (Renderer::Resize).
 struct RenderOptions {
-  int width = 640;      ///< initial size, pixels (16..8192)
-  int height = 480;     ///< initial size, pixels (16..8192)
-  int samples = 4;      ///< MSAA samples per pixel, 1 = off; clamped to the GL's
-  bool shadows = true;  ///< shadow of the light (1024^2 map, 2 x 2 PCF)
+  int width = 640;   ///< initial size, pixels (16..8192)
+  int height = 480;  ///< initial size, pixels (16..8192)
+  /// MSAA samples per pixel, 1 = off; clamped to the GL's. Each sample is paid per pixel on a
+  /// CPU rasteriser (4 samples: about 2.3 times the frame's cost there); `fxaa` costs far less.
+  int samples = 1;
+  /// With 1 sample: anti-aliasing by a post-process pass (FXAA class: one full-screen pass that
+  /// blends across the edges it finds in the picture's luma).
+  bool fxaa = true;
+  bool shadows = true;  ///< shadow of the light, by `shadow_method`
+  /// kPlanar: the arm and the obstacles flattened onto the table top along the light and drawn
+  /// dark there (a stencil keeps overlaps from darkening twice): no self-shadowing, little cost.
+  /// kMap: a 1024^2 shadow map looked up per pixel (2 x 2 PCF); the arm shades itself too.
+  enum class ShadowMethod { kPlanar, kMap };
+  ShadowMethod shadow_method = ShadowMethod::kPlanar;  ///< how `shadows` are drawn
+  /// The static part (table, grid, obstacles, their shadows) drawn once per camera pose and size
+  /// into a colour and depth target each frame starts from; only what moves is drawn over it.
+  bool cache_static = true;
   /// Unit vector from the scene towards the light, world: azimuth 25 degrees (from +x towards
   /// +y), elevation 55 degrees, i.e. (0.520, 0.242, 0.819): high on the default camera's right,
   /// so the arm's shadow falls on the table to the left of the base, in that camera's view.

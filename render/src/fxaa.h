@@ -1,0 +1,15 @@
+// Post-process anti-aliasing of the FXAA class on the CPU, over a read-back picture.
+#pragma once
+
+#include <vector>
+
+namespace hrisim::render::detail {
+
+/// Writes into `out` (resized to w * h * 4) the RGBA picture `in` (w x h, 4 bytes a pixel, rows in
+/// either order) with its edges smoothed: where the luma of a pixel and of its four diagonal
+/// neighbours spans more than max(1/24, 1/8 of their largest) of full scale, the picture is sampled
+/// along the edge's direction (bilinear, within 8 pixels) and blended; every other pixel is
+/// copied. After T. Lottes' FXAA (its compact form); alpha is copied.
+void Fxaa(const std::vector<unsigned char>& in, int w, int h, std::vector<unsigned char>& out);
+
+}  // namespace hrisim::render::detail
