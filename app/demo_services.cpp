@@ -141,6 +141,7 @@ std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& se
     }
     ParsePictureSize(options.size, render.render.width, render.render.height);
     render.render.samples = options.msaa;
+    if (options.msaa > 1) render.render.shadow_method = render::RenderOptions::ShadowMethod::kMap;
     render.render.jpeg_quality = options.jpeg_quality;
     auto renderer = std::make_unique<RenderFrames>(session, render);
     if (renderer->ok()) frames = renderer.get();

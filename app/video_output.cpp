@@ -26,9 +26,11 @@ void AddVideoOptions(CLI::App* cmd, VideoArguments& arguments) {
                   "video size, even numbers within 160x120 to 1920x1080 (default 1280x720)")
       ->type_name("WxH");
   cmd->add_option("--video-quality", arguments.quality,
-                  "fast (1 sample a pixel, no shadow) or full (4 samples and the shadow; about 3 "
-                  "times slower) (default fast)")
-      ->type_name("fast|full");
+                  "full (default: the page's picture, edges smoothed by a post-process pass and "
+                  "planar shadows on the table), fast (1 sample a pixel, jagged edges, no shadow) "
+                  "or msaa (4 samples a pixel and the shadow map: for a GPU, since on a CPU it "
+                  "costs about 3 times full)")
+      ->type_name("full|fast|msaa");
 }
 
 std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, bool force,
@@ -40,14 +42,17 @@ std::unique_ptr<VideoOutput> VideoOutput::Open(const VideoArguments& arguments, 
   options.path = arguments.path;
   options.fps = arguments.fps;
   options.force = force;
-  if (arguments.quality != "fast" && arguments.quality != "full") {
+  if (arguments.quality != "fast" && arguments.quality != "full" && arguments.quality != "msaa") {
     std::cerr << command << ": --video-quality: '" << arguments.quality
-              << "' is not fast or full\n";
+              << "' is not full, fast or msaa\n";
     return nullptr;
   }
-  const bool full = arguments.quality == "full";
-  options.samples = full ? 4 : 1;
-  options.shadows = full;
+  const bool msaa = arguments.quality == "msaa";
+  options.samples = msaa ? 4 : 1;
+  options.fxaa = arguments.quality == "full";
+  options.shadows = arguments.quality != "fast";
+  options.shadow_method = msaa ? render::RenderOptions::ShadowMethod::kMap
+                               : render::RenderOptions::ShadowMethod::kPlanar;
   if (!render::ParseVideoSize(arguments.size, options.width, options.height)) {
     std::cerr << command << ": --size: '" << arguments.size
               << "' is not WIDTHxHEIGHT, even numbers within 160x120 to 1920x1080\n";

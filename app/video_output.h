@@ -27,7 +27,8 @@ struct VideoArguments {
   std::string path;  ///< "" for no video
   int fps = 30;
   std::string size = "1280x720";
-  std::string quality = "fast";  ///< fast: 1 sample, no shadow; full: 4 samples and the shadow
+  std::string quality =
+      "full";  ///< full: FXAA, planar shadows; fast: neither; msaa: 4 samples, map
 };
 
 /// Adds --video, --fps, --size and --video-quality to `cmd`.

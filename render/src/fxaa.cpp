@@ -30,7 +30,7 @@ std::array<float, 3> Sample(const unsigned char* in, int w, int h, float x, floa
   for (int k = 0; k < 3; ++k) {
     const float top = p00[k] + fx * (p10[k] - p00[k]);
     const float bottom = p01[k] + fx * (p11[k] - p01[k]);
-    c[static_cast<size_t>(k)] = (top + fy * (bottom - top)) * (1.0f / 255.0f);
+    c[static_cast<size_t>(k)] = (top + fy * (bottom - top)) * (1.0f / 255.0f);  // 0..1
   }
   return c;
 }
@@ -58,8 +58,10 @@ void Fxaa(const std::vector<unsigned char>& in, int w, int h, std::vector<unsign
     const std::uint8_t* down = mid + w;
     // Edge test over the row (no branches: the compiler vectorises it).
     for (int x = 1; x + 1 < w; ++x) {
-      const int lo = std::min({mid[x], up[x - 1], up[x + 1], down[x - 1], down[x + 1]});
-      const int hi = std::max({mid[x], up[x - 1], up[x + 1], down[x - 1], down[x + 1]});
+      const int lo = std::min(
+          std::min(std::min(mid[x], up[x - 1]), std::min(up[x + 1], down[x - 1])), down[x + 1]);
+      const int hi = std::max(
+          std::max(std::max(mid[x], up[x - 1]), std::max(up[x + 1], down[x - 1])), down[x + 1]);
       // range >= max(1/24, hi / 8) of full scale, in 1/255: 24 * range >= 255 and 8 * range >= hi.
       edge[static_cast<size_t>(x)] =
           static_cast<std::uint8_t>((24 * (hi - lo) >= 255) & (8 * (hi - lo) >= hi));
@@ -94,7 +96,7 @@ void Fxaa(const std::vector<unsigned char>& in, int w, int h, std::vector<unsign
       const std::array<float, 3>& c = (l_b < l_min || l_b > l_max) ? a : b;
       unsigned char* o = out.data() + (static_cast<size_t>(y) * w + x) * 4;
       for (size_t k = 0; k < 3; ++k) {
-        o[k] = static_cast<unsigned char>(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255.0f));
+        o[k] = static_cast<unsigned char>(std::clamp(c[k], 0.0f, 1.0f) * 255.0f + 0.5f);
       }
     }
   }

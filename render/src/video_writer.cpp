@@ -434,7 +434,9 @@ std::unique_ptr<VideoRecorder> VideoRecorder::Create(const VideoOptions& options
   render.width = options.width;
   render.height = options.height;
   render.samples = options.samples;
+  render.fxaa = options.fxaa;
   render.shadows = options.shadows;
+  render.shadow_method = options.shadow_method;
   render.robot = options.robot;
   std::string reason;
   std::unique_ptr<Renderer> renderer = Renderer::Create(render, &reason);

@@ -178,7 +178,7 @@ TEST(Cli, BareVersionAndUnknownCommands) {
   EXPECT_NE(r.output.find("--size: '641x360' is not WIDTHxHEIGHT"), std::string::npos) << r.output;
   r = RunHrisim("run case1 --video /tmp/x.mp4 --video-quality best");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--video-quality: 'best' is not fast or full"), std::string::npos)
+  EXPECT_NE(r.output.find("--video-quality: 'best' is not full, fast or msaa"), std::string::npos)
       << r.output;
   r = RunHrisim("demoo");
   EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -4,9 +4,10 @@
 // D = 0 no shadow, 1 the shadow map, 2 planar shadows; F = 1 the FXAA pass (with 1 sample); C = 1
 // the static part cached per camera pose; its CPU column is the whole process (this thread and
 // llvmpipe's rasteriser). The cases of one size run side by side: compare them within one run.
-// BM_VideoFrame/samples:S/shadows:D: 1280 x 720 frames drawn and H.264-encoded (VideoRecorder:
-// the encoder thread works while the next frame is drawn); fps counts until the file is closed.
-// BM_VideoEncode: the encoder thread alone (VideoWriter fed with pictures drawn beforehand).
+// BM_VideoFrame/samples:S/shadows:D/fxaa:F: 1280 x 720 frames drawn and H.264-encoded
+// (VideoRecorder: the encoder thread works while the next frame is drawn); fps counts until the
+// file is closed. BM_VideoEncode: the encoder thread alone (VideoWriter fed with pictures drawn
+// beforehand).
 #include <benchmark/benchmark.h>
 
 #if __has_include("hrisim/render/renderer.h")
@@ -196,6 +197,10 @@ void BM_VideoFrame(benchmark::State& state) {
   options.height = 720;
   options.samples = static_cast<int>(state.range(0));
   options.shadows = state.range(1) != 0;
+  options.shadow_method = state.range(1) == 1
+                              ? hrisim::render::RenderOptions::ShadowMethod::kMap
+                              : hrisim::render::RenderOptions::ShadowMethod::kPlanar;
+  options.fxaa = state.range(2) != 0;
   options.robot = Lwr4();
   std::string error;
   std::unique_ptr<hrisim::render::VideoRecorder> recorder;
@@ -223,9 +228,10 @@ void BM_VideoFrame(benchmark::State& state) {
       static_cast<double>(recorder->bytes()) / static_cast<double>(recorder->frames());
 }
 BENCHMARK(BM_VideoFrame)
-    ->ArgNames({"samples", "shadows"})
-    ->Args({4, 1})
-    ->Args({1, 0})
+    ->ArgNames({"samples", "shadows", "fxaa"})
+    ->Args({4, 1, 0})  // --video-quality msaa
+    ->Args({1, 2, 1})  // full (the default)
+    ->Args({1, 0, 0})  // fast
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU: drawing, llvmpipe and the encoder thread together
     ->UseRealTime();

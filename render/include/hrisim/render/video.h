@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hrisim/control/error.h"
+#include "hrisim/render/renderer.h"
 #include "hrisim/render/scene.h"
 
 namespace hrisim::control {
@@ -40,8 +41,11 @@ struct VideoOptions {
   bool force = false;  ///< overwrite an existing file
   /// The robot whose visuals are drawn (required).
   std::shared_ptr<const control::RobotDescription> robot;
-  int samples = 4;      ///< MSAA samples per pixel, 1 = off
+  int samples = 1;      ///< MSAA samples per pixel, 1 = off
+  bool fxaa = true;     ///< with 1 sample: the FXAA pass (RenderOptions::fxaa)
   bool shadows = true;  ///< shadow of the light
+  /// How the shadow is drawn (RenderOptions::shadow_method).
+  RenderOptions::ShadowMethod shadow_method = RenderOptions::ShadowMethod::kPlanar;
 };
 
 /// Parses "WxH" (e.g. 1280x720, pixels) within 160x120..1920x1080, even numbers; false otherwise.
