@@ -102,11 +102,11 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoOptions& options) {
                   "(default 640x480)")
       ->type_name("WxH");
   cmd->add_option("--msaa", options.msaa,
-                  "anti-aliasing samples per pixel, 1 to 8 (default 1: one sample, a post-process "
-                  "pass smooths the edges and planar shadows fall on the table, cheap on a CPU); "
-                  "2 to 8 also draw the shadow map, so the arm shades itself: for a GPU, since on "
-                  "a CPU rasteriser 4 samples cost about 3 times the default frame")
-      ->check(CLI::Range(1, 8))
+                  "anti-aliasing samples per pixel, 0 to 8 (default 1: one sample, a post-process "
+                  "pass smooths the edges and planar shadows fall on the table, cheap on a CPU; 0: "
+                  "no smoothing); 2 to 8 also draw the shadow map, so the arm shades itself: for a "
+                  "GPU, since on a CPU rasteriser 4 samples cost about 3 times the default frame")
+      ->check(CLI::Range(0, 8))
       ->type_name("N");
   cmd->add_option("--jpeg-quality", options.jpeg_quality, "JPEG quality, 1 to 100 (default 85)")
       ->check(CLI::Range(1, 100))

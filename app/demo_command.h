@@ -28,7 +28,7 @@ struct DemoOptions {
   bool no_render = false;        ///< no renderer (the viewer shows state only)
   bool idle_poll = false;        ///< keep every CPU awake with a SCHED_IDLE spinner
   std::string size = "640x480";  ///< first picture size WIDTHxHEIGHT, 160x120 to 1920x1080
-  int msaa = 1;                  ///< samples per pixel, 1 (FXAA pass, planar shadows) to 8
+  int msaa = 1;                  ///< samples per pixel, 0 (no smoothing), 1 (FXAA pass) to 8
   int jpeg_quality = 85;         ///< 1..100
   bool no_loop = false;          ///< hold at the end of the scenario instead of restarting
   double joint_state_rate_hz = 100.0;

@@ -140,7 +140,8 @@ std::vector<std::unique_ptr<DemoService>> StartDemoServices(hri::LiveSession& se
       render.render.robot = nullptr;  // the renderer then says it has no robot to draw
     }
     ParsePictureSize(options.size, render.render.width, render.render.height);
-    render.render.samples = options.msaa;
+    render.render.samples = std::max(1, options.msaa);
+    render.render.fxaa = options.msaa == 1;
     if (options.msaa > 1) render.render.shadow_method = render::RenderOptions::ShadowMethod::kMap;
     render.render.jpeg_quality = options.jpeg_quality;
     auto renderer = std::make_unique<RenderFrames>(session, render);

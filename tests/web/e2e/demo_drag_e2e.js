@@ -1,7 +1,7 @@
 // End-to-end test of `hrisim demo` with the real EGL renderer, in headless Chromium. The page asks
 // for its own picture size and the frames come at it; the table is darker in the arm's shadow than
-// in the open; with 4 MSAA samples the arm's silhouettes show intermediate colours on far more
-// edge crossings than with 1 (both runs at JPEG quality 100, so the JPEG adds no blur to speak of);
+// in the open; with the default anti-aliasing (the FXAA pass) the arm's silhouettes show
+// intermediate colours on far more edge crossings than with `--msaa 0` (none; both runs at JPEG quality 100, so the JPEG adds no blur to speak of);
 // a mouse drag on the elbow in the picture (picked by the renderer) moves link 4 while the tool
 // error stays small, and after the release the tool stays within 3 mm and 1 degree; on the elbow
 // and on the wrist, letting go jolts the tool less than grabbing did. The pointer moves at fixed
@@ -299,7 +299,7 @@ async function checkShadow(page, s, W, H) {
       args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
              '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     });
-    // Run 1: the defaults (4 samples), JPEG quality 100.
+    // Run 1: the defaults (1 sample, the FXAA pass, planar shadows), JPEG quality 100.
     demo = await startDemo(['--jpeg-quality', '100']);
     let page = await openPage(browser);
     const s0 = await state();
@@ -310,7 +310,7 @@ async function checkShadow(page, s, W, H) {
     await checkController(page, 'null_space_compliance');
     await checkShadow(page, s0, W, H);
     const box = armBox(s0, W, H);
-    const aa4 = await edgeBlendFraction(page, box);
+    const aaOn = await edgeBlendFraction(page, box);
 
     // The drags: the elbow, then the wrist, each grabbed, held and released at fixed sim times.
     // HRISIM_DRAG_RUNS=N repeats them N times (after a reset each) and prints every figure: the
@@ -342,20 +342,20 @@ async function checkShadow(page, s, W, H) {
     demo.kill('SIGTERM');
     await new Promise((r) => demo.on('exit', r));
 
-    // Run 2: no anti-aliasing, the same pose and picture size.
-    demo = await startDemo(['--jpeg-quality', '100', '--msaa', '1', '--controller',
+    // Run 2: no anti-aliasing (--msaa 0), the same pose and picture size.
+    demo = await startDemo(['--jpeg-quality', '100', '--msaa', '0', '--controller',
                             'cartesian_impedance']);
     page = await openPage(browser);
     await checkController(page, 'cartesian_impedance');
     const s1 = await state();
-    const aa1 = await edgeBlendFraction(page, armBox(s1, W, H));
-    await page.screenshot({ path: path.join(outDir, 'demo_view_msaa1.png') });
+    const aaOff = await edgeBlendFraction(page, armBox(s1, W, H));
+    await page.screenshot({ path: path.join(outDir, 'demo_view_no_aa.png') });
     await checkGizmo(page, W, H);
-    console.log(`silhouettes: ${aa4.blended} of ${aa4.steps} strong steps blended with 4 samples ` +
-                `(${(100 * aa4.fraction).toFixed(1)}%), ${aa1.blended} of ${aa1.steps} with 1 ` +
-                `(${(100 * aa1.fraction).toFixed(1)}%)`);
-    if (!(aa4.fraction > 0.25 && aa4.fraction > 3 * aa1.fraction)) fail('MSAA does not show at the edges');
-    console.log(`screenshots: ${path.join(outDir, 'demo_view.png')}, demo_drag.png, demo_view_msaa1.png`);
+    console.log(`silhouettes: ${aaOn.blended} of ${aaOn.steps} strong steps blended by default ` +
+                `(${(100 * aaOn.fraction).toFixed(1)}%), ${aaOff.blended} of ${aaOff.steps} with --msaa 0 ` +
+                `(${(100 * aaOff.fraction).toFixed(1)}%)`);
+    if (!(aaOn.fraction > 0.25 && aaOn.fraction > 3 * aaOff.fraction)) fail('the anti-aliasing does not show at the edges');
+    console.log(`screenshots: ${path.join(outDir, 'demo_view.png')}, demo_drag.png, demo_view_no_aa.png`);
     console.log('demo drag e2e: passed');
   } finally {
     if (browser) await browser.close();

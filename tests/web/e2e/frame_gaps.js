@@ -5,7 +5,7 @@
 // session's tick lateness, and writes them to OUT_DIR/frame_gaps.json. A measurement, not a test:
 // it exits 0 whatever the figures. Args: HRISIM_BINARY WEB_ROOT(unused) OUT_DIR CHROMIUM
 // [SECONDS] (default 20 s per size); HRISIM_FRAME_GAP_SIZES=1280x720,... picks the window sizes,
-// HRISIM_DEMO_ARGS adds arguments to `hrisim demo` (e.g. "--msaa 1").
+// HRISIM_DEMO_ARGS adds arguments to `hrisim demo` (e.g. "--msaa 4").
 'use strict';
 
 const { spawn } = require('child_process');
