@@ -729,6 +729,32 @@ TEST_F(RendererTest, TheDefaultPictureMatchesTheFourSamplePicture) {
   EXPECT_EQ(b->Pick(static_cast<int>(pe.x()), static_cast<int>(pe.y())).link_index, 3);
 }
 
+// The static cache under MSAA (a multisampled cache copied into the multisampled target) and after
+// a camera change: the same picture as drawing everything each frame, and picks that follow.
+TEST_F(RendererTest, TheStaticCacheFollowsTheCameraWithMultisampling) {
+  for (const int samples : {1, 4}) {
+    SCOPED_TRACE(samples);
+    RenderOptions cached = Lwr4Options(), drawn = Lwr4Options();
+    cached.samples = drawn.samples = samples;
+    drawn.cache_static = false;
+    auto a = MakeRenderer(cached), b = MakeRenderer(drawn);
+    ASSERT_TRUE(a && b);
+    std::vector<unsigned char> rgb_a, rgb_b;
+    for (const Camera& camera : {Camera{}, FrontLeft(), FrontLeft(), Camera{}}) {
+      a->Draw(scene_, camera);
+      a->ReadRgb(rgb_a);
+      b->Draw(scene_, camera);
+      b->ReadRgb(rgb_b);
+      int worst = 0;
+      for (size_t i = 0; i < rgb_a.size(); ++i)
+        worst = std::max(worst, std::abs(rgb_a[i] - rgb_b[i]));
+      EXPECT_LE(worst, 1);  // a stale cache (the other camera's table) differs by 100+
+      const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), camera);
+      EXPECT_EQ(a->Pick(x, y).link_index, 3);
+    }
+  }
+}
+
 TEST_F(RendererTest, ResizeChangesThePictureAndPickingFollows) {
   auto renderer = MakeRenderer(Lwr4Options());
   ASSERT_TRUE(renderer);
