@@ -40,24 +40,36 @@ float Luma(const std::array<float, 3>& c) { return 0.299f * c[0] + 0.587f * c[1]
 }  // namespace
 
 void Fxaa(const std::vector<unsigned char>& in, int w, int h, std::vector<unsigned char>& out) {
+  Fxaa(in, w, h, 0, 0, w, h, out);
+}
+
+void Fxaa(const std::vector<unsigned char>& in, int w, int h, int x0, int y0, int x1, int y1,
+          std::vector<unsigned char>& out) {
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
   out.resize(n * 4);
   std::memcpy(out.data(), in.data(), n * 4);
-  if (w < 3 || h < 3) return;
-  // Luma, 0..255 (weights 77, 150, 29 / 256).
+  x0 = std::max(x0, 1);
+  y0 = std::max(y0, 1);
+  x1 = std::min(x1, w - 1);
+  y1 = std::min(y1, h - 1);
+  if (x0 >= x1 || y0 >= y1) return;
+  // Luma, 0..255 (weights 77, 150, 29 / 256), of the rows and columns the edge test reads.
   std::vector<std::uint8_t> luma(n);
   const unsigned char* src = in.data();
-  for (size_t i = 0; i < n; ++i) {
-    luma[i] = static_cast<std::uint8_t>(
-        (77u * src[4 * i] + 150u * src[4 * i + 1] + 29u * src[4 * i + 2]) >> 8);
+  for (int y = y0 - 1; y <= y1; ++y) {
+    const size_t row = static_cast<size_t>(y) * static_cast<size_t>(w);
+    for (size_t i = row + static_cast<size_t>(x0 - 1); i <= row + static_cast<size_t>(x1); ++i) {
+      luma[i] = static_cast<std::uint8_t>(
+          (77u * src[4 * i] + 150u * src[4 * i + 1] + 29u * src[4 * i + 2]) >> 8);
+    }
   }
   std::vector<std::uint8_t> edge(static_cast<size_t>(w));
-  for (int y = 1; y + 1 < h; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const std::uint8_t* up = luma.data() + static_cast<size_t>(y - 1) * w;
     const std::uint8_t* mid = up + w;
     const std::uint8_t* down = mid + w;
     // Edge test over the row (no branches: the compiler vectorises it).
-    for (int x = 1; x + 1 < w; ++x) {
+    for (int x = x0; x < x1; ++x) {
       const int lo = std::min(
           std::min(std::min(mid[x], up[x - 1]), std::min(up[x + 1], down[x - 1])), down[x + 1]);
       const int hi = std::max(
@@ -66,7 +78,7 @@ void Fxaa(const std::vector<unsigned char>& in, int w, int h, std::vector<unsign
       edge[static_cast<size_t>(x)] =
           static_cast<std::uint8_t>((24 * (hi - lo) >= 255) & (8 * (hi - lo) >= hi));
     }
-    for (int x = 1; x + 1 < w; ++x) {
+    for (int x = x0; x < x1; ++x) {
       if (!edge[static_cast<size_t>(x)]) continue;
       const float l_nw = up[x - 1] / 255.0f, l_ne = up[x + 1] / 255.0f;
       const float l_sw = down[x - 1] / 255.0f, l_se = down[x + 1] / 255.0f;

@@ -12,4 +12,9 @@ namespace hrisim::render::detail {
 /// copied. After T. Lottes' FXAA (its compact form); alpha is copied.
 void Fxaa(const std::vector<unsigned char>& in, int w, int h, std::vector<unsigned char>& out);
 
+/// The same, smoothing only the pixels (x, y) with x0 <= x < x1 and y0 <= y < y1 (rows in the
+/// buffer's order); the rest are copied.
+void Fxaa(const std::vector<unsigned char>& in, int w, int h, int x0, int y0, int x1, int y1,
+          std::vector<unsigned char>& out);
+
 }  // namespace hrisim::render::detail

@@ -99,7 +99,8 @@ namespace hrisim::render::detail {
   X(PFNGLSTENCILOPPROC, StencilOp)                                \
   X(PFNGLCLEARBUFFERFIPROC, ClearBufferfi)                        \
   X(PFNGLUNIFORM2FPROC, Uniform2f)                                \
-  X(PFNGLUNIFORM4FPROC, Uniform4f)
+  X(PFNGLUNIFORM4FPROC, Uniform4f)                                \
+  X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)
 // clang-format on
 
 /// EGL 1.5 core entry points plus the extension ones the renderer may use (null when absent).

@@ -152,6 +152,12 @@ void Renderer::Impl::DrawPath(const std::vector<Eigen::Vector3d>& path) {
   }
   path_drawn = v.size() >= 2;
   if (!path_drawn) return;
+  if (track_dirty) {
+    Eigen::AlignedBox3d span;
+    for (const Vertex& p : v)
+      span.extend(Eigen::Vector3f(p.position[0], p.position[1], p.position[2]).cast<double>());
+    MarkDirty(span, Eigen::Matrix4d::Identity());
+  }
   gl.BindBuffer(GL_ARRAY_BUFFER, path_mesh.vbo);
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(),
                 GL_STREAM_DRAW);

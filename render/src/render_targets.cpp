@@ -2,6 +2,7 @@
 // resolve with the ID attachment, the shadow map's, resizing, the resolve of colour or of IDs (the
 // pick pass) and the read-back of the picture (through the FXAA pass on the CPU).
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "fxaa.h"
@@ -19,6 +20,10 @@ using detail::kShadowMapSize;
 
 void Renderer::Impl::DeleteTarget(Target& t) {
   if (t.fbo != 0) gl.DeleteFramebuffers(1, &t.fbo);
+  if (t.texture && t.colour != 0) {
+    gl.DeleteTextures(1, &t.colour);
+    t.colour = 0;
+  }
   for (GLuint rb : {t.colour, t.id, t.depth}) {
     if (rb != 0) gl.DeleteRenderbuffers(1, &rb);
   }
@@ -26,11 +31,20 @@ void Renderer::Impl::DeleteTarget(Target& t) {
 }
 
 // A framebuffer of the current size with `n` samples (1: single-sample storage), with an ID
-// attachment when `with_id`.
+// attachment when `with_id`; its colour is a texture when `t.texture` (single-sample only).
 bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* error) {
   const int w = options.width, h = options.height;
   gl.GenFramebuffers(1, &t.fbo);
   gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+  if (t.texture) {
+    gl.GenTextures(1, &t.colour);
+    gl.BindTexture(GL_TEXTURE_2D, t.colour);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.colour, 0);
+    gl.BindTexture(GL_TEXTURE_2D, 0);
+  }
   auto storage = [&](GLuint& rb, GLenum format, GLenum attachment) {
     gl.GenRenderbuffers(1, &rb);
     gl.BindRenderbuffer(GL_RENDERBUFFER, rb);
@@ -41,7 +55,7 @@ bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* e
     }
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, rb);
   };
-  storage(t.colour, GL_RGBA8, GL_COLOR_ATTACHMENT0);
+  if (!t.texture) storage(t.colour, GL_RGBA8, GL_COLOR_ATTACHMENT0);
   if (with_id) storage(t.id, GL_R32UI, GL_COLOR_ATTACHMENT1);
   storage(t.depth, GL_DEPTH24_STENCIL8, GL_DEPTH_STENCIL_ATTACHMENT);  // stencil: planar shadows
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0,
@@ -80,6 +94,7 @@ bool Renderer::Impl::CreateTargets(std::string* error) {
       samples = 1;
     }
   }
+  cache.texture = fxaa();
   if (options.cache_static && !CreateTarget(cache, samples, false, error)) return false;
   cache_valid = false;
   gl.GetError();
@@ -216,7 +231,19 @@ void Renderer::Impl::ReadBottomUp() {
   gl.BindFramebuffer(GL_FRAMEBUFFER, resolved.fbo);
   gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
   gl.ReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, read.data());
-  if (fxaa()) detail::Fxaa(unsmoothed, options.width, options.height, rgba);
+  if (!fxaa()) return;
+  if (!dirty_only) {
+    detail::Fxaa(unsmoothed, options.width, options.height, rgba);
+    return;
+  }
+  const Eigen::AlignedBox2d d = dirty;  // empty: nothing moving drawn, all smoothed already
+  if (d.isEmpty()) {
+    rgba = unsmoothed;
+    return;
+  }
+  detail::Fxaa(unsmoothed, options.width, options.height, static_cast<int>(std::floor(d.min().x())),
+               static_cast<int>(std::floor(d.min().y())), static_cast<int>(std::ceil(d.max().x())),
+               static_cast<int>(std::ceil(d.max().y())), rgba);
 }
 
 }  // namespace hrisim::render

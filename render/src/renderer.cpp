@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 
+#include "fxaa.h"
 #include "projection.h"
 #include "renderer_impl.h"
 
@@ -57,9 +58,30 @@ bool Renderer::Impl::PartModel(const Part& part, const Scene& scene, Eigen::Matr
   return true;
 }
 
+// Adds to `dirty` the pixels `bounds` (m) moved by `model` may cover, 3 px around; all of them
+// when a corner lies behind the camera.
+void Renderer::Impl::MarkDirty(const Eigen::AlignedBox3d& bounds, const Eigen::Matrix4d& model) {
+  if (bounds.isEmpty()) return;
+  const double w = options.width, h = options.height;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d c = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k));
+    const Eigen::Vector4d clip = view_proj * (model * c.homogeneous());
+    if (!(clip.w() > 1e-6) || !clip.allFinite()) {
+      dirty.extend(Eigen::Vector2d(0, 0));
+      dirty.extend(Eigen::Vector2d(w, h));
+      return;
+    }
+    const Eigen::Vector2d px((0.5 * clip.x() / clip.w() + 0.5) * w,
+                             (0.5 * clip.y() / clip.w() + 0.5) * h);
+    dirty.extend(px - Eigen::Vector2d::Constant(3.0));
+    dirty.extend(px + Eigen::Vector2d::Constant(3.0));
+  }
+}
+
 void Renderer::Impl::DrawMesh(int mesh, const Eigen::Matrix4d& model, const Eigen::Vector3f& colour,
                               unsigned id) {
   const GpuMesh& m = meshes[static_cast<size_t>(mesh)];
+  if (track_dirty) MarkDirty(m.bounds, model);
   const Eigen::Matrix4f model_f = model.cast<float>();
   const Eigen::Matrix3f normal = model.topLeftCorner<3, 3>().inverse().transpose().cast<float>();
   gl.UniformMatrix4fv(u_model, 1, GL_FALSE, model_f.data());
@@ -126,6 +148,7 @@ void Renderer::Impl::DrawPlanarShadows(const std::vector<std::pair<int, Eigen::M
   gl.PolygonOffset(-1.0f, -2.0f);
   for (const auto& [mesh, model] : casters) {
     const GpuMesh& m = meshes[static_cast<size_t>(mesh)];
+    if (track_dirty) MarkDirty(m.bounds, flatten * model);
     const Eigen::Matrix4f model_f = (flatten * model).cast<float>();
     gl.UniformMatrix4fv(u_plane_model, 1, GL_FALSE, model_f.data());
     gl.BindVertexArray(m.vao);
@@ -211,9 +234,23 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
     gl.ClearBufferfi(GL_DEPTH_STENCIL, 0, far_depth, 0);
     DrawColourOnly();
     DrawStatic(planar, shadow_alpha);
+    if (cache.texture) {  // smoothed once here, so that each frame smooths only what moves
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+      unsmoothed.resize(static_cast<size_t>(options.width) * options.height * 4);
+      gl.ReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE,
+                    unsmoothed.data());
+      detail::Fxaa(unsmoothed, options.width, options.height, rgba);
+      gl.BindTexture(GL_TEXTURE_2D, cache.colour);
+      gl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, options.width, options.height, GL_RGBA,
+                       GL_UNSIGNED_BYTE, rgba.data());
+      gl.BindTexture(GL_TEXTURE_2D, 0);
+    }
     cache_valid = true;
     cache_view_proj = view_proj;
   }
+  dirty.setEmpty();
+  dirty_only = cached && cache.texture;
+  track_dirty = dirty_only;
   gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo);
   bound_has_id = target.id != 0;
   gl.Viewport(0, 0, options.width, options.height);
@@ -272,6 +309,7 @@ void Renderer::Impl::Draw(const Scene& scene, const view::Camera& camera) {
   DrawBoth();
   gl.BindVertexArray(0);
   gl.BindTexture(GL_TEXTURE_2D, 0);
+  track_dirty = false;
 
   colour_resolved = &target == &resolved;
   pick_resolved = &target == &resolved && !cached;

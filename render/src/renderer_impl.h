@@ -35,9 +35,11 @@ struct Renderer::Impl {
     Eigen::AlignedBox3d bounds;  // m, mesh frame
   };
 
-  // A framebuffer with a colour, an object ID (optional) and a depth-stencil renderbuffer.
+  // A framebuffer with a colour (a renderbuffer, or a texture when `texture`), an object ID
+  // (optional) and a depth-stencil renderbuffer.
   struct Target {
     GLuint fbo = 0, colour = 0, id = 0, depth = 0;
+    bool texture = false;
   };
 
   // A robot visual: mesh, the link it moves with and its fixed offset from that link's frame.
@@ -82,6 +84,12 @@ struct Renderer::Impl {
   bool cache_valid = false;
   Eigen::Matrix4d cache_view_proj = Eigen::Matrix4d::Zero();
   bool fxaa() const { return samples == 1 && options.fxaa; }
+  // With the cache and FXAA, the cache holds the static part already smoothed (its colour is a
+  // texture the smoothed picture is written back to) and each frame smooths only `dirty`: the
+  // pixels (GL's, bottom row first) that the frame's moving draws may cover, 3 px around.
+  bool dirty_only = false, track_dirty = false;
+  Eigen::AlignedBox2d dirty;
+  void MarkDirty(const Eigen::AlignedBox3d& bounds, const Eigen::Matrix4d& model);
   GLuint plane_program = 0;
   GLint u_plane_model = -1, u_plane_view_proj = -1, u_plane_bounds = -1, u_plane_alpha = -1;
   double table_top_z = 0.0;   // m

@@ -673,7 +673,7 @@ TEST_F(RendererTest, TheFxaaPassSmoothsTheArmsSilhouette) {
 // The default picture (1 sample, FXAA, planar shadows, the static part cached) against the 4-sample
 // picture with the shadow map, case 1 at 1280 x 720: they differ little on average (same lighting;
 // edges and the arm's shading of itself differ), the elbow's shadow is as dark on the table in
-// both, and a picture drawn from the cache equals one drawn without it.
+// both, and a picture drawn from the cache is one drawn without it but for a few edge pixels.
 TEST_F(RendererTest, TheDefaultPictureMatchesTheFourSamplePicture) {
   RenderOptions former = Lwr4Options(), cheap = Lwr4Options(), uncached = Lwr4Options();
   for (RenderOptions* o : {&former, &cheap, &uncached}) {
@@ -709,19 +709,20 @@ TEST_F(RendererTest, TheDefaultPictureMatchesTheFourSamplePicture) {
   double diff = 0, cache_diff = 0;
   for (size_t i = 0; i < rgb_a.size(); ++i) {
     diff += std::abs(rgb_a[i] - rgb_b[i]);
-    cache_diff = std::max<double>(cache_diff, std::abs(rgb_b[i] - rgb_c[i]));
+    cache_diff += std::abs(rgb_b[i] - rgb_c[i]);
   }
   diff /= static_cast<double>(rgb_a.size());
+  cache_diff /= static_cast<double>(rgb_a.size());
   const Eigen::Vector3d light = former.light_direction.normalized();
   const Eigen::Vector3d elbow = data.link_pose_world[3].translation();
   const Eigen::Vector2d px = a->Project(elbow - (elbow.z() / light.z()) * light, camera);
   const int sx = static_cast<int>(px.x()), sy = static_cast<int>(px.y());
   const double dark_a = Brightness(rgb_a, 1280, sx, sy), dark_b = Brightness(rgb_b, 1280, sx, sy);
   std::cout << "mean |4 samples + map - default| " << diff << " levels; elbow shadow " << dark_a
-            << " vs " << dark_b << "; cached vs drawn: at most " << cache_diff << " levels\n";
+            << " vs " << dark_b << "; cached vs drawn: mean " << cache_diff << " levels\n";
   EXPECT_LT(diff, 3.0);  // of 255 a channel; a shifted or missing table, arm or shadow: 10+
   EXPECT_NEAR(dark_a, dark_b, 12.0);
-  EXPECT_LE(cache_diff, 1.0);  // the same draws in another order of framebuffers
+  EXPECT_LT(cache_diff, 0.5);  // the static part smoothed once on its own: a few edge pixels
   // Picking from the cached picture finds the table and the elbow.
   EXPECT_EQ(b->Pick(sx, sy).link_index, -2);
   EXPECT_TRUE(b->Pick(sx, sy).hit);
@@ -745,10 +746,13 @@ TEST_F(RendererTest, TheStaticCacheFollowsTheCameraWithMultisampling) {
       a->ReadRgb(rgb_a);
       b->Draw(scene_, camera);
       b->ReadRgb(rgb_b);
-      int worst = 0;
-      for (size_t i = 0; i < rgb_a.size(); ++i)
-        worst = std::max(worst, std::abs(rgb_a[i] - rgb_b[i]));
-      EXPECT_LE(worst, 1);  // a stale cache (the other camera's table) differs by 100+
+      double mean = 0;
+      for (size_t i = 0; i < rgb_a.size(); ++i) mean += std::abs(rgb_a[i] - rgb_b[i]);
+      mean /= static_cast<double>(rgb_a.size());
+      std::cout << samples << " samples: cached against drawn, mean " << mean << " levels\n";
+      // The cached static part is smoothed on its own, the rest where the arm may be: a few
+      // edge pixels differ. A stale cache (the other camera's table) differs over much of it.
+      EXPECT_LT(mean, samples == 1 ? 0.5 : 0.01);
       const auto [x, y] = PixelOf(scene_.link_poses[3].translation(), camera);
       EXPECT_EQ(a->Pick(x, y).link_index, 3);
     }
