@@ -141,6 +141,34 @@ BENCHMARK(BM_RenderAndEncode)
     ->MeasureProcessCPUTime()  // CPU: this thread and llvmpipe's rasteriser together
     ->UseRealTime();
 
+// The default picture (FXAA, planar shadows, the static cache) at 1280 x 720 while the camera
+// orbits (0.01 rad a frame): the static part is drawn and smoothed again every frame; against
+// BM_RenderAndEncode's cases, whose camera rests.
+void BM_RenderAndEncodeOrbiting(benchmark::State& state) {
+  hrisim::render::RenderOptions options;
+  options.width = 1280;
+  options.height = 720;
+  RenderFixture f(options);
+  if (!f.renderer) {
+    state.SkipWithError(("no renderer: " + f.error).c_str());
+    return;
+  }
+  hrisim::view::Camera camera;
+  for (auto _ : state) {
+    f.Next();
+    camera.azimuth += 0.01;
+    f.renderer->Draw(f.scene, camera);
+    const hrisim::render::Frame frame = f.renderer->EncodeJpeg();
+    benchmark::DoNotOptimize(frame.jpeg.data());
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderAndEncodeOrbiting)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
 // Draw + RGB readback only (no JPEG).
 void BM_RenderReadback(benchmark::State& state) {
   RenderFixture f;
