@@ -118,7 +118,7 @@ void BM_RenderAndEncode(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderAndEncode)
     ->ArgNames({"w", "h", "samples", "shadows", "fxaa", "cache"})
-    // 1280 x 720: the plain frame, the former 4 samples + shadow map, each method alone, the
+    // 1280 x 720: the plain frame, 4 samples + shadow map (--msaa 4), each method alone, the
     // cheap combination (FXAA, planar shadows, the static part cached: the default).
     ->Args({1280, 720, 1, 0, 0, 0})
     ->Args({1280, 720, 4, 1, 0, 0})
@@ -130,7 +130,7 @@ BENCHMARK(BM_RenderAndEncode)
     ->Args({1280, 720, 1, 1, 1, 0})
     ->Args({1280, 720, 1, 2, 1, 0})
     ->Args({1280, 720, 1, 2, 1, 1})
-    // 1920 x 1080 and 640 x 480: plain, former, default.
+    // 1920 x 1080 and 640 x 480: plain, 4 samples + shadow map, default.
     ->Args({1920, 1080, 1, 0, 0, 0})
     ->Args({1920, 1080, 4, 1, 0, 0})
     ->Args({1920, 1080, 1, 2, 1, 1})

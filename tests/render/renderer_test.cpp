@@ -675,15 +675,15 @@ TEST_F(RendererTest, TheFxaaPassSmoothsTheArmsSilhouette) {
 // edges and the arm's shading of itself differ), the elbow's shadow is as dark on the table in
 // both, and a picture drawn from the cache is one drawn without it but for a few edge pixels.
 TEST_F(RendererTest, TheDefaultPictureMatchesTheFourSamplePicture) {
-  RenderOptions former = Lwr4Options(), cheap = Lwr4Options(), uncached = Lwr4Options();
-  for (RenderOptions* o : {&former, &cheap, &uncached}) {
+  RenderOptions multisampled = Lwr4Options(), cheap = Lwr4Options(), uncached = Lwr4Options();
+  for (RenderOptions* o : {&multisampled, &cheap, &uncached}) {
     o->width = 1280;
     o->height = 720;
   }
-  former.samples = 4;
-  former.shadow_method = RenderOptions::ShadowMethod::kMap;
+  multisampled.samples = 4;
+  multisampled.shadow_method = RenderOptions::ShadowMethod::kMap;
   uncached.cache_static = false;
-  auto a = MakeRenderer(former), b = MakeRenderer(cheap), c = MakeRenderer(uncached);
+  auto a = MakeRenderer(multisampled), b = MakeRenderer(cheap), c = MakeRenderer(uncached);
   ASSERT_TRUE(a && b && c);
   ASSERT_EQ(a->samples(), 4);
   auto scenario =
@@ -713,7 +713,7 @@ TEST_F(RendererTest, TheDefaultPictureMatchesTheFourSamplePicture) {
   }
   diff /= static_cast<double>(rgb_a.size());
   cache_diff /= static_cast<double>(rgb_a.size());
-  const Eigen::Vector3d light = former.light_direction.normalized();
+  const Eigen::Vector3d light = multisampled.light_direction.normalized();
   const Eigen::Vector3d elbow = data.link_pose_world[3].translation();
   const Eigen::Vector2d px = a->Project(elbow - (elbow.z() / light.z()) * light, camera);
   const int sx = static_cast<int>(px.x()), sy = static_cast<int>(px.y());

@@ -40,10 +40,11 @@ struct RenderOptions {
   int width = 640;   ///< initial size, pixels (16..8192)
   int height = 480;  ///< initial size, pixels (16..8192)
   /// MSAA samples per pixel, 1 = off; clamped to the GL's. Each sample is paid per pixel on a
-  /// CPU rasteriser (4 samples: about 2.3 times the frame's cost there); `fxaa` costs far less.
+  /// CPU rasteriser (4 samples: about twice the frame's cost there); `fxaa` costs far less.
   int samples = 1;
-  /// With 1 sample: anti-aliasing by a post-process pass (FXAA class: one full-screen pass that
-  /// blends across the edges it finds in the picture's luma).
+  /// With 1 sample: anti-aliasing by a post-process pass of the FXAA class over the read-back
+  /// picture, on the CPU (it blends across the edges it finds in the luma); with `cache_static`
+  /// the static part is smoothed once and each frame only where something moves.
   bool fxaa = true;
   bool shadows = true;  ///< shadow of the light, by `shadow_method`
   /// kPlanar: the arm and the obstacles flattened onto the table top along the light and drawn
