@@ -1,9 +1,11 @@
-// The renderer's framebuffers: the multisampled one and its single-sample resolve with the ID
-// attachment, the shadow map's, resizing, the resolve of colour or of IDs (the pick pass) and the
-// read-back of the picture.
+// The renderer's framebuffers: the multisampled one, the static part's cache, the single-sample
+// resolve with the ID attachment, the shadow map's, resizing, the resolve of colour or of IDs (the
+// pick pass) and the read-back of the picture (through the FXAA pass on the CPU).
 #include <algorithm>
+#include <cmath>
 #include <string>
 
+#include "fxaa.h"
 #include "renderer_impl.h"
 
 namespace hrisim::render {
@@ -18,6 +20,10 @@ using detail::kShadowMapSize;
 
 void Renderer::Impl::DeleteTarget(Target& t) {
   if (t.fbo != 0) gl.DeleteFramebuffers(1, &t.fbo);
+  if (t.texture && t.colour != 0) {
+    gl.DeleteTextures(1, &t.colour);
+    t.colour = 0;
+  }
   for (GLuint rb : {t.colour, t.id, t.depth}) {
     if (rb != 0) gl.DeleteRenderbuffers(1, &rb);
   }
@@ -25,11 +31,20 @@ void Renderer::Impl::DeleteTarget(Target& t) {
 }
 
 // A framebuffer of the current size with `n` samples (1: single-sample storage), with an ID
-// attachment when `with_id`.
+// attachment when `with_id`; its colour is a texture when `t.texture` (single-sample only).
 bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* error) {
   const int w = options.width, h = options.height;
   gl.GenFramebuffers(1, &t.fbo);
   gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+  if (t.texture) {
+    gl.GenTextures(1, &t.colour);
+    gl.BindTexture(GL_TEXTURE_2D, t.colour);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.colour, 0);
+    gl.BindTexture(GL_TEXTURE_2D, 0);
+  }
   auto storage = [&](GLuint& rb, GLenum format, GLenum attachment) {
     gl.GenRenderbuffers(1, &rb);
     gl.BindRenderbuffer(GL_RENDERBUFFER, rb);
@@ -40,9 +55,9 @@ bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* e
     }
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, rb);
   };
-  storage(t.colour, GL_RGBA8, GL_COLOR_ATTACHMENT0);
+  if (!t.texture) storage(t.colour, GL_RGBA8, GL_COLOR_ATTACHMENT0);
   if (with_id) storage(t.id, GL_R32UI, GL_COLOR_ATTACHMENT1);
-  storage(t.depth, GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
+  storage(t.depth, GL_DEPTH24_STENCIL8, GL_DEPTH_STENCIL_ATTACHMENT);  // stencil: planar shadows
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0,
                             with_id ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE}};
   gl.DrawBuffers(2, buffers);
@@ -55,10 +70,10 @@ bool Renderer::Impl::CreateTarget(Target& t, int n, bool with_id, std::string* e
   return true;
 }
 
-// Colour and (where the bound target has one) ID outputs written: the opaque scene.
+// Colour and (where the bound target has one: bound_has_id) ID outputs written: the opaque scene.
 void Renderer::Impl::DrawBoth() {
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0,
-                            DrawTarget().id != 0 ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE}};
+                            bound_has_id ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE}};
   gl.DrawBuffers(2, buffers);
 }
 
@@ -79,6 +94,9 @@ bool Renderer::Impl::CreateTargets(std::string* error) {
       samples = 1;
     }
   }
+  cache.texture = fxaa();
+  if (options.cache_static && !CreateTarget(cache, samples, false, error)) return false;
+  cache_valid = false;
   gl.GetError();
   ClearTargets();
   return true;
@@ -88,12 +106,12 @@ void Renderer::Impl::ClearTargets() {
   const GLfloat background[4] = {kBackground.x(), kBackground.y(), kBackground.z(), 1.0f};
   const GLuint no_id[4] = {kIdBackground, 0, 0, 0};
   const GLfloat far_depth = 1.0f;
-  for (Target* t : {&resolved, &msaa}) {
+  for (Target* t : {&resolved, &msaa, &cache}) {
     if (t->fbo == 0) continue;
     gl.BindFramebuffer(GL_FRAMEBUFFER, t->fbo);
     gl.ClearBufferfv(GL_COLOR, 0, background);
     if (t->id != 0) gl.ClearBufferuiv(GL_COLOR, 1, no_id);
-    gl.ClearBufferfv(GL_DEPTH, 0, &far_depth);
+    gl.ClearBufferfi(GL_DEPTH_STENCIL, 0, far_depth, 0);
   }
   colour_resolved = pick_resolved = true;
 }
@@ -140,13 +158,12 @@ void Renderer::Impl::Resize(int width, int height) {
   if (w == options.width && h == options.height) return;
   MakeCurrent();
   const int old_w = options.width, old_h = options.height;
-  DeleteTarget(msaa);
-  DeleteTarget(resolved);
+  for (Target* t : {&msaa, &resolved, &cache}) DeleteTarget(*t);
   options.width = w;
   options.height = h;
   std::string error;
   if (!CreateTargets(&error)) {  // keep the size that worked
-    DeleteTarget(resolved);
+    for (Target* t : {&msaa, &resolved, &cache}) DeleteTarget(*t);
     options.width = old_w;
     options.height = old_h;
     CreateTargets(&error);
@@ -204,14 +221,29 @@ void Renderer::Impl::Resolve(bool pick) {
   gl.DrawBuffers(2, both);
 }
 
-// The framebuffer's RGBA bytes (the attachment's own layout: no conversion), bottom row first.
+// The framebuffer's RGBA bytes (the attachment's own layout: no conversion), bottom row first,
+// through the FXAA pass with 1 sample and `fxaa`.
 void Renderer::Impl::ReadBottomUp() {
   MakeCurrent();
   Resolve(false);
-  rgba.resize(static_cast<size_t>(options.width) * options.height * 4);
+  std::vector<unsigned char>& read = fxaa() ? unsmoothed : rgba;
+  read.resize(static_cast<size_t>(options.width) * options.height * 4);
   gl.BindFramebuffer(GL_FRAMEBUFFER, resolved.fbo);
   gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
-  gl.ReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  gl.ReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, read.data());
+  if (!fxaa()) return;
+  if (!dirty_only) {
+    detail::Fxaa(unsmoothed, options.width, options.height, rgba);
+    return;
+  }
+  const Eigen::AlignedBox2d d = dirty;  // empty: nothing moving drawn, all smoothed already
+  if (d.isEmpty()) {
+    rgba = unsmoothed;
+    return;
+  }
+  detail::Fxaa(unsmoothed, options.width, options.height, static_cast<int>(std::floor(d.min().x())),
+               static_cast<int>(std::floor(d.min().y())), static_cast<int>(std::ceil(d.max().x())),
+               static_cast<int>(std::ceil(d.max().y())), rgba);
 }
 
 }  // namespace hrisim::render

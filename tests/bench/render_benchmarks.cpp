@@ -1,10 +1,13 @@
 // Benchmarks of the headless renderer (EGL + llvmpipe here).
 // Run: build/bin/hrisim_benchmarks --benchmark_filter=Render
-// BM_RenderAndEncode/w:W/h:H/samples:S/shadows:D: W x H pixels, S MSAA samples, D = 1 with shadows;
-// its CPU column is the whole process (this thread and llvmpipe's rasteriser).
-// BM_VideoFrame/samples:S/shadows:D: 1280 x 720 frames drawn and H.264-encoded (VideoRecorder:
-// the encoder thread works while the next frame is drawn); fps counts until the file is closed.
-// BM_VideoEncode: the encoder thread alone (VideoWriter fed with pictures drawn beforehand).
+// BM_RenderAndEncode/w:W/h:H/samples:S/shadows:D/fxaa:F/cache:C: W x H pixels, S MSAA samples,
+// D = 0 no shadow, 1 the shadow map, 2 planar shadows; F = 1 the FXAA pass (with 1 sample); C = 1
+// the static part cached per camera pose; its CPU column is the whole process (this thread and
+// llvmpipe's rasteriser). The cases of one size run side by side: compare them within one run.
+// BM_VideoFrame/samples:S/shadows:D/fxaa:F: 1280 x 720 frames drawn and H.264-encoded
+// (VideoRecorder: the encoder thread works while the next frame is drawn); fps counts until the
+// file is closed. BM_VideoEncode: the encoder thread alone (VideoWriter fed with pictures drawn
+// beforehand).
 #include <benchmark/benchmark.h>
 
 #if __has_include("hrisim/render/renderer.h")
@@ -89,6 +92,11 @@ void BM_RenderAndEncode(benchmark::State& state) {
   options.height = static_cast<int>(state.range(1));
   options.samples = static_cast<int>(state.range(2));
   options.shadows = state.range(3) != 0;
+  options.shadow_method = state.range(3) == 1
+                              ? hrisim::render::RenderOptions::ShadowMethod::kMap
+                              : hrisim::render::RenderOptions::ShadowMethod::kPlanar;
+  options.fxaa = state.range(4) != 0;
+  options.cache_static = state.range(5) != 0;
   RenderFixture f(options);
   if (!f.renderer) {
     state.SkipWithError(("no renderer: " + f.error).c_str());
@@ -109,17 +117,56 @@ void BM_RenderAndEncode(benchmark::State& state) {
   state.counters["samples"] = f.renderer->samples();
 }
 BENCHMARK(BM_RenderAndEncode)
-    ->ArgNames({"w", "h", "samples", "shadows"})
-    ->Args({640, 480, 4, 1})
-    ->Args({640, 480, 1, 0})
-    ->Args({1280, 720, 4, 1})
-    ->Args({1280, 720, 1, 1})
-    ->Args({1280, 720, 4, 0})
-    ->Args({916, 407, 4, 1})
-    ->Args({916, 407, 1, 1})
-    ->Args({1280, 720, 1, 0})
+    ->ArgNames({"w", "h", "samples", "shadows", "fxaa", "cache"})
+    // 1280 x 720: the plain frame, 4 samples + shadow map (--msaa 4), each method alone, the
+    // cheap combination (FXAA, planar shadows, the static part cached: the default).
+    ->Args({1280, 720, 1, 0, 0, 0})
+    ->Args({1280, 720, 4, 1, 0, 0})
+    ->Args({1280, 720, 4, 0, 0, 0})
+    ->Args({1280, 720, 1, 1, 0, 0})
+    ->Args({1280, 720, 1, 2, 0, 0})
+    ->Args({1280, 720, 1, 0, 1, 0})
+    ->Args({1280, 720, 1, 0, 0, 1})
+    ->Args({1280, 720, 1, 1, 1, 0})
+    ->Args({1280, 720, 1, 2, 1, 0})
+    ->Args({1280, 720, 1, 2, 1, 1})
+    // 1920 x 1080 and 640 x 480: plain, 4 samples + shadow map, default.
+    ->Args({1920, 1080, 1, 0, 0, 0})
+    ->Args({1920, 1080, 4, 1, 0, 0})
+    ->Args({1920, 1080, 1, 2, 1, 1})
+    ->Args({640, 480, 1, 0, 0, 0})
+    ->Args({640, 480, 4, 1, 0, 0})
+    ->Args({640, 480, 1, 2, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU: this thread and llvmpipe's rasteriser together
+    ->UseRealTime();
+
+// The default picture (FXAA, planar shadows, the static cache) at 1280 x 720 while the camera
+// orbits (0.01 rad a frame): the static part is drawn and smoothed again every frame; against
+// BM_RenderAndEncode's cases, whose camera rests.
+void BM_RenderAndEncodeOrbiting(benchmark::State& state) {
+  hrisim::render::RenderOptions options;
+  options.width = 1280;
+  options.height = 720;
+  RenderFixture f(options);
+  if (!f.renderer) {
+    state.SkipWithError(("no renderer: " + f.error).c_str());
+    return;
+  }
+  hrisim::view::Camera camera;
+  for (auto _ : state) {
+    f.Next();
+    camera.azimuth += 0.01;
+    f.renderer->Draw(f.scene, camera);
+    const hrisim::render::Frame frame = f.renderer->EncodeJpeg();
+    benchmark::DoNotOptimize(frame.jpeg.data());
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderAndEncodeOrbiting)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 // Draw + RGB readback only (no JPEG).
@@ -178,6 +225,10 @@ void BM_VideoFrame(benchmark::State& state) {
   options.height = 720;
   options.samples = static_cast<int>(state.range(0));
   options.shadows = state.range(1) != 0;
+  options.shadow_method = state.range(1) == 1
+                              ? hrisim::render::RenderOptions::ShadowMethod::kMap
+                              : hrisim::render::RenderOptions::ShadowMethod::kPlanar;
+  options.fxaa = state.range(2) != 0;
   options.robot = Lwr4();
   std::string error;
   std::unique_ptr<hrisim::render::VideoRecorder> recorder;
@@ -205,9 +256,10 @@ void BM_VideoFrame(benchmark::State& state) {
       static_cast<double>(recorder->bytes()) / static_cast<double>(recorder->frames());
 }
 BENCHMARK(BM_VideoFrame)
-    ->ArgNames({"samples", "shadows"})
-    ->Args({4, 1})
-    ->Args({1, 0})
+    ->ArgNames({"samples", "shadows", "fxaa"})
+    ->Args({4, 1, 0})  // --video-quality msaa
+    ->Args({1, 2, 1})  // full (the default)
+    ->Args({1, 0, 0})  // fast
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU: drawing, llvmpipe and the encoder thread together
     ->UseRealTime();
