@@ -1,6 +1,6 @@
 # render tests (EGL + llvmpipe; each test skips with the reason when no EGL display can be made).
 find_package(libjpeg-turbo CONFIG REQUIRED)
-hrisim_add_test(renderer_test renderer_test.cpp)
+hrisim_add_test(renderer_test renderer_test.cpp renderer_picture_test.cpp)
 target_link_libraries(renderer_test PRIVATE hrisim_render hrisim_scene_adapter hrisim_control
                       libjpeg-turbo::turbojpeg)
 target_compile_definitions(renderer_test PRIVATE
