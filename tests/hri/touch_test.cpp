@@ -7,8 +7,8 @@
 // links 4 and 6 during the motion, on link 4 held) must pass the same checks. The held arm stands
 // among case 1's obstacles; the moving arm runs case 1's motion and scripted pushes over the bare
 // table (a touch that holds the tool down while the path crosses an obstacle steers it into that
-// obstacle, whatever the controller does). HRISIM_TOUCH_TABLE=FILE writes the worst errors per link
-// and magnitude as a Markdown table.
+// obstacle, whatever the controller does). The single touches are the shipped sweep files
+// assets/sweeps/touch_study.yaml and touch_study_moving.yaml, run by the sweep runner.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,34 +62,6 @@ struct Outcome {
            settled_orientation_error <= kOrientationBound;
   }
 };
-
-std::string Describe(const Touch& t) {
-  std::ostringstream out;
-  out << t.target << " " << (t.torque ? "torque " : "force ") << t.magnitude
-      << (t.torque ? " N m about " : " N along ") << "xyz"[t.axis] << ", "
-      << (t.profile == PushProfile::kStep ? "step" : "half-sine") << " " << t.duration << " s";
-  return out.str();
-}
-
-std::vector<Touch> AllTouches() {
-  std::vector<Touch> touches;
-  for (const char* target : {"link_3", "link_4", "link_5", "link_6", "link_7", "tool"}) {
-    for (const bool torque : {false, true}) {
-      const std::vector<double> magnitudes =
-          torque ? std::vector<double>{0.5, 1.0, 3.0} : std::vector<double>{5.0, 20.0, 50.0};
-      for (const double magnitude : magnitudes) {
-        for (int axis = 0; axis < 3; ++axis) {
-          for (const PushProfile profile : {PushProfile::kStep, PushProfile::kHalfSine}) {
-            for (const double duration : {1.0, 3.0}) {
-              touches.push_back(Touch{target, torque, magnitude, axis, profile, duration});
-            }
-          }
-        }
-      }
-    }
-  }
-  return touches;
-}
 
 // Case 1 on `plant`; held: no motion and none of its scripted pushes, the touch at 0.5 s.
 Scenario TouchScenario(const Scenario& case1, PlantKind plant, bool held, const Touch& touch) {
@@ -151,66 +123,6 @@ Outcome RunTouch(const Scenario& scenario, double touch_end) {
   }
   if (session.reflex()) o.reflex = session.reflex()->name;
   return o;
-}
-
-struct Worst {
-  double position = 0.0, orientation = 0.0;
-  int runs = 0, failed = 0;
-};
-
-void TouchSweep(PlantKind plant, bool held) {
-  const Scenario case1 = LoadScenarioFile(ResolveAssetPath("scenarios/case1.yaml"));
-  std::map<std::string, Worst> worst;  // "target|force 50 N"
-  int failed = 0, runs = 0;
-  Outcome overall;
-  std::string worst_touch;
-  for (const Touch& touch : AllTouches()) {
-    const Scenario s = TouchScenario(case1, plant, held, touch);
-    const double end = (held ? kHeldStart : kMotionStart) + touch.duration;
-    const Outcome o = RunTouch(s, end);
-    ++runs;
-    std::ostringstream magnitude;
-    magnitude << (touch.torque ? "torque " : "force ") << touch.magnitude
-              << (touch.torque ? " N m" : " N");
-    Worst& w = worst[touch.target + "|" + magnitude.str()];
-    w.position = std::max(w.position, o.max_position_error);
-    w.orientation = std::max(w.orientation, o.max_orientation_error);
-    ++w.runs;
-    if (o.max_position_error > overall.max_position_error) worst_touch = Describe(touch);
-    overall.max_position_error = std::max(overall.max_position_error, o.max_position_error);
-    overall.max_orientation_error =
-        std::max(overall.max_orientation_error, o.max_orientation_error);
-    overall.limit_excess = std::max(overall.limit_excess, o.limit_excess);
-    if (!o.passed()) {
-      ++failed;
-      ++w.failed;
-      ADD_FAILURE() << Describe(touch) << ": finite " << o.finite << ", past a limit by "
-                    << o.limit_excess << " rad, tool contact ticks " << o.tool_contact_ticks
-                    << " (obstacles " << o.obstacle_contact_ticks << ")"
-                    << ", reflex '" << o.reflex << "', max errors " << o.max_position_error * 1e3
-                    << " mm / " << o.max_orientation_error << " deg, after 2 s "
-                    << o.settled_position_error * 1e3 << " mm / " << o.settled_orientation_error
-                    << " deg";
-    }
-  }
-  const std::string name = std::string(plant == PlantKind::kBullet ? "bullet" : "ideal") +
-                           (held ? ", held at the start pose" : ", during case 1's motion");
-  std::printf("%s: %d touches, %d failed; worst %.2f mm (%s), %.2f deg; past a limit by %.4f rad\n",
-              name.c_str(), runs, failed, overall.max_position_error * 1e3, worst_touch.c_str(),
-              overall.max_orientation_error, overall.limit_excess);
-  if (const char* table = std::getenv("HRISIM_TOUCH_TABLE")) {
-    std::ofstream out(table, std::ios::app);
-    out << "\n### " << name << "\n\n| link | touch | runs | failed | worst position error (mm) | "
-        << "worst orientation error (deg) |\n|---|---|---|---|---|---|\n";
-    for (const auto& [key, w] : worst) {
-      const std::size_t bar = key.find('|');
-      char line[256];
-      std::snprintf(line, sizeof line, "| %s | %s | %d | %d | %.2f | %.2f |\n",
-                    key.substr(0, bar).c_str(), key.substr(bar + 1).c_str(), w.runs, w.failed,
-                    w.position * 1e3, w.orientation);
-      out << line;
-    }
-  }
 }
 
 // Two 40 N pushes in sequence on one link (the first 2.5 s long, the second 2 s long and 1 s
@@ -340,12 +252,13 @@ TEST(TouchTest, ReadmePushExample) {
   }
 }
 
-// The held arm's touches are the shipped study assets/sweeps/touch_study.yaml (the same touches,
-// both plants), run by the sweep runner: each run must end normally, pass the study's checks (no
-// reflex; the tool within 20 mm and 3 deg at the end, 2 s after the touch), stay finite, stay
-// within 0.01 rad of the joint limits and keep the tool off the table.
-TEST(TouchTest, HeldStudyThroughTheSweepRunner) {
-  const Sweep sweep = LoadSweepFile(ResolveAssetPath("sweeps/touch_study.yaml"));
+// The touches are the shipped studies assets/sweeps/touch_study.yaml (the arm held at its start
+// pose among case 1's obstacles) and touch_study_moving.yaml (during case 1's motion over the bare
+// table), both plants each, run by the sweep runner: each run must end normally, pass the study's
+// checks (no reflex; the tool within 20 mm and 3 deg of its reference at the end, 2 s after the
+// touch), stay finite, stay within 0.01 rad of the joint limits and keep the tool off the table.
+void StudyThroughTheSweepRunner(const std::string& file, const char* what) {
+  const Sweep sweep = LoadSweepFile(ResolveAssetPath("sweeps/" + file));
   const auto column = [&](const std::string& name) {
     const auto at = std::find(sweep.collect.begin(), sweep.collect.end(), name);
     EXPECT_NE(at, sweep.collect.end()) << name << " is not collected";
@@ -355,9 +268,10 @@ TEST(TouchTest, HeldStudyThroughTheSweepRunner) {
   const std::size_t limits = column("max_joint_limit_excess_rad");
   const std::size_t finite = column("non_finite_ticks");
   const std::size_t worst_position = column("max_position_error_m");
-  ASSERT_EQ(sweep.run_count(), 864);
+  const std::size_t worst_orientation = column("max_orientation_error_deg");
+  ASSERT_EQ(sweep.run_count(), 864);  // 6 places, 18 loads, 2 lengths, 2 profiles, 2 plants
   int failed = 0;
-  double worst = 0.0, worst_excess = 0.0;
+  double worst = 0.0, worst_angle = 0.0, worst_excess = 0.0;
   for (long i = 0; i < sweep.run_count(); ++i) {
     const SweepRunResult r = RunSweepRun(sweep, i);
     std::string values;
@@ -366,21 +280,29 @@ TEST(TouchTest, HeldStudyThroughTheSweepRunner) {
                     r.figures[limits] <= kLimitTolerance && r.figures[finite] == 0.0;
     if (!ok) {
       ++failed;
-      ADD_FAILURE() << "run " << i << " (" << values << "): " << r.status << " " << r.message
-                    << ", passed " << r.passed << ", tool on the table " << r.figures[table]
-                    << " ticks, past a limit by " << r.figures[limits] << " rad, non-finite ticks "
-                    << r.figures[finite];
+      std::string checks;
+      for (const std::string& c : r.failed_checks) checks += " " + c;
+      ADD_FAILURE() << what << " run " << i << " (" << values << "): " << r.status << " "
+                    << r.message << ", failed checks:" << checks << ", tool on the table "
+                    << r.figures[table] << " ticks, past a limit by " << r.figures[limits]
+                    << " rad, non-finite ticks " << r.figures[finite];
     }
     worst = std::max(worst, r.figures[worst_position]);
+    worst_angle = std::max(worst_angle, r.figures[worst_orientation]);
     worst_excess = std::max(worst_excess, r.figures[limits]);
   }
-  std::printf(
-      "touch study (held, both plants): %ld runs, %d failed; worst %.2f mm; past a limit "
-      "by %.4f rad\n",
-      sweep.run_count(), failed, worst * 1e3, worst_excess);
+  std::printf("%s (%s): %ld runs, %d failed; worst %.2f mm, %.2f deg; past a limit by %.4f rad\n",
+              what, file.c_str(), sweep.run_count(), failed, worst * 1e3, worst_angle,
+              worst_excess);
 }
-TEST(TouchTest, BulletDuringMotion) { TouchSweep(PlantKind::kBullet, false); }
-TEST(TouchTest, IdealDuringMotion) { TouchSweep(PlantKind::kIdeal, false); }
+
+TEST(TouchTest, HeldStudyThroughTheSweepRunner) {
+  StudyThroughTheSweepRunner("touch_study.yaml", "touches on the held arm, both plants");
+}
+TEST(TouchTest, MovingStudyThroughTheSweepRunner) {
+  StudyThroughTheSweepRunner("touch_study_moving.yaml",
+                             "touches during case 1's motion, both plants");
+}
 TEST(TouchTest, BulletPushesInSequenceHeld) { SequenceSweep(PlantKind::kBullet, true, {"link_4"}); }
 TEST(TouchTest, BulletPushesInSequenceDuringMotion) {
   SequenceSweep(PlantKind::kBullet, false, {"link_4", "link_6"});
