@@ -13,18 +13,25 @@ namespace {
 using namespace hrisim::control;
 
 const std::string kUrdf = std::string(HRISIM_ASSETS_DIR) + "/lwr4/lwr4.urdf";
+const Vector7 kStartPosture = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
+
+// The benchmarks' motion: the tool 0.3 m along +y from the start posture over 10 s.
+PoseTrajectory BenchmarkMotion(const RobotModel& model) {
+  ModelData data;
+  ForwardKinematics(model, data, kStartPosture);
+  PoseTrajectory trajectory(data.tip_pose_world.translation(),
+                            Eigen::Quaterniond(data.tip_pose_world.linear()));
+  trajectory.SetPositionMotion(data.tip_pose_world.translation() + Eigen::Vector3d(0, 0.3, 0), 0.0,
+                               0.15, 10.0);
+  return trajectory;
+}
 
 // Model update plus the control law `law` with the paper's 5 task rows, at states along a
 // tracking run.
 void ControllerStep(benchmark::State& state, const char* law) {
   const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
-  ModelData data;
-  const Vector7 q0 = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
-  ForwardKinematics(model, data, q0);
-  PoseTrajectory trajectory(data.tip_pose_world.translation(),
-                            Eigen::Quaterniond(data.tip_pose_world.linear()));
-  trajectory.SetPositionMotion(data.tip_pose_world.translation() + Eigen::Vector3d(0, 0.3, 0), 0.0,
-                               0.15, 10.0);
+  const Vector7 q0 = kStartPosture;
+  const PoseTrajectory trajectory = BenchmarkMotion(model);
   const JointTrajectory joints = JointTrajectory::Generate(model, {}, trajectory, q0, 10.0);
   ControllerOptions options;
   options.law = law;
@@ -64,16 +71,11 @@ void BM_ControllerStep(benchmark::State& state) { ControllerStep(state, "null_sp
 // four CLIK right-hand sides each), on the paper's 5 task rows.
 void BM_JointTrajectoryGenerate(benchmark::State& state) {
   const RobotModel model = RobotModel::FromUrdfFile(kUrdf);
-  ModelData data;
-  const Vector7 q0 = (Vector7() << 0.0, -0.9, 0.0, 1.3, 0.0, -0.95, 0.0).finished();
-  ForwardKinematics(model, data, q0);
-  PoseTrajectory trajectory(data.tip_pose_world.translation(),
-                            Eigen::Quaterniond(data.tip_pose_world.linear()));
-  trajectory.SetPositionMotion(data.tip_pose_world.translation() + Eigen::Vector3d(0, 0.3, 0), 0.0,
-                               0.15, 10.0);
+  const PoseTrajectory trajectory = BenchmarkMotion(model);
   const TaskSelection task;  // the paper's rows: x, y and the orientation
   for (auto _ : state) {
-    benchmark::DoNotOptimize(JointTrajectory::Generate(model, task, trajectory, q0, 10.0));
+    benchmark::DoNotOptimize(
+        JointTrajectory::Generate(model, task, trajectory, kStartPosture, 10.0));
   }
 }
 BENCHMARK(BM_JointTrajectoryGenerate)->Unit(benchmark::kMillisecond);

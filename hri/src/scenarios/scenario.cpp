@@ -128,6 +128,7 @@ namespace {
 namespace fs = std::filesystem;
 using scenario_yaml::CountDocuments;
 using scenario_yaml::Fail;
+using scenario_yaml::FailSyntax;
 using scenario_yaml::kTopLevel;
 using scenario_yaml::ParseDocument;
 
@@ -140,13 +141,7 @@ Scenario ParseScenario(const std::string& yaml_text) {
     documents = CountDocuments(yaml_text);
     if (documents == 1) document = YAML::Load(yaml_text);  // the first document only
   } catch (const YAML::Exception& e) {
-    // Marks are 0-based; people count lines from 1.
-    std::string reason = "YAML syntax error";
-    if (!e.mark.is_null()) {
-      reason += " at line " + std::to_string(e.mark.line + 1) + ", column " +
-                std::to_string(e.mark.column + 1);
-    }
-    Fail(kTopLevel, reason + ": " + e.msg);
+    FailSyntax(e);
   }
   if (documents > 1) {
     Fail(kTopLevel, "expected one YAML document, got " + std::to_string(documents));

@@ -387,12 +387,7 @@ Sweep ParseSweep(const std::string& yaml_text, const std::string& dir) {
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    std::string reason = "YAML syntax error";
-    if (!e.mark.is_null()) {
-      reason += " at line " + std::to_string(e.mark.line + 1) + ", column " +
-                std::to_string(e.mark.column + 1);
-    }
-    Fail(kTopLevel, reason + ": " + e.msg);
+    FailSyntax(e);
   }
   if (!root.IsDefined() || root.IsNull()) Fail(kTopLevel, "the sweep file is empty");
   const Fields f(root, "",

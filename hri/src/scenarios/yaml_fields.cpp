@@ -27,6 +27,16 @@ std::string Printable(const std::string& text) {
   throw ScenarioError(Printable((path.empty() ? std::string(kTopLevel) : path) + ": " + reason));
 }
 
+[[noreturn]] void FailSyntax(const YAML::Exception& error) {
+  // Marks are 0-based; people count lines from 1.
+  std::string reason = "YAML syntax error";
+  if (!error.mark.is_null()) {
+    reason += " at line " + std::to_string(error.mark.line + 1) + ", column " +
+              std::to_string(error.mark.column + 1);
+  }
+  Fail(kTopLevel, reason + ": " + error.msg);
+}
+
 // The shortest %g text (6 significant digits at least) that reads back as `v`.
 std::string Fmt(double v) {
   if (std::isnan(v)) return "nan";

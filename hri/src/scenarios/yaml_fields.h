@@ -26,6 +26,9 @@ inline constexpr const char* kTopLevel = "(top level)";
 std::string Printable(const std::string& text);
 /// Throws the ScenarioError "path: reason" (the top level when `path` is empty).
 [[noreturn]] void Fail(const std::string& path, const std::string& reason);
+/// Throws the top level's ScenarioError for a YAML syntax error, with its line and column counted
+/// from 1.
+[[noreturn]] void FailSyntax(const YAML::Exception& error);
 /// The shortest %g text (6 significant digits at least) that reads back as `v`.
 std::string Fmt(double v);
 /// A limit as people read it (6 significant digits): joint limits of 2.0943951 print as 2.0944.
