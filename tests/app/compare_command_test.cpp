@@ -3,6 +3,7 @@
 // closer), and bad arguments refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -24,6 +25,25 @@ std::vector<std::string> Split(const std::string& line) {
   return cells;
 }
 
+// DIR/comparison.csv: its columns by name and its rows split into cells.
+struct ComparisonCsv {
+  std::vector<std::string> header;
+  std::map<std::string, int> column;
+  std::vector<std::vector<std::string>> rows;
+};
+ComparisonCsv ReadComparison(const std::string& dir) {
+  ComparisonCsv out;
+  std::ifstream csv(dir + "/comparison.csv");
+  std::string line;
+  std::getline(csv, line);
+  out.header = Split(line);
+  for (std::size_t i = 0; i < out.header.size(); ++i) {
+    out.column[out.header[i]] = static_cast<int>(i);
+  }
+  while (std::getline(csv, line)) out.rows.push_back(Split(line));
+  return out;
+}
+
 TEST(CompareCommand, TwoLawsOnTheIdealPlant) {
   const std::string out = ::testing::TempDir() + "/hrisim_compare_test";
   std::filesystem::remove_all(out);
@@ -33,19 +53,15 @@ TEST(CompareCommand, TwoLawsOnTheIdealPlant) {
       out + " 2>&1");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("22 runs (2 laws, 1 plants)"), std::string::npos) << result.output;
-  std::ifstream csv(out + "/comparison.csv");
-  std::string line;
-  std::getline(csv, line);
-  const std::vector<std::string> header = Split(line);
-  ASSERT_EQ(header[0], "plant");
-  std::map<std::string, int> column;
-  for (std::size_t i = 0; i < header.size(); ++i) column[header[i]] = static_cast<int>(i);
+  const ComparisonCsv csv = ReadComparison(out);
+  ASSERT_FALSE(csv.header.empty());
+  ASSERT_EQ(csv.header[0], "plant");
+  const std::map<std::string, int>& column = csv.column;
   // run -> law -> row
   std::map<std::string, std::map<std::string, std::vector<std::string>>> rows;
   int count = 0;
-  while (std::getline(csv, line)) {
-    const std::vector<std::string> cells = Split(line);
-    ASSERT_GE(cells.size(), header.size() - 1) << line;
+  for (const std::vector<std::string>& cells : csv.rows) {
+    ASSERT_GE(cells.size(), csv.header.size() - 1);
     EXPECT_EQ(cells[0], "ideal");
     rows[cells[1]][cells[2]] = cells;
     ++count;
@@ -88,20 +104,17 @@ TEST(CompareCommand, TheExternalExampleReproducesTheBuiltInJointImpedance) {
       out + " 2>&1");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("22 runs (2 laws, 1 plants)"), std::string::npos) << result.output;
-  std::ifstream csv(out + "/comparison.csv");
-  std::string line;
-  std::getline(csv, line);
-  const std::vector<std::string> header = Split(line);
-  std::map<std::string, int> column;
-  for (std::size_t i = 0; i < header.size(); ++i) column[header[i]] = static_cast<int>(i);
-  ASSERT_TRUE(column.count("trajectory_hash"));
+  const ComparisonCsv csv = ReadComparison(out);
+  ASSERT_TRUE(csv.column.count("trajectory_hash"));
+  ASSERT_TRUE(csv.column.count("reflex"));
+  const std::size_t hash = static_cast<std::size_t>(csv.column.at("trajectory_hash"));
+  const std::size_t reflex = static_cast<std::size_t>(csv.column.at("reflex"));
   std::map<std::string, std::map<std::string, std::string>> hashes, reflexes;  // run -> law ->
-  while (std::getline(csv, line)) {
-    const std::vector<std::string> cells = Split(line);
-    ASSERT_GT(cells.size(), static_cast<std::size_t>(column["trajectory_hash"])) << line;
-    EXPECT_EQ(cells.back(), "\"\"") << "the run failed: " << line;
-    hashes[cells[1]][cells[2]] = cells[column["trajectory_hash"]];
-    reflexes[cells[1]][cells[2]] = cells[column["reflex"]];
+  for (const std::vector<std::string>& cells : csv.rows) {
+    ASSERT_GT(cells.size(), std::max(hash, reflex));
+    EXPECT_EQ(cells.back(), "\"\"") << "the run failed: " << cells[1] << ", " << cells[2];
+    hashes[cells[1]][cells[2]] = cells[hash];
+    reflexes[cells[1]][cells[2]] = cells[reflex];
   }
   ASSERT_EQ(hashes.size(), 11u);
   for (const auto& [run, by_law] : hashes) {
